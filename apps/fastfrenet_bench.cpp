@@ -1,0 +1,230 @@
+// fastfrenet-bench: the reference workload of the paper's timing table (docs/benchmarks.md), printed as a table.
+// Stages per repetition: sample (grid + coefficients into the batch), evaluate (fused kernel), order (feasible
+// first, by cost). Medians over repetitions after warm-up; peak RSS per configuration (VmHWM, reset before it).
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/reference_workload.hpp"
+
+namespace ff = fastfrenet;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Options {
+  std::vector<int> levels{0, 1, 2, 3, 4, 5};
+  std::vector<int> threads{1, 0};  // 0 = all
+  std::vector<ff::kernels::Precision> precisions{ff::kernels::Precision::float32, ff::kernels::Precision::float64};
+  int repetitions = 21;
+  std::string json;
+  ff::kernels::Isa isa = ff::kernels::best_isa();
+};
+
+struct Result {
+  int level;
+  std::size_t trajectories;
+  ff::kernels::Precision precision;
+  int threads;
+  double sample, evaluate, order, total;  // median ms
+  double peak_rss_mb;
+  std::size_t feasible;
+};
+
+[[noreturn]] void usage(const std::string& problem) {
+  std::cerr << "fastfrenet-bench: " << problem << "\n"
+            << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
+            << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--json FILE]\n";
+  std::exit(2);
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(item);
+  return out;
+}
+
+int parse_int(const std::string& s, const char* what) {
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || s.empty()) usage(std::string("bad ") + what + " '" + s + "'");
+  return v;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage("missing value after " + a);
+      return argv[++i];
+    };
+    if (a == "--levels") {
+      o.levels.clear();
+      for (const auto& item : split(value())) {
+        const auto dash = item.find('-');
+        if (dash != std::string::npos) {
+          const int lo = parse_int(item.substr(0, dash), "level"), hi = parse_int(item.substr(dash + 1), "level");
+          if (lo > hi) usage("empty level range '" + item + "'");
+          for (int l = lo; l <= hi; ++l) o.levels.push_back(l);
+        } else {
+          o.levels.push_back(parse_int(item, "level"));
+        }
+      }
+      for (int l : o.levels)
+        if (l < 0 || l > 7) usage("levels must be in 0..7");
+    } else if (a == "--threads") {
+      o.threads.clear();
+      for (const auto& item : split(value())) {
+        const int t = item == "all" ? 0 : parse_int(item, "thread count");
+        if (t < 0) usage("thread counts must be >= 1 or 'all'");
+        o.threads.push_back(t);
+      }
+    } else if (a == "--precision") {
+      o.precisions.clear();
+      for (const auto& item : split(value())) {
+        if (item == "float") o.precisions.push_back(ff::kernels::Precision::float32);
+        else if (item == "double") o.precisions.push_back(ff::kernels::Precision::float64);
+        else usage("precision must be float or double, got '" + item + "'");
+      }
+    } else if (a == "--repetitions") {
+      o.repetitions = parse_int(value(), "repetition count");
+      if (o.repetitions < 1) usage("--repetitions must be >= 1");
+    } else if (a == "--isa") {
+      const std::string v = value();
+      if (v == "scalar") o.isa = ff::kernels::Isa::scalar;
+      else if (v == "avx2") o.isa = ff::kernels::Isa::avx2;
+      else if (v == "avx512") o.isa = ff::kernels::Isa::avx512;
+      else usage("unknown ISA '" + v + "'");
+      if (!ff::kernels::isa_supported(o.isa)) usage("ISA '" + v + "' is not supported on this machine");
+    } else if (a == "--json") {
+      o.json = value();
+    } else if (a == "--help" || a == "-h") {
+      usage("help");
+    } else {
+      usage("unknown argument '" + a + "'");
+    }
+  }
+  if (o.levels.empty() || o.threads.empty() || o.precisions.empty()) usage("empty selection");
+  return o;
+}
+
+void reset_peak_rss() {
+  std::ofstream f("/proc/self/clear_refs");
+  if (f) f << "5";
+}
+
+double peak_rss_mb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Precision precision, int threads,
+           const Options& o) {
+  const ff::kernels::Executor executor(threads);
+  const ff::kernels::Backend backend{precision, o.isa};
+  ff::soa::TrajectoryBatch batch;
+  ff::kernels::OrderingWorkspace ws;
+  std::vector<std::uint32_t> order;
+  const ff::kernels::ReferencePathView path = w.path.view();
+  std::vector<double> t_sample, t_eval, t_order, t_total;
+  reset_peak_rss();
+  const int warmup = 2;
+  for (int r = 0; r < warmup + o.repetitions; ++r) {
+    const auto t0 = Clock::now();
+    const ff::planner::SamplingGrid grid = ff::planner::reference_grid(level, w.state, w.sampling);
+    ff::planner::fill_batch(grid, w.state, w.sampling, batch);
+    const auto t1 = Clock::now();
+    ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
+    const auto t2 = Clock::now();
+    ff::kernels::order_trajectories(batch, order, &executor, &ws);
+    const auto t3 = Clock::now();
+    if (r >= warmup) {
+      t_sample.push_back(ms(t1 - t0));
+      t_eval.push_back(ms(t2 - t1));
+      t_order.push_back(ms(t3 - t2));
+      t_total.push_back(ms(t3 - t0));
+    }
+  }
+  std::size_t feasible = 0;
+  for (std::uint32_t s : order) feasible += batch.feasible[s];
+  return {level, batch.trajectory_count, precision, executor.threads(), median(t_sample), median(t_eval),
+          median(t_order), median(t_total), peak_rss_mb(), feasible};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  try {
+    const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
+    std::vector<Result> results;
+    std::printf("FastFrenet reference workload (docs/benchmarks.md): ISA %s, %u hardware threads, %d repetitions, "
+                "medians\n\n",
+                std::string(ff::kernels::isa_name(o.isa)).c_str(), std::thread::hardware_concurrency(),
+                o.repetitions);
+    std::printf("| level | trajectories | feasible | precision | threads | sample ms | evaluate ms | order ms | "
+                "total ms | ns/traj | peak RSS MB |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int level : o.levels)
+      for (auto p : o.precisions)
+        for (int t : o.threads) {
+          const Result r = run(w, level, p, t, o);
+          results.push_back(r);
+          std::printf("| %d | %zu | %zu | %s | %d | %.4f | %.4f | %.4f | %.4f | %.1f | %.1f |\n", r.level,
+                      r.trajectories, r.feasible, std::string(ff::kernels::precision_name(r.precision)).c_str(),
+                      r.threads, r.sample, r.evaluate, r.order, r.total, r.total * 1e6 / r.trajectories,
+                      r.peak_rss_mb);
+          std::fflush(stdout);
+        }
+    if (!o.json.empty()) {
+      std::ofstream f(o.json);
+      if (!f) throw ff::InvalidInput("cannot write --json file '" + o.json + "'");
+      f << "{\"isa\": \"" << ff::kernels::isa_name(o.isa) << "\", \"repetitions\": " << o.repetitions
+        << ", \"results\": [";
+      for (std::size_t i = 0; i < results.size(); ++i) {
+        const Result& r = results[i];
+        f << (i ? ",\n  " : "\n  ") << "{\"level\": " << r.level << ", \"trajectories\": " << r.trajectories
+          << ", \"feasible\": " << r.feasible << ", \"precision\": \"" << ff::kernels::precision_name(r.precision)
+          << "\", \"threads\": " << r.threads << ", \"median_ms\": {\"sample\": " << r.sample
+          << ", \"evaluate\": " << r.evaluate << ", \"order\": " << r.order << ", \"total\": " << r.total
+          << "}, \"ns_per_trajectory\": " << r.total * 1e6 / r.trajectories << ", \"peak_rss_mb\": " << r.peak_rss_mb
+          << "}";
+      }
+      f << "\n]}\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "fastfrenet-bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,43 @@
+#pragma once
+/// \file
+/// Raw column pointers of a TrajectoryBatch, as the per-ISA kernels see it. The ISA translation units only touch
+/// these plain pointers (and their own target-namespace code), so no inline library code is compiled there with
+/// wider-ISA flags and then shared with baseline code by the linker.
+
+#include <array>
+#include <cstdint>
+
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/soa/point_states.hpp"
+#include "fastfrenet/soa/trajectory_batch.hpp"
+
+namespace fastfrenet::kernels {
+
+struct BatchPointers {
+  double s0;
+  const double* group_t1;
+  std::array<const double*, 6> group_lon;
+  const double *group_s1, *group_v1, *group_a1, *group_u1;
+  const std::uint8_t* group_mode;
+  const std::uint32_t *group_slot_begin, *group_count;
+  std::array<const double*, 6> lat;
+  const double *lat_d1, *lat_d1_u, *lat_d1_uu;
+  std::array<std::int16_t*, soa::kNumChecks> first_violation;
+  std::uint8_t* feasible;
+  std::array<double*, soa::kNumCostTerms> cost;
+  double* total_cost;
+};
+
+/// Where evaluate_states puts per-point states: row_of_slot[slot] >= 0 selects the PointStates row.
+struct PointSink {
+  soa::PointStates* states;
+  const std::int32_t* row_of_slot;
+};
+
+BatchPointers batch_pointers(soa::TrajectoryBatch& batch);
+
+/// Signature of one instantiation of the fused kernel over groups [g0, g1).
+using GroupKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,
+                             const PointSink*, std::size_t g0, std::size_t g1);
+
+}  // namespace fastfrenet::kernels

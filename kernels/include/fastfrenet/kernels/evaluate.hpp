@@ -1,0 +1,43 @@
+#pragma once
+/// \file
+/// The fused evaluation of a trajectory batch: Frenet polynomials -> Cartesian states -> feasibility -> costs.
+
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "fastfrenet/kernels/executor.hpp"
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/soa/point_states.hpp"
+#include "fastfrenet/soa/trajectory_batch.hpp"
+
+namespace fastfrenet::kernels {
+
+/// True when this CPU can run `isa` (and the library was built with it).
+bool isa_supported(Isa isa) noexcept;
+/// The widest supported ISA; the environment variable FASTFRENET_ISA=scalar|avx2|avx512 narrows it.
+Isa best_isa() noexcept;
+std::string_view isa_name(Isa isa) noexcept;
+std::string_view precision_name(Precision p) noexcept;
+
+/// Checks settings and path (finite values, dt > 0, 2 <= points <= kMaxPoints, non-negative limits and weights,
+/// a path with at least one segment) and throws InvalidInput naming the first problem.
+void validate(const ReferencePathView& path, const EvaluationSettings& settings);
+
+/// Evaluates every group of `batch`: for each trajectory (slot) writes the first violating point of each check,
+/// the feasibility flag, the kernel's cost terms and the total cost (the weighted sum of all terms, including any
+/// obstacle terms an earlier stage wrote into their columns). Per-point states are not kept (evaluate_states).
+///
+/// The math is one lane-generic implementation (kernels/pipeline.hpp); `backend` picks the scalar reference or a
+/// SIMD instantiation, `executor` (optional) spreads groups over its threads. Results do not depend on the thread
+/// count. Throws InvalidInput for bad settings, an unsupported ISA, or a batch whose parameters are not finite.
+void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
+              Backend backend, const Executor* executor = nullptr);
+
+/// Re-runs the same fused kernel for the groups that hold `slots` and keeps their per-point states in `out`
+/// (row k = slots[k]); verdicts and costs of those groups are rewritten with identical values.
+void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> slots,
+                     const ReferencePathView& path, const EvaluationSettings& settings, Backend backend,
+                     soa::PointStates& out);
+
+}  // namespace fastfrenet::kernels

@@ -1,0 +1,150 @@
+#pragma once
+/// \file
+/// The lane-type layer: every kernel is written once over a lane type L, which is a scalar (`double`, `float`) or
+/// an `xsimd::batch<T, Arch>`. These helpers give both the same spelling; the math headers use nothing else.
+
+#include <cmath>
+#include <cstddef>
+#include <type_traits>
+
+#include "fastfrenet/kernels/target.hpp"
+
+#if !defined(__CUDACC__)
+#include <xsimd/xsimd.hpp>
+#if defined(__AVX2__) || defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+#endif
+
+namespace fastfrenet::kernels::FASTFRENET_TARGET {
+
+template <class L>
+struct LaneTraits {  // scalar lanes
+  using value_type = L;
+  using mask_type = bool;
+  static constexpr std::size_t width = 1;
+  static constexpr bool is_scalar = true;
+};
+
+#if !defined(__CUDACC__)
+template <class T, class A>
+struct LaneTraits<xsimd::batch<T, A>> {
+  using value_type = T;
+  using mask_type = xsimd::batch_bool<T, A>;
+  static constexpr std::size_t width = xsimd::batch<T, A>::size;
+  static constexpr bool is_scalar = false;
+};
+#endif
+
+template <class L>
+using lane_value_t = typename LaneTraits<L>::value_type;
+template <class L>
+using lane_mask_t = typename LaneTraits<L>::mask_type;
+template <class L>
+inline constexpr std::size_t lane_width = LaneTraits<L>::width;
+template <class L>
+inline constexpr bool is_scalar_lane = LaneTraits<L>::is_scalar;
+
+template <class L>
+FASTFRENET_HD inline L broadcast(lane_value_t<L> v) {
+  return L(v);
+}
+
+template <class L>
+FASTFRENET_HD inline L load(const lane_value_t<L>* p) {
+  if constexpr (is_scalar_lane<L>) return *p;
+  else return L::load_aligned(p);
+}
+
+template <class L>
+FASTFRENET_HD inline void store(L v, lane_value_t<L>* p) {
+  if constexpr (is_scalar_lane<L>) *p = v;
+  else v.store_aligned(p);
+}
+
+/// Loads lane_width<L> values from a double column, converting to the lane precision.
+template <class L>
+FASTFRENET_HD inline L load_from_double(const double* p) {
+  using T = lane_value_t<L>;
+  if constexpr (is_scalar_lane<L>) {
+    return static_cast<T>(*p);
+  } else if constexpr (std::is_same_v<T, double>) {
+    return L::load_aligned(p);
+  } else {
+    alignas(64) T tmp[lane_width<L>];
+    for (std::size_t k = 0; k < lane_width<L>; ++k) tmp[k] = static_cast<T>(p[k]);
+    return L::load_aligned(tmp);
+  }
+}
+
+/// a * b + c (fused where the lane type has a fused instruction).
+template <class L>
+FASTFRENET_HD inline L fmadd(L a, L b, L c) {
+  if constexpr (is_scalar_lane<L>) return a * b + c;
+  else return xsimd::fma(a, b, c);
+}
+
+template <class L>
+FASTFRENET_HD inline L select(lane_mask_t<L> m, L a, L b) {
+  if constexpr (is_scalar_lane<L>) return m ? a : b;
+  else return xsimd::select(m, a, b);
+}
+
+template <class L>
+FASTFRENET_HD inline L abs(L x) {
+  if constexpr (is_scalar_lane<L>) return std::abs(x);
+  else return xsimd::abs(x);
+}
+
+template <class L>
+FASTFRENET_HD inline L min(L a, L b) {
+  if constexpr (is_scalar_lane<L>) return a < b ? a : b;
+  else return xsimd::min(a, b);
+}
+
+template <class L>
+FASTFRENET_HD inline L max(L a, L b) {
+  if constexpr (is_scalar_lane<L>) return a > b ? a : b;
+  else return xsimd::max(a, b);
+}
+
+template <class L>
+FASTFRENET_HD inline L atan2(L y, L x) {
+  if constexpr (is_scalar_lane<L>) return std::atan2(y, x);
+  else return xsimd::atan2(y, x);
+}
+
+/// One Newton step for 1/sqrt(x): r <- r (3 - x r^2) / 2.
+template <class L>
+FASTFRENET_HD inline L rsqrt_newton(L x, L r) {
+  using T = lane_value_t<L>;
+  const L half_x = x * broadcast<L>(T(0.5));
+  return r * fmadd(-half_x, r * r, broadcast<L>(T(1.5)));
+}
+
+/// 1/sqrt(x) to (nearly) full precision of the lane type (named apart from xsimd::rsqrt, which ADL would prefer).
+/// xsimd 8.1's rsqrt is not used: on AVX-512 it emits AVX-512ER (Xeon Phi only), and on AVX it is ~12 bits in double.
+template <class L>
+FASTFRENET_HD inline L rsqrt_full(L x) {
+  using T = lane_value_t<L>;
+  if constexpr (is_scalar_lane<L>) {
+    return T(1) / std::sqrt(x);
+  }
+#if !defined(__CUDACC__) && defined(__AVX512F__)
+  else if constexpr (std::is_same_v<L, xsimd::batch<float, xsimd::avx512bw>>) {
+    return rsqrt_newton(x, L(_mm512_rsqrt14_ps(x)));
+  } else if constexpr (std::is_same_v<L, xsimd::batch<double, xsimd::avx512bw>>) {
+    return rsqrt_newton(x, rsqrt_newton(x, L(_mm512_rsqrt14_pd(x))));
+  }
+#endif
+#if !defined(__CUDACC__) && defined(__AVX2__)
+  else if constexpr (std::is_same_v<L, xsimd::batch<float, xsimd::fma3<xsimd::avx2>>>) {
+    return rsqrt_newton(x, L(_mm256_rsqrt_ps(x)));
+  }
+#endif
+  else {
+    return broadcast<L>(T(1)) / xsimd::sqrt(x);
+  }
+}
+
+}  // namespace fastfrenet::kernels::FASTFRENET_TARGET

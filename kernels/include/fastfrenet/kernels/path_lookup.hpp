@@ -1,0 +1,56 @@
+#pragma once
+/// \file
+/// Reference-path lookup at an arc length: position, heading, curvature and curvature derivative (scalar, used once
+/// per longitudinal profile point and broadcast to the lanes).
+
+#include <cmath>
+
+#include "fastfrenet/kernels/lanes.hpp"
+#include "fastfrenet/kernels/types.hpp"
+
+namespace fastfrenet::kernels::FASTFRENET_TARGET {
+
+struct ReferenceSample {
+  double x, y, theta, kappa, dkappa, cos_theta, sin_theta;
+  bool in_range;  ///< s within [0, length] (otherwise the values are those of the nearest end segment).
+};
+
+/// cos and sin of a small angle by Taylor series (|delta| <= 0.35 rad: error below 1e-14), std:: otherwise.
+FASTFRENET_HD inline void small_angle_cos_sin(double delta, double& c, double& s) {
+  if (std::abs(delta) > 0.35) {
+    c = std::cos(delta);
+    s = std::sin(delta);
+    return;
+  }
+  const double q = delta * delta;
+  c = 1.0 + q * (-1.0 / 2 + q * (1.0 / 24 + q * (-1.0 / 720 + q * (1.0 / 40320 + q * (-1.0 / 3628800)))));
+  s = delta * (1.0 + q * (-1.0 / 6 + q * (1.0 / 120 + q * (-1.0 / 5040 + q * (1.0 / 362880 + q * (-1.0 / 39916800))))));
+}
+
+/// Samples the reference path at arc length s. `with_pose` also computes x, y, cos and sin of theta (only needed
+/// for Cartesian positions); theta, kappa and kappa' are always computed.
+FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& path, double s, bool with_pose) {
+  ReferenceSample r{};
+  const std::size_t n = path.segments.size();
+  r.in_range = s >= -1e-9 && s <= path.length + 1e-9;
+  double k = std::floor(s * path.inv_spacing);
+  k = k < 0.0 ? 0.0 : (k > static_cast<double>(n - 1) ? static_cast<double>(n - 1) : k);
+  const PathSegment& seg = path.segments.data()[static_cast<std::size_t>(k)];
+  const double u = s - k * path.spacing;
+  const double* c = seg.theta;
+  const double delta = u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  r.theta = c[0] + delta;
+  r.kappa = c[1] + u * (2 * c[2] + u * (3 * c[3] + u * (4 * c[4] + u * 5 * c[5])));
+  r.dkappa = 2 * c[2] + u * (6 * c[3] + u * (12 * c[4] + u * 20 * c[5]));
+  if (with_pose) {
+    r.x = seg.x[0] + u * (seg.x[1] + u * (seg.x[2] + u * seg.x[3]));
+    r.y = seg.y[0] + u * (seg.y[1] + u * (seg.y[2] + u * seg.y[3]));
+    double cd, sd;
+    small_angle_cos_sin(delta, cd, sd);
+    r.cos_theta = seg.cos0 * cd - seg.sin0 * sd;
+    r.sin_theta = seg.sin0 * cd + seg.cos0 * sd;
+  }
+  return r;
+}
+
+}  // namespace fastfrenet::kernels::FASTFRENET_TARGET

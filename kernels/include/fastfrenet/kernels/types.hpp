@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// Plain inputs of the trajectory kernel: reference-path tables, initial Frenet state, limits, weights, settings.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "fastfrenet/soa/schema.hpp"
+
+namespace fastfrenet::kernels {
+
+/// One segment [s_k, s_k + h] of a reference path, as polynomials in sigma = s - s_k:
+/// theta(sigma) is the quintic Hermite interpolant of (theta, kappa, kappa') at both knots, so heading, curvature and
+/// curvature derivative are exactly consistent (kappa = dtheta/ds, kappa' = dkappa/ds); x, y are cubic Hermite
+/// interpolants with the knot tangents (cos theta, sin theta).
+struct PathSegment {
+  double theta[6];
+  double x[4];
+  double y[4];
+  double cos0, sin0;  ///< cos and sin of theta at the segment start.
+};
+
+/// Read-only view of a reference path with uniform knot spacing h (planner::ReferencePath owns one).
+struct ReferencePathView {
+  std::span<const PathSegment> segments;
+  double spacing = 0.0;      ///< h
+  double inv_spacing = 0.0;  ///< 1 / h
+  double length = 0.0;       ///< segments.size() * h; valid arc lengths are [0, length].
+};
+
+/// State at the start of a planning cycle in the Frenet frame. Time derivatives; in low-velocity mode the arc-length
+/// derivatives d_s = dd/ds and d_ss = d^2d/ds^2 are used for the lateral polynomial instead of d_dot, d_ddot.
+struct FrenetState {
+  double s = 0.0, s_dot = 0.0, s_ddot = 0.0;
+  double d = 0.0, d_dot = 0.0, d_ddot = 0.0;
+  double d_s = 0.0, d_ss = 0.0;
+};
+
+/// Kinematic limits of the feasibility checks (derive them from vehicle parameters with planner::kinematic_limits).
+struct KinematicLimits {
+  double a_max = 11.5;            ///< m/s^2
+  double v_switch = 7.319;        ///< m/s; above it a_permissible = a_max v_switch / v.
+  double kappa_max = 0.2;         ///< 1/m, tan(delta_max) / wheelbase.
+  double kappa_dot_max = 0.4;     ///< 1/(m s)
+};
+
+/// Weights of the cost terms (index = soa::CostTerm) and the desired velocity of the velocity-offset term.
+struct CostWeights {
+  std::array<double, soa::kNumCostTerms> weight{};
+  double desired_velocity = 0.0;
+  double& operator[](soa::CostTerm t) noexcept { return weight[static_cast<std::size_t>(t)]; }
+  double operator[](soa::CostTerm t) const noexcept { return weight[static_cast<std::size_t>(t)]; }
+};
+
+/// The time grid: points t_i = i * dt, i = 0 .. points - 1; the horizon is T = (points - 1) * dt.
+struct TimeGrid {
+  double dt = 0.1;
+  std::size_t points = 31;
+  double horizon() const noexcept { return dt * static_cast<double>(points - 1); }
+};
+
+/// Largest number of points per trajectory a kernel accepts (per-group tables live on the stack).
+inline constexpr std::size_t kMaxPoints = 512;
+
+struct EvaluationSettings {
+  TimeGrid grid;
+  KinematicLimits limits;
+  CostWeights weights;
+  bool check_whole_horizon = false;  ///< Checks run over [0, t1] by default (as the peer), or over [0, T].
+};
+
+enum class Precision : std::uint8_t { float32, float64 };
+enum class Isa : std::uint8_t { scalar, avx2, avx512 };
+
+/// Which implementation evaluates: the scalar reference (Isa::scalar, Precision::float64) or a SIMD backend.
+struct Backend {
+  Precision precision = Precision::float32;
+  Isa isa = Isa::avx512;
+};
+
+}  // namespace fastfrenet::kernels

@@ -1,0 +1,206 @@
+#include "fastfrenet/kernels/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fastfrenet/kernels/batch_pointers.hpp"
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/pipeline.hpp"
+#include "kernel_table.hpp"
+
+namespace fastfrenet::kernels {
+namespace {
+
+bool cpu_has(Isa isa) noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  switch (isa) {
+    case Isa::scalar: return true;
+    case Isa::avx2:
+#if defined(FASTFRENET_HAVE_AVX2)
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
+    case Isa::avx512:
+#if defined(FASTFRENET_HAVE_AVX512)
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
+  }
+  return false;
+#else
+  return isa == Isa::scalar;
+#endif
+}
+
+GroupKernel pick_kernel(Backend backend) {
+  if (!isa_supported(backend.isa)) {
+    throw InvalidInput("backend ISA '" + std::string(isa_name(backend.isa)) +
+                       "' is not supported by this CPU or build (best available: " +
+                       std::string(isa_name(best_isa())) + ")");
+  }
+  const bool f32 = backend.precision == Precision::float32;
+  switch (backend.isa) {
+    case Isa::scalar: return f32 ? detail::evaluate_groups_scalar_f32 : detail::evaluate_groups_scalar_f64;
+#if defined(FASTFRENET_HAVE_AVX2)
+    case Isa::avx2: return f32 ? detail::evaluate_groups_avx2_f32 : detail::evaluate_groups_avx2_f64;
+#endif
+#if defined(FASTFRENET_HAVE_AVX512)
+    case Isa::avx512: return f32 ? detail::evaluate_groups_avx512_f32 : detail::evaluate_groups_avx512_f64;
+#endif
+    default: break;
+  }
+  throw InvalidInput("backend ISA not compiled in");
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw InvalidInput(message);
+}
+
+std::string str(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& path, const EvaluationSettings& st) {
+  require(b.group_size() > 0 && b.trajectory_count > 0, "trajectory batch is empty (zero samples)");
+  // The initial state must lie on the path and on the near side of its centre of curvature.
+  const scalar::ReferenceSample ref = scalar::sample_reference(path, b.s0, false);
+  require(std::isfinite(b.s0) && ref.in_range,
+          "initial state is off the reference path: s0 = " + str(b.s0) + ", path length " + str(path.length));
+  const double d0 = b.lat[0][b.group_slot_begin[0]];
+  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > scalar::kMinOneKrD,
+          "initial state is off the reference path: d0 = " + str(d0) + " is beyond the centre of curvature (kappa_r = " +
+              str(ref.kappa) + ")");
+  const double horizon = st.grid.horizon();
+  for (std::size_t g = 0; g < b.group_size(); ++g) {
+    const double t1 = b.group_t1[g];
+    require(std::isfinite(t1) && t1 > 0.0 && t1 <= horizon + 1e-9,
+            "group " + std::to_string(g) + ": t1 must be in (0, T = " + str(horizon) + "], got " + str(t1));
+    for (const auto& c : b.group_lon)
+      require(std::isfinite(c[g]), "group " + std::to_string(g) + ": longitudinal coefficient is not finite");
+    require(std::isfinite(b.group_s1[g]) && std::isfinite(b.group_v1[g]) && std::isfinite(b.group_a1[g]) &&
+                std::isfinite(b.group_u1[g]),
+            "group " + std::to_string(g) + ": longitudinal end state is not finite");
+    require(b.group_mode[g] <= static_cast<std::uint8_t>(soa::LateralMode::arc_length),
+            "group " + std::to_string(g) + ": unknown lateral mode");
+  }
+}
+
+}  // namespace
+
+bool isa_supported(Isa isa) noexcept {
+  if (!cpu_has(isa)) return false;
+  const char* env = std::getenv("FASTFRENET_ISA");
+  if (env == nullptr) return true;
+  const std::string cap(env);
+  const int cap_rank = cap == "scalar" ? 0 : cap == "avx2" ? 1 : 2;
+  return static_cast<int>(isa) <= cap_rank;
+}
+
+Isa best_isa() noexcept {
+  if (isa_supported(Isa::avx512)) return Isa::avx512;
+  if (isa_supported(Isa::avx2)) return Isa::avx2;
+  return Isa::scalar;
+}
+
+std::string_view isa_name(Isa isa) noexcept {
+  switch (isa) {
+    case Isa::scalar: return "scalar";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512";
+  }
+  return "?";
+}
+
+std::string_view precision_name(Precision p) noexcept { return p == Precision::float32 ? "float" : "double"; }
+
+void validate(const ReferencePathView& path, const EvaluationSettings& st) {
+  require(!path.segments.empty() && path.spacing > 0.0 && std::isfinite(path.length),
+          "reference path has no segments (it needs at least 2 distinct points)");
+  require(std::isfinite(st.grid.dt) && st.grid.dt > 0.0, "time step dt must be finite and > 0, got " + str(st.grid.dt));
+  require(st.grid.points >= 2 && st.grid.points <= kMaxPoints,
+          "number of time points must be in [2, " + std::to_string(kMaxPoints) + "], got " +
+              std::to_string(st.grid.points));
+  const auto& l = st.limits;
+  require(std::isfinite(l.a_max) && l.a_max > 0.0, "a_max must be finite and > 0, got " + str(l.a_max));
+  require(std::isfinite(l.v_switch) && l.v_switch > 0.0, "v_switch must be finite and > 0, got " + str(l.v_switch));
+  require(std::isfinite(l.kappa_max) && l.kappa_max > 0.0, "kappa_max must be finite and > 0, got " + str(l.kappa_max));
+  require(std::isfinite(l.kappa_dot_max) && l.kappa_dot_max > 0.0,
+          "kappa_dot_max must be finite and > 0, got " + str(l.kappa_dot_max));
+  for (std::size_t k = 0; k < soa::kNumCostTerms; ++k) {
+    const double w = st.weights.weight[k];
+    require(std::isfinite(w) && w >= 0.0, "cost weight '" + std::string(soa::cost_term_name(static_cast<soa::CostTerm>(k))) +
+                                              "' must be finite and >= 0, got " + str(w));
+  }
+  require(std::isfinite(st.weights.desired_velocity), "desired velocity must be finite");
+}
+
+BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
+  BatchPointers p{};
+  p.s0 = b.s0;
+  p.group_t1 = b.group_t1.data();
+  for (int k = 0; k < 6; ++k) p.group_lon[k] = b.group_lon[k].data(), p.lat[k] = b.lat[k].data();
+  p.group_s1 = b.group_s1.data(), p.group_v1 = b.group_v1.data(), p.group_a1 = b.group_a1.data();
+  p.group_u1 = b.group_u1.data();
+  p.group_mode = b.group_mode.data();
+  p.group_slot_begin = b.group_slot_begin.data(), p.group_count = b.group_count.data();
+  p.lat_d1 = b.lat_d1.data(), p.lat_d1_u = b.lat_d1_u.data(), p.lat_d1_uu = b.lat_d1_uu.data();
+  for (std::size_t k = 0; k < soa::kNumChecks; ++k) p.first_violation[k] = b.first_violation[k].data();
+  p.feasible = b.feasible.data();
+  for (std::size_t k = 0; k < soa::kNumCostTerms; ++k) p.cost[k] = b.cost[k].data();
+  p.total_cost = b.total_cost.data();
+  return p;
+}
+
+void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
+              Backend backend, const Executor* executor) {
+  validate(path, settings);
+  validate_groups(batch, path, settings);
+  const GroupKernel kernel = pick_kernel(backend);
+  const BatchPointers bp = batch_pointers(batch);
+  const std::size_t groups = batch.group_size();
+  if (executor != nullptr && executor->threads() > 1) {
+    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
+    executor->for_blocks(groups, grain, [&](std::size_t g0, std::size_t g1) {
+      kernel(bp, path, settings, nullptr, g0, g1);
+    });
+  } else {
+    kernel(bp, path, settings, nullptr, 0, groups);
+  }
+}
+
+void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> slots,
+                     const ReferencePathView& path, const EvaluationSettings& settings, Backend backend,
+                     soa::PointStates& out) {
+  validate(path, settings);
+  validate_groups(batch, path, settings);
+  const GroupKernel kernel = pick_kernel(backend);
+  std::vector<std::int32_t> row_of_slot(batch.slot_size(), -1);
+  std::vector<std::uint32_t> groups;
+  out.resize(slots.size(), settings.grid.points);
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    const std::uint32_t s = slots[k];
+    require(s < batch.slot_size() && !batch.is_padding(s),
+            "evaluate_states: slot " + std::to_string(s) + " is not a trajectory of this batch");
+    require(row_of_slot[s] < 0, "evaluate_states: slot " + std::to_string(s) + " requested twice");
+    row_of_slot[s] = static_cast<std::int32_t>(k);
+    out.set_slot(k, s);
+    groups.push_back(batch.slot_group[s]);
+  }
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  const BatchPointers bp = batch_pointers(batch);
+  const PointSink sink{&out, row_of_slot.data()};
+  for (std::uint32_t g : groups) kernel(bp, path, settings, &sink, g, g + 1);
+}
+
+}  // namespace fastfrenet::kernels

@@ -1,0 +1,29 @@
+#pragma once
+/// \file
+/// The reference workload of the paper's timing table (docs/benchmarks.md): a 300 m curved road, the ego state,
+/// vehicle type 2 and the peer's default cost weights. Used by fastfrenet-bench, the Google Benchmark timings and
+/// the tests, so all three time and check the same thing.
+
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/planner/reference_path.hpp"
+#include "fastfrenet/planner/sampling.hpp"
+#include "fastfrenet/planner/vehicle.hpp"
+
+namespace fastfrenet::planner {
+
+struct ReferenceWorkload {
+  ReferencePath path;
+  kernels::FrenetState state;
+  SamplingSettings sampling;
+  kernels::EvaluationSettings evaluation;
+  VehicleParameters vehicle;
+};
+
+/// kappa(s) = 0.01 sin(2 pi s / 200), points every 0.5 m by midpoint integration of heading from (0, 0), heading 0.
+std::vector<Point2> reference_road_polyline();
+
+/// Ego at s0 = 20 m, d0 = 0.2 m, v0 = 10 m/s, a0 = 0; dt 0.1 s, T 3 s (31 points); weights lateral jerk 0.2,
+/// longitudinal jerk 0.2, distance to reference 5, velocity offset 1 (12 m/s), collision probability 0.2.
+ReferenceWorkload reference_workload();
+
+}  // namespace fastfrenet::planner

@@ -1,0 +1,48 @@
+#include "fastfrenet/planner/reference_workload.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace fastfrenet::planner {
+
+std::vector<Point2> reference_road_polyline() {
+  const double ds = 0.5, length = 300.0;
+  auto kappa = [](double s) { return 0.01 * std::sin(2.0 * std::numbers::pi * s / 200.0); };
+  std::vector<Point2> pts{{0.0, 0.0}};
+  double x = 0.0, y = 0.0, theta = 0.0;
+  const int n = static_cast<int>(length / ds);
+  for (int i = 0; i < n; ++i) {
+    const double s = ds * i;
+    const double theta_mid = theta + 0.5 * ds * kappa(s);
+    x += ds * std::cos(theta_mid);
+    y += ds * std::sin(theta_mid);
+    theta += ds * kappa(s + 0.5 * ds);
+    pts.push_back({x, y});
+  }
+  return pts;
+}
+
+ReferenceWorkload reference_workload() {
+  const std::vector<Point2> road = reference_road_polyline();
+  ReferenceWorkload w{ReferencePath::from_polyline(road, 0.5), {}, {}, {}, VehicleParameters::bmw_320i()};
+  w.state.s = 20.0;
+  w.state.d = 0.2;
+  w.state.s_dot = 10.0;
+  w.sampling.a_max = w.vehicle.a_max;
+  w.sampling.v_max = w.vehicle.v_max;
+  auto& e = w.evaluation;
+  e.grid.dt = w.sampling.dt;
+  e.grid.points = 31;
+  const double kappa0 = w.path.kappa()[static_cast<std::size_t>(w.state.s / w.path.spacing())];
+  e.limits = kinematic_limits(w.vehicle, kappa0 / (1.0 - kappa0 * w.state.d));
+  using soa::CostTerm;
+  e.weights[CostTerm::lateral_jerk] = 0.2;
+  e.weights[CostTerm::longitudinal_jerk] = 0.2;
+  e.weights[CostTerm::distance_to_reference] = 5.0;
+  e.weights[CostTerm::velocity_offset] = 1.0;
+  e.weights[CostTerm::collision_probability] = 0.2;
+  e.weights.desired_velocity = 12.0;
+  return w;
+}
+
+}  // namespace fastfrenet::planner

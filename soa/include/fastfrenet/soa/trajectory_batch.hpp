@@ -1,0 +1,75 @@
+#pragma once
+/// \file
+/// TrajectoryBatch: a set of sampled Frenet trajectories stored structure-of-arrays.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "fastfrenet/soa/aligned_column.hpp"
+#include "fastfrenet/soa/schema.hpp"
+
+namespace fastfrenet::soa {
+
+/// How the lateral polynomial of a group is parameterised.
+enum class LateralMode : std::uint8_t {
+  time,        ///< d(t), t in [0, t1] (high-velocity mode).
+  arc_length,  ///< d(sigma), sigma = s(t) - s0 in [0, s(t1) - s0] (low-velocity mode).
+};
+
+/// Sampled trajectories, organised as *groups* that share one longitudinal motion (t1 and s(t)), each holding a
+/// run of lateral variants in consecutive *slots*. A group's slots start at a multiple of kLanePadding and are
+/// padded to it, so a SIMD kernel runs its lanes across the lateral variants of one group and broadcasts
+/// everything longitudinal (s(t) and the reference path at s(t)) without gathers.
+///
+/// Every per-trajectory column is indexed by slot. Padding slots (index >= group_slot_begin + group_count of their
+/// group) copy the group's first lateral variant; they are evaluated but never reported: ordering and statistics
+/// skip them. `slot_trajectory` maps a slot to the caller's trajectory index (position in the sample list).
+///
+/// Memory is O(trajectories); per-point states are not stored here (see PointStates).
+struct TrajectoryBatch {
+  // ---- batch-wide
+  double s0 = 0.0;                 ///< Initial arc length (origin of sigma in arc-length mode).
+  std::size_t trajectory_count = 0;  ///< Number of real (non-padding) trajectories.
+
+  // ---- per group
+  Column<double> group_t1;                       ///< End time of the polynomials, 0 < t1 <= T.
+  std::array<Column<double>, 6> group_lon;       ///< s(t) = sum_k c_k t^k on [0, t1].
+  Column<double> group_s1, group_v1, group_a1;   ///< Longitudinal end state at t1 (exact, used at t >= t1).
+  Column<std::uint8_t> group_mode;               ///< LateralMode.
+  Column<double> group_u1;                       ///< End of the lateral variable: t1, or s(t1) - s0.
+  Column<std::uint32_t> group_slot_begin;        ///< First slot (multiple of kLanePadding).
+  Column<std::uint32_t> group_count;             ///< Real lateral variants in the group.
+  Column<std::uint32_t> group_time_index;        ///< Index of t1 in the sampling grid (or caller value).
+  Column<std::uint32_t> group_lon_index;         ///< Index of the longitudinal end state in the grid.
+
+  // ---- per slot (parameters)
+  std::array<Column<double>, 6> lat;             ///< d(u) = sum_k c_k u^k on [0, u1].
+  Column<double> lat_d1, lat_d1_u, lat_d1_uu;    ///< Lateral end state at u1 (exact, used at u >= u1).
+  Column<std::uint32_t> slot_group;              ///< Owning group.
+  Column<std::uint32_t> slot_lat_index;          ///< Index of d1 in the sampling grid (or caller value).
+  Column<std::uint32_t> slot_trajectory;         ///< Caller's trajectory index; UINT32_MAX for padding.
+
+  // ---- per slot (results, written by the kernel)
+  std::array<Column<std::int16_t>, kNumChecks> first_violation;  ///< First violating point, kNoViolation if none.
+  Column<std::uint8_t> feasible;                                  ///< 1 when no check is violated.
+  std::array<Column<double>, kNumCostTerms> cost;                 ///< Unweighted cost terms.
+  Column<double> total_cost;                                      ///< Sum of weight * term, in CostTerm order.
+
+  std::size_t group_size() const noexcept { return group_t1.size(); }
+  std::size_t slot_size() const noexcept { return slot_group.size(); }
+  bool is_padding(std::size_t slot) const noexcept { return slot_trajectory[slot] == kPaddingSlot; }
+
+  static constexpr std::uint32_t kPaddingSlot = 0xFFFFFFFFu;
+
+  /// Removes every group and slot (keeps the capacity, so a batch reused across cycles does not allocate).
+  void clear();
+  /// Reserves capacity for `groups` groups and `slots` slots.
+  void reserve(std::size_t groups, std::size_t slots);
+  /// Appends a group with `count` lateral variants; returns its index. Its slots are [group_slot_begin, +pad).
+  std::size_t add_group(std::size_t count);
+  /// Bytes held by the columns (capacity), for memory accounting.
+  std::size_t bytes() const noexcept;
+};
+
+}  // namespace fastfrenet::soa

@@ -1,0 +1,63 @@
+#include "fastfrenet/soa/trajectory_batch.hpp"
+
+namespace fastfrenet::soa {
+namespace {
+
+template <class F>
+void for_each_group_column(TrajectoryBatch& b, F&& f) {
+  f(b.group_t1);
+  for (auto& c : b.group_lon) f(c);
+  f(b.group_s1); f(b.group_v1); f(b.group_a1);
+  f(b.group_mode); f(b.group_u1); f(b.group_slot_begin); f(b.group_count); f(b.group_time_index);
+  f(b.group_lon_index);
+}
+
+template <class F>
+void for_each_slot_column(TrajectoryBatch& b, F&& f) {
+  for (auto& c : b.lat) f(c);
+  f(b.lat_d1); f(b.lat_d1_u); f(b.lat_d1_uu);
+  f(b.slot_group); f(b.slot_lat_index); f(b.slot_trajectory);
+  for (auto& c : b.first_violation) f(c);
+  f(b.feasible);
+  for (auto& c : b.cost) f(c);
+  f(b.total_cost);
+}
+
+}  // namespace
+
+void TrajectoryBatch::clear() {
+  trajectory_count = 0;
+  for_each_group_column(*this, [](auto& c) { c.clear(); });
+  for_each_slot_column(*this, [](auto& c) { c.clear(); });
+}
+
+void TrajectoryBatch::reserve(std::size_t groups, std::size_t slots) {
+  for_each_group_column(*this, [groups](auto& c) { c.reserve(groups); });
+  for_each_slot_column(*this, [slots](auto& c) { c.reserve(slots); });
+}
+
+std::size_t TrajectoryBatch::add_group(std::size_t count) {
+  const std::size_t g = group_size();
+  const std::size_t begin = slot_size();
+  for_each_group_column(*this, [](auto& c) { c.emplace_back(); });
+  group_slot_begin[g] = static_cast<std::uint32_t>(begin);
+  group_count[g] = static_cast<std::uint32_t>(count);
+  const std::size_t end = begin + pad_to_lanes(count);
+  for_each_slot_column(*this, [end](auto& c) { c.resize(end); });
+  for (std::size_t s = begin; s < end; ++s) {
+    slot_group[s] = static_cast<std::uint32_t>(g);
+    slot_trajectory[s] = kPaddingSlot;
+  }
+  return g;
+}
+
+std::size_t TrajectoryBatch::bytes() const noexcept {
+  std::size_t total = 0;
+  auto add = [&total](auto& c) { total += c.capacity() * sizeof(c[0]); };
+  auto& self = const_cast<TrajectoryBatch&>(*this);
+  for_each_group_column(self, add);
+  for_each_slot_column(self, add);
+  return total;
+}
+
+}  // namespace fastfrenet::soa
