@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
@@ -64,6 +65,13 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidInput(message);
 }
 
+/// Lazy variant for loops: the message is only built on failure.
+template <class F>
+  requires std::is_invocable_r_v<std::string, F>
+void require(bool ok, F&& message) {
+  if (!ok) throw InvalidInput(message());
+}
+
 std::string str(double v) {
   std::ostringstream os;
   os << v;
@@ -83,15 +91,16 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
   const double horizon = st.grid.horizon();
   for (std::size_t g = 0; g < b.group_size(); ++g) {
     const double t1 = b.group_t1[g];
+    const auto group = [g] { return "group " + std::to_string(g) + ": "; };
     require(std::isfinite(t1) && t1 > 0.0 && t1 <= horizon + 1e-9,
-            "group " + std::to_string(g) + ": t1 must be in (0, T = " + str(horizon) + "], got " + str(t1));
+            [&] { return group() + "t1 must be in (0, T = " + str(horizon) + "], got " + str(t1); });
     for (const auto& c : b.group_lon)
-      require(std::isfinite(c[g]), "group " + std::to_string(g) + ": longitudinal coefficient is not finite");
+      require(std::isfinite(c[g]), [&] { return group() + "longitudinal coefficient is not finite"; });
     require(std::isfinite(b.group_s1[g]) && std::isfinite(b.group_v1[g]) && std::isfinite(b.group_a1[g]) &&
                 std::isfinite(b.group_u1[g]),
-            "group " + std::to_string(g) + ": longitudinal end state is not finite");
+            [&] { return group() + "longitudinal end state is not finite"; });
     require(b.group_mode[g] <= static_cast<std::uint8_t>(soa::LateralMode::arc_length),
-            "group " + std::to_string(g) + ": unknown lateral mode");
+            [&] { return group() + "unknown lateral mode"; });
   }
 }
 
@@ -190,8 +199,8 @@ void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t>
   for (std::size_t k = 0; k < slots.size(); ++k) {
     const std::uint32_t s = slots[k];
     require(s < batch.slot_size() && !batch.is_padding(s),
-            "evaluate_states: slot " + std::to_string(s) + " is not a trajectory of this batch");
-    require(row_of_slot[s] < 0, "evaluate_states: slot " + std::to_string(s) + " requested twice");
+            [&] { return "evaluate_states: slot " + std::to_string(s) + " is not a trajectory of this batch"; });
+    require(row_of_slot[s] < 0, [&] { return "evaluate_states: slot " + std::to_string(s) + " requested twice"; });
     row_of_slot[s] = static_cast<std::int32_t>(k);
     out.set_slot(k, s);
     groups.push_back(batch.slot_group[s]);

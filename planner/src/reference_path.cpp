@@ -81,10 +81,11 @@ ReferencePath ReferencePath::from_polyline(std::span<const Point2> points, doubl
     x[i] = pts[j].x + f * (pts[j + 1].x - pts[j].x);
     y[i] = pts[j].y + f * (pts[j + 1].y - pts[j].y);
   }
+  // Heading: direction of the central difference; second-order one-sided differences at the ends.
+  const std::vector<double> dx = derivative(x, h), dy = derivative(y, h);
   std::vector<double> theta(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
-    theta[i] = std::atan2(y[b] - y[a], x[b] - x[a]);
+    theta[i] = std::atan2(dy[i], dx[i]);
     if (i > 0) {  // unwrap
       while (theta[i] - theta[i - 1] > std::numbers::pi) theta[i] -= 2 * std::numbers::pi;
       while (theta[i] - theta[i - 1] < -std::numbers::pi) theta[i] += 2 * std::numbers::pi;

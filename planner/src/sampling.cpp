@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <type_traits>
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/polynomial.hpp"
@@ -23,6 +24,13 @@ constexpr double kMinSpeed = 1e-3;
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidInput("sampling: " + message);
+}
+
+/// Lazy variant for loops: the message is only built on failure.
+template <class F>
+  requires std::is_invocable_r_v<std::string, F>
+void require(bool ok, F&& message) {
+  if (!ok) throw InvalidInput("sampling: " + message());
 }
 
 std::string str(double v) {
@@ -106,15 +114,13 @@ Longitudinal longitudinal(const kernels::FrenetState& x0, LongitudinalMode mode,
   return l;
 }
 
-std::size_t begin_group(soa::TrajectoryBatch& b, std::size_t lanes, const Longitudinal& lon, double t1,
-                        bool arc_mode, double s0) {
-  const std::size_t g = b.add_group(lanes);
+void set_group(soa::TrajectoryBatch& b, std::size_t g, const Longitudinal& lon, double t1, bool arc_mode,
+               double s0) {
   b.group_t1[g] = t1;
   for (int k = 0; k < 6; ++k) b.group_lon[k][g] = lon.c[k];
   b.group_s1[g] = lon.s1, b.group_v1[g] = lon.v1, b.group_a1[g] = lon.a1;
   b.group_mode[g] = static_cast<std::uint8_t>(arc_mode ? soa::LateralMode::arc_length : soa::LateralMode::time);
   b.group_u1[g] = arc_mode ? lon.s1 - s0 : t1;
-  return g;
 }
 
 void set_lateral(soa::TrajectoryBatch& b, std::size_t slot, const Coefficients<double>& c, double d1, double d1_u,
@@ -182,17 +188,17 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
                                std::to_string(grid.lon.size()) + ", d1: " + std::to_string(grid.d1.size()) + ")");
   for (double t : grid.t1)
     require(std::isfinite(t) && t > 0.0 && t <= st.horizon + 1e-9,
-            "t1 must be in (0, T = " + str(st.horizon) + "], got " + str(t));
+            [&] { return "t1 must be in (0, T = " + str(st.horizon) + "], got " + str(t); });
   for (double v : grid.lon) require(std::isfinite(v), "longitudinal sample is not finite");
   for (double d : grid.d1) require(std::isfinite(d), "lateral sample is not finite");
   if (grid.mode == LongitudinalMode::velocity)
-    for (double v : grid.lon) require(v >= 0.0, "end velocity must be >= 0, got " + str(v));
+    for (double v : grid.lon) require(v >= 0.0, [&] { return "end velocity must be >= 0, got " + str(v); });
 
   const bool arc_mode = x0.s_dot < st.low_velocity_threshold;
   const std::size_t nd = grid.d1.size();
-  b.clear();
   b.s0 = x0.s;
-  b.reserve(grid.t1.size() * grid.lon.size(), grid.t1.size() * grid.lon.size() * soa::pad_to_lanes(nd));
+  const std::vector<std::uint32_t> layout(grid.t1.size() * grid.lon.size(), static_cast<std::uint32_t>(nd));
+  b.assign_layout(layout);
   std::vector<Coefficients<double>> lat_by_d(nd);
   std::uint32_t k = 0;
   for (std::size_t it = 0; it < grid.t1.size(); ++it) {
@@ -203,7 +209,8 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
       const Longitudinal lon = grid.mode == LongitudinalMode::velocity
                                    ? longitudinal(x0, grid.mode, t1, 0.0, grid.lon[il], 0.0)
                                    : longitudinal(x0, grid.mode, t1, grid.lon[il], grid.end_velocity, 0.0);
-      const std::size_t g = begin_group(b, nd, lon, t1, arc_mode, x0.s);
+      const std::size_t g = it * grid.lon.size() + il;
+      set_group(b, g, lon, t1, arc_mode, x0.s);
       b.group_time_index[g] = static_cast<std::uint32_t>(it);
       b.group_lon_index[g] = static_cast<std::uint32_t>(il);
       const std::size_t begin = b.group_slot_begin[g];
@@ -231,24 +238,27 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
   std::vector<std::vector<std::uint32_t>> members;
   for (std::size_t i = 0; i < ends.size(); ++i) {
     const EndState& e = ends[i];
-    const std::string where = "end state " + std::to_string(i) + ": ";
+    const auto where = [i] { return "end state " + std::to_string(i) + ": "; };
     require(std::isfinite(e.t1) && e.t1 > 0.0 && e.t1 <= st.horizon + 1e-9,
-            where + "t1 must be in (0, T = " + str(st.horizon) + "], got " + str(e.t1));
+            [&] { return where() + "t1 must be in (0, T = " + str(st.horizon) + "], got " + str(e.t1); });
     require(std::isfinite(e.s1) && std::isfinite(e.v1) && std::isfinite(e.a1) && std::isfinite(e.d1) &&
                 std::isfinite(e.d1_dot) && std::isfinite(e.d1_ddot),
-            where + "a value is not finite");
+            [&] { return where() + "a value is not finite"; });
     const Key key{e.t1, static_cast<int>(e.mode), e.mode == LongitudinalMode::position ? e.s1 : 0.0, e.v1, e.a1};
     auto [it, inserted] = group_of.try_emplace(key, members.size());
     if (inserted) members.emplace_back();
     members[it->second].push_back(static_cast<std::uint32_t>(i));
   }
   const bool arc_mode = x0.s_dot < st.low_velocity_threshold;
-  b.clear();
   b.s0 = x0.s;
-  for (const auto& m : members) {
+  std::vector<std::uint32_t> layout;
+  for (const auto& m : members) layout.push_back(static_cast<std::uint32_t>(m.size()));
+  b.assign_layout(layout);
+  for (std::size_t g = 0; g < members.size(); ++g) {
+    const auto& m = members[g];
     const EndState& e0 = ends[m.front()];
     const Longitudinal lon = longitudinal(x0, e0.mode, e0.t1, e0.s1, e0.v1, e0.a1);
-    const std::size_t g = begin_group(b, m.size(), lon, e0.t1, arc_mode, x0.s);
+    set_group(b, g, lon, e0.t1, arc_mode, x0.s);
     b.group_time_index[g] = b.group_lon_index[g] = static_cast<std::uint32_t>(g);
     const std::size_t begin = b.group_slot_begin[g];
     for (std::size_t j = 0; j < m.size(); ++j) {
@@ -288,8 +298,10 @@ std::vector<EndState> parse_sampling_matrix(std::string_view text, kernels::Fren
       } catch (const std::exception&) {
         used = 0;
       }
-      require(used == tok.size(), "sampling matrix line " + std::to_string(line_no) + ": '" + tok + "' is not a number");
-      require(std::isfinite(x), "sampling matrix line " + std::to_string(line_no) + ": value is not finite");
+      require(used == tok.size(),
+              [&] { return "sampling matrix line " + std::to_string(line_no) + ": '" + tok + "' is not a number"; });
+      require(std::isfinite(x),
+              [&] { return "sampling matrix line " + std::to_string(line_no) + ": value is not finite"; });
       v.push_back(x);
     }
     if (v.empty()) continue;

@@ -1,5 +1,7 @@
 #include "fastfrenet/soa/trajectory_batch.hpp"
 
+#include <algorithm>
+
 namespace fastfrenet::soa {
 namespace {
 
@@ -36,19 +38,22 @@ void TrajectoryBatch::reserve(std::size_t groups, std::size_t slots) {
   for_each_slot_column(*this, [slots](auto& c) { c.reserve(slots); });
 }
 
-std::size_t TrajectoryBatch::add_group(std::size_t count) {
-  const std::size_t g = group_size();
-  const std::size_t begin = slot_size();
-  for_each_group_column(*this, [](auto& c) { c.emplace_back(); });
-  group_slot_begin[g] = static_cast<std::uint32_t>(begin);
-  group_count[g] = static_cast<std::uint32_t>(count);
-  const std::size_t end = begin + pad_to_lanes(count);
-  for_each_slot_column(*this, [end](auto& c) { c.resize(end); });
-  for (std::size_t s = begin; s < end; ++s) {
-    slot_group[s] = static_cast<std::uint32_t>(g);
-    slot_trajectory[s] = kPaddingSlot;
+void TrajectoryBatch::assign_layout(std::span<const std::uint32_t> lanes_per_group) {
+  const std::size_t groups = lanes_per_group.size();
+  std::size_t slots = 0;
+  for (std::uint32_t n : lanes_per_group) slots += pad_to_lanes(n);
+  for_each_group_column(*this, [groups](auto& c) { c.resize(groups); });
+  for_each_slot_column(*this, [slots](auto& c) { c.resize(slots); });
+  std::size_t begin = 0;
+  for (std::size_t g = 0; g < groups; ++g) {
+    group_slot_begin[g] = static_cast<std::uint32_t>(begin);
+    group_count[g] = lanes_per_group[g];
+    const std::size_t end = begin + pad_to_lanes(lanes_per_group[g]);
+    for (std::size_t s = begin; s < end; ++s) slot_group[s] = static_cast<std::uint32_t>(g);
+    begin = end;
   }
-  return g;
+  std::fill(slot_trajectory.begin(), slot_trajectory.end(), kPaddingSlot);
+  trajectory_count = 0;
 }
 
 std::size_t TrajectoryBatch::bytes() const noexcept {

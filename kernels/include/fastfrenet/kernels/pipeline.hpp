@@ -3,16 +3,20 @@
 /// The fused kernel over one group of a TrajectoryBatch: lateral polynomials, Werling transform, feasibility checks
 /// and cost terms for every lane (lateral variant) and every point, without per-point storage.
 ///
-/// Work split (docs/architecture.md): everything that depends only on the group (the longitudinal profile s(t)
-/// and the reference path at s(t)) is computed once per point in double and broadcast; lanes run across the
-/// lateral variants, so the lane loop has no gathers. Violations are kept as the running minimum of the violating
-/// point index per check, costs as per-lane accumulators; only per-trajectory values are written.
+/// Work split (docs/architecture.md): everything that depends only on the group is computed once per point in
+/// double and broadcast: the longitudinal profile s(t), the reference path at s(t), and the lateral polynomial's
+/// part that comes from the shared initial state (c0 + c1 u + c2 u^2) together with the powers of u. Lanes run
+/// across the lateral variants and carry only c3..c5, so the lane loop has no gathers and few live registers.
+/// Violations are running minima of the violating point index, costs per-lane accumulators; only per-trajectory
+/// values are written.
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
+#include "fastfrenet/kernels/costs.hpp"
+#include "fastfrenet/kernels/feasibility.hpp"
 #include "fastfrenet/kernels/frenet_to_cartesian.hpp"
 #include "fastfrenet/kernels/lanes.hpp"
 #include "fastfrenet/kernels/path_lookup.hpp"
@@ -32,13 +36,20 @@ inline constexpr double kMinArcLength = 1e-6;
 /// Per-point values shared by all lanes of a group (computed in double, stored in the lane precision).
 template <class T>
 struct GroupTable {
+  // Longitudinal profile and reference path.
   alignas(64) T s_dot[kMaxPoints];
   alignas(64) T s_ddot[kMaxPoints];
   alignas(64) T inv_s_dot[kMaxPoints];
   alignas(64) T inv_s_dot2[kMaxPoints];
-  alignas(64) T u[kMaxPoints];  ///< lateral polynomial variable: t, or s - s0
   alignas(64) T kappa_r[kMaxPoints];
   alignas(64) T dkappa_r[kMaxPoints];
+  alignas(64) T weight[kMaxPoints];  ///< trapezoid weights
+  // Lateral polynomial d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 and its first two derivatives in u:
+  // base = c0 + c1 u + c2 u^2 comes from the initial state and is shared by the lanes.
+  alignas(64) T base[kMaxPoints], base_u[kMaxPoints], base_uu[kMaxPoints];
+  alignas(64) T p3[kMaxPoints], p4[kMaxPoints], p5[kMaxPoints];  // u^3, u^4, u^5
+  alignas(64) T q3[kMaxPoints], q4[kMaxPoints], q5[kMaxPoints];  // 3u^2, 4u^3, 5u^4
+  alignas(64) T r3[kMaxPoints], r4[kMaxPoints], r5[kMaxPoints];  // 6u, 12u^2, 20u^3
   // Only with a PointSink:
   alignas(64) double s[kMaxPoints];
   alignas(64) double x_r[kMaxPoints];
@@ -50,13 +61,13 @@ struct GroupTable {
 
 /// Group scalars derived while filling the table.
 struct GroupShape {
-  std::size_t n_poly;       ///< points [0, n_poly) are on the polynomials (t < t1)
-  bool exact_end;           ///< point n_poly lies on t1: it takes the exact end state
-  std::size_t check_last;   ///< last point the kinematic checks look at
-  std::size_t path_bad;     ///< first point whose s is off the reference path (points if none)
+  std::size_t n_poly;      ///< points [0, n_poly) are on the polynomials (t < t1)
+  bool exact_end;          ///< point n_poly lies on t1: it takes the exact end state
+  std::size_t check_last;  ///< last point the kinematic checks look at
+  std::size_t path_bad;    ///< first point whose s is off the reference path (points if none)
   bool arc_mode;
   double u1;
-  double lon_jerk;          ///< int_0^t1 s'''^2 dt
+  double lon_jerk;  ///< integral of the squared longitudinal jerk over [0, t1]
 };
 
 template <class T>
@@ -67,6 +78,8 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
   const double t1 = b.group_t1[g];
   Coefficients<double> lon;
   for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
+  const std::size_t first_slot = b.group_slot_begin[g];
+  const double c0 = b.lat[0][first_slot], c1 = b.lat[1][first_slot], c2 = b.lat[2][first_slot];
   GroupShape shape{};
   shape.arc_mode = b.group_mode[g] == static_cast<std::uint8_t>(soa::LateralMode::arc_length);
   shape.u1 = b.group_u1[g];
@@ -98,19 +111,28 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
     }
     const ReferenceSample ref = sample_reference(path, s, with_pose);
     if (!ref.in_range && shape.path_bad == n) shape.path_bad = i;
-    double u = t;
-    if (shape.arc_mode) {
-      u = s - b.s0;
-      u = u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u);
-    }
     const double inv_sd = sd > kMinSpeedForArcDerivatives ? 1.0 / sd : 0.0;
     tab.s_dot[i] = static_cast<T>(sd);
     tab.s_ddot[i] = static_cast<T>(sdd);
     tab.inv_s_dot[i] = static_cast<T>(inv_sd);
     tab.inv_s_dot2[i] = static_cast<T>(inv_sd * inv_sd);
-    tab.u[i] = static_cast<T>(u);
     tab.kappa_r[i] = static_cast<T>(ref.kappa);
     tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
+    tab.weight[i] = static_cast<T>(i == 0 || i == n - 1 ? 0.5 * dt : dt);
+    if (i < shape.n_poly) {
+      double u = t;
+      if (shape.arc_mode) {
+        u = s - b.s0;
+        u = u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u);
+      }
+      const double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+      tab.base[i] = static_cast<T>(c0 + u * (c1 + u * c2));
+      tab.base_u[i] = static_cast<T>(c1 + 2.0 * c2 * u);
+      tab.base_uu[i] = static_cast<T>(2.0 * c2);
+      tab.p3[i] = static_cast<T>(u3), tab.p4[i] = static_cast<T>(u4), tab.p5[i] = static_cast<T>(u5);
+      tab.q3[i] = static_cast<T>(3.0 * u2), tab.q4[i] = static_cast<T>(4.0 * u3), tab.q5[i] = static_cast<T>(5.0 * u4);
+      tab.r3[i] = static_cast<T>(6.0 * u), tab.r4[i] = static_cast<T>(12.0 * u2), tab.r5[i] = static_cast<T>(20.0 * u3);
+    }
     if (with_pose) {
       tab.s[i] = s;
       tab.x_r[i] = ref.x;
@@ -143,170 +165,162 @@ inline bool sink_wants(const PointSink* sink, std::size_t base) {
   return false;
 }
 
-/// The fused kernel for the slots of group g, lane_width<L> lateral variants at a time.
+/// Keeps every per-point quantity of one vector of lanes at point i (the slow path of evaluate_states).
+template <class L>
+inline void sink_point(const PointSink& sink, std::size_t base, const GroupTable<lane_value_t<L>>& tab,
+                       std::size_t i, double dt, L d, L d_s, L d_t, L d_tt, const CartesianMotion<L>& m,
+                       L prev_kappa) {
+  using T = lane_value_t<L>;
+  using Q = soa::PointQuantity;
+  const L sin_r = broadcast<L>(static_cast<T>(tab.sin_r[i])), cos_r = broadcast<L>(static_cast<T>(tab.cos_r[i]));
+  sink_lanes(sink, base, Q::s, i, broadcast<L>(static_cast<T>(tab.s[i])));
+  sink_lanes(sink, base, Q::s_dot, i, broadcast<L>(tab.s_dot[i]));
+  sink_lanes(sink, base, Q::s_ddot, i, broadcast<L>(tab.s_ddot[i]));
+  sink_lanes(sink, base, Q::d, i, d);
+  sink_lanes(sink, base, Q::d_dot, i, d_t);
+  sink_lanes(sink, base, Q::d_ddot, i, d_tt);
+  sink_lanes(sink, base, Q::x, i, fmadd(-d, sin_r, broadcast<L>(static_cast<T>(tab.x_r[i]))));
+  sink_lanes(sink, base, Q::y, i, fmadd(d, cos_r, broadcast<L>(static_cast<T>(tab.y_r[i]))));
+  sink_lanes(sink, base, Q::heading, i, atan2(d_s, m.one_krd) + broadcast<L>(static_cast<T>(tab.theta_r[i])));
+  sink_lanes(sink, base, Q::curvature, i, m.kappa);
+  // Curvature rate: backward difference (point 0 gets point 1's value after the loop).
+  sink_lanes(sink, base, Q::curvature_rate, i, (m.kappa - prev_kappa) * broadcast<L>(static_cast<T>(1.0 / dt)));
+  sink_lanes(sink, base, Q::velocity, i, m.v);
+  sink_lanes(sink, base, Q::acceleration, i, m.a);
+  sink_lanes(sink, base, Q::yaw_rate, i, m.v * m.kappa);
+}
+
+/// The fused kernel for the slots of group g, lane_width<L> lateral variants at a time. Writes per-slot results
+/// for all lanes of each vector (padding lanes lie inside the group's padded slots and are never reported).
 template <class L>
 inline void evaluate_group(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
                            const EvaluationSettings& st, const PointSink* sink, GroupTable<lane_value_t<L>>& tab) {
   using T = lane_value_t<L>;
-  using M = lane_mask_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
   const GroupShape shape = fill_group_table(b, g, path, st, sink != nullptr, tab);
-
-  const T dt = static_cast<T>(st.grid.dt);
-  const L a_max = broadcast<L>(static_cast<T>(st.limits.a_max));
-  const L v_switch = broadcast<L>(static_cast<T>(st.limits.v_switch));
-  const L a_max_v_switch = broadcast<L>(static_cast<T>(st.limits.a_max * st.limits.v_switch));
-  const L kappa_max = broadcast<L>(static_cast<T>(st.limits.kappa_max));
-  const L dkappa_step_max = broadcast<L>(static_cast<T>(st.limits.kappa_dot_max * st.grid.dt));
-  const L v_des = broadcast<L>(static_cast<T>(st.weights.desired_velocity));
   const L zero = broadcast<L>(T(0));
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
+  const double dt = st.grid.dt;
 
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + b.group_count[g];
   for (std::size_t base = begin; base < end; base += W) {
-    Coefficients<L> c;
-    for (int k = 0; k < 6; ++k) c[k] = load_from_double<L>(b.lat[k] + base);
+    const L c3 = load_from_double<L>(b.lat[3] + base);
+    const L c4 = load_from_double<L>(b.lat[4] + base);
+    const L c5 = load_from_double<L>(b.lat[5] + base);
     const L end_d = load_from_double<L>(b.lat_d1 + base);
-    const L end_du = load_from_double<L>(b.lat_d1_u + base);
-    const L end_duu = load_from_double<L>(b.lat_d1_uu + base);
     const bool keep = sink_wants<L>(sink, base);
 
-    // Running first-violation index per check (n = none).
-    L first_validity = broadcast<L>(static_cast<T>(shape.path_bad));
-    if (shape.arc_mode && shape.u1 < kMinArcLength) {  // no arc length to move sideways on
-      first_validity = select(abs(end_d - c[0]) > zero, zero, first_validity);
-    }
-    L first_acc = none, first_kappa = none, first_dkappa = none, first_yaw = none;
-    L j_acc = zero, j_jerk = zero, j_dist = zero, j_vel = zero, j_lat_fd = zero;
-    L prev_kappa = zero, prev_a = zero, prev_d_tt = zero, v = zero;
+    L validity = broadcast<L>(static_cast<T>(shape.path_bad));
+    if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
+      validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat[0][begin]))) > zero, zero, validity);
+    KinematicChecker<L> checks(st.limits, dt, n);
+    CostAccumulator<L> costs(st.weights.desired_velocity);
+    L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
 
-    for (std::size_t i = 0; i < n; ++i) {
-      L d, du, duu;
-      if (i < shape.n_poly) {
-        const PolyValue<L> p = evaluate_polynomial(c, broadcast<L>(tab.u[i]));
-        d = p.p, du = p.dp, duu = p.ddp;
-      } else if (i == shape.n_poly && shape.exact_end) {
-        d = end_d, du = end_du, duu = end_duu;
-      } else {
-        d = end_d, du = zero, duu = zero;
-      }
+    // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
+    auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
       const L sd = broadcast<L>(tab.s_dot[i]);
       const L sdd = broadcast<L>(tab.s_ddot[i]);
-      L d_s, d_ss, d_t, d_tt;
-      if (!shape.arc_mode) {
+      const L kr = broadcast<L>(tab.kappa_r[i]);
+      const L dkr = broadcast<L>(tab.dkappa_r[i]);
+      L d_s = zero, d_t = zero, d_tt = zero;
+      CartesianMotion<L> m;
+      if (parallel) {
+        m = frenet_to_cartesian_parallel(d, kr, dkr, sd, sdd);
+      } else if (!shape.arc_mode) {  // d(t): d_s = d_t / s_dot, d_ss = (d_tt - d_s s_ddot) / s_dot^2
         d_t = du, d_tt = duu;
         d_s = du * broadcast<L>(tab.inv_s_dot[i]);
-        d_ss = fmadd(-d_s, sdd, duu) * broadcast<L>(tab.inv_s_dot2[i]);
-      } else {
-        d_s = du, d_ss = duu;
+        const L d_ss = fmadd(-d_s, sdd, duu) * broadcast<L>(tab.inv_s_dot2[i]);
+        m = frenet_to_cartesian(d, d_s, d_ss, kr, dkr, sd, sdd);
+      } else {  // d(sigma): d_t = d_s s_dot, d_tt = d_ss s_dot^2 + d_s s_ddot
+        d_s = du;
         d_t = du * sd;
         d_tt = fmadd(duu, sd * sd, du * sdd);
+        m = frenet_to_cartesian(d, du, duu, kr, dkr, sd, sdd);
       }
-      const CartesianMotion<L> m =
-          frenet_to_cartesian(d, d_s, d_ss, broadcast<L>(tab.kappa_r[i]), broadcast<L>(tab.dkappa_r[i]), sd, sdd);
-      v = m.v;
-      const L idx = broadcast<L>(static_cast<T>(i));
-      first_validity = min(first_validity, select(m.one_krd <= min_one_krd, idx, none));
-      if (i <= shape.check_last) {
-        const M over_switch = m.v > v_switch;
-        const M acc_bad = (m.a < -a_max) | (over_switch & (m.a * m.v > a_max_v_switch)) |
-                          ((!over_switch) & (m.a > a_max));
-        first_acc = min(first_acc, select(acc_bad, idx, none));
-        first_kappa = min(first_kappa, select(abs(m.kappa) > kappa_max, idx, none));
-        first_yaw = min(first_yaw, select(abs(m.v * m.kappa) > kappa_max * m.v, idx, none));
-        if (i > 0) first_dkappa = min(first_dkappa, select(abs(m.kappa - prev_kappa) > dkappa_step_max, idx, none));
+      validity = min(validity, select(m.one_krd <= min_one_krd, broadcast<L>(static_cast<T>(i)), none));
+      if (i <= shape.check_last) checks.update(i, m.kappa, prev_kappa, m.v, m.a);
+      costs.add(tab.weight[i], d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
+      if (shape.arc_mode) {
+        if (i > 0) costs.add_lateral_jerk(d_tt - prev_d_tt);
+        prev_d_tt = d_tt;
       }
-      const T w = (i == 0 || i == n - 1) ? T(0.5) * dt : dt;  // trapezoid weights
-      const L wl = broadcast<L>(w);
-      j_acc = fmadd(wl * m.a, m.a, j_acc);
-      j_dist = fmadd(wl * d, d, j_dist);
-      j_vel = fmadd(wl, abs(m.v - v_des), j_vel);
-      if (i > 0) {
-        const L da = m.a - prev_a;
-        j_jerk = fmadd(da, da, j_jerk);
-        const L dtt = d_tt - prev_d_tt;
-        j_lat_fd = fmadd(dtt, dtt, j_lat_fd);
-      }
-      if (keep) {
-        using Q = soa::PointQuantity;
-        const L sin_r = broadcast<L>(static_cast<T>(tab.sin_r[i])), cos_r = broadcast<L>(static_cast<T>(tab.cos_r[i]));
-        sink_lanes(*sink, base, Q::s, i, broadcast<L>(static_cast<T>(tab.s[i])));
-        sink_lanes(*sink, base, Q::s_dot, i, sd);
-        sink_lanes(*sink, base, Q::s_ddot, i, sdd);
-        sink_lanes(*sink, base, Q::d, i, d);
-        sink_lanes(*sink, base, Q::d_dot, i, d_t);
-        sink_lanes(*sink, base, Q::d_ddot, i, d_tt);
-        sink_lanes(*sink, base, Q::x, i, fmadd(-d, sin_r, broadcast<L>(static_cast<T>(tab.x_r[i]))));
-        sink_lanes(*sink, base, Q::y, i, fmadd(d, cos_r, broadcast<L>(static_cast<T>(tab.y_r[i]))));
-        sink_lanes(*sink, base, Q::heading, i,
-                   atan2(d_s, m.one_krd) + broadcast<L>(static_cast<T>(tab.theta_r[i])));
-        sink_lanes(*sink, base, Q::curvature, i, m.kappa);
-        sink_lanes(*sink, base, Q::curvature_rate, i, i > 0 ? (m.kappa - prev_kappa) / broadcast<L>(dt) : zero);
-        sink_lanes(*sink, base, Q::velocity, i, m.v);
-        sink_lanes(*sink, base, Q::acceleration, i, m.a);
-        sink_lanes(*sink, base, Q::yaw_rate, i, m.v * m.kappa);
-      }
-      prev_kappa = m.kappa, prev_a = m.a, prev_d_tt = d_tt;
+      if (keep) sink_point(*sink, base, tab, i, dt, d, d_s, d_t, d_tt, m, i > 0 ? prev_kappa : m.kappa);
+      prev_kappa = m.kappa;
+      prev_a = m.a;
+    };
+    for (std::size_t i = 0; i < shape.n_poly; ++i) {
+      const L d = fmadd(c5, broadcast<L>(tab.p5[i]),
+                        fmadd(c4, broadcast<L>(tab.p4[i]), fmadd(c3, broadcast<L>(tab.p3[i]), broadcast<L>(tab.base[i]))));
+      const L du = fmadd(c5, broadcast<L>(tab.q5[i]),
+                         fmadd(c4, broadcast<L>(tab.q4[i]), fmadd(c3, broadcast<L>(tab.q3[i]), broadcast<L>(tab.base_u[i]))));
+      const L duu = fmadd(c5, broadcast<L>(tab.r5[i]),
+                          fmadd(c4, broadcast<L>(tab.r4[i]), fmadd(c3, broadcast<L>(tab.r3[i]), broadcast<L>(tab.base_uu[i]))));
+      point(i, d, du, duu, false);
     }
+    std::size_t i = shape.n_poly;
+    if (shape.exact_end && i < n) {  // the exact end state at t1
+      point(i, end_d, load_from_double<L>(b.lat_d1_u + base), load_from_double<L>(b.lat_d1_uu + base), false);
+      ++i;
+    }
+    for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
 
-    // Per-trajectory results.
-    const L inv_dt = broadcast<L>(T(1) / dt);
-    const L dv_end = v - v_des;
-    const L lat_jerk = shape.arc_mode ? j_lat_fd * inv_dt : squared_jerk_integral(c, broadcast<L>(static_cast<T>(shape.u1)));
-    alignas(64) T out_first[soa::kNumChecks][W];
-    alignas(64) T out_cost[soa::kNumKernelCostTerms][W];
-    store(first_validity, out_first[0]);
-    store(first_acc, out_first[1]);
-    store(first_kappa, out_first[2]);
-    store(first_dkappa, out_first[3]);
-    store(first_yaw, out_first[4]);
-    store(j_acc, out_cost[0]);
-    store(j_jerk * inv_dt, out_cost[1]);
-    store(lat_jerk, out_cost[2]);
-    store(broadcast<L>(static_cast<T>(shape.lon_jerk)), out_cost[3]);
-    store(fmadd(dv_end, dv_end, j_vel), out_cost[4]);
-    store(j_dist, out_cost[5]);
-    const std::size_t lanes = end - base < W ? end - base : W;
-    for (std::size_t j = 0; j < lanes; ++j) {
-      const std::size_t slot = base + j;
-      bool ok = true;
-      for (std::size_t k = 0; k < soa::kNumChecks; ++k) {
-        const auto f = static_cast<std::size_t>(out_first[k][j]);
-        const bool violated = f < n;
-        b.first_violation[k][slot] = violated ? static_cast<std::int16_t>(f) : soa::kNoViolation;
-        ok = ok && !violated;
-      }
-      b.feasible[slot] = ok ? 1 : 0;
-      double total = 0.0;
-      for (std::size_t k = 0; k < soa::kNumCostTerms; ++k) {
-        if (k < soa::kNumKernelCostTerms) b.cost[k][slot] = static_cast<double>(out_cost[k][j]);
-        total += st.weights.weight[k] * b.cost[k][slot];
-      }
-      if (!std::isfinite(total) && ok) {  // NaN/Inf states cannot be judged: never report them feasible
-        b.first_violation[static_cast<std::size_t>(soa::Check::frenet_validity)][slot] = 0;
-        b.feasible[slot] = 0;
-      }
-      b.total_cost[slot] = total;
+    // Per-trajectory results. Obstacle terms are 0 here: the obstacle stage adds them.
+    const SampledCosts<L> sc = costs.finish(dt);
+    const Coefficients<L> lat_c{zero, zero, zero, c3, c4, c5};
+    const L lat_jerk =
+        shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
+    const L terms[soa::kNumKernelCostTerms] = {sc.acceleration,    sc.jerk,           lat_jerk,
+                                               broadcast<L>(static_cast<T>(shape.lon_jerk)),
+                                               sc.velocity_offset, sc.distance};
+    L total = zero;
+    for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k)
+      total = fmadd(broadcast<L>(static_cast<T>(st.weights.weight[k])), terms[k], total);
+    // NaN/Inf states cannot be judged: never report them feasible.
+    validity = select(abs(total) < broadcast<L>(std::numeric_limits<T>::infinity()), validity, zero);
+
+    const L firsts[soa::kNumChecks] = {validity, checks.acceleration, checks.curvature, checks.curvature_rate,
+                                       checks.yaw_rate};
+    L worst = none;
+    for (const L& f : firsts) worst = min(worst, f);
+    alignas(64) T tmp[W];
+    for (std::size_t k = 0; k < soa::kNumChecks; ++k) {
+      store(firsts[k], tmp);
+      std::int16_t* out = b.first_violation[k] + base;
+      for (std::size_t j = 0; j < W; ++j)
+        out[j] = tmp[j] < static_cast<T>(n) ? static_cast<std::int16_t>(tmp[j]) : soa::kNoViolation;
     }
-    if (keep && n > 1) {  // the curvature rate at point 0 is the forward difference (same as point 1)
-      for (std::size_t j = 0; j < lanes; ++j) {
+    store(worst, tmp);
+    for (std::size_t j = 0; j < W; ++j) b.feasible[base + j] = tmp[j] < static_cast<T>(n) ? 0 : 1;
+    for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k) {
+      store(terms[k], tmp);
+      for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<double>(tmp[j]);
+    }
+    for (std::size_t k = soa::kNumKernelCostTerms; k < soa::kNumCostTerms; ++k)
+      for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = 0.0;
+    store(total, tmp);
+    for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);
+
+    if (keep && n > 1) {  // curvature rate at point 0: the forward difference, i.e. point 1's value
+      for (std::size_t j = 0; j < W; ++j) {
         const std::int32_t row = sink->row_of_slot[base + j];
         if (row < 0) continue;
         auto& ps = *sink->states;
-        ps.value(soa::PointQuantity::curvature_rate, row, 0) = ps.value(soa::PointQuantity::curvature_rate, row, 1);
+        const auto r = static_cast<std::size_t>(row);
+        ps.value(soa::PointQuantity::curvature_rate, r, 0) = ps.value(soa::PointQuantity::curvature_rate, r, 1);
       }
     }
   }
 }
 
-/// Evaluates groups [g0, g1) with lane type L.
+/// Evaluates groups [g0, g1) with lane type L. The per-group table lives on the stack: no allocation per call.
 template <class L>
 inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                             const PointSink* sink, std::size_t g0, std::size_t g1) {
-  GroupTable<lane_value_t<L>> tab;  // on the stack: no allocation per call
+  GroupTable<lane_value_t<L>> tab;
   for (std::size_t g = g0; g < g1; ++g) evaluate_group<L>(b, g, path, st, sink, tab);
 }
 

@@ -18,3 +18,11 @@
 #else
 #define FASTFRENET_HD
 #endif
+
+/// Forces inlining of the small lane-generic helpers and of the per-point lambda of the fused kernel (GCC would
+/// otherwise call it out of line and pass the SIMD registers through memory).
+#if defined(__GNUC__)
+#define FASTFRENET_INLINE __attribute__((always_inline))
+#else
+#define FASTFRENET_INLINE
+#endif

@@ -61,8 +61,8 @@ struct TimeGrid {
   double horizon() const noexcept { return dt * static_cast<double>(points - 1); }
 };
 
-/// Largest number of points per trajectory a kernel accepts (per-group tables live on the stack).
-inline constexpr std::size_t kMaxPoints = 512;
+/// Largest number of points per trajectory a kernel accepts (per-group scratch lives on the stack): 25.5 s at 0.1 s.
+inline constexpr std::size_t kMaxPoints = 256;
 
 struct EvaluationSettings {
   TimeGrid grid;

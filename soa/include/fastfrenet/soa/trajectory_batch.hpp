@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include "fastfrenet/soa/aligned_column.hpp"
 #include "fastfrenet/soa/schema.hpp"
@@ -66,8 +67,10 @@ struct TrajectoryBatch {
   void clear();
   /// Reserves capacity for `groups` groups and `slots` slots.
   void reserve(std::size_t groups, std::size_t slots);
-  /// Appends a group with `count` lateral variants; returns its index. Its slots are [group_slot_begin, +pad).
-  std::size_t add_group(std::size_t count);
+  /// Sets the layout in one step: group g gets lanes_per_group[g] lateral variants, padded to kLanePadding.
+  /// Columns are resized, not cleared, so a batch reused with the same layout touches no memory here.
+  /// Slots are marked as padding until the sampler assigns slot_trajectory.
+  void assign_layout(std::span<const std::uint32_t> lanes_per_group);
   /// Bytes held by the columns (capacity), for memory accounting.
   std::size_t bytes() const noexcept;
 };

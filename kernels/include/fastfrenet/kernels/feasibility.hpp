@@ -1,0 +1,44 @@
+#pragma once
+/// \file
+/// Kinematic feasibility checks, point by point (lane-generic). Each check keeps the first violating point index
+/// as a running minimum (n = the number of points means "none"), so nothing per point is stored.
+
+#include <cstddef>
+
+#include "fastfrenet/kernels/lanes.hpp"
+#include "fastfrenet/kernels/types.hpp"
+
+namespace fastfrenet::kernels::FASTFRENET_TARGET {
+
+template <class L>
+struct KinematicChecker {
+  using T = lane_value_t<L>;
+  L neg_a_max, v_switch, a_max_v_switch, kappa_max, dkappa_step_max, none;
+  L acceleration, curvature, curvature_rate, yaw_rate;  ///< first violating point index, or n
+
+  FASTFRENET_HD KinematicChecker(const KinematicLimits& lim, double dt, std::size_t n)
+      : neg_a_max(broadcast<L>(static_cast<T>(-lim.a_max))),
+        v_switch(broadcast<L>(static_cast<T>(lim.v_switch))),
+        a_max_v_switch(broadcast<L>(static_cast<T>(lim.a_max * lim.v_switch))),
+        kappa_max(broadcast<L>(static_cast<T>(lim.kappa_max))),
+        dkappa_step_max(broadcast<L>(static_cast<T>(lim.kappa_dot_max * dt))),
+        none(broadcast<L>(static_cast<T>(n))),
+        acceleration(none), curvature(none), curvature_rate(none), yaw_rate(none) {}
+
+  /// Checks point i with curvature kappa, speed v, acceleration a; prev_kappa is the curvature at point i - 1.
+  ///  - acceleration: -a_max <= a <= a_permissible(v) (a_max v_switch / v above v_switch, else a_max), written
+  ///    without division as a max(v, v_switch) <= a_max v_switch;
+  ///  - curvature: |kappa| <= kappa_max;
+  ///  - curvature rate: |kappa_i - kappa_{i-1}| / dt <= kappa_dot_max (backward difference, from point 1);
+  ///  - yaw rate: |v kappa| <= kappa_max v (the yaw rate of a path point is exactly v kappa).
+  FASTFRENET_HD void update(std::size_t i, L kappa, L prev_kappa, L v, L a) {
+    const L idx = broadcast<L>(static_cast<T>(i));
+    const auto acc_bad = (a < neg_a_max) | (a * max(v, v_switch) > a_max_v_switch);
+    acceleration = min(acceleration, select(acc_bad, idx, none));
+    curvature = min(curvature, select(abs(kappa) > kappa_max, idx, none));
+    yaw_rate = min(yaw_rate, select(abs(v * kappa) > kappa_max * v, idx, none));
+    if (i > 0) curvature_rate = min(curvature_rate, select(abs(kappa - prev_kappa) > dkappa_step_max, idx, none));
+  }
+};
+
+}  // namespace fastfrenet::kernels::FASTFRENET_TARGET

@@ -1,0 +1,163 @@
+// Every backend (scalar float, AVX2 and AVX-512 in float and double) and every thread count against the scalar
+// double reference, on the reference workload and on variants that exercise the other code paths.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/reference_workload.hpp"
+#include "test_support.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+struct Variant {
+  const char* name;
+  int level;
+  double v0, d0;
+  bool position_sampling;
+};
+
+ff::soa::TrajectoryBatch make_batch(const ff::planner::ReferenceWorkload& w, const Variant& v) {
+  ff::kernels::FrenetState x0 = w.state;
+  x0.s_dot = v.v0;
+  x0.d = v.d0;
+  const auto grid = v.position_sampling ? ff::planner::position_grid(v.level, x0, w.sampling, 5.0)
+                                        : ff::planner::reference_grid(v.level, x0, w.sampling);
+  ff::soa::TrajectoryBatch b;
+  ff::planner::fill_batch(grid, x0, w.sampling, b);
+  return b;
+}
+
+void expect_identical(const ff::soa::TrajectoryBatch& a, const ff::soa::TrajectoryBatch& b) {
+  for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k) EXPECT_TRUE(a.first_violation[k] == b.first_violation[k]);
+  for (std::size_t k = 0; k < ff::soa::kNumCostTerms; ++k) EXPECT_TRUE(a.cost[k] == b.cost[k]);
+  EXPECT_TRUE(a.total_cost == b.total_cost);
+  EXPECT_TRUE(a.feasible == b.feasible);
+}
+
+class BackendEquivalence : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
+  const auto w = ff::planner::reference_workload();
+  const Variant v = GetParam();
+  ff::soa::TrajectoryBatch ref = make_batch(w, v);
+  ff::kernels::evaluate(ref, w.path.view(), w.evaluation, ff::test::kReference);
+  std::size_t feasible = 0;
+  for (std::size_t s = 0; s < ref.slot_size(); ++s) feasible += !ref.is_padding(s) && ref.feasible[s];
+  ASSERT_GT(feasible, 0u) << "the workload should have feasible trajectories";
+  ASSERT_LT(feasible, ref.trajectory_count) << "and infeasible ones";
+  std::vector<std::uint32_t> ref_order;
+  ff::kernels::order_trajectories(ref, ref_order);
+
+  const ff::kernels::Executor two(2);
+  for (const auto& backend : ff::test::supported_backends()) {
+    const bool f32 = backend.precision == ff::kernels::Precision::float32;
+    SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                 std::string(ff::kernels::precision_name(backend.precision)));
+    ff::soa::TrajectoryBatch b = make_batch(w, v);
+    ff::kernels::evaluate(b, w.path.view(), w.evaluation, backend);
+    // Costs: relative agreement (double: rounding only; float: ~1e-4 of the larger of the value and 1).
+    const double tol = f32 ? 2e-3 : 1e-9;
+    std::size_t verdict_mismatches = 0;
+    for (std::size_t s = 0; s < b.slot_size(); ++s) {
+      if (b.is_padding(s)) continue;
+      for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k)
+        verdict_mismatches += b.first_violation[k][s] != ref.first_violation[k][s];
+      if (!ref.feasible[s] || !b.feasible[s]) continue;  // costs of infeasible ones may be wild (v ~ 0.001)
+      for (std::size_t k = 0; k < ff::soa::kNumCostTerms; ++k) {
+        const double r = ref.cost[k][s];
+        ASSERT_NEAR(b.cost[k][s], r, tol * std::max(1.0, std::abs(r)))
+            << "slot " << s << " term " << ff::soa::cost_term_name(static_cast<ff::soa::CostTerm>(k));
+      }
+    }
+    if (f32) {
+      // Float may flip a verdict only where the reference is within float rounding of a limit: rare.
+      EXPECT_LE(verdict_mismatches, ref.trajectory_count / 500) << verdict_mismatches << " verdict mismatches";
+    } else {
+      EXPECT_EQ(verdict_mismatches, 0u);
+    }
+    // The optimal trajectory (first of the order) is the same one, or as good within float tolerance.
+    std::vector<std::uint32_t> order;
+    ff::kernels::order_trajectories(b, order);
+    ASSERT_EQ(order.size(), ref_order.size());
+    // Same order of the feasible trajectories up to ties: position by position the reference costs agree.
+    const double order_tol = f32 ? 1e-3 : 1e-9;
+    for (std::size_t i = 0; i < feasible; ++i) {
+      ASSERT_EQ(ref.feasible[order[i]], 1) << "position " << i;
+      ASSERT_NEAR(ref.total_cost[order[i]], ref.total_cost[ref_order[i]],
+                  order_tol * std::max(1.0, ref.total_cost[ref_order[i]]))
+          << "position " << i;
+      if (f32) break;  // float: the optimal trajectory is as good; deeper positions may swap near-ties
+    }
+    // Two threads give bit-identical results.
+    ff::soa::TrajectoryBatch t = make_batch(w, v);
+    ff::kernels::evaluate(t, w.path.view(), w.evaluation, backend, &two);
+    expect_identical(b, t);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Workloads, BackendEquivalence,
+                         ::testing::Values(Variant{"reference_level2", 2, 10.0, 0.2, false},
+                                           Variant{"reference_level4", 4, 10.0, 0.2, false},
+                                           Variant{"low_velocity_mode", 2, 1.0, 0.2, false},
+                                           Variant{"fast_off_centre", 3, 25.0, -1.3, false},
+                                           Variant{"position_sampling", 2, 10.0, 0.2, true}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(BackendEquivalence, PointStatesOfSimdBackendsMatchTheReference) {
+  const auto w = ff::planner::reference_workload();
+  ff::soa::TrajectoryBatch b = make_batch(w, {"", 2, 10.0, 0.2, false});
+  ff::kernels::evaluate(b, w.path.view(), w.evaluation, ff::test::kReference);
+  // Feasible trajectories: on infeasible ones near standstill (v1 = 0.001) float cannot resolve d_ss = d''/s'^2.
+  std::vector<std::uint32_t> slots;
+  for (std::uint32_t s = 0; s < b.slot_size(); s += 7)
+    if (!b.is_padding(s) && b.feasible[s]) slots.push_back(s);
+  ASSERT_GT(slots.size(), 20u);
+  ff::soa::PointStates ref;
+  ff::kernels::evaluate_states(b, slots, w.path.view(), w.evaluation, ff::test::kReference, ref);
+  for (const auto& backend : ff::test::supported_backends()) {
+    const bool f32 = backend.precision == ff::kernels::Precision::float32;
+    ff::soa::PointStates ps;
+    ff::kernels::evaluate_states(b, slots, w.path.view(), w.evaluation, backend, ps);
+    for (std::size_t q = 0; q < ff::soa::kNumPointQuantities; ++q) {
+      const auto quantity = static_cast<ff::soa::PointQuantity>(q);
+      for (std::size_t k = 0; k < slots.size(); ++k)
+        for (std::size_t i = 0; i < ps.points(); ++i) {
+          const double r = ref.value(quantity, k, i);
+          // float: x, y ~ 100 m carry ~1e-5 m; the rest ~1e-5 relative.
+          const double tol = f32 ? 5e-4 * std::max(1.0, std::abs(r)) : 1e-9 * std::max(1.0, std::abs(r));
+          ASSERT_NEAR(ps.value(quantity, k, i), r, tol)
+              << ff::soa::point_quantity_name(quantity) << " slot " << slots[k] << " point " << i << " backend "
+              << ff::kernels::isa_name(backend.isa) << " " << ff::kernels::precision_name(backend.precision);
+        }
+    }
+  }
+}
+
+TEST(BackendEquivalence, EvaluateStatesAgreesWithEvaluate) {
+  // The verdicts and costs that evaluate_states rewrites are those of evaluate, and the kept states reproduce them.
+  const auto w = ff::planner::reference_workload();
+  ff::soa::TrajectoryBatch b = make_batch(w, {"", 1, 10.0, 0.2, false});
+  ff::kernels::evaluate(b, w.path.view(), w.evaluation, ff::test::kReference);
+  const ff::soa::TrajectoryBatch before = b;
+  std::vector<std::uint32_t> slots{0, 1, 17};
+  ff::soa::PointStates ps;
+  ff::kernels::evaluate_states(b, slots, w.path.view(), w.evaluation, ff::test::kReference, ps);
+  expect_identical(before, b);
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    // distance-to-reference term = trapezoid integral of d^2 of the kept states
+    double integral = 0.0;
+    const double dt = w.evaluation.grid.dt;
+    for (std::size_t i = 0; i < ps.points(); ++i) {
+      const double d = ps.value(ff::soa::PointQuantity::d, k, i);
+      integral += (i == 0 || i + 1 == ps.points() ? 0.5 : 1.0) * dt * d * d;
+    }
+    EXPECT_NEAR(b.cost[static_cast<std::size_t>(ff::soa::CostTerm::distance_to_reference)][slots[k]], integral, 1e-12);
+  }
+}
+
+}  // namespace

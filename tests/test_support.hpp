@@ -1,0 +1,57 @@
+#pragma once
+// Shared helpers of the FastFrenet tests.
+
+#include <cmath>
+#include <vector>
+
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/planner/reference_path.hpp"
+#include "fastfrenet/planner/sampling.hpp"
+
+namespace fastfrenet::test {
+
+/// Exact circle of radius R (counter-clockwise, starting at the origin heading +x), tabulated every h metres.
+inline planner::ReferencePath circle_path(double R, double length, double h) {
+  const auto n = static_cast<std::size_t>(std::round(length / h)) + 1;
+  std::vector<double> x(n), y(n), th(n), k(n, 1.0 / R), dk(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = h * static_cast<double>(i);
+    th[i] = s / R;
+    x[i] = R * std::sin(s / R);
+    y[i] = R * (1.0 - std::cos(s / R));
+  }
+  return planner::ReferencePath::from_tables(h, x, y, th, k, dk);
+}
+
+/// A clothoid-like curve with curvature kappa(s) = k0 + k1 s, heading and position integrated finely.
+inline planner::ReferencePath varying_curvature_path(double k0, double k1, double length, double h) {
+  const auto n = static_cast<std::size_t>(std::round(length / h)) + 1;
+  std::vector<double> x(n), y(n), th(n), k(n), dk(n, k1);
+  double px = 0, py = 0, pth = 0;
+  const int sub = 200;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = h * static_cast<double>(i);
+    x[i] = px, y[i] = py, th[i] = pth, k[i] = k0 + k1 * s;
+    for (int j = 0; j < sub; ++j) {  // midpoint rule on [s, s + h]
+      const double ds = h / sub, sm = s + (j + 0.5) * ds;
+      const double thm = k0 * sm + 0.5 * k1 * sm * sm;
+      px += ds * std::cos(thm);
+      py += ds * std::sin(thm);
+    }
+    pth = k0 * (s + h) + 0.5 * k1 * (s + h) * (s + h);
+  }
+  return planner::ReferencePath::from_tables(h, x, y, th, k, dk);
+}
+
+/// Every backend this machine runs.
+inline std::vector<kernels::Backend> supported_backends() {
+  std::vector<kernels::Backend> out;
+  for (auto isa : {kernels::Isa::scalar, kernels::Isa::avx2, kernels::Isa::avx512})
+    for (auto p : {kernels::Precision::float64, kernels::Precision::float32})
+      if (kernels::isa_supported(isa)) out.push_back({p, isa});
+  return out;
+}
+
+inline constexpr kernels::Backend kReference{kernels::Precision::float64, kernels::Isa::scalar};
+
+}  // namespace fastfrenet::test
