@@ -64,7 +64,9 @@ TEST(ReferencePath, LookupInterpolatesTheTablesAndIsContinuous) {
     EXPECT_NEAR(r.dkappa, p.dkappa()[i], 1e-10);
     // continuity across the knot
     const auto left = sample_reference(view, p.spacing() * i - 1e-9, true);
-    if (i > 0) EXPECT_NEAR(left.theta, r.theta, 1e-9);
+    if (i > 0) {
+      EXPECT_NEAR(left.theta, r.theta, 1e-9);
+    }
   }
   EXPECT_FALSE(sample_reference(view, -0.1, false).in_range);
   EXPECT_FALSE(sample_reference(view, p.length() + 0.1, false).in_range);

@@ -65,7 +65,9 @@ void expect_boundary_conditions(const ff::soa::TrajectoryBatch& b, const ff::ker
       EXPECT_NEAR(d1.p, b.lat_d1[s], 1e-9);
       EXPECT_NEAR(d1.dp, b.lat_d1_u[s], 1e-9);
       EXPECT_NEAR(d1.ddp, b.lat_d1_uu[s], 1e-8);
-      if (grid) EXPECT_EQ(b.lat_d1[s], grid->d1[b.slot_lat_index[s]]);
+      if (grid) {
+        EXPECT_EQ(b.lat_d1[s], grid->d1[b.slot_lat_index[s]]);
+      }
     }
   }
 }

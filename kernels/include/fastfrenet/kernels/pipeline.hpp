@@ -190,129 +190,138 @@ inline void sink_point(const PointSink& sink, std::size_t base, const GroupTable
   sink_lanes(sink, base, Q::yaw_rate, i, m.v * m.kappa);
 }
 
-/// The fused kernel for the slots of group g, lane_width<L> lateral variants at a time. Writes per-slot results
-/// for all lanes of each vector (padding lanes lie inside the group's padded slots and are never reported).
-template <class L>
-inline void evaluate_group(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
-                           const EvaluationSettings& st, const PointSink* sink, GroupTable<lane_value_t<L>>& tab) {
+/// The fused kernel for the lane_width<L> lateral variants of group g starting at slot `base`. Writes per-slot
+/// results for all lanes (padding lanes lie inside the group's padded slots and are never reported).
+/// kKeep: also write per-point states to the sink. A separate instantiation, so the hot loop has no call in it
+/// (a call would force every accumulator out of the vector registers).
+template <class L, bool kKeep>
+inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+                           const EvaluationSettings& st, const PointSink* sink, std::size_t begin, std::size_t base) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
-  const GroupShape shape = fill_group_table(b, g, path, st, sink != nullptr, tab);
   const L zero = broadcast<L>(T(0));
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
   const double dt = st.grid.dt;
+  const L c3 = load_from_double<L>(b.lat[3] + base);
+  const L c4 = load_from_double<L>(b.lat[4] + base);
+  const L c5 = load_from_double<L>(b.lat[5] + base);
+  const L end_d = load_from_double<L>(b.lat_d1 + base);
 
+  L validity = broadcast<L>(static_cast<T>(shape.path_bad));
+  if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
+    validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat[0][begin]))) > zero, zero, validity);
+  KinematicChecker<L> checks(st.limits, dt, n);
+  CostAccumulator<L> costs(st.weights.desired_velocity);
+  L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
+
+  // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
+  auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
+    const L sd = broadcast<L>(tab.s_dot[i]);
+    const L sdd = broadcast<L>(tab.s_ddot[i]);
+    const L kr = broadcast<L>(tab.kappa_r[i]);
+    const L dkr = broadcast<L>(tab.dkappa_r[i]);
+    L d_s = zero, d_t = zero, d_tt = zero;
+    CartesianMotion<L> m;
+    if (parallel) {
+      m = frenet_to_cartesian_parallel(d, kr, dkr, sd, sdd);
+    } else if (!shape.arc_mode) {  // d(t): d_s = d_t / s_dot, d_ss = (d_tt - d_s s_ddot) / s_dot^2
+      d_t = du, d_tt = duu;
+      d_s = du * broadcast<L>(tab.inv_s_dot[i]);
+      const L d_ss = fmadd(-d_s, sdd, duu) * broadcast<L>(tab.inv_s_dot2[i]);
+      m = frenet_to_cartesian(d, d_s, d_ss, kr, dkr, sd, sdd);
+    } else {  // d(sigma): d_t = d_s s_dot, d_tt = d_ss s_dot^2 + d_s s_ddot
+      d_s = du;
+      d_t = du * sd;
+      d_tt = fmadd(duu, sd * sd, du * sdd);
+      m = frenet_to_cartesian(d, du, duu, kr, dkr, sd, sdd);
+    }
+    validity = min(validity, select(m.one_krd <= min_one_krd, broadcast<L>(static_cast<T>(i)), none));
+    if (i <= shape.check_last) checks.update(i, m.kappa, prev_kappa, m.v, m.a);
+    costs.add(tab.weight[i], d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
+    if (shape.arc_mode) {
+      if (i > 0) costs.add_lateral_jerk(d_tt - prev_d_tt);
+      prev_d_tt = d_tt;
+    }
+    if constexpr (kKeep) sink_point(*sink, base, tab, i, dt, d, d_s, d_t, d_tt, m, i > 0 ? prev_kappa : m.kappa);
+    prev_kappa = m.kappa;
+    prev_a = m.a;
+  };
+  for (std::size_t i = 0; i < shape.n_poly; ++i) {
+    const L d = fmadd(c5, broadcast<L>(tab.p5[i]),
+                      fmadd(c4, broadcast<L>(tab.p4[i]), fmadd(c3, broadcast<L>(tab.p3[i]), broadcast<L>(tab.base[i]))));
+    const L du = fmadd(c5, broadcast<L>(tab.q5[i]),
+                       fmadd(c4, broadcast<L>(tab.q4[i]), fmadd(c3, broadcast<L>(tab.q3[i]), broadcast<L>(tab.base_u[i]))));
+    const L duu = fmadd(c5, broadcast<L>(tab.r5[i]),
+                        fmadd(c4, broadcast<L>(tab.r4[i]), fmadd(c3, broadcast<L>(tab.r3[i]), broadcast<L>(tab.base_uu[i]))));
+    point(i, d, du, duu, false);
+  }
+  std::size_t i = shape.n_poly;
+  if (shape.exact_end && i < n) {  // the exact end state at t1
+    point(i, end_d, load_from_double<L>(b.lat_d1_u + base), load_from_double<L>(b.lat_d1_uu + base), false);
+    ++i;
+  }
+  for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
+
+  // Per-trajectory results. Obstacle terms are 0 here: the obstacle stage adds them.
+  const SampledCosts<L> sc = costs.finish(dt);
+  const Coefficients<L> lat_c{zero, zero, zero, c3, c4, c5};
+  const L lat_jerk =
+      shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
+  const L terms[soa::kNumKernelCostTerms] = {sc.acceleration,    sc.jerk,           lat_jerk,
+                                             broadcast<L>(static_cast<T>(shape.lon_jerk)),
+                                             sc.velocity_offset, sc.distance};
+  L total = zero;
+  for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k)
+    total = fmadd(broadcast<L>(static_cast<T>(st.weights.weight[k])), terms[k], total);
+  // NaN/Inf states cannot be judged: never report them feasible.
+  validity = select(abs(total) < broadcast<L>(std::numeric_limits<T>::infinity()), validity, zero);
+
+  const L firsts[soa::kNumChecks] = {validity, checks.acceleration, checks.curvature, checks.curvature_rate,
+                                     checks.yaw_rate};
+  L worst = none;
+  for (const L& f : firsts) worst = min(worst, f);
+  alignas(64) T tmp[W];
+  for (std::size_t k = 0; k < soa::kNumChecks; ++k) {
+    store(firsts[k], tmp);
+    std::int16_t* out = b.first_violation[k] + base;
+    for (std::size_t j = 0; j < W; ++j)
+      out[j] = tmp[j] < static_cast<T>(n) ? static_cast<std::int16_t>(tmp[j]) : soa::kNoViolation;
+  }
+  store(worst, tmp);
+  for (std::size_t j = 0; j < W; ++j) b.feasible[base + j] = tmp[j] < static_cast<T>(n) ? 0 : 1;
+  for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k) {
+    store(terms[k], tmp);
+    for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<double>(tmp[j]);
+  }
+  for (std::size_t k = soa::kNumKernelCostTerms; k < soa::kNumCostTerms; ++k)
+    for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = 0.0;
+  store(total, tmp);
+  for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);
+
+  if (kKeep && n > 1) {  // curvature rate at point 0: the forward difference, i.e. point 1's value
+    for (std::size_t j = 0; j < W; ++j) {
+      const std::int32_t row = sink->row_of_slot[base + j];
+      if (row < 0) continue;
+      auto& ps = *sink->states;
+      const auto r = static_cast<std::size_t>(row);
+      ps.value(soa::PointQuantity::curvature_rate, r, 0) = ps.value(soa::PointQuantity::curvature_rate, r, 1);
+    }
+  }
+}
+
+/// The fused kernel for all slots of group g, one vector of lanes at a time.
+template <class L>
+inline void evaluate_group(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
+                           const EvaluationSettings& st, const PointSink* sink, GroupTable<lane_value_t<L>>& tab) {
+  constexpr std::size_t W = lane_width<L>;
+  const GroupShape shape = fill_group_table(b, g, path, st, sink != nullptr, tab);
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + b.group_count[g];
   for (std::size_t base = begin; base < end; base += W) {
-    const L c3 = load_from_double<L>(b.lat[3] + base);
-    const L c4 = load_from_double<L>(b.lat[4] + base);
-    const L c5 = load_from_double<L>(b.lat[5] + base);
-    const L end_d = load_from_double<L>(b.lat_d1 + base);
-    const bool keep = sink_wants<L>(sink, base);
-
-    L validity = broadcast<L>(static_cast<T>(shape.path_bad));
-    if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
-      validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat[0][begin]))) > zero, zero, validity);
-    KinematicChecker<L> checks(st.limits, dt, n);
-    CostAccumulator<L> costs(st.weights.desired_velocity);
-    L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
-
-    // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
-    auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
-      const L sd = broadcast<L>(tab.s_dot[i]);
-      const L sdd = broadcast<L>(tab.s_ddot[i]);
-      const L kr = broadcast<L>(tab.kappa_r[i]);
-      const L dkr = broadcast<L>(tab.dkappa_r[i]);
-      L d_s = zero, d_t = zero, d_tt = zero;
-      CartesianMotion<L> m;
-      if (parallel) {
-        m = frenet_to_cartesian_parallel(d, kr, dkr, sd, sdd);
-      } else if (!shape.arc_mode) {  // d(t): d_s = d_t / s_dot, d_ss = (d_tt - d_s s_ddot) / s_dot^2
-        d_t = du, d_tt = duu;
-        d_s = du * broadcast<L>(tab.inv_s_dot[i]);
-        const L d_ss = fmadd(-d_s, sdd, duu) * broadcast<L>(tab.inv_s_dot2[i]);
-        m = frenet_to_cartesian(d, d_s, d_ss, kr, dkr, sd, sdd);
-      } else {  // d(sigma): d_t = d_s s_dot, d_tt = d_ss s_dot^2 + d_s s_ddot
-        d_s = du;
-        d_t = du * sd;
-        d_tt = fmadd(duu, sd * sd, du * sdd);
-        m = frenet_to_cartesian(d, du, duu, kr, dkr, sd, sdd);
-      }
-      validity = min(validity, select(m.one_krd <= min_one_krd, broadcast<L>(static_cast<T>(i)), none));
-      if (i <= shape.check_last) checks.update(i, m.kappa, prev_kappa, m.v, m.a);
-      costs.add(tab.weight[i], d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
-      if (shape.arc_mode) {
-        if (i > 0) costs.add_lateral_jerk(d_tt - prev_d_tt);
-        prev_d_tt = d_tt;
-      }
-      if (keep) sink_point(*sink, base, tab, i, dt, d, d_s, d_t, d_tt, m, i > 0 ? prev_kappa : m.kappa);
-      prev_kappa = m.kappa;
-      prev_a = m.a;
-    };
-    for (std::size_t i = 0; i < shape.n_poly; ++i) {
-      const L d = fmadd(c5, broadcast<L>(tab.p5[i]),
-                        fmadd(c4, broadcast<L>(tab.p4[i]), fmadd(c3, broadcast<L>(tab.p3[i]), broadcast<L>(tab.base[i]))));
-      const L du = fmadd(c5, broadcast<L>(tab.q5[i]),
-                         fmadd(c4, broadcast<L>(tab.q4[i]), fmadd(c3, broadcast<L>(tab.q3[i]), broadcast<L>(tab.base_u[i]))));
-      const L duu = fmadd(c5, broadcast<L>(tab.r5[i]),
-                          fmadd(c4, broadcast<L>(tab.r4[i]), fmadd(c3, broadcast<L>(tab.r3[i]), broadcast<L>(tab.base_uu[i]))));
-      point(i, d, du, duu, false);
-    }
-    std::size_t i = shape.n_poly;
-    if (shape.exact_end && i < n) {  // the exact end state at t1
-      point(i, end_d, load_from_double<L>(b.lat_d1_u + base), load_from_double<L>(b.lat_d1_uu + base), false);
-      ++i;
-    }
-    for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
-
-    // Per-trajectory results. Obstacle terms are 0 here: the obstacle stage adds them.
-    const SampledCosts<L> sc = costs.finish(dt);
-    const Coefficients<L> lat_c{zero, zero, zero, c3, c4, c5};
-    const L lat_jerk =
-        shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
-    const L terms[soa::kNumKernelCostTerms] = {sc.acceleration,    sc.jerk,           lat_jerk,
-                                               broadcast<L>(static_cast<T>(shape.lon_jerk)),
-                                               sc.velocity_offset, sc.distance};
-    L total = zero;
-    for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k)
-      total = fmadd(broadcast<L>(static_cast<T>(st.weights.weight[k])), terms[k], total);
-    // NaN/Inf states cannot be judged: never report them feasible.
-    validity = select(abs(total) < broadcast<L>(std::numeric_limits<T>::infinity()), validity, zero);
-
-    const L firsts[soa::kNumChecks] = {validity, checks.acceleration, checks.curvature, checks.curvature_rate,
-                                       checks.yaw_rate};
-    L worst = none;
-    for (const L& f : firsts) worst = min(worst, f);
-    alignas(64) T tmp[W];
-    for (std::size_t k = 0; k < soa::kNumChecks; ++k) {
-      store(firsts[k], tmp);
-      std::int16_t* out = b.first_violation[k] + base;
-      for (std::size_t j = 0; j < W; ++j)
-        out[j] = tmp[j] < static_cast<T>(n) ? static_cast<std::int16_t>(tmp[j]) : soa::kNoViolation;
-    }
-    store(worst, tmp);
-    for (std::size_t j = 0; j < W; ++j) b.feasible[base + j] = tmp[j] < static_cast<T>(n) ? 0 : 1;
-    for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k) {
-      store(terms[k], tmp);
-      for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<double>(tmp[j]);
-    }
-    for (std::size_t k = soa::kNumKernelCostTerms; k < soa::kNumCostTerms; ++k)
-      for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = 0.0;
-    store(total, tmp);
-    for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);
-
-    if (keep && n > 1) {  // curvature rate at point 0: the forward difference, i.e. point 1's value
-      for (std::size_t j = 0; j < W; ++j) {
-        const std::int32_t row = sink->row_of_slot[base + j];
-        if (row < 0) continue;
-        auto& ps = *sink->states;
-        const auto r = static_cast<std::size_t>(row);
-        ps.value(soa::PointQuantity::curvature_rate, r, 0) = ps.value(soa::PointQuantity::curvature_rate, r, 1);
-      }
-    }
+    if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, begin, base);
+    else evaluate_lanes<L, false>(b, shape, tab, st, sink, begin, base);
   }
 }
 
