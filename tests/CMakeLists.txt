@@ -20,3 +20,10 @@ add_test(NAME consumer_find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
+
+# The benchmark runner works and writes the documented JSON (a smoke test, not a timing).
+if(FASTFRENET_BUILD_BENCHMARKS)
+  add_test(NAME bench_runner_json
+    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:fastfrenet-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench.json
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_runner_json.cmake)
+endif()

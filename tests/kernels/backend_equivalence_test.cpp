@@ -60,8 +60,8 @@ TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
                  std::string(ff::kernels::precision_name(backend.precision)));
     ff::soa::TrajectoryBatch b = make_batch(w, v);
     ff::kernels::evaluate(b, w.path.view(), w.evaluation, backend);
-    // Costs: relative agreement (double: rounding only; float: ~1e-4 of the larger of the value and 1).
-    const double tol = f32 ? 2e-3 : 1e-9;
+    // Costs: relative agreement (double: rounding only; float: measured below 1e-5 on these workloads).
+    const double tol = f32 ? 1e-4 : 1e-9;
     std::size_t verdict_mismatches = 0;
     for (std::size_t s = 0; s < b.slot_size(); ++s) {
       if (b.is_padding(s)) continue;
