@@ -5,13 +5,29 @@
 #include <cmath>
 #include <limits>
 
+#include "fastfrenet/kernels/errors.hpp"
+
 namespace fastfrenet::kernels {
 namespace {
 
-constexpr std::size_t kRadixBits = 8;
-constexpr std::size_t kBuckets = std::size_t{1} << kRadixBits;
-constexpr std::size_t kPasses = 32 / kRadixBits;
+// LSD radix sort on the high 32 bits of (key << 32 | slot), all histograms from one read of the keys, passes
+// skipped when every key has the same digit. Digit width by size (measured): 8 bits (256 write streams stay in L1)
+// for small sets, 11/11/10 bits (one pass less) from 16k keys on.
+struct RadixPlan {
+  std::size_t passes;
+  std::size_t bits[4];
+  std::size_t shift[4];
+};
+constexpr RadixPlan kSmallPlan{4, {8, 8, 8, 8}, {32, 40, 48, 56}};
+constexpr RadixPlan kLargePlan{3, {11, 11, 10, 0}, {32, 43, 54, 0}};
+constexpr std::size_t kLargeFrom = 16384;
+constexpr std::size_t kBuckets = std::size_t{1} << 11;  // per pass, enough for either plan
+constexpr std::size_t kMaxPasses = 4;
 constexpr std::size_t kParallelThreshold = 16384;
+
+inline std::size_t digit(std::uint64_t key, const RadixPlan& plan, std::size_t pass) {
+  return (key >> plan.shift[pass]) & ((std::size_t{1} << plan.bits[pass]) - 1);
+}
 
 /// Cost as an order-preserving 31-bit key (costs are >= 0: weights and terms are non-negative), NaN above +inf,
 /// infeasibility in bit 31.
@@ -40,9 +56,12 @@ struct ExactLess {
   }
 };
 
-void histogram(const std::uint64_t* keys, std::size_t n, std::size_t shift, std::uint32_t* h) {
-  std::fill(h, h + kBuckets, 0u);
-  for (std::size_t i = 0; i < n; ++i) ++h[(keys[i] >> shift) & (kBuckets - 1)];
+/// Counts the digits of all passes for keys[0, n) into h[pass * kBuckets + digit].
+void histograms(const std::uint64_t* keys, std::size_t n, const RadixPlan& plan, std::uint32_t* h) {
+  for (std::size_t p = 0; p < plan.passes; ++p)
+    std::fill(h + p * kBuckets, h + p * kBuckets + (std::size_t{1} << plan.bits[p]), 0u);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t p = 0; p < plan.passes; ++p) ++h[p * kBuckets + digit(keys[i], plan, p)];
 }
 
 }  // namespace
@@ -51,39 +70,65 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
                         const Executor* executor, OrderingWorkspace* workspace) {
   OrderingWorkspace local;
   OrderingWorkspace& ws = workspace ? *workspace : local;
-  const std::size_t slots = batch.slot_size();
-  ws.keys.resize(batch.trajectory_count);
-  ws.scratch.resize(batch.trajectory_count);
-  std::size_t n = 0;
-  for (std::size_t s = 0; s < slots; ++s) {
-    if (batch.is_padding(s)) continue;
-    ws.keys[n++] = (std::uint64_t{order_key(batch.feasible[s] != 0, batch.total_cost[s])} << 32) | s;
-  }
+  const std::size_t n = batch.trajectory_count;
   const bool parallel = executor != nullptr && executor->threads() > 1 && n >= kParallelThreshold;
+  ws.keys.resize(n);
+  ws.scratch.resize(n);
+  order.resize(n);
+
+  // Keys in slot order, group by group (a group's real slots are contiguous and the groups are in slot order, so
+  // a group's keys start at the running count of real slots before it).
+  const std::size_t groups = batch.group_size();
+  ws.first_key.resize(groups + 1);
+  std::uint32_t* first_key = ws.first_key.data();
+  first_key[0] = 0;
+  for (std::size_t g = 0; g < groups; ++g) first_key[g + 1] = first_key[g] + batch.group_count[g];
+  if (first_key[groups] != n) throw InvalidInput("order_trajectories: trajectory_count does not match the groups");
+  auto make_keys = [&](std::size_t g0, std::size_t g1) {
+    for (std::size_t g = g0; g < g1; ++g) {
+      const std::size_t begin = batch.group_slot_begin[g];
+      std::uint64_t* out = ws.keys.data() + first_key[g];
+      for (std::uint32_t j = 0; j < batch.group_count[g]; ++j) {
+        const std::size_t s = begin + j;
+        out[j] = (std::uint64_t{order_key(batch.feasible[s] != 0, batch.total_cost[s])} << 32) | s;
+      }
+    }
+  };
+  if (parallel) executor->for_blocks(groups, 64, make_keys);
+  else make_keys(0, groups);
+
+  // Serial: one read of the keys counts the digits of all passes. Parallel: a chunk holds other keys after each
+  // pass, so each pass counts its own digit per chunk on the current order.
+  const RadixPlan& plan = n >= kLargeFrom ? kLargePlan : kSmallPlan;
   const std::size_t chunks = parallel ? static_cast<std::size_t>(executor->threads()) * 4 : 1;
   const std::size_t chunk_len = (n + chunks - 1) / chunks;
-  ws.histograms.resize(chunks * kBuckets);
-
+  ws.counts.resize(chunks * kMaxPasses * kBuckets);
+  ws.offsets.resize(chunks * kBuckets);
+  std::uint32_t* hist = ws.counts.data();
+  std::uint32_t* offsets = ws.offsets.data();
   std::uint64_t* src = ws.keys.data();
   std::uint64_t* dst = ws.scratch.data();
-  for (std::size_t pass = 0; pass < kPasses; ++pass) {
-    const std::size_t shift = 32 + pass * kRadixBits;
-    auto count = [&](std::size_t c0, std::size_t c1) {
-      for (std::size_t c = c0; c < c1; ++c) {
-        const std::size_t b = std::min(n, c * chunk_len), e = std::min(n, (c + 1) * chunk_len);
-        histogram(src + b, e - b, shift, ws.histograms.data() + c * kBuckets);
-      }
-    };
-    if (parallel) executor->for_blocks(chunks, 1, count);
-    else count(0, chunks);
-    // Exclusive prefix over (bucket, chunk) turns counts into write offsets; skip a pass that moves nothing.
+  if (!parallel) histograms(src, n, plan, hist);
+  for (std::size_t pass = 0; pass < plan.passes; ++pass) {
+    if (parallel) {
+      executor->for_blocks(chunks, 1, [&](std::size_t c0, std::size_t c1) {
+        for (std::size_t c = c0; c < c1; ++c) {
+          std::uint32_t* h = hist + (c * kMaxPasses + pass) * kBuckets;
+          std::fill(h, h + (std::size_t{1} << plan.bits[pass]), 0u);
+          const std::size_t b = std::min(n, c * chunk_len), e = std::min(n, (c + 1) * chunk_len);
+          for (std::size_t i = b; i < e; ++i) ++h[digit(src[i], plan, pass)];
+        }
+      });
+    }
+    // Exclusive prefix over (bucket, chunk) gives each chunk its write offsets; skip a pass that moves nothing.
     std::uint32_t offset = 0;
     bool single_bucket = false;
-    for (std::size_t k = 0; k < kBuckets; ++k) {
+    const std::size_t pass_buckets = std::size_t{1} << plan.bits[pass];
+    for (std::size_t k = 0; k < pass_buckets; ++k) {
       std::uint32_t bucket_total = 0;
       for (std::size_t c = 0; c < chunks; ++c) {
-        const std::uint32_t cnt = ws.histograms[c * kBuckets + k];
-        ws.histograms[c * kBuckets + k] = offset;
+        const std::uint32_t cnt = hist[(c * kMaxPasses + pass) * kBuckets + k];
+        offsets[c * kBuckets + k] = offset;
         offset += cnt;
         bucket_total += cnt;
       }
@@ -92,9 +137,9 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
     if (single_bucket) continue;
     auto scatter = [&](std::size_t c0, std::size_t c1) {
       for (std::size_t c = c0; c < c1; ++c) {
-        std::uint32_t* off = ws.histograms.data() + c * kBuckets;
+        std::uint32_t* off = offsets + c * kBuckets;
         const std::size_t b = std::min(n, c * chunk_len), e = std::min(n, (c + 1) * chunk_len);
-        for (std::size_t i = b; i < e; ++i) dst[off[(src[i] >> shift) & (kBuckets - 1)]++] = src[i];
+        for (std::size_t i = b; i < e; ++i) dst[off[digit(src[i], plan, pass)]++] = src[i];
       }
     };
     if (parallel) executor->for_blocks(chunks, 1, scatter);
@@ -102,15 +147,18 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
     std::swap(src, dst);
   }
 
-  order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(src[i] & 0xFFFFFFFFu);
-  // Runs of equal float keys: restore the exact double order (runs are short; whole-run sort is cheap).
+  // Slots out; runs of equal float keys get the exact double order (runs are short).
   const ExactLess less{batch};
   std::size_t i = 0;
   while (i < n) {
-    std::size_t j = i + 1;
-    while (j < n && (src[j] >> 32) == (src[i] >> 32)) ++j;
-    if (j - i > 1) std::sort(order.begin() + static_cast<std::ptrdiff_t>(i), order.begin() + static_cast<std::ptrdiff_t>(j), less);
+    const std::uint64_t key = src[i] >> 32;
+    std::size_t j = i;
+    while (j < n && (src[j] >> 32) == key) {
+      order[j] = static_cast<std::uint32_t>(src[j]);
+      ++j;
+    }
+    if (j - i > 1)
+      std::sort(order.begin() + static_cast<std::ptrdiff_t>(i), order.begin() + static_cast<std::ptrdiff_t>(j), less);
     i = j;
   }
 }

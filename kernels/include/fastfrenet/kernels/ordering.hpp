@@ -16,7 +16,7 @@ namespace fastfrenet::kernels {
 /// Scratch memory of the ordering, kept by the caller across planning cycles (no allocation once warm).
 struct OrderingWorkspace {
   soa::Column<std::uint64_t> keys, scratch;
-  std::vector<std::uint32_t> histograms;
+  std::vector<std::uint32_t> first_key, counts, offsets;
 };
 
 /// Writes every non-padding slot of `batch` to `order`: feasible before infeasible, then by total cost (NaN costs
