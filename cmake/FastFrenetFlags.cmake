@@ -13,4 +13,4 @@ endif()
 # Per-ISA flags for the kernel translation units that are selected at run time (kernels/src/dispatch.cpp).
 set(FASTFRENET_AVX2_FLAGS -mavx2 -mfma -mbmi2)
 # GCC 12 warns falsely inside its own avx512fintrin.h (maybe-uninitialized), hence the -Wno.
-set(FASTFRENET_AVX512_FLAGS -mavx512f -mavx512bw -mavx512dq -mavx512vl -mavx2 -mfma -mbmi2 -Wno-maybe-uninitialized)
+set(FASTFRENET_AVX512_FLAGS -mavx512f -mavx512bw -mavx512dq -mavx512vl -mavx2 -mfma -mbmi2 -Wno-maybe-uninitialized -Wno-uninitialized)

@@ -19,33 +19,39 @@ struct SampledCosts {
   L distance;         ///< int_0^T d^2 dt
 };
 
+/// Per-lane accumulators. Sums run with unit weights; finish() applies the trapezoid end weights (1/2 at the
+/// first and last point) and dt, which saves a multiplication per term and point.
 template <class L>
 struct CostAccumulator {
   using T = lane_value_t<L>;
   L v_des;
   L acc, jerk, lat, vel, dist;
-  L last_v;
 
   FASTFRENET_HD explicit CostAccumulator(double desired_velocity)
       : v_des(broadcast<L>(static_cast<T>(desired_velocity))),
-        acc(broadcast<L>(T(0))), jerk(acc), lat(acc), vel(acc), dist(acc), last_v(acc) {}
+        acc(broadcast<L>(T(0))), jerk(acc), lat(acc), vel(acc), dist(acc) {}
 
-  /// Adds point i with trapezoid weight w (dt inside, dt/2 at both ends); da = a_i - a_{i-1} (0 at i = 0).
-  FASTFRENET_HD void add(T w, L d, L v, L a, L da) {
-    const L wl = broadcast<L>(w);
-    acc = fmadd(wl * a, a, acc);
-    dist = fmadd(wl * d, d, dist);
-    vel = fmadd(wl, abs(v - v_des), vel);
+  /// Adds one point; da = a_i - a_{i-1} (0 at the first point).
+  FASTFRENET_HD void add(L d, L v, L a, L da) {
+    acc = fmadd(a, a, acc);
+    dist = fmadd(d, d, dist);
+    vel += abs(v - v_des);
     jerk = fmadd(da, da, jerk);
-    last_v = v;
   }
   /// Low-velocity mode: the lateral jerk from backward differences of d_ddot.
   FASTFRENET_HD void add_lateral_jerk(L d_ddot_step) { lat = fmadd(d_ddot_step, d_ddot_step, lat); }
 
-  FASTFRENET_HD SampledCosts<L> finish(double dt) const {
+  /// (first_*, last_*): d, v, a at the first and the last point.
+  FASTFRENET_HD SampledCosts<L> finish(double dt, L first_d, L first_v, L first_a, L last_d, L last_v,
+                                       L last_a) const {
+    const L h = broadcast<L>(T(0.5));
+    const L dtl = broadcast<L>(static_cast<T>(dt));
     const L inv_dt = broadcast<L>(static_cast<T>(1.0 / dt));
+    const L a_int = (acc - h * fmadd(first_a, first_a, last_a * last_a)) * dtl;
+    const L d_int = (dist - h * fmadd(first_d, first_d, last_d * last_d)) * dtl;
+    const L v_int = (vel - h * (abs(first_v - v_des) + abs(last_v - v_des))) * dtl;
     const L dv_end = last_v - v_des;
-    return {acc, jerk * inv_dt, lat * inv_dt, fmadd(dv_end, dv_end, vel), dist};
+    return {a_int, jerk * inv_dt, lat * inv_dt, fmadd(dv_end, dv_end, v_int), d_int};
   }
 };
 

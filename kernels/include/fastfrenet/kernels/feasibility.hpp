@@ -25,19 +25,23 @@ struct KinematicChecker {
         none(broadcast<L>(static_cast<T>(n))),
         acceleration(none), curvature(none), curvature_rate(none), yaw_rate(none) {}
 
-  /// Checks point i with curvature kappa, speed v, acceleration a; prev_kappa is the curvature at point i - 1.
+  /// Checks the point with index idx (a lane vector of the point index) and curvature kappa, speed v,
+  /// acceleration a; prev_kappa is the curvature at the previous point (has_prev = false at point 0).
   ///  - acceleration: -a_max <= a <= a_permissible(v) (a_max v_switch / v above v_switch, else a_max), written
   ///    without division as a max(v, v_switch) <= a_max v_switch;
   ///  - curvature: |kappa| <= kappa_max;
   ///  - curvature rate: |kappa_i - kappa_{i-1}| / dt <= kappa_dot_max (backward difference, from point 1);
-  ///  - yaw rate: |v kappa| <= kappa_max v (the yaw rate of a path point is exactly v kappa).
-  FASTFRENET_HD void update(std::size_t i, L kappa, L prev_kappa, L v, L a) {
-    const L idx = broadcast<L>(static_cast<T>(i));
+  ///  - yaw rate: |v kappa| <= kappa_max v. The yaw rate of a path point is exactly v kappa, so for v > 0 this is
+  ///    the curvature limit, at v = 0 it holds, and for v < 0 (driving backwards) it never holds; evaluated in that
+  ///    form, which needs no multiplication.
+  FASTFRENET_HD void update(L idx, bool has_prev, L kappa, L prev_kappa, L v, L a) {
+    const L zero = broadcast<L>(T(0));
     const auto acc_bad = (a < neg_a_max) | (a * max(v, v_switch) > a_max_v_switch);
     acceleration = min(acceleration, select(acc_bad, idx, none));
-    curvature = min(curvature, select(abs(kappa) > kappa_max, idx, none));
-    yaw_rate = min(yaw_rate, select(abs(v * kappa) > kappa_max * v, idx, none));
-    if (i > 0) curvature_rate = min(curvature_rate, select(abs(kappa - prev_kappa) > dkappa_step_max, idx, none));
+    const auto kappa_bad = abs(kappa) > kappa_max;
+    curvature = min(curvature, select(kappa_bad, idx, none));
+    yaw_rate = min(yaw_rate, select((v < zero) | (kappa_bad & (v > zero)), idx, none));
+    if (has_prev) curvature_rate = min(curvature_rate, select(abs(kappa - prev_kappa) > dkappa_step_max, idx, none));
   }
 };
 

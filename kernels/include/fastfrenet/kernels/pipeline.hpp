@@ -43,7 +43,7 @@ struct GroupTable {
   alignas(64) T inv_s_dot2[kMaxPoints];
   alignas(64) T kappa_r[kMaxPoints];
   alignas(64) T dkappa_r[kMaxPoints];
-  alignas(64) T weight[kMaxPoints];  ///< trapezoid weights
+  alignas(64) T index[kMaxPoints];   ///< the point index i as a lane value (for first-violation tracking)
   // Lateral polynomial d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 and its first two derivatives in u:
   // base = c0 + c1 u + c2 u^2 comes from the initial state and is shared by the lanes.
   alignas(64) T base[kMaxPoints], base_u[kMaxPoints], base_uu[kMaxPoints];
@@ -118,7 +118,7 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
     tab.inv_s_dot2[i] = static_cast<T>(inv_sd * inv_sd);
     tab.kappa_r[i] = static_cast<T>(ref.kappa);
     tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
-    tab.weight[i] = static_cast<T>(i == 0 || i == n - 1 ? 0.5 * dt : dt);
+    tab.index[i] = static_cast<T>(i);
     if (i < shape.n_poly) {
       double u = t;
       if (shape.arc_mode) {
@@ -215,6 +215,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   KinematicChecker<L> checks(st.limits, dt, n);
   CostAccumulator<L> costs(st.weights.desired_velocity);
   L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
+  L first_d = zero, first_v = zero, first_a = zero, last_d = zero, last_v = zero;
 
   // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
   auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
@@ -237,9 +238,12 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
       d_tt = fmadd(duu, sd * sd, du * sdd);
       m = frenet_to_cartesian(d, du, duu, kr, dkr, sd, sdd);
     }
-    validity = min(validity, select(m.one_krd <= min_one_krd, broadcast<L>(static_cast<T>(i)), none));
-    if (i <= shape.check_last) checks.update(i, m.kappa, prev_kappa, m.v, m.a);
-    costs.add(tab.weight[i], d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
+    const L idx = broadcast<L>(tab.index[i]);
+    validity = min(validity, select(m.one_krd <= min_one_krd, idx, none));
+    if (i <= shape.check_last) checks.update(idx, i > 0, m.kappa, prev_kappa, m.v, m.a);
+    costs.add(d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
+    if (i == 0) first_d = d, first_v = m.v, first_a = m.a;
+    last_d = d, last_v = m.v;
     if (shape.arc_mode) {
       if (i > 0) costs.add_lateral_jerk(d_tt - prev_d_tt);
       prev_d_tt = d_tt;
@@ -265,7 +269,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
 
   // Per-trajectory results. Obstacle terms are 0 here: the obstacle stage adds them.
-  const SampledCosts<L> sc = costs.finish(dt);
+  const SampledCosts<L> sc = costs.finish(dt, first_d, first_v, first_a, last_d, last_v, prev_a);
   const Coefficients<L> lat_c{zero, zero, zero, c3, c4, c5};
   const L lat_jerk =
       shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
@@ -311,7 +315,9 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   }
 }
 
-/// The fused kernel for all slots of group g, one vector of lanes at a time.
+/// The fused kernel for all slots of group g, one vector of lanes at a time. (Finishing a group's partial last
+/// vector on narrower SSE/AVX2 vectors was measured slower on Zen 5, where a 512-bit instruction costs what a
+/// narrower one does: what counts is the number of vectors.)
 template <class L>
 inline void evaluate_group(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
                            const EvaluationSettings& st, const PointSink* sink, GroupTable<lane_value_t<L>>& tab) {
