@@ -82,12 +82,20 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
   require(b.group_size() > 0 && b.trajectory_count > 0, "trajectory batch is empty (zero samples)");
   // The initial state must lie on the path and on the near side of its centre of curvature.
   const scalar::ReferenceSample ref = scalar::sample_reference(path, b.s0, false);
-  require(std::isfinite(b.s0) && ref.in_range,
-          "initial state is off the reference path: s0 = " + str(b.s0) + ", path length " + str(path.length));
-  const double d0 = b.lat[0][b.group_slot_begin[0]];
-  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > scalar::kMinOneKrD,
-          "initial state is off the reference path: d0 = " + str(d0) + " is beyond the centre of curvature (kappa_r = " +
-              str(ref.kappa) + ")");
+  require(std::isfinite(b.s0) && ref.in_range, [&] {
+    return "initial state is off the reference path: s0 = " + str(b.s0) + ", path length " + str(path.length);
+  });
+  // Every trajectory starts from the same lateral state: the kernel takes c0..c2 from slot 0 (pipeline.hpp).
+  const double c0 = b.lat[0][0], c1 = b.lat[1][0], c2 = b.lat[2][0];
+  bool shared = true;
+  for (std::size_t s = 0; s < b.slot_size(); ++s)
+    shared &= (b.lat[0][s] == c0) & (b.lat[1][s] == c1) & (b.lat[2][s] == c2);
+  require(shared, "trajectory batch: all trajectories must share the initial lateral state (coefficients c0..c2)");
+  const double d0 = c0;
+  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > scalar::kMinOneKrD, [&] {
+    return "initial state is off the reference path: d0 = " + str(d0) +
+           " is beyond the centre of curvature (kappa_r = " + str(ref.kappa) + ")";
+  });
   const double horizon = st.grid.horizon();
   for (std::size_t g = 0; g < b.group_size(); ++g) {
     const double t1 = b.group_t1[g];
@@ -135,20 +143,25 @@ std::string_view precision_name(Precision p) noexcept { return p == Precision::f
 void validate(const ReferencePathView& path, const EvaluationSettings& st) {
   require(!path.segments.empty() && path.spacing > 0.0 && std::isfinite(path.length),
           "reference path has no segments (it needs at least 2 distinct points)");
-  require(std::isfinite(st.grid.dt) && st.grid.dt > 0.0, "time step dt must be finite and > 0, got " + str(st.grid.dt));
+  require(std::isfinite(st.grid.dt) && st.grid.dt > 0.0,
+          [&] { return "time step dt must be finite and > 0, got " + str(st.grid.dt); });
   require(st.grid.points >= 2 && st.grid.points <= kMaxPoints,
-          "number of time points must be in [2, " + std::to_string(kMaxPoints) + "], got " +
-              std::to_string(st.grid.points));
+          [&] { return "number of time points must be in [2, " + std::to_string(kMaxPoints) + "], got " +
+              std::to_string(st.grid.points); });
   const auto& l = st.limits;
-  require(std::isfinite(l.a_max) && l.a_max > 0.0, "a_max must be finite and > 0, got " + str(l.a_max));
-  require(std::isfinite(l.v_switch) && l.v_switch > 0.0, "v_switch must be finite and > 0, got " + str(l.v_switch));
-  require(std::isfinite(l.kappa_max) && l.kappa_max > 0.0, "kappa_max must be finite and > 0, got " + str(l.kappa_max));
+  require(std::isfinite(l.a_max) && l.a_max > 0.0,
+          [&] { return "a_max must be finite and > 0, got " + str(l.a_max); });
+  require(std::isfinite(l.v_switch) && l.v_switch > 0.0,
+          [&] { return "v_switch must be finite and > 0, got " + str(l.v_switch); });
+  require(std::isfinite(l.kappa_max) && l.kappa_max > 0.0,
+          [&] { return "kappa_max must be finite and > 0, got " + str(l.kappa_max); });
   require(std::isfinite(l.kappa_dot_max) && l.kappa_dot_max > 0.0,
-          "kappa_dot_max must be finite and > 0, got " + str(l.kappa_dot_max));
+          [&] { return "kappa_dot_max must be finite and > 0, got " + str(l.kappa_dot_max); });
   for (std::size_t k = 0; k < soa::kNumCostTerms; ++k) {
     const double w = st.weights.weight[k];
-    require(std::isfinite(w) && w >= 0.0, "cost weight '" + std::string(soa::cost_term_name(static_cast<soa::CostTerm>(k))) +
-                                              "' must be finite and >= 0, got " + str(w));
+    require(std::isfinite(w) && w >= 0.0,
+          [&] { return "cost weight '" + std::string(soa::cost_term_name(static_cast<soa::CostTerm>(k))) +
+                                              "' must be finite and >= 0, got " + str(w); });
   }
   require(std::isfinite(st.weights.desired_velocity), "desired velocity must be finite");
 }

@@ -27,8 +27,8 @@ FASTFRENET_HD inline void small_angle_cos_sin(double delta, double& c, double& s
   s = delta * (1.0 + q * (-1.0 / 6 + q * (1.0 / 120 + q * (-1.0 / 5040 + q * (1.0 / 362880 + q * (-1.0 / 39916800))))));
 }
 
-/// Samples the reference path at arc length s. `with_pose` also computes x, y, cos and sin of theta (only needed
-/// for Cartesian positions); theta, kappa and kappa' are always computed.
+/// Samples the reference path at arc length s: kappa and kappa' always; `with_pose` adds theta, x, y and cos, sin
+/// of theta (needed only for Cartesian poses).
 FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& path, double s, bool with_pose) {
   ReferenceSample r{};
   const std::size_t n = path.segments.size();
@@ -38,11 +38,11 @@ FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& p
   const PathSegment& seg = path.segments.data()[static_cast<std::size_t>(k)];
   const double u = s - k * path.spacing;
   const double* c = seg.theta;
-  const double delta = u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
-  r.theta = c[0] + delta;
   r.kappa = c[1] + u * (2 * c[2] + u * (3 * c[3] + u * (4 * c[4] + u * 5 * c[5])));
   r.dkappa = 2 * c[2] + u * (6 * c[3] + u * (12 * c[4] + u * 20 * c[5]));
   if (with_pose) {
+    const double delta = u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+    r.theta = c[0] + delta;
     r.x = seg.x[0] + u * (seg.x[1] + u * (seg.x[2] + u * seg.x[3]));
     r.y = seg.y[0] + u * (seg.y[1] + u * (seg.y[2] + u * seg.y[3]));
     double cd, sd;

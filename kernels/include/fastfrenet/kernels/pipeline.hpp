@@ -33,6 +33,28 @@ inline constexpr double kTimeEps = 1e-9;
 /// Arc lengths below this cannot carry a lateral move in low-velocity mode.
 inline constexpr double kMinArcLength = 1e-6;
 
+/// The lateral polynomial at each point, split as d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 (and its first two
+/// derivatives in u): base = c0 + c1 u + c2 u^2 comes from the initial state, which every trajectory of a batch
+/// shares, so only c3..c5 vary per lane. In time mode (u = t) it depends on nothing but the time grid and is
+/// built once per call; in arc-length mode (u = s - s0) once per group.
+template <class T>
+struct LateralBasis {
+  alignas(64) T base[kMaxPoints], base_u[kMaxPoints], base_uu[kMaxPoints];
+  alignas(64) T p3[kMaxPoints], p4[kMaxPoints], p5[kMaxPoints];  // u^3, u^4, u^5
+  alignas(64) T q3[kMaxPoints], q4[kMaxPoints], q5[kMaxPoints];  // 3u^2, 4u^3, 5u^4
+  alignas(64) T r3[kMaxPoints], r4[kMaxPoints], r5[kMaxPoints];  // 6u, 12u^2, 20u^3
+
+  void set(std::size_t i, double u, double c0, double c1, double c2) {
+    const double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+    base[i] = static_cast<T>(c0 + u * (c1 + u * c2));
+    base_u[i] = static_cast<T>(c1 + 2.0 * c2 * u);
+    base_uu[i] = static_cast<T>(2.0 * c2);
+    p3[i] = static_cast<T>(u3), p4[i] = static_cast<T>(u4), p5[i] = static_cast<T>(u5);
+    q3[i] = static_cast<T>(3.0 * u2), q4[i] = static_cast<T>(4.0 * u3), q5[i] = static_cast<T>(5.0 * u4);
+    r3[i] = static_cast<T>(6.0 * u), r4[i] = static_cast<T>(12.0 * u2), r5[i] = static_cast<T>(20.0 * u3);
+  }
+};
+
 /// Per-point values shared by all lanes of a group (computed in double, stored in the lane precision).
 template <class T>
 struct GroupTable {
@@ -43,13 +65,9 @@ struct GroupTable {
   alignas(64) T inv_s_dot2[kMaxPoints];
   alignas(64) T kappa_r[kMaxPoints];
   alignas(64) T dkappa_r[kMaxPoints];
-  alignas(64) T index[kMaxPoints];   ///< the point index i as a lane value (for first-violation tracking)
-  // Lateral polynomial d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 and its first two derivatives in u:
-  // base = c0 + c1 u + c2 u^2 comes from the initial state and is shared by the lanes.
-  alignas(64) T base[kMaxPoints], base_u[kMaxPoints], base_uu[kMaxPoints];
-  alignas(64) T p3[kMaxPoints], p4[kMaxPoints], p5[kMaxPoints];  // u^3, u^4, u^5
-  alignas(64) T q3[kMaxPoints], q4[kMaxPoints], q5[kMaxPoints];  // 3u^2, 4u^3, 5u^4
-  alignas(64) T r3[kMaxPoints], r4[kMaxPoints], r5[kMaxPoints];  // 6u, 12u^2, 20u^3
+  alignas(64) T index[kMaxPoints];  ///< the point index i as a lane value (for first-violation tracking)
+  const LateralBasis<T>* lateral;   ///< the time basis, or arc_basis
+  LateralBasis<T> arc_basis;        ///< arc-length mode only
   // Only with a PointSink:
   alignas(64) double s[kMaxPoints];
   alignas(64) double x_r[kMaxPoints];
@@ -58,6 +76,13 @@ struct GroupTable {
   alignas(64) double cos_r[kMaxPoints];
   alignas(64) double sin_r[kMaxPoints];
 };
+
+/// The time-mode basis for the batch's shared initial lateral state (slot 0's c0..c2).
+template <class T>
+inline void fill_time_basis(const BatchPointers& b, const EvaluationSettings& st, LateralBasis<T>& basis) {
+  for (std::size_t i = 0; i < st.grid.points; ++i)
+    basis.set(i, static_cast<double>(i) * st.grid.dt, b.lat[0][0], b.lat[1][0], b.lat[2][0]);
+}
 
 /// Group scalars derived while filling the table.
 struct GroupShape {
@@ -72,14 +97,14 @@ struct GroupShape {
 
 template <class T>
 inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
-                                   const EvaluationSettings& st, bool with_pose, GroupTable<T>& tab) {
+                                   const EvaluationSettings& st, bool with_pose, const LateralBasis<T>& time_basis,
+                                   GroupTable<T>& tab) {
   const std::size_t n = st.grid.points;
   const double dt = st.grid.dt;
   const double t1 = b.group_t1[g];
   Coefficients<double> lon;
   for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
-  const std::size_t first_slot = b.group_slot_begin[g];
-  const double c0 = b.lat[0][first_slot], c1 = b.lat[1][first_slot], c2 = b.lat[2][first_slot];
+  const double c0 = b.lat[0][0], c1 = b.lat[1][0], c2 = b.lat[2][0];  // shared by the batch (validated)
   GroupShape shape{};
   shape.arc_mode = b.group_mode[g] == static_cast<std::uint8_t>(soa::LateralMode::arc_length);
   shape.u1 = b.group_u1[g];
@@ -97,6 +122,7 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
   shape.check_last = st.check_whole_horizon ? n - 1 : (last_on_poly < n ? last_on_poly : n - 1);
   shape.lon_jerk = squared_jerk_integral(lon, t1);
 
+  tab.lateral = shape.arc_mode ? &tab.arc_basis : &time_basis;
   const double s1 = b.group_s1[g], v1 = b.group_v1[g], a1 = b.group_a1[g];
   for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) * dt;
@@ -119,19 +145,9 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
     tab.kappa_r[i] = static_cast<T>(ref.kappa);
     tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
     tab.index[i] = static_cast<T>(i);
-    if (i < shape.n_poly) {
-      double u = t;
-      if (shape.arc_mode) {
-        u = s - b.s0;
-        u = u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u);
-      }
-      const double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-      tab.base[i] = static_cast<T>(c0 + u * (c1 + u * c2));
-      tab.base_u[i] = static_cast<T>(c1 + 2.0 * c2 * u);
-      tab.base_uu[i] = static_cast<T>(2.0 * c2);
-      tab.p3[i] = static_cast<T>(u3), tab.p4[i] = static_cast<T>(u4), tab.p5[i] = static_cast<T>(u5);
-      tab.q3[i] = static_cast<T>(3.0 * u2), tab.q4[i] = static_cast<T>(4.0 * u3), tab.q5[i] = static_cast<T>(5.0 * u4);
-      tab.r3[i] = static_cast<T>(6.0 * u), tab.r4[i] = static_cast<T>(12.0 * u2), tab.r5[i] = static_cast<T>(20.0 * u3);
+    if (shape.arc_mode && i < shape.n_poly) {
+      const double u = s - b.s0;
+      tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), c0, c1, c2);
     }
     if (with_pose) {
       tab.s[i] = s;
@@ -252,13 +268,14 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
     prev_kappa = m.kappa;
     prev_a = m.a;
   };
+  const LateralBasis<T>& lb = *tab.lateral;
   for (std::size_t i = 0; i < shape.n_poly; ++i) {
-    const L d = fmadd(c5, broadcast<L>(tab.p5[i]),
-                      fmadd(c4, broadcast<L>(tab.p4[i]), fmadd(c3, broadcast<L>(tab.p3[i]), broadcast<L>(tab.base[i]))));
-    const L du = fmadd(c5, broadcast<L>(tab.q5[i]),
-                       fmadd(c4, broadcast<L>(tab.q4[i]), fmadd(c3, broadcast<L>(tab.q3[i]), broadcast<L>(tab.base_u[i]))));
-    const L duu = fmadd(c5, broadcast<L>(tab.r5[i]),
-                        fmadd(c4, broadcast<L>(tab.r4[i]), fmadd(c3, broadcast<L>(tab.r3[i]), broadcast<L>(tab.base_uu[i]))));
+    const L d = fmadd(c5, broadcast<L>(lb.p5[i]),
+                      fmadd(c4, broadcast<L>(lb.p4[i]), fmadd(c3, broadcast<L>(lb.p3[i]), broadcast<L>(lb.base[i]))));
+    const L du = fmadd(c5, broadcast<L>(lb.q5[i]),
+                       fmadd(c4, broadcast<L>(lb.q4[i]), fmadd(c3, broadcast<L>(lb.q3[i]), broadcast<L>(lb.base_u[i]))));
+    const L duu = fmadd(c5, broadcast<L>(lb.r5[i]),
+                        fmadd(c4, broadcast<L>(lb.r4[i]), fmadd(c3, broadcast<L>(lb.r3[i]), broadcast<L>(lb.base_uu[i]))));
     point(i, d, du, duu, false);
   }
   std::size_t i = shape.n_poly;
@@ -320,9 +337,10 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
 /// narrower one does: what counts is the number of vectors.)
 template <class L>
 inline void evaluate_group(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
-                           const EvaluationSettings& st, const PointSink* sink, GroupTable<lane_value_t<L>>& tab) {
+                           const EvaluationSettings& st, const PointSink* sink,
+                           const LateralBasis<lane_value_t<L>>& time_basis, GroupTable<lane_value_t<L>>& tab) {
   constexpr std::size_t W = lane_width<L>;
-  const GroupShape shape = fill_group_table(b, g, path, st, sink != nullptr, tab);
+  const GroupShape shape = fill_group_table(b, g, path, st, sink != nullptr, time_basis, tab);
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + b.group_count[g];
   for (std::size_t base = begin; base < end; base += W) {
@@ -331,12 +349,16 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   }
 }
 
-/// Evaluates groups [g0, g1) with lane type L. The per-group table lives on the stack: no allocation per call.
+/// Evaluates groups [g0, g1) with lane type L. The tables live on the stack (~70 KB in float, ~110 KB in double):
+/// no allocation per call.
 template <class L>
 inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                             const PointSink* sink, std::size_t g0, std::size_t g1) {
-  GroupTable<lane_value_t<L>> tab;
-  for (std::size_t g = g0; g < g1; ++g) evaluate_group<L>(b, g, path, st, sink, tab);
+  using T = lane_value_t<L>;
+  LateralBasis<T> time_basis;
+  fill_time_basis(b, st, time_basis);
+  GroupTable<T> tab;
+  for (std::size_t g = g0; g < g1; ++g) evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
 }
 
 }  // namespace fastfrenet::kernels::FASTFRENET_TARGET
