@@ -178,7 +178,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   p.lat_d1 = b.lat_d1.data(), p.lat_d1_u = b.lat_d1_u.data(), p.lat_d1_uu = b.lat_d1_uu.data();
   for (std::size_t k = 0; k < soa::kNumChecks; ++k) p.first_violation[k] = b.first_violation[k].data();
   p.feasible = b.feasible.data();
-  for (std::size_t k = 0; k < soa::kNumCostTerms; ++k) p.cost[k] = b.cost[k].data();
+  for (std::size_t k = 0; k < soa::kNumCostTerms; ++k) p.cost[k] = b.cost[k].empty() ? nullptr : b.cost[k].data();
   p.total_cost = b.total_cost.data();
   return p;
 }

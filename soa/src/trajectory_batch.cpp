@@ -21,14 +21,19 @@ void for_each_slot_column(TrajectoryBatch& b, F&& f) {
   f(b.slot_group); f(b.slot_lat_index); f(b.slot_trajectory);
   for (auto& c : b.first_violation) f(c);
   f(b.feasible);
-  for (auto& c : b.cost) f(c);
+  for (std::size_t k = 0; k < kNumKernelCostTerms; ++k) f(b.cost[k]);
   f(b.total_cost);
 }
 
 }  // namespace
 
+void TrajectoryBatch::enable_obstacle_terms() {
+  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].assign(slot_size(), 0.0);
+}
+
 void TrajectoryBatch::clear() {
   trajectory_count = 0;
+  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].clear();
   for_each_group_column(*this, [](auto& c) { c.clear(); });
   for_each_slot_column(*this, [](auto& c) { c.clear(); });
 }
@@ -53,6 +58,7 @@ void TrajectoryBatch::assign_layout(std::span<const std::uint32_t> lanes_per_gro
     begin = end;
   }
   std::fill(slot_trajectory.begin(), slot_trajectory.end(), kPaddingSlot);
+  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].clear();
   trajectory_count = 0;
 }
 

@@ -68,7 +68,7 @@ TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
       for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k)
         verdict_mismatches += b.first_violation[k][s] != ref.first_violation[k][s];
       if (!ref.feasible[s] || !b.feasible[s]) continue;  // costs of infeasible ones may be wild (v ~ 0.001)
-      for (std::size_t k = 0; k < ff::soa::kNumCostTerms; ++k) {
+      for (std::size_t k = 0; k < ff::soa::kNumKernelCostTerms; ++k) {
         const double r = ref.cost[k][s];
         ASSERT_NEAR(b.cost[k][s], r, tol * std::max(1.0, std::abs(r)))
             << "slot " << s << " term " << ff::soa::cost_term_name(static_cast<ff::soa::CostTerm>(k));

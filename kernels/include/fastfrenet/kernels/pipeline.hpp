@@ -285,7 +285,8 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   }
   for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
 
-  // Per-trajectory results. Obstacle terms are 0 here: the obstacle stage adds them.
+  // Per-trajectory results: the kernel's cost terms and their weighted sum (obstacle terms are the obstacle
+  // stage's, see TrajectoryBatch::cost).
   const SampledCosts<L> sc = costs.finish(dt, first_d, first_v, first_a, last_d, last_v, prev_a);
   const Coefficients<L> lat_c{zero, zero, zero, c3, c4, c5};
   const L lat_jerk =
@@ -316,8 +317,6 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
     store(terms[k], tmp);
     for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<double>(tmp[j]);
   }
-  for (std::size_t k = soa::kNumKernelCostTerms; k < soa::kNumCostTerms; ++k)
-    for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = 0.0;
   store(total, tmp);
   for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);
 

@@ -54,7 +54,10 @@ struct TrajectoryBatch {
   // ---- per slot (results, written by the kernel)
   std::array<Column<std::int16_t>, kNumChecks> first_violation;  ///< First violating point, kNoViolation if none.
   Column<std::uint8_t> feasible;                                  ///< 1 when no check is violated.
-  std::array<Column<double>, kNumCostTerms> cost;                 ///< Unweighted cost terms.
+  /// Unweighted cost terms. The kernel's terms [0, kNumKernelCostTerms) have one value per slot; the obstacle
+  /// terms stay empty (size 0) unless an obstacle stage sizes them with enable_obstacle_terms(), fills them and
+  /// adds their weighted sum to total_cost (writing always-zero columns cost 14 % of evaluate at 87k trajectories).
+  std::array<Column<double>, kNumCostTerms> cost;
   Column<double> total_cost;                                      ///< Sum of weight * term, in CostTerm order.
 
   std::size_t group_size() const noexcept { return group_t1.size(); }
@@ -71,6 +74,9 @@ struct TrajectoryBatch {
   /// Columns are resized, not cleared, so a batch reused with the same layout touches no memory here.
   /// Slots are marked as padding until the sampler assigns slot_trajectory.
   void assign_layout(std::span<const std::uint32_t> lanes_per_group);
+  /// Sizes the obstacle-term cost columns to the slots, zero-filled.
+  void enable_obstacle_terms();
+  bool has_obstacle_terms() const noexcept { return cost[kNumKernelCostTerms].size() == slot_size(); }
   /// Bytes held by the columns (capacity), for memory accounting.
   std::size_t bytes() const noexcept;
 };
