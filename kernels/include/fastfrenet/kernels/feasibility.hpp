@@ -37,11 +37,11 @@ struct KinematicChecker {
   FASTFRENET_HD void update(L idx, bool has_prev, L kappa, L prev_kappa, L v, L a) {
     const L zero = broadcast<L>(T(0));
     const auto acc_bad = (a < neg_a_max) | (a * max(v, v_switch) > a_max_v_switch);
-    acceleration = min(acceleration, select(acc_bad, idx, none));
+    acceleration = min_where(acc_bad, acceleration, idx);
     const auto kappa_bad = abs(kappa) > kappa_max;
-    curvature = min(curvature, select(kappa_bad, idx, none));
-    yaw_rate = min(yaw_rate, select((v < zero) | (kappa_bad & (v > zero)), idx, none));
-    if (has_prev) curvature_rate = min(curvature_rate, select(abs(kappa - prev_kappa) > dkappa_step_max, idx, none));
+    curvature = min_where(kappa_bad, curvature, idx);
+    yaw_rate = min_where((v < zero) | (kappa_bad & (v > zero)), yaw_rate, idx);
+    if (has_prev) curvature_rate = min_where(abs(kappa - prev_kappa) > dkappa_step_max, curvature_rate, idx);
   }
 };
 

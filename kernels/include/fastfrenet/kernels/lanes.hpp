@@ -108,6 +108,25 @@ FASTFRENET_HD inline L max(L a, L b) {
   else return xsimd::max(a, b);
 }
 
+/// min(a, b) where m is set, a elsewhere: the running first-violation index update. One masked instruction on
+/// AVX-512 (instead of a masked broadcast, a register copy and a min).
+template <class L>
+FASTFRENET_HD inline L min_where(lane_mask_t<L> m, L a, L b) {
+  if constexpr (is_scalar_lane<L>) {
+    return m && b < a ? b : a;
+  }
+#if !defined(__CUDACC__) && defined(__AVX512F__)
+  else if constexpr (std::is_same_v<L, xsimd::batch<float, xsimd::avx512bw>>) {
+    return _mm512_mask_min_ps(a, m, a, b);
+  } else if constexpr (std::is_same_v<L, xsimd::batch<double, xsimd::avx512bw>>) {
+    return _mm512_mask_min_pd(a, m, a, b);
+  }
+#endif
+  else {
+    return xsimd::select(m, xsimd::min(a, b), a);
+  }
+}
+
 template <class L>
 FASTFRENET_HD inline L atan2(L y, L x) {
   if constexpr (is_scalar_lane<L>) return std::atan2(y, x);

@@ -255,7 +255,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
       m = frenet_to_cartesian(d, du, duu, kr, dkr, sd, sdd);
     }
     const L idx = broadcast<L>(tab.index[i]);
-    validity = min(validity, select(m.one_krd <= min_one_krd, idx, none));
+    validity = min_where(m.one_krd <= min_one_krd, validity, idx);
     if (i <= shape.check_last) checks.update(idx, i > 0, m.kappa, prev_kappa, m.v, m.a);
     costs.add(d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
     if (i == 0) first_d = d, first_v = m.v, first_a = m.a;
