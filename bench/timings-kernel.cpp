@@ -57,7 +57,7 @@ void BM_Sample(benchmark::State& state) {
   for (auto _ : state) {
     ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling),
                             w.state, w.sampling, batch);
-    benchmark::DoNotOptimize(batch.lat[5].data());
+    benchmark::DoNotOptimize(batch.lat[2].data());
   }
   set_counters(state, batch.trajectory_count, ex);
 }

@@ -85,13 +85,8 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
   require(std::isfinite(b.s0) && ref.in_range, [&] {
     return "initial state is off the reference path: s0 = " + str(b.s0) + ", path length " + str(path.length);
   });
-  // Every trajectory starts from the same lateral state: the kernel takes c0..c2 from slot 0 (pipeline.hpp).
-  const double c0 = b.lat[0][0], c1 = b.lat[1][0], c2 = b.lat[2][0];
-  bool shared = true;
-  for (std::size_t s = 0; s < b.slot_size(); ++s)
-    shared &= (b.lat[0][s] == c0) & (b.lat[1][s] == c1) & (b.lat[2][s] == c2);
-  require(shared, "trajectory batch: all trajectories must share the initial lateral state (coefficients c0..c2)");
-  const double d0 = c0;
+  for (double c : b.lat_initial) require(std::isfinite(c), "initial lateral state is not finite");
+  const double d0 = b.lat_initial[0];
   require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > scalar::kMinOneKrD, [&] {
     return "initial state is off the reference path: d0 = " + str(d0) +
            " is beyond the centre of curvature (kappa_r = " + str(ref.kappa) + ")";
@@ -170,7 +165,9 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   BatchPointers p{};
   p.s0 = b.s0;
   p.group_t1 = b.group_t1.data();
-  for (int k = 0; k < 6; ++k) p.group_lon[k] = b.group_lon[k].data(), p.lat[k] = b.lat[k].data();
+  p.lat_initial = b.lat_initial;
+  for (int k = 0; k < 6; ++k) p.group_lon[k] = b.group_lon[k].data();
+  for (int k = 0; k < 3; ++k) p.lat[k] = b.lat[k].data();
   p.group_s1 = b.group_s1.data(), p.group_v1 = b.group_v1.data(), p.group_a1 = b.group_a1.data();
   p.group_u1 = b.group_u1.data();
   p.group_mode = b.group_mode.data();

@@ -1,6 +1,7 @@
 #include "fastfrenet/planner/sampling.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -125,7 +126,7 @@ void set_group(soa::TrajectoryBatch& b, std::size_t g, const Longitudinal& lon, 
 
 void set_lateral(soa::TrajectoryBatch& b, std::size_t slot, const Coefficients<double>& c, double d1, double d1_u,
                  double d1_uu) {
-  for (int k = 0; k < 6; ++k) b.lat[k][slot] = c[k];
+  for (int k = 0; k < 3; ++k) b.lat[k][slot] = c[k + 3];
   b.lat_d1[slot] = d1, b.lat_d1_u[slot] = d1_u, b.lat_d1_uu[slot] = d1_uu;
 }
 
@@ -137,12 +138,18 @@ Coefficients<double> lateral(const kernels::FrenetState& x0, bool arc_mode, doub
   return quintic_coefficients(x0.d, x0.d_s, x0.d_ss, d1, d1_u, d1_uu, u1);
 }
 
+/// c0..c2 of every lateral polynomial of the batch (what quintic_coefficients puts there).
+std::array<double, 3> lateral_initial(const kernels::FrenetState& x0, bool arc_mode) {
+  return arc_mode ? std::array<double, 3>{x0.d, x0.d_s, 0.5 * x0.d_ss}
+                  : std::array<double, 3>{x0.d, x0.d_dot, 0.5 * x0.d_ddot};
+}
+
 /// Padding slots copy the group's first lane, so the kernel evaluates harmless, finite values there.
 void pad_group(soa::TrajectoryBatch& b, std::size_t g) {
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + soa::pad_to_lanes(b.group_count[g]);
   for (std::size_t s = begin + b.group_count[g]; s < end; ++s) {
-    for (int k = 0; k < 6; ++k) b.lat[k][s] = b.lat[k][begin];
+    for (int k = 0; k < 3; ++k) b.lat[k][s] = b.lat[k][begin];
     b.lat_d1[s] = b.lat_d1[begin], b.lat_d1_u[s] = b.lat_d1_u[begin], b.lat_d1_uu[s] = b.lat_d1_uu[begin];
   }
 }
@@ -197,6 +204,7 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
   const bool arc_mode = x0.s_dot < st.low_velocity_threshold;
   const std::size_t nd = grid.d1.size();
   b.s0 = x0.s;
+  b.lat_initial = lateral_initial(x0, arc_mode);
   const std::vector<std::uint32_t> layout(grid.t1.size() * grid.lon.size(), static_cast<std::uint32_t>(nd));
   b.assign_layout(layout);
   std::vector<Coefficients<double>> lat_by_d(nd);
@@ -251,6 +259,7 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
   }
   const bool arc_mode = x0.s_dot < st.low_velocity_threshold;
   b.s0 = x0.s;
+  b.lat_initial = lateral_initial(x0, arc_mode);
   std::vector<std::uint32_t> layout;
   for (const auto& m : members) layout.push_back(static_cast<std::uint32_t>(m.size()));
   b.assign_layout(layout);

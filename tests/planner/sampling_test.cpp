@@ -57,8 +57,7 @@ void expect_boundary_conditions(const ff::soa::TrajectoryBatch& b, const ff::ker
     const bool arc = b.group_mode[g] == static_cast<std::uint8_t>(ff::soa::LateralMode::arc_length);
     for (std::uint32_t j = 0; j < b.group_count[g]; ++j) {
       const std::size_t s = b.group_slot_begin[g] + j;
-      Coefficients<double> lat;
-      for (int k = 0; k < 6; ++k) lat[k] = b.lat[k][s];
+      const Coefficients<double> lat = b.lateral_coefficients(s);
       const auto d0 = evaluate_polynomial(lat, 0.0), d1 = evaluate_polynomial(lat, b.group_u1[g]);
       EXPECT_DOUBLE_EQ(d0.p, x0.d);
       EXPECT_DOUBLE_EQ(d0.dp, arc ? x0.d_s : x0.d_dot);

@@ -81,7 +81,7 @@ struct GroupTable {
 template <class T>
 inline void fill_time_basis(const BatchPointers& b, const EvaluationSettings& st, LateralBasis<T>& basis) {
   for (std::size_t i = 0; i < st.grid.points; ++i)
-    basis.set(i, static_cast<double>(i) * st.grid.dt, b.lat[0][0], b.lat[1][0], b.lat[2][0]);
+    basis.set(i, static_cast<double>(i) * st.grid.dt, b.lat_initial[0], b.lat_initial[1], b.lat_initial[2]);
 }
 
 /// Group scalars derived while filling the table.
@@ -104,7 +104,7 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
   const double t1 = b.group_t1[g];
   Coefficients<double> lon;
   for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
-  const double c0 = b.lat[0][0], c1 = b.lat[1][0], c2 = b.lat[2][0];  // shared by the batch (validated)
+  const double c0 = b.lat_initial[0], c1 = b.lat_initial[1], c2 = b.lat_initial[2];
   GroupShape shape{};
   shape.arc_mode = b.group_mode[g] == static_cast<std::uint8_t>(soa::LateralMode::arc_length);
   shape.u1 = b.group_u1[g];
@@ -212,7 +212,7 @@ inline void sink_point(const PointSink& sink, std::size_t base, const GroupTable
 /// (a call would force every accumulator out of the vector registers).
 template <class L, bool kKeep>
 inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
-                           const EvaluationSettings& st, const PointSink* sink, std::size_t begin, std::size_t base) {
+                           const EvaluationSettings& st, const PointSink* sink, std::size_t base) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -220,14 +220,14 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
   const double dt = st.grid.dt;
-  const L c3 = load_from_double<L>(b.lat[3] + base);
-  const L c4 = load_from_double<L>(b.lat[4] + base);
-  const L c5 = load_from_double<L>(b.lat[5] + base);
+  const L c3 = load_from_double<L>(b.lat[0] + base);
+  const L c4 = load_from_double<L>(b.lat[1] + base);
+  const L c5 = load_from_double<L>(b.lat[2] + base);
   const L end_d = load_from_double<L>(b.lat_d1 + base);
 
   L validity = broadcast<L>(static_cast<T>(shape.path_bad));
   if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
-    validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat[0][begin]))) > zero, zero, validity);
+    validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat_initial[0]))) > zero, zero, validity);
   KinematicChecker<L> checks(st.limits, dt, n);
   CostAccumulator<L> costs(st.weights.desired_velocity);
   L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
@@ -343,8 +343,8 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + b.group_count[g];
   for (std::size_t base = begin; base < end; base += W) {
-    if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, begin, base);
-    else evaluate_lanes<L, false>(b, shape, tab, st, sink, begin, base);
+    if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, base);
+    else evaluate_lanes<L, false>(b, shape, tab, st, sink, base);
   }
 }
 

@@ -31,6 +31,9 @@ enum class LateralMode : std::uint8_t {
 struct TrajectoryBatch {
   // ---- batch-wide
   double s0 = 0.0;                 ///< Initial arc length (origin of sigma in arc-length mode).
+  /// c0, c1, c2 of every lateral polynomial: they are fixed by the initial lateral state (d, d' and d''/2 in the
+  /// lateral variable), which all trajectories of a batch share.
+  std::array<double, 3> lat_initial{};
   std::size_t trajectory_count = 0;  ///< Number of real (non-padding) trajectories.
 
   // ---- per group
@@ -45,7 +48,8 @@ struct TrajectoryBatch {
   Column<std::uint32_t> group_lon_index;         ///< Index of the longitudinal end state in the grid.
 
   // ---- per slot (parameters)
-  std::array<Column<double>, 6> lat;             ///< d(u) = sum_k c_k u^k on [0, u1].
+  std::array<Column<double>, 3> lat;             ///< c3, c4, c5 of d(u) = sum_k c_k u^k on [0, u1] (c0..c2:
+                                                 ///< lat_initial).
   Column<double> lat_d1, lat_d1_u, lat_d1_uu;    ///< Lateral end state at u1 (exact, used at u >= u1).
   Column<std::uint32_t> slot_group;              ///< Owning group.
   Column<std::uint32_t> slot_lat_index;          ///< Index of d1 in the sampling grid (or caller value).
@@ -61,6 +65,10 @@ struct TrajectoryBatch {
   Column<double> total_cost;                                      ///< Sum of weight * term, in CostTerm order.
 
   std::size_t group_size() const noexcept { return group_t1.size(); }
+  /// All six lateral coefficients of a slot.
+  std::array<double, 6> lateral_coefficients(std::size_t slot) const noexcept {
+    return {lat_initial[0], lat_initial[1], lat_initial[2], lat[0][slot], lat[1][slot], lat[2][slot]};
+  }
   std::size_t slot_size() const noexcept { return slot_group.size(); }
   bool is_padding(std::size_t slot) const noexcept { return slot_trajectory[slot] == kPaddingSlot; }
 
