@@ -104,6 +104,9 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
             [&] { return group() + "longitudinal end state is not finite"; });
     require(b.group_mode[g] <= static_cast<std::uint8_t>(soa::LateralMode::arc_length),
             [&] { return group() + "unknown lateral mode"; });
+    const std::size_t lb = b.group_lateral_begin[g];
+    require(lb % soa::kLanePadding == 0 && lb + soa::pad_to_lanes(b.group_count[g]) <= b.lateral_size(),
+            [&] { return group() + "lateral slots out of range"; });
   }
 }
 
@@ -172,6 +175,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   p.group_u1 = b.group_u1.data();
   p.group_mode = b.group_mode.data();
   p.group_slot_begin = b.group_slot_begin.data(), p.group_count = b.group_count.data();
+  p.group_lateral_begin = b.group_lateral_begin.data();
   p.lat_d1 = b.lat_d1.data(), p.lat_d1_u = b.lat_d1_u.data(), p.lat_d1_uu = b.lat_d1_uu.data();
   for (std::size_t k = 0; k < soa::kNumChecks; ++k) p.first_violation[k] = b.first_violation[k].data();
   p.feasible = b.feasible.data();

@@ -124,10 +124,11 @@ void set_group(soa::TrajectoryBatch& b, std::size_t g, const Longitudinal& lon, 
   b.group_u1[g] = arc_mode ? lon.s1 - s0 : t1;
 }
 
-void set_lateral(soa::TrajectoryBatch& b, std::size_t slot, const Coefficients<double>& c, double d1, double d1_u,
+/// Writes lateral slot l (c3..c5 and the end state; c0..c2 are the batch's lat_initial).
+void set_lateral(soa::TrajectoryBatch& b, std::size_t l, const Coefficients<double>& c, double d1, double d1_u,
                  double d1_uu) {
-  for (int k = 0; k < 3; ++k) b.lat[k][slot] = c[k + 3];
-  b.lat_d1[slot] = d1, b.lat_d1_u[slot] = d1_u, b.lat_d1_uu[slot] = d1_uu;
+  for (int k = 0; k < 3; ++k) b.lat[k][l] = c[k + 3];
+  b.lat_d1[l] = d1, b.lat_d1_u[l] = d1_u, b.lat_d1_uu[l] = d1_uu;
 }
 
 /// Lateral polynomial to (d1, d1_u, d1_uu) over u1 (time or arc length).
@@ -144,13 +145,12 @@ std::array<double, 3> lateral_initial(const kernels::FrenetState& x0, bool arc_m
                   : std::array<double, 3>{x0.d, x0.d_dot, 0.5 * x0.d_ddot};
 }
 
-/// Padding slots copy the group's first lane, so the kernel evaluates harmless, finite values there.
-void pad_group(soa::TrajectoryBatch& b, std::size_t g) {
-  const std::size_t begin = b.group_slot_begin[g];
-  const std::size_t end = begin + soa::pad_to_lanes(b.group_count[g]);
-  for (std::size_t s = begin + b.group_count[g]; s < end; ++s) {
-    for (int k = 0; k < 3; ++k) b.lat[k][s] = b.lat[k][begin];
-    b.lat_d1[s] = b.lat_d1[begin], b.lat_d1_u[s] = b.lat_d1_u[begin], b.lat_d1_uu[s] = b.lat_d1_uu[begin];
+/// Padding lateral slots of a run of `count` lanes from `begin` copy its first lane, so the kernel evaluates
+/// harmless, finite values there.
+void pad_lateral(soa::TrajectoryBatch& b, std::size_t begin, std::size_t count) {
+  for (std::size_t l = begin + count; l < begin + soa::pad_to_lanes(count); ++l) {
+    for (int k = 0; k < 3; ++k) b.lat[k][l] = b.lat[k][begin];
+    b.lat_d1[l] = b.lat_d1[begin], b.lat_d1_u[l] = b.lat_d1_u[begin], b.lat_d1_uu[l] = b.lat_d1_uu[begin];
   }
 }
 
@@ -207,12 +207,18 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
   b.lat_initial = lateral_initial(x0, arc_mode);
   const std::vector<std::uint32_t> layout(grid.t1.size() * grid.lon.size(), static_cast<std::uint32_t>(nd));
   b.assign_layout(layout);
-  std::vector<Coefficients<double>> lat_by_d(nd);
+  // Time mode: a lateral polynomial depends on (t1, d1) only, so the groups of one t1 share one run of lateral
+  // slots. Arc-length mode: it depends on s(t1), so each group has its own.
+  const std::size_t run = soa::pad_to_lanes(nd);
+  b.assign_lateral(run * (arc_mode ? layout.size() : grid.t1.size()));
   std::uint32_t k = 0;
   for (std::size_t it = 0; it < grid.t1.size(); ++it) {
     const double t1 = grid.t1[it];
-    if (!arc_mode)  // time mode: the lateral polynomials depend on (t1, d1) only
-      for (std::size_t id = 0; id < nd; ++id) lat_by_d[id] = lateral(x0, false, t1, grid.d1[id], 0.0, 0.0);
+    if (!arc_mode) {
+      for (std::size_t id = 0; id < nd; ++id)
+        set_lateral(b, it * run + id, lateral(x0, false, t1, grid.d1[id], 0.0, 0.0), grid.d1[id], 0.0, 0.0);
+      pad_lateral(b, it * run, nd);
+    }
     for (std::size_t il = 0; il < grid.lon.size(); ++il) {
       const Longitudinal lon = grid.mode == LongitudinalMode::velocity
                                    ? longitudinal(x0, grid.mode, t1, 0.0, grid.lon[il], 0.0)
@@ -222,15 +228,17 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
       b.group_time_index[g] = static_cast<std::uint32_t>(it);
       b.group_lon_index[g] = static_cast<std::uint32_t>(il);
       const std::size_t begin = b.group_slot_begin[g];
-      for (std::size_t id = 0; id < nd; ++id) {
-        const std::size_t slot = begin + id;
-        const Coefficients<double> c =
-            arc_mode ? lateral(x0, true, b.group_u1[g], grid.d1[id], 0.0, 0.0) : lat_by_d[id];
-        set_lateral(b, slot, c, grid.d1[id], 0.0, 0.0);
-        b.slot_lat_index[slot] = static_cast<std::uint32_t>(id);
-        b.slot_trajectory[slot] = k++;
+      b.group_lateral_begin[g] = static_cast<std::uint32_t>(arc_mode ? g * run : it * run);
+      if (arc_mode) {
+        for (std::size_t id = 0; id < nd; ++id)
+          set_lateral(b, g * run + id, lateral(x0, true, b.group_u1[g], grid.d1[id], 0.0, 0.0), grid.d1[id], 0.0,
+                      0.0);
+        pad_lateral(b, g * run, nd);
       }
-      pad_group(b, g);
+      for (std::size_t id = 0; id < nd; ++id) {
+        b.slot_lat_index[begin + id] = static_cast<std::uint32_t>(id);
+        b.slot_trajectory[begin + id] = k++;
+      }
     }
   }
   b.trajectory_count = k;
@@ -263,6 +271,7 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
   std::vector<std::uint32_t> layout;
   for (const auto& m : members) layout.push_back(static_cast<std::uint32_t>(m.size()));
   b.assign_layout(layout);
+  b.assign_lateral(b.slot_size());  // one run of lateral slots per group, at the group's own slots
   for (std::size_t g = 0; g < members.size(); ++g) {
     const auto& m = members[g];
     const EndState& e0 = ends[m.front()];
@@ -270,6 +279,7 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
     set_group(b, g, lon, e0.t1, arc_mode, x0.s);
     b.group_time_index[g] = b.group_lon_index[g] = static_cast<std::uint32_t>(g);
     const std::size_t begin = b.group_slot_begin[g];
+    b.group_lateral_begin[g] = static_cast<std::uint32_t>(begin);
     for (std::size_t j = 0; j < m.size(); ++j) {
       const EndState& e = ends[m[j]];
       double du = e.d1_dot, duu = e.d1_ddot;
@@ -281,7 +291,7 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
       b.slot_lat_index[begin + j] = m[j];
       b.slot_trajectory[begin + j] = m[j];
     }
-    pad_group(b, g);
+    pad_lateral(b, begin, m.size());
   }
   b.trajectory_count = ends.size();
 }

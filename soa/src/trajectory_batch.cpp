@@ -11,13 +11,17 @@ void for_each_group_column(TrajectoryBatch& b, F&& f) {
   for (auto& c : b.group_lon) f(c);
   f(b.group_s1); f(b.group_v1); f(b.group_a1);
   f(b.group_mode); f(b.group_u1); f(b.group_slot_begin); f(b.group_count); f(b.group_time_index);
-  f(b.group_lon_index);
+  f(b.group_lon_index); f(b.group_lateral_begin);
+}
+
+template <class F>
+void for_each_lateral_column(TrajectoryBatch& b, F&& f) {
+  for (auto& c : b.lat) f(c);
+  f(b.lat_d1); f(b.lat_d1_u); f(b.lat_d1_uu);
 }
 
 template <class F>
 void for_each_slot_column(TrajectoryBatch& b, F&& f) {
-  for (auto& c : b.lat) f(c);
-  f(b.lat_d1); f(b.lat_d1_u); f(b.lat_d1_uu);
   f(b.slot_group); f(b.slot_lat_index); f(b.slot_trajectory);
   for (auto& c : b.first_violation) f(c);
   f(b.feasible);
@@ -36,6 +40,11 @@ void TrajectoryBatch::clear() {
   for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].clear();
   for_each_group_column(*this, [](auto& c) { c.clear(); });
   for_each_slot_column(*this, [](auto& c) { c.clear(); });
+  for_each_lateral_column(*this, [](auto& c) { c.clear(); });
+}
+
+void TrajectoryBatch::assign_lateral(std::size_t lateral_slots) {
+  for_each_lateral_column(*this, [lateral_slots](auto& c) { c.resize(lateral_slots); });
 }
 
 void TrajectoryBatch::reserve(std::size_t groups, std::size_t slots) {
@@ -68,6 +77,7 @@ std::size_t TrajectoryBatch::bytes() const noexcept {
   auto& self = const_cast<TrajectoryBatch&>(*this);
   for_each_group_column(self, add);
   for_each_slot_column(self, add);
+  for_each_lateral_column(self, add);
   return total;
 }
 

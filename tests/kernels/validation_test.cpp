@@ -94,7 +94,7 @@ TEST_F(KernelValidation, EvaluateStatesRejectsUnknownAndDuplicateSlots) {
 }
 
 TEST_F(KernelValidation, NonFiniteTrajectoriesAreNeverFeasible) {
-  batch.lat[0][0] = std::numeric_limits<double>::quiet_NaN();  // c3 of slot 0
+  batch.lat[0][batch.lateral_slot(0)] = std::numeric_limits<double>::quiet_NaN();  // c3 of slot 0
   ff::kernels::evaluate(batch, w.path.view(), w.evaluation, ff::test::kReference);
   EXPECT_EQ(batch.feasible[0], 0);
   EXPECT_EQ(batch.first_violation[static_cast<std::size_t>(ff::soa::Check::frenet_validity)][0], 0);

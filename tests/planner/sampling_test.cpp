@@ -61,11 +61,12 @@ void expect_boundary_conditions(const ff::soa::TrajectoryBatch& b, const ff::ker
       const auto d0 = evaluate_polynomial(lat, 0.0), d1 = evaluate_polynomial(lat, b.group_u1[g]);
       EXPECT_DOUBLE_EQ(d0.p, x0.d);
       EXPECT_DOUBLE_EQ(d0.dp, arc ? x0.d_s : x0.d_dot);
-      EXPECT_NEAR(d1.p, b.lat_d1[s], 1e-9);
-      EXPECT_NEAR(d1.dp, b.lat_d1_u[s], 1e-9);
-      EXPECT_NEAR(d1.ddp, b.lat_d1_uu[s], 1e-8);
+      const auto end = b.lateral_end(s);
+      EXPECT_NEAR(d1.p, end[0], 1e-9);
+      EXPECT_NEAR(d1.dp, end[1], 1e-9);
+      EXPECT_NEAR(d1.ddp, end[2], 1e-8);
       if (grid) {
-        EXPECT_EQ(b.lat_d1[s], grid->d1[b.slot_lat_index[s]]);
+        EXPECT_EQ(end[0], grid->d1[b.slot_lat_index[s]]);
       }
     }
   }
@@ -120,8 +121,8 @@ TEST(Sampling, CallerEndStatesKeepTheirIndexAndGroupByLongitudinalMotion) {
     if (b.is_padding(s)) continue;
     const auto& e = ends[b.slot_trajectory[s]];
     ++seen[b.slot_trajectory[s]];
-    EXPECT_EQ(b.lat_d1[s], e.d1);
-    EXPECT_EQ(b.lat_d1_u[s], e.d1_dot);
+    EXPECT_EQ(b.lateral_end(s)[0], e.d1);
+    EXPECT_EQ(b.lateral_end(s)[1], e.d1_dot);
     EXPECT_EQ(b.group_t1[b.slot_group[s]], e.t1);
     EXPECT_EQ(b.group_v1[b.slot_group[s]], e.v1);
   }

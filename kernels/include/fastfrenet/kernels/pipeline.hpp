@@ -212,7 +212,8 @@ inline void sink_point(const PointSink& sink, std::size_t base, const GroupTable
 /// (a call would force every accumulator out of the vector registers).
 template <class L, bool kKeep>
 inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
-                           const EvaluationSettings& st, const PointSink* sink, std::size_t base) {
+                           const EvaluationSettings& st, const PointSink* sink, std::size_t base,
+                           std::size_t lateral) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -220,10 +221,10 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
   const double dt = st.grid.dt;
-  const L c3 = load_from_double<L>(b.lat[0] + base);
-  const L c4 = load_from_double<L>(b.lat[1] + base);
-  const L c5 = load_from_double<L>(b.lat[2] + base);
-  const L end_d = load_from_double<L>(b.lat_d1 + base);
+  const L c3 = load_from_double<L>(b.lat[0] + lateral);
+  const L c4 = load_from_double<L>(b.lat[1] + lateral);
+  const L c5 = load_from_double<L>(b.lat[2] + lateral);
+  const L end_d = load_from_double<L>(b.lat_d1 + lateral);
 
   L validity = broadcast<L>(static_cast<T>(shape.path_bad));
   if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
@@ -280,7 +281,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   }
   std::size_t i = shape.n_poly;
   if (shape.exact_end && i < n) {  // the exact end state at t1
-    point(i, end_d, load_from_double<L>(b.lat_d1_u + base), load_from_double<L>(b.lat_d1_uu + base), false);
+    point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
     ++i;
   }
   for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
@@ -342,9 +343,10 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   const GroupShape shape = fill_group_table(b, g, path, st, sink != nullptr, time_basis, tab);
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + b.group_count[g];
+  const std::size_t lateral = b.group_lateral_begin[g];
   for (std::size_t base = begin; base < end; base += W) {
-    if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, base);
-    else evaluate_lanes<L, false>(b, shape, tab, st, sink, base);
+    if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, base, lateral + base - begin);
+    else evaluate_lanes<L, false>(b, shape, tab, st, sink, base, lateral + base - begin);
   }
 }
 

@@ -23,6 +23,11 @@ enum class LateralMode : std::uint8_t {
 /// padded to it, so a SIMD kernel runs its lanes across the lateral variants of one group and broadcasts
 /// everything longitudinal (s(t) and the reference path at s(t)) without gathers.
 ///
+/// The lateral polynomials live in *lateral slots*, a separate table that groups share: in time mode a lateral
+/// polynomial depends only on (t1, d1), so every group with the same t1 points to the same run of lateral slots
+/// (at level 5 of the reference workload, 1,600 lateral slots instead of 105,600). Group g's lane j uses lateral
+/// slot group_lateral_begin[g] + j (lateral_slot() does the arithmetic).
+///
 /// Every per-trajectory column is indexed by slot. Padding slots (index >= group_slot_begin + group_count of their
 /// group) copy the group's first lateral variant; they are evaluated but never reported: ordering and statistics
 /// skip them. `slot_trajectory` maps a slot to the caller's trajectory index (position in the sample list).
@@ -46,11 +51,14 @@ struct TrajectoryBatch {
   Column<std::uint32_t> group_count;             ///< Real lateral variants in the group.
   Column<std::uint32_t> group_time_index;        ///< Index of t1 in the sampling grid (or caller value).
   Column<std::uint32_t> group_lon_index;         ///< Index of the longitudinal end state in the grid.
+  Column<std::uint32_t> group_lateral_begin;     ///< Lateral slot of lane 0 (multiple of kLanePadding).
 
-  // ---- per slot (parameters)
+  // ---- per lateral slot
   std::array<Column<double>, 3> lat;             ///< c3, c4, c5 of d(u) = sum_k c_k u^k on [0, u1] (c0..c2:
                                                  ///< lat_initial).
   Column<double> lat_d1, lat_d1_u, lat_d1_uu;    ///< Lateral end state at u1 (exact, used at u >= u1).
+
+  // ---- per slot (parameters)
   Column<std::uint32_t> slot_group;              ///< Owning group.
   Column<std::uint32_t> slot_lat_index;          ///< Index of d1 in the sampling grid (or caller value).
   Column<std::uint32_t> slot_trajectory;         ///< Caller's trajectory index; UINT32_MAX for padding.
@@ -65,9 +73,21 @@ struct TrajectoryBatch {
   Column<double> total_cost;                                      ///< Sum of weight * term, in CostTerm order.
 
   std::size_t group_size() const noexcept { return group_t1.size(); }
+  std::size_t lateral_size() const noexcept { return lat_d1.size(); }
+  /// The lateral slot that holds slot's lateral polynomial.
+  std::size_t lateral_slot(std::size_t slot) const noexcept {
+    const std::size_t g = slot_group[slot];
+    return group_lateral_begin[g] + (slot - group_slot_begin[g]);
+  }
   /// All six lateral coefficients of a slot.
   std::array<double, 6> lateral_coefficients(std::size_t slot) const noexcept {
-    return {lat_initial[0], lat_initial[1], lat_initial[2], lat[0][slot], lat[1][slot], lat[2][slot]};
+    const std::size_t l = lateral_slot(slot);
+    return {lat_initial[0], lat_initial[1], lat_initial[2], lat[0][l], lat[1][l], lat[2][l]};
+  }
+  /// The lateral end state (d, d_u, d_uu at u1) of a slot.
+  std::array<double, 3> lateral_end(std::size_t slot) const noexcept {
+    const std::size_t l = lateral_slot(slot);
+    return {lat_d1[l], lat_d1_u[l], lat_d1_uu[l]};
   }
   std::size_t slot_size() const noexcept { return slot_group.size(); }
   bool is_padding(std::size_t slot) const noexcept { return slot_trajectory[slot] == kPaddingSlot; }
@@ -82,6 +102,9 @@ struct TrajectoryBatch {
   /// Columns are resized, not cleared, so a batch reused with the same layout touches no memory here.
   /// Slots are marked as padding until the sampler assigns slot_trajectory.
   void assign_layout(std::span<const std::uint32_t> lanes_per_group);
+  /// Sizes the lateral table to `lateral_slots` (a multiple of kLanePadding); the sampler fills it and sets
+  /// group_lateral_begin.
+  void assign_lateral(std::size_t lateral_slots);
   /// Sizes the obstacle-term cost columns to the slots, zero-filled.
   void enable_obstacle_terms();
   bool has_obstacle_terms() const noexcept { return cost[kNumKernelCostTerms].size() == slot_size(); }
