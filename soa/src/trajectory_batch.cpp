@@ -54,6 +54,11 @@ void TrajectoryBatch::reserve(std::size_t groups, std::size_t slots) {
 
 void TrajectoryBatch::assign_layout(std::span<const std::uint32_t> lanes_per_group) {
   const std::size_t groups = lanes_per_group.size();
+  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].clear();
+  trajectory_count = 0;
+  if (groups == group_size() && std::equal(lanes_per_group.begin(), lanes_per_group.end(), group_count.begin())) {
+    return;  // same layout as the last cycle: slot_group, group_slot_begin and the padding marks still hold
+  }
   std::size_t slots = 0;
   for (std::uint32_t n : lanes_per_group) slots += pad_to_lanes(n);
   for_each_group_column(*this, [groups](auto& c) { c.resize(groups); });
@@ -67,8 +72,6 @@ void TrajectoryBatch::assign_layout(std::span<const std::uint32_t> lanes_per_gro
     begin = end;
   }
   std::fill(slot_trajectory.begin(), slot_trajectory.end(), kPaddingSlot);
-  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].clear();
-  trajectory_count = 0;
 }
 
 std::size_t TrajectoryBatch::bytes() const noexcept {

@@ -100,7 +100,7 @@ struct TrajectoryBatch {
   void reserve(std::size_t groups, std::size_t slots);
   /// Sets the layout in one step: group g gets lanes_per_group[g] lateral variants, padded to kLanePadding.
   /// Columns are resized, not cleared, so a batch reused with the same layout touches no memory here.
-  /// Slots are marked as padding until the sampler assigns slot_trajectory.
+  /// Padding slots are marked (slot_trajectory = kPaddingSlot); the sampler assigns every real slot.
   void assign_layout(std::span<const std::uint32_t> lanes_per_group);
   /// Sizes the lateral table to `lateral_slots` (a multiple of kLanePadding); the sampler fills it and sets
   /// group_lateral_begin.
