@@ -27,3 +27,13 @@ if(FASTFRENET_BUILD_BENCHMARKS)
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:fastfrenet-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench.json
       -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_runner_json.cmake)
 endif()
+
+# Optional cross-check against the public Frenetix core: FASTFRENET_PEER_PYTHON names a Python with
+# `frenetix==0.4.0` installed; without it the test reports itself skipped.
+add_executable(fastfrenet-peer-export peer/export_states.cpp)
+target_link_libraries(fastfrenet-peer-export PRIVATE fastfrenet::planner fastfrenet_flags)
+set(FASTFRENET_PEER_PYTHON "python3" CACHE STRING "Python interpreter with frenetix==0.4.0 for the peer cross-check")
+add_test(NAME peer_frenetix_crosscheck
+  COMMAND ${FASTFRENET_PEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/peer/frenetix_crosscheck.py
+          $<TARGET_FILE:fastfrenet-peer-export> 2)
+set_tests_properties(peer_frenetix_crosscheck PROPERTIES SKIP_RETURN_CODE 77)
