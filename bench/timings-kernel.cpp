@@ -24,6 +24,17 @@ ff::kernels::Backend backend_of(const benchmark::State& state) {
           ff::kernels::best_isa()};
 }
 
+/// The batch of the state's level, sampled and (if `evaluated`) evaluated once, outside the timing.
+ff::soa::TrajectoryBatch prepared_batch(const benchmark::State& state, const ff::kernels::Executor& ex,
+                                        bool evaluated) {
+  const auto& w = workload();
+  ff::soa::TrajectoryBatch batch;
+  ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling), w.state,
+                          w.sampling, batch);
+  if (evaluated) ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend_of(state), &ex);
+  return batch;
+}
+
 void set_counters(benchmark::State& state, std::size_t trajectories, const ff::kernels::Executor& ex) {
   state.counters["trajectories"] = static_cast<double>(trajectories);
   state.counters["threads"] = ex.threads();
@@ -66,9 +77,7 @@ void BM_Evaluate(benchmark::State& state) {
   const auto& w = workload();
   const ff::kernels::Executor ex(static_cast<int>(state.range(2)));
   const auto backend = backend_of(state);
-  ff::soa::TrajectoryBatch batch;
-  ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling), w.state,
-                          w.sampling, batch);
+  ff::soa::TrajectoryBatch batch = prepared_batch(state, ex, false);
   for (auto _ : state) {
     ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend, &ex);
     benchmark::DoNotOptimize(batch.total_cost.data());
@@ -77,12 +86,8 @@ void BM_Evaluate(benchmark::State& state) {
 }
 
 void BM_Order(benchmark::State& state) {
-  const auto& w = workload();
   const ff::kernels::Executor ex(static_cast<int>(state.range(2)));
-  ff::soa::TrajectoryBatch batch;
-  ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling), w.state,
-                          w.sampling, batch);
-  ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend_of(state), &ex);
+  const ff::soa::TrajectoryBatch batch = prepared_batch(state, ex, true);
   ff::kernels::OrderingWorkspace ws;
   std::vector<std::uint32_t> order;
   for (auto _ : state) {
@@ -93,12 +98,8 @@ void BM_Order(benchmark::State& state) {
 }
 
 void BM_SelectBest10(benchmark::State& state) {
-  const auto& w = workload();
   const ff::kernels::Executor ex(1);
-  ff::soa::TrajectoryBatch batch;
-  ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling), w.state,
-                          w.sampling, batch);
-  ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend_of(state), &ex);
+  const ff::soa::TrajectoryBatch batch = prepared_batch(state, ex, true);
   std::vector<std::uint32_t> best;
   for (auto _ : state) {
     ff::kernels::select_best(batch, 10, best);
@@ -111,10 +112,7 @@ void BM_SelectBest10(benchmark::State& state) {
 void BM_EvaluateStates10(benchmark::State& state) {
   const auto& w = workload();
   const ff::kernels::Executor ex(1);
-  ff::soa::TrajectoryBatch batch;
-  ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling), w.state,
-                          w.sampling, batch);
-  ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend_of(state), &ex);
+  ff::soa::TrajectoryBatch batch = prepared_batch(state, ex, true);
   std::vector<std::uint32_t> best;
   ff::kernels::select_best(batch, 10, best);
   ff::soa::PointStates ps;

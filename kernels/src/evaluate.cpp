@@ -87,7 +87,7 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
   });
   for (double c : b.lat_initial) require(std::isfinite(c), "initial lateral state is not finite");
   const double d0 = b.lat_initial[0];
-  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > scalar::kMinOneKrD, [&] {
+  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > kMinOneKrD, [&] {
     return "initial state is off the reference path: d0 = " + str(d0) +
            " is beyond the centre of curvature (kappa_r = " + str(ref.kappa) + ")";
   });

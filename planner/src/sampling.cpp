@@ -20,8 +20,8 @@ using kernels::scalar::evaluate_polynomial;
 using kernels::scalar::quartic_coefficients;
 using kernels::scalar::quintic_coefficients;
 
-constexpr double kMinArcLength = 1e-6;  // as kernels::pipeline's kMinArcLength
-constexpr double kMinSpeed = 1e-3;
+using kernels::kMinArcLength;
+constexpr double kMinSpeed = kernels::kMinSpeedForArcDerivatives;
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidInput("sampling: " + message);

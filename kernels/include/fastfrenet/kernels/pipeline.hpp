@@ -24,15 +24,6 @@
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
-/// Below this speed, d_s = d_dot / s_dot is taken as 0 (the frame is stationary).
-inline constexpr double kMinSpeedForArcDerivatives = 1e-3;
-/// 1 - kappa_r d must stay above this (the point would be at or beyond the reference's centre of curvature).
-inline constexpr double kMinOneKrD = 1e-3;
-/// Time tolerance when matching t1 to a grid point.
-inline constexpr double kTimeEps = 1e-9;
-/// Arc lengths below this cannot carry a lateral move in low-velocity mode.
-inline constexpr double kMinArcLength = 1e-6;
-
 /// The lateral polynomial at each point, split as d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 (and its first two
 /// derivatives in u): base = c0 + c1 u + c2 u^2 comes from the initial state, which every trajectory of a batch
 /// shares, so only c3..c5 vary per lane. In time mode (u = t) it depends on nothing but the time grid and is

@@ -61,6 +61,16 @@ struct TimeGrid {
   double horizon() const noexcept { return dt * static_cast<double>(points - 1); }
 };
 
+/// Below this speed, d_s = d_dot / s_dot is taken as 0 (the frame is stationary).
+inline constexpr double kMinSpeedForArcDerivatives = 1e-3;
+/// 1 - kappa_r d must stay above this (the point would be at or beyond the reference's centre of curvature).
+inline constexpr double kMinOneKrD = 1e-3;
+/// Time tolerance when matching t1 to a grid point.
+inline constexpr double kTimeEps = 1e-9;
+/// Arc lengths below this cannot carry a lateral move in low-velocity mode (the sampler writes a constant lateral
+/// polynomial, and the kernel flags the lanes that ask for a move).
+inline constexpr double kMinArcLength = 1e-6;
+
 /// Largest number of points per trajectory a kernel accepts (per-group scratch lives on the stack): 25.5 s at 0.1 s.
 inline constexpr std::size_t kMaxPoints = 256;
 
