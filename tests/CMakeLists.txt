@@ -7,6 +7,7 @@ add_executable(fastfrenet_tests
   kernels/backend_equivalence_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
+  planner/curvilinear_frame_test.cpp
   planner/reference_path_test.cpp
   planner/sampling_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -83,7 +83,8 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
   // The initial state must lie on the path and on the near side of its centre of curvature.
   const scalar::ReferenceSample ref = scalar::sample_reference(path, b.s0, false);
   require(std::isfinite(b.s0) && ref.in_range, [&] {
-    return "initial state is off the reference path: s0 = " + str(b.s0) + ", path length " + str(path.length);
+    return "initial state is off the reference path: s0 = " + str(b.s0) + ", path covers [" + str(path.s_begin) +
+           ", " + str(path.s_begin + path.length) + "]";
   });
   for (double c : b.lat_initial) require(std::isfinite(c), "initial lateral state is not finite");
   const double d0 = b.lat_initial[0];

@@ -96,6 +96,33 @@ ReferencePath ReferencePath::from_polyline(std::span<const Point2> points, doubl
   return from_tables(h, std::move(x), std::move(y), std::move(theta), std::move(kappa), std::move(dkappa));
 }
 
+ReferencePath ReferencePath::extended(double before, double after) const {
+  require(std::isfinite(before) && std::isfinite(after) && before >= 0.0 && after >= 0.0,
+          "extension lengths must be finite and >= 0");
+  const auto nb = static_cast<std::size_t>(std::ceil(before / spacing_ - 1e-9));
+  const auto na = static_cast<std::size_t>(std::ceil(after / spacing_ - 1e-9));
+  const std::size_t n = x_.size();
+  std::vector<double> x, y, th, k, dk;
+  x.reserve(n + nb + na);
+  auto push = [&](double px, double py, double pt, double pk, double pdk) {
+    x.push_back(px), y.push_back(py), th.push_back(pt), k.push_back(pk), dk.push_back(pdk);
+  };
+  const double c0 = std::cos(theta_.front()), s0 = std::sin(theta_.front());
+  for (std::size_t i = nb; i > 0; --i) {
+    const double back = spacing_ * static_cast<double>(i);
+    push(x_.front() - back * c0, y_.front() - back * s0, theta_.front(), 0.0, 0.0);
+  }
+  for (std::size_t i = 0; i < n; ++i) push(x_[i], y_[i], theta_[i], kappa_[i], dkappa_[i]);
+  const double c1 = std::cos(theta_.back()), s1 = std::sin(theta_.back());
+  for (std::size_t i = 1; i <= na; ++i) {
+    const double ahead = spacing_ * static_cast<double>(i);
+    push(x_.back() + ahead * c1, y_.back() + ahead * s1, theta_.back(), 0.0, 0.0);
+  }
+  ReferencePath p = from_tables(spacing_, std::move(x), std::move(y), std::move(th), std::move(k), std::move(dk));
+  p.s_begin_ = s_begin_ - spacing_ * static_cast<double>(nb);
+  return p;
+}
+
 void ReferencePath::build_segments() {
   using kernels::scalar::quintic_coefficients;
   const double h = spacing_;
@@ -121,7 +148,7 @@ void ReferencePath::build_segments() {
 }
 
 kernels::ReferencePathView ReferencePath::view() const noexcept {
-  return {std::span<const kernels::PathSegment>(segments_), spacing_, 1.0 / spacing_, length()};
+  return {std::span<const kernels::PathSegment>(segments_), spacing_, 1.0 / spacing_, length(), s_begin_};
 }
 
 }  // namespace fastfrenet::planner

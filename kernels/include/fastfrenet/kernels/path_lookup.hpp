@@ -12,7 +12,7 @@ namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
 struct ReferenceSample {
   double x, y, theta, kappa, dkappa, cos_theta, sin_theta;
-  bool in_range;  ///< s within [0, length] (otherwise the values are those of the nearest end segment).
+  bool in_range;  ///< s within [s_begin, s_begin + length] (else the values continue the nearest end segment).
 };
 
 /// cos and sin of a small angle by Taylor series (|delta| <= 0.35 rad: error below 1e-14), std:: otherwise.
@@ -32,6 +32,7 @@ FASTFRENET_HD inline void small_angle_cos_sin(double delta, double& c, double& s
 FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& path, double s, bool with_pose) {
   ReferenceSample r{};
   const std::size_t n = path.segments.size();
+  s -= path.s_begin;
   r.in_range = s >= -1e-9 && s <= path.length + 1e-9;
   double k = std::floor(s * path.inv_spacing);
   k = k < 0.0 ? 0.0 : (k > static_cast<double>(n - 1) ? static_cast<double>(n - 1) : k);

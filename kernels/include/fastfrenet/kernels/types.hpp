@@ -27,7 +27,8 @@ struct ReferencePathView {
   std::span<const PathSegment> segments;
   double spacing = 0.0;      ///< h
   double inv_spacing = 0.0;  ///< 1 / h
-  double length = 0.0;       ///< segments.size() * h; valid arc lengths are [0, length].
+  double length = 0.0;       ///< segments.size() * h
+  double s_begin = 0.0;      ///< arc length of the first knot; valid arc lengths are [s_begin, s_begin + length]
 };
 
 /// State at the start of a planning cycle in the Frenet frame. Time derivatives; in low-velocity mode the arc-length

@@ -31,7 +31,14 @@ class ReferencePath {
   static ReferencePath from_polyline(std::span<const Point2> points, double spacing);
 
   kernels::ReferencePathView view() const noexcept;
+  /// Length of the tabulated path; arc lengths run over [s_begin(), s_end()].
   double length() const noexcept { return spacing_ * static_cast<double>(x_.size() - 1); }
+  double s_begin() const noexcept { return s_begin_; }
+  double s_end() const noexcept { return s_begin_ + length(); }
+  /// The same path with straight extensions along the end headings: `before` metres before the first knot and
+  /// `after` metres after the last (each rounded up to whole knot spacings). Arc lengths keep their origin, so the
+  /// extended path starts at s_begin() - before. Curvature ramps to 0 within the first extension segment.
+  ReferencePath extended(double before, double after) const;
   double spacing() const noexcept { return spacing_; }
   std::size_t knots() const noexcept { return x_.size(); }
   const std::vector<double>& x() const noexcept { return x_; }
@@ -43,6 +50,7 @@ class ReferencePath {
  private:
   void build_segments();
   double spacing_ = 0.0;
+  double s_begin_ = 0.0;
   std::vector<double> x_, y_, theta_, kappa_, dkappa_;
   std::vector<kernels::PathSegment> segments_;
 };

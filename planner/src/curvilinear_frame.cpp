@@ -1,0 +1,204 @@
+#include "fastfrenet/planner/curvilinear_frame.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/frenet_to_cartesian.hpp"
+#include "fastfrenet/kernels/path_lookup.hpp"
+
+namespace fastfrenet::planner {
+namespace {
+
+using kernels::scalar::ReferenceSample;
+using kernels::scalar::sample_reference;
+
+std::string str(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw InvalidInput("curvilinear frame: " + message);
+}
+
+/// g(s) = (q - p(s)) . t(s): zero at a foot point, decreasing through zero at a local distance minimum.
+struct FootEquation {
+  const kernels::ReferencePathView& view;
+  Point2 q;
+  double value(double s, ReferenceSample& r) const {
+    r = sample_reference(view, s, true);
+    return (q.x - r.x) * r.cos_theta + (q.y - r.y) * r.sin_theta;
+  }
+};
+
+}  // namespace
+
+CurvilinearFrame::CurvilinearFrame(const ReferencePath& path) : CurvilinearFrame(path, Options{}) {}
+
+CurvilinearFrame::CurvilinearFrame(const ReferencePath& path, Options options) : options_(options) {
+  require(std::isfinite(options.extension) && options.extension >= 0.0 && options.extension <= kMaxExtension,
+          "extension must be in [0, " + str(kMaxExtension) + "] m, got " + str(options.extension));
+  require(std::isfinite(options.search_window) && options.search_window > 0.0, "search_window must be > 0");
+  require(std::isfinite(options.ambiguity_tolerance) && options.ambiguity_tolerance >= 0.0,
+          "ambiguity_tolerance must be >= 0");
+  path_begin_ = path.s_begin();
+  path_end_ = path.s_end();
+  path_ = path.extended(options.extension, options.extension);
+}
+
+Point2 CurvilinearFrame::to_cartesian(double s, double d) const {
+  require(std::isfinite(s) && std::isfinite(d), "(s, d) must be finite, got (" + str(s) + ", " + str(d) + ")");
+  const ReferenceSample r = sample_reference(path_.view(), s, true);
+  require(r.in_range, "s = " + str(s) + " is outside the frame [" + str(s_min()) + ", " + str(s_max()) + "]");
+  return {r.x - d * r.sin_theta, r.y + d * r.cos_theta};
+}
+
+Projection CurvilinearFrame::project_range(Point2 q, std::size_t k_begin, std::size_t k_end) const {
+  // Knot values of g give the segments with a sign change + -> - (local minima of the distance); each is refined
+  // by Newton's method on g, g'(s) = -p'(s).t(s) + kappa(s) (q - p(s)).n(s), which inverts to_cartesian exactly.
+  const kernels::ReferencePathView view = path_.view();
+  const auto& xs = path_.x();
+  const auto& ys = path_.y();
+  const FootEquation g{view, q};
+  auto knot_g = [&](std::size_t k) {
+    const kernels::PathSegment& seg = view.segments[std::min(k, view.segments.size() - 1)];
+    double c = seg.cos0, sn = seg.sin0;
+    if (k == view.segments.size()) c = std::cos(path_.theta().back()), sn = std::sin(path_.theta().back());
+    return (q.x - xs[k]) * c + (q.y - ys[k]) * sn;
+  };
+  Projection best;
+  double best_dist = std::numeric_limits<double>::infinity(), second_dist = best_dist;
+  double g_prev = knot_g(k_begin);
+  for (std::size_t k = k_begin; k < k_end; ++k) {
+    const double g_next = knot_g(k + 1);
+    if (g_prev >= 0.0 && g_next < 0.0) {
+      const double s0 = view.s_begin + view.spacing * static_cast<double>(k);
+      double lo = s0, hi = s0 + view.spacing;
+      double s = lo + view.spacing * g_prev / (g_prev - g_next);  // secant start
+      ReferenceSample r{};
+      for (int it = 0; it < 20; ++it) {
+        const double gv = g.value(s, r);
+        if (gv > 0.0) lo = s; else hi = s;
+        const double nx = -r.sin_theta, ny = r.cos_theta;
+        const double d = (q.x - r.x) * nx + (q.y - r.y) * ny;
+        const double slope = -(1.0 - r.kappa * d);  // p'(s).t(s) = 1 on the interpolant up to ~1e-9
+        double next = slope < -1e-12 ? s - gv / slope : 0.5 * (lo + hi);
+        if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);  // keep Newton inside the bracket (inclusive:
+                                                                   // the root may sit on a knot)
+        const bool done = std::abs(next - s) < 1e-13 * std::max(1.0, std::abs(s)) || hi - lo < 1e-12;
+        s = next;
+        if (done) break;
+      }
+      g.value(s, r);
+      const double d = (q.x - r.x) * (-r.sin_theta) + (q.y - r.y) * r.cos_theta;
+      const double dist = std::abs(d);
+      if (dist < best_dist) {
+        second_dist = best_dist;
+        best_dist = dist;
+        best = {s, d, true, 1.0 - r.kappa * d <= kernels::kMinOneKrD};
+      } else if (dist < second_dist) {
+        second_dist = dist;
+      }
+    }
+    g_prev = g_next;
+  }
+  if (best_dist < std::numeric_limits<double>::infinity() && second_dist - best_dist <= options_.ambiguity_tolerance)
+    best.ambiguous = true;
+  return best;
+}
+
+Projection CurvilinearFrame::project(Point2 q) const {
+  require(std::isfinite(q.x) && std::isfinite(q.y), "point must be finite, got (" + str(q.x) + ", " + str(q.y) + ")");
+  const std::size_t n = path_.knots() - 1;
+  Projection p = project_range(q, 0, n);
+  if (p.in_range) return p;
+  // No interior foot point: q lies before the start or after the end of the frame.
+  const double d0 = std::hypot(q.x - path_.x().front(), q.y - path_.y().front());
+  const double d1 = std::hypot(q.x - path_.x().back(), q.y - path_.y().back());
+  const bool at_start = d0 <= d1;
+  const double s = at_start ? s_min() : s_max();
+  const ReferenceSample r = sample_reference(path_.view(), s, true);
+  return {s, (q.x - r.x) * (-r.sin_theta) + (q.y - r.y) * r.cos_theta, false, false};
+}
+
+Projection CurvilinearFrame::project(Point2 q, double s_hint) const {
+  require(std::isfinite(q.x) && std::isfinite(q.y), "point must be finite, got (" + str(q.x) + ", " + str(q.y) + ")");
+  require(std::isfinite(s_hint), "s_hint must be finite");
+  const double h = path_.spacing();
+  const double lo = std::clamp(s_hint - options_.search_window, s_min(), s_max());
+  const double hi = std::clamp(s_hint + options_.search_window, s_min(), s_max());
+  const std::size_t n = path_.knots() - 1;
+  const auto k_begin = static_cast<std::size_t>(std::floor((lo - s_min()) / h));
+  const auto k_end = std::min(n, static_cast<std::size_t>(std::ceil((hi - s_min()) / h)));
+  const Projection p = project_range(q, std::min(k_begin, n - 1), std::max(k_end, std::min(k_begin, n - 1) + 1));
+  return p.in_range ? p : project(q);
+}
+
+void CurvilinearFrame::project(std::span<const Point2> points, std::span<Projection> out) const {
+  require(points.size() == out.size(), "project: output size differs from the number of points");
+  for (std::size_t i = 0; i < points.size(); ++i)
+    out[i] = (i > 0 && out[i - 1].in_range) ? project(points[i], out[i - 1].s) : project(points[i]);
+}
+
+kernels::FrenetState CurvilinearFrame::to_frenet(const CartesianState& c) const {
+  require(std::isfinite(c.x) && std::isfinite(c.y), "state position must be finite");
+  return to_frenet(c, project({c.x, c.y}));
+}
+
+kernels::FrenetState CurvilinearFrame::to_frenet(const CartesianState& c, double s_hint) const {
+  require(std::isfinite(c.x) && std::isfinite(c.y), "state position must be finite");
+  return to_frenet(c, project({c.x, c.y}, s_hint));
+}
+
+kernels::FrenetState CurvilinearFrame::to_frenet(const CartesianState& c, const Projection& p) const {
+  require(std::isfinite(c.heading) && std::isfinite(c.velocity) && std::isfinite(c.acceleration) &&
+              std::isfinite(c.curvature),
+          "state heading, velocity, acceleration and curvature must be finite");
+  require(c.velocity >= 0.0, "state velocity must be >= 0, got " + str(c.velocity));
+  require(p.in_range, "state (" + str(c.x) + ", " + str(c.y) + ") projects outside the frame");
+  const ReferenceSample r = sample_reference(path_.view(), p.s, true);
+  const double one_krd = 1.0 - r.kappa * p.d;
+  require(one_krd > kernels::kMinOneKrD, "state lies at or beyond the reference's centre of curvature (1 - kappa d = " +
+                                             str(one_krd) + ")");
+  const double dtheta = std::remainder(c.heading - r.theta, 2.0 * std::numbers::pi);
+  require(std::abs(dtheta) < 0.5 * std::numbers::pi - 1e-6,
+          "state heads " + str(dtheta) + " rad away from the reference direction (must be within 90 degrees)");
+  const double cos_dt = std::cos(dtheta), tan_dt = std::tan(dtheta);
+  kernels::FrenetState f;
+  f.s = p.s;
+  f.d = p.d;
+  f.d_s = one_krd * tan_dt;
+  const double kd = r.dkappa * p.d + r.kappa * f.d_s;
+  const double k_term = c.curvature * one_krd / cos_dt - r.kappa;
+  f.d_ss = -kd * tan_dt + one_krd / (cos_dt * cos_dt) * k_term;
+  f.s_dot = c.velocity * cos_dt / one_krd;
+  f.d_dot = f.s_dot * f.d_s;
+  f.s_ddot = (c.acceleration * cos_dt - f.s_dot * f.s_dot * (f.d_s * k_term - kd)) / one_krd;
+  f.d_ddot = f.d_ss * f.s_dot * f.s_dot + f.d_s * f.s_ddot;
+  return f;
+}
+
+CartesianState CurvilinearFrame::to_cartesian(const kernels::FrenetState& f) const {
+  require(std::isfinite(f.s) && std::isfinite(f.d) && std::isfinite(f.d_s) && std::isfinite(f.d_ss) &&
+              std::isfinite(f.s_dot) && std::isfinite(f.s_ddot),
+          "Frenet state must be finite");
+  const ReferenceSample r = sample_reference(path_.view(), f.s, true);
+  require(r.in_range, "s = " + str(f.s) + " is outside the frame [" + str(s_min()) + ", " + str(s_max()) + "]");
+  const auto m = kernels::scalar::frenet_to_cartesian(f.d, f.d_s, f.d_ss, r.kappa, r.dkappa, f.s_dot, f.s_ddot);
+  require(m.one_krd > kernels::kMinOneKrD, "Frenet state lies at or beyond the reference's centre of curvature");
+  CartesianState c;
+  c.x = r.x - f.d * r.sin_theta;
+  c.y = r.y + f.d * r.cos_theta;
+  c.heading = r.theta + std::atan2(f.d_s, m.one_krd);
+  c.velocity = m.v;
+  c.acceleration = m.a;
+  c.curvature = m.kappa;
+  return c;
+}
+
+}  // namespace fastfrenet::planner
