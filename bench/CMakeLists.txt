@@ -1,3 +1,5 @@
 # Google Benchmark timings (timings-*.cpp, one executable each); the paper-style table is apps/fastfrenet-bench.
 add_executable(fastfrenet-timings-kernel timings-kernel.cpp)
 target_link_libraries(fastfrenet-timings-kernel PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)
+add_executable(fastfrenet-timings-frame timings-frame.cpp)
+target_link_libraries(fastfrenet-timings-frame PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)

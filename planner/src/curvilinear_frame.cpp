@@ -5,6 +5,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/frenet_to_cartesian.hpp"
@@ -22,8 +23,15 @@ std::string str(double v) {
   return os.str();
 }
 
-void require(bool ok, const std::string& message) {
-  if (!ok) throw InvalidInput("curvilinear frame: " + message);
+void require(bool ok, const char* message) {
+  if (!ok) throw InvalidInput(std::string("curvilinear frame: ") + message);
+}
+
+/// Messages with values are built only on failure (these checks run per query).
+template <class F>
+  requires std::is_invocable_r_v<std::string, F>
+void require(bool ok, F&& message) {
+  if (!ok) throw InvalidInput("curvilinear frame: " + message());
 }
 
 /// g(s) = (q - p(s)) . t(s): zero at a foot point, decreasing through zero at a local distance minimum.
@@ -41,8 +49,7 @@ struct FootEquation {
 CurvilinearFrame::CurvilinearFrame(const ReferencePath& path) : CurvilinearFrame(path, Options{}) {}
 
 CurvilinearFrame::CurvilinearFrame(const ReferencePath& path, Options options) : options_(options) {
-  require(std::isfinite(options.extension) && options.extension >= 0.0 && options.extension <= kMaxExtension,
-          "extension must be in [0, " + str(kMaxExtension) + "] m, got " + str(options.extension));
+  require(std::isfinite(options.extension) && options.extension >= 0.0 && options.extension <= kMaxExtension, [&] { return std::string("extension must be in [0, " + str(kMaxExtension) + "] m, got " + str(options.extension)); });
   require(std::isfinite(options.search_window) && options.search_window > 0.0, "search_window must be > 0");
   require(std::isfinite(options.ambiguity_tolerance) && options.ambiguity_tolerance >= 0.0,
           "ambiguity_tolerance must be >= 0");
@@ -52,9 +59,9 @@ CurvilinearFrame::CurvilinearFrame(const ReferencePath& path, Options options) :
 }
 
 Point2 CurvilinearFrame::to_cartesian(double s, double d) const {
-  require(std::isfinite(s) && std::isfinite(d), "(s, d) must be finite, got (" + str(s) + ", " + str(d) + ")");
+  require(std::isfinite(s) && std::isfinite(d), [&] { return std::string("(s, d) must be finite, got (" + str(s) + ", " + str(d) + ")"); });
   const ReferenceSample r = sample_reference(path_.view(), s, true);
-  require(r.in_range, "s = " + str(s) + " is outside the frame [" + str(s_min()) + ", " + str(s_max()) + "]");
+  require(r.in_range, [&] { return std::string("s = " + str(s) + " is outside the frame [" + str(s_min()) + ", " + str(s_max()) + "]"); });
   return {r.x - d * r.sin_theta, r.y + d * r.cos_theta};
 }
 
@@ -81,21 +88,19 @@ Projection CurvilinearFrame::project_range(Point2 q, std::size_t k_begin, std::s
       double lo = s0, hi = s0 + view.spacing;
       double s = lo + view.spacing * g_prev / (g_prev - g_next);  // secant start
       ReferenceSample r{};
-      for (int it = 0; it < 20; ++it) {
+      double d = 0.0;
+      for (int it = 0; it < 30; ++it) {
         const double gv = g.value(s, r);
+        d = (q.x - r.x) * (-r.sin_theta) + (q.y - r.y) * r.cos_theta;
+        if (std::abs(gv) <= 1e-13 * (1.0 + std::abs(d)) || hi - lo <= 1e-13 * (1.0 + std::abs(s))) break;
         if (gv > 0.0) lo = s; else hi = s;
-        const double nx = -r.sin_theta, ny = r.cos_theta;
-        const double d = (q.x - r.x) * nx + (q.y - r.y) * ny;
         const double slope = -(1.0 - r.kappa * d);  // p'(s).t(s) = 1 on the interpolant up to ~1e-9
         double next = slope < -1e-12 ? s - gv / slope : 0.5 * (lo + hi);
         if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);  // keep Newton inside the bracket (inclusive:
                                                                    // the root may sit on a knot)
-        const bool done = std::abs(next - s) < 1e-13 * std::max(1.0, std::abs(s)) || hi - lo < 1e-12;
+        if (next == s) break;
         s = next;
-        if (done) break;
       }
-      g.value(s, r);
-      const double d = (q.x - r.x) * (-r.sin_theta) + (q.y - r.y) * r.cos_theta;
       const double dist = std::abs(d);
       if (dist < best_dist) {
         second_dist = best_dist;
@@ -113,7 +118,7 @@ Projection CurvilinearFrame::project_range(Point2 q, std::size_t k_begin, std::s
 }
 
 Projection CurvilinearFrame::project(Point2 q) const {
-  require(std::isfinite(q.x) && std::isfinite(q.y), "point must be finite, got (" + str(q.x) + ", " + str(q.y) + ")");
+  require(std::isfinite(q.x) && std::isfinite(q.y), [&] { return std::string("point must be finite, got (" + str(q.x) + ", " + str(q.y) + ")"); });
   const std::size_t n = path_.knots() - 1;
   Projection p = project_range(q, 0, n);
   if (p.in_range) return p;
@@ -127,15 +132,21 @@ Projection CurvilinearFrame::project(Point2 q) const {
 }
 
 Projection CurvilinearFrame::project(Point2 q, double s_hint) const {
-  require(std::isfinite(q.x) && std::isfinite(q.y), "point must be finite, got (" + str(q.x) + ", " + str(q.y) + ")");
+  require(std::isfinite(q.x) && std::isfinite(q.y),
+          [&] { return "point must be finite, got (" + str(q.x) + ", " + str(q.y) + ")"; });
   require(std::isfinite(s_hint), "s_hint must be finite");
   const double h = path_.spacing();
-  const double lo = std::clamp(s_hint - options_.search_window, s_min(), s_max());
-  const double hi = std::clamp(s_hint + options_.search_window, s_min(), s_max());
   const std::size_t n = path_.knots() - 1;
-  const auto k_begin = static_cast<std::size_t>(std::floor((lo - s_min()) / h));
-  const auto k_end = std::min(n, static_cast<std::size_t>(std::ceil((hi - s_min()) / h)));
-  const Projection p = project_range(q, std::min(k_begin, n - 1), std::max(k_end, std::min(k_begin, n - 1) + 1));
+  auto search = [&](double half_width) {
+    const double lo = std::clamp(s_hint - half_width, s_min(), s_max());
+    const double hi = std::clamp(s_hint + half_width, s_min(), s_max());
+    const auto k_begin = std::min(n - 1, static_cast<std::size_t>(std::floor((lo - s_min()) / h)));
+    const auto k_end = std::clamp(static_cast<std::size_t>(std::ceil((hi - s_min()) / h)), k_begin + 1, n);
+    return project_range(q, k_begin, k_end);
+  };
+  // Near the hint first (a tracked point moves little between queries), then the whole window, then everything.
+  Projection p = search(std::min(2.0 * h, options_.search_window));
+  if (!p.in_range) p = search(options_.search_window);
   return p.in_range ? p : project(q);
 }
 
@@ -159,15 +170,14 @@ kernels::FrenetState CurvilinearFrame::to_frenet(const CartesianState& c, const 
   require(std::isfinite(c.heading) && std::isfinite(c.velocity) && std::isfinite(c.acceleration) &&
               std::isfinite(c.curvature),
           "state heading, velocity, acceleration and curvature must be finite");
-  require(c.velocity >= 0.0, "state velocity must be >= 0, got " + str(c.velocity));
-  require(p.in_range, "state (" + str(c.x) + ", " + str(c.y) + ") projects outside the frame");
+  require(c.velocity >= 0.0, [&] { return std::string("state velocity must be >= 0, got " + str(c.velocity)); });
+  require(p.in_range, [&] { return std::string("state (" + str(c.x) + ", " + str(c.y) + ") projects outside the frame"); });
   const ReferenceSample r = sample_reference(path_.view(), p.s, true);
   const double one_krd = 1.0 - r.kappa * p.d;
-  require(one_krd > kernels::kMinOneKrD, "state lies at or beyond the reference's centre of curvature (1 - kappa d = " +
-                                             str(one_krd) + ")");
+  require(one_krd > kernels::kMinOneKrD, [&] { return std::string("state lies at or beyond the reference's centre of curvature (1 - kappa d = " +
+                                             str(one_krd) + ")"); });
   const double dtheta = std::remainder(c.heading - r.theta, 2.0 * std::numbers::pi);
-  require(std::abs(dtheta) < 0.5 * std::numbers::pi - 1e-6,
-          "state heads " + str(dtheta) + " rad away from the reference direction (must be within 90 degrees)");
+  require(std::abs(dtheta) < 0.5 * std::numbers::pi - 1e-6, [&] { return std::string("state heads " + str(dtheta) + " rad away from the reference direction (must be within 90 degrees)"); });
   const double cos_dt = std::cos(dtheta), tan_dt = std::tan(dtheta);
   kernels::FrenetState f;
   f.s = p.s;
@@ -188,7 +198,7 @@ CartesianState CurvilinearFrame::to_cartesian(const kernels::FrenetState& f) con
               std::isfinite(f.s_dot) && std::isfinite(f.s_ddot),
           "Frenet state must be finite");
   const ReferenceSample r = sample_reference(path_.view(), f.s, true);
-  require(r.in_range, "s = " + str(f.s) + " is outside the frame [" + str(s_min()) + ", " + str(s_max()) + "]");
+  require(r.in_range, [&] { return std::string("s = " + str(f.s) + " is outside the frame [" + str(s_min()) + ", " + str(s_max()) + "]"); });
   const auto m = kernels::scalar::frenet_to_cartesian(f.d, f.d_s, f.d_ss, r.kappa, r.dkappa, f.s_dot, f.s_ddot);
   require(m.one_krd > kernels::kMinOneKrD, "Frenet state lies at or beyond the reference's centre of curvature");
   CartesianState c;

@@ -63,7 +63,8 @@ class CurvilinearFrame {
 
   /// Nearest foot point of q over the whole frame (O(knots)). Throws InvalidInput for non-finite q.
   Projection project(Point2 q) const;
-  /// Nearest foot point within search_window of s_hint (falls back to the whole frame when none is there).
+  /// Nearest foot point near s_hint: within two knot spacings first, then within search_window, then over the whole
+  /// frame. With a hint, the branch continuous with the hint wins and ambiguity is judged within the window searched.
   Projection project(Point2 q, double s_hint) const;
   /// Projects many points; each search starts at the previous result (points along a trajectory or prediction).
   void project(std::span<const Point2> points, std::span<Projection> out) const;
