@@ -1,0 +1,331 @@
+#include "fastfrenet/planner/spline_fit.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "fastfrenet/kernels/errors.hpp"
+
+namespace fastfrenet::planner {
+namespace {
+
+constexpr int kDegree = 5;
+constexpr int kBand = kDegree;  // half-bandwidth of the normal equations
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw InvalidInput("spline fit: " + message);
+}
+
+/// Values and first three derivatives (per knot unit) of the 6 uniform quintic B-splines that are nonzero at local
+/// coordinate x in [0, 1) of a knot interval (Cox-de Boor on integer knots; index j belongs to coefficient m + j).
+struct Basis {
+  std::array<double, 6> v, d1, d2, d3;
+};
+
+Basis quintic_basis(double x) {
+  // b[k][j]: degree-k B-splines on the interval, j = 0..k.
+  double b[kDegree + 1][kDegree + 1] = {};
+  b[0][0] = 1.0;
+  for (int k = 1; k <= kDegree; ++k)
+    for (int j = 0; j <= k; ++j) {
+      const double left = j > 0 ? b[k - 1][j - 1] : 0.0;
+      const double right = j < k ? b[k - 1][j] : 0.0;
+      b[k][j] = ((x + k - j) * left + (j + 1 - x) * right) / k;
+    }
+  auto at = [&](int k, int j) { return j >= 0 && j <= k ? b[k][j] : 0.0; };
+  Basis r;
+  for (int j = 0; j <= kDegree; ++j) {
+    r.v[j] = b[5][j];
+    r.d1[j] = at(4, j - 1) - at(4, j);
+    r.d2[j] = at(3, j - 2) - 2 * at(3, j - 1) + at(3, j);
+    r.d3[j] = at(2, j - 3) - 3 * at(2, j - 2) + 3 * at(2, j - 1) - at(2, j);
+  }
+  return r;
+}
+
+/// A uniform quintic B-spline curve over the parameter range [t0, t0 + K * delta].
+struct Spline {
+  double t0 = 0.0, delta = 1.0;
+  int intervals = 1;
+  std::vector<double> cx, cy;  // intervals + 5 coefficients
+
+  struct Eval {
+    double x, y, dx, dy, ddx, ddy, dddx, dddy;  // derivatives per knot unit
+  };
+  void locate(double t, int& m, double& x) const {
+    const double u = (t - t0) / delta;
+    m = std::clamp(static_cast<int>(std::floor(u)), 0, intervals - 1);
+    x = u - m;
+  }
+  Eval eval_local(int m, double x) const {
+    const Basis b = quintic_basis(x);
+    Eval e{};
+    for (int j = 0; j <= kDegree; ++j) {
+      const double X = cx[m + j], Y = cy[m + j];
+      e.x += b.v[j] * X, e.y += b.v[j] * Y;
+      e.dx += b.d1[j] * X, e.dy += b.d1[j] * Y;
+      e.ddx += b.d2[j] * X, e.ddy += b.d2[j] * Y;
+      e.dddx += b.d3[j] * X, e.dddy += b.d3[j] * Y;
+    }
+    return e;
+  }
+  double speed(int m, double x) const {  // |dp/du|, metres per knot unit: only the degree-4 basis is needed
+    double b[kDegree][kDegree] = {};
+    b[0][0] = 1.0;
+    for (int k = 1; k < kDegree; ++k)
+      for (int j = 0; j <= k; ++j)
+        b[k][j] = ((x + k - j) * (j > 0 ? b[k - 1][j - 1] : 0.0) + (j + 1 - x) * (j < k ? b[k - 1][j] : 0.0)) / k;
+    double dx = 0.0, dy = 0.0;
+    for (int j = 0; j <= kDegree; ++j) {
+      const double d1 = (j > 0 ? b[4][j - 1] : 0.0) - (j < kDegree ? b[4][j] : 0.0);
+      dx += d1 * cx[m + j], dy += d1 * cy[m + j];
+    }
+    return std::sqrt(dx * dx + dy * dy);
+  }
+  /// Arc length over local [0, x] of interval m (5-point Gauss-Legendre).
+  double arc(int m, double x) const {
+    static constexpr double node[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                                       0.9061798459386640};
+    static constexpr double weight[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                                         0.4786286704993665, 0.2369268850561891};
+    double sum = 0.0;
+    for (int k = 0; k < 5; ++k) sum += weight[k] * speed(m, 0.5 * x * (node[k] + 1.0));
+    return 0.5 * x * sum;
+  }
+};
+
+/// Banded symmetric positive definite system (half-bandwidth kBand), solved by Cholesky.
+struct BandedSystem {
+  int n;
+  std::vector<double> a;  // a[i * (kBand + 1) + k] = A(i, i + k)
+  explicit BandedSystem(int size) : n(size), a(static_cast<std::size_t>(size) * (kBand + 1), 0.0) {}
+  double& at(int i, int j) { return a[static_cast<std::size_t>(std::min(i, j)) * (kBand + 1) + std::abs(i - j)]; }
+  /// Solves in place for two right-hand sides; false if the matrix is not positive definite.
+  bool solve(std::vector<double>& bx, std::vector<double>& by) {
+    std::vector<double> l(a.size(), 0.0);  // l[i * (kBand + 1) + k] = L(i, i - k)
+    auto L = [&](int i, int j) -> double& { return l[static_cast<std::size_t>(i) * (kBand + 1) + (i - j)]; };
+    for (int i = 0; i < n; ++i) {
+      for (int j = std::max(0, i - kBand); j <= i; ++j) {
+        double sum = at(j, i);
+        for (int k = std::max(0, i - kBand); k < j; ++k) sum -= L(i, k) * L(j, k);
+        if (i == j) {
+          if (!(sum > 0.0)) return false;
+          L(i, i) = std::sqrt(sum);
+        } else {
+          L(i, j) = sum / L(j, j);
+        }
+      }
+    }
+    for (auto* b : {&bx, &by}) {
+      auto& v = *b;
+      for (int i = 0; i < n; ++i) {
+        for (int k = std::max(0, i - kBand); k < i; ++k) v[i] -= L(i, k) * v[k];
+        v[i] /= L(i, i);
+      }
+      for (int i = n - 1; i >= 0; --i) {
+        for (int k = i + 1; k <= std::min(n - 1, i + kBand); ++k) v[i] -= L(k, i) * v[k];
+        v[i] /= L(i, i);
+      }
+    }
+    return true;
+  }
+};
+
+struct Data {
+  std::vector<double> t, x, y;
+};
+
+/// The least-squares part of the normal equations for one knot layout, built once and reused for every penalty
+/// the bisection tries (only the penalty term and the factorisation change).
+struct Problem {
+  const Data* data;
+  std::vector<int> interval;                 // per point
+  std::vector<std::array<double, 6>> basis;  // per point
+  BandedSystem btb{1};
+  std::vector<double> btx, bty;
+
+  Problem(const Data& d, const Spline& s) : data(&d), btb(s.intervals + kDegree) {
+    const int m_coef = s.intervals + kDegree;
+    btx.assign(m_coef, 0.0);
+    bty.assign(m_coef, 0.0);
+    for (std::size_t i = 0; i < d.t.size(); ++i) {
+      int m;
+      double x;
+      s.locate(d.t[i], m, x);
+      const Basis b = quintic_basis(x);
+      interval.push_back(m);
+      basis.push_back(b.v);
+      for (int j = 0; j <= kDegree; ++j) {
+        btx[m + j] += b.v[j] * d.x[i];
+        bty[m + j] += b.v[j] * d.y[i];
+        for (int k = j; k <= kDegree; ++k) btb.at(m + j, m + k) += b.v[j] * b.v[k];
+      }
+    }
+  }
+
+  /// Solves for `penalty` into s's coefficients; returns the largest distance from a point (inf on failure).
+  double solve(double penalty, Spline& s) const {
+    BandedSystem sys = btb;
+    const int m_coef = sys.n;
+    static constexpr double w[4] = {1.0, -3.0, 3.0, -1.0};
+    for (int r = 0; r + 3 < m_coef; ++r)
+      for (int j = 0; j < 4; ++j)
+        for (int k = j; k < 4; ++k) sys.at(r + j, r + k) += penalty * w[j] * w[k];
+    // A tiny ridge keeps coefficients without data determined (penalty ~0 and knots denser than the points).
+    for (int i = 0; i < m_coef; ++i) sys.at(i, i) += 1e-12;
+    std::vector<double> cx = btx, cy = bty;
+    if (!sys.solve(cx, cy)) return std::numeric_limits<double>::infinity();
+    double worst = 0.0;
+    for (std::size_t i = 0; i < basis.size(); ++i) {
+      double x = 0.0, y = 0.0;
+      for (int j = 0; j <= kDegree; ++j) x += basis[i][j] * cx[interval[i] + j], y += basis[i][j] * cy[interval[i] + j];
+      const double ex = x - data->x[i], ey = y - data->y[i];
+      worst = std::max(worst, ex * ex + ey * ey);
+    }
+    s.cx = std::move(cx);
+    s.cy = std::move(cy);
+    return std::sqrt(worst);
+  }
+};
+
+}  // namespace
+
+SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOptions& o) {
+  require(std::isfinite(o.spacing) && o.spacing > 0.0, "spacing must be > 0");
+  require(std::isfinite(o.tolerance) && o.tolerance > 0.0, "tolerance must be > 0");
+  require(std::isfinite(o.knot_spacing) && o.knot_spacing > 0.0, "knot_spacing must be > 0");
+  // Distinct points and their chord-length parameter.
+  std::vector<Point2> pts;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    require(std::isfinite(points[i].x) && std::isfinite(points[i].y),
+            "point " + std::to_string(i) + " is not finite");
+    if (!pts.empty() && std::hypot(points[i].x - pts.back().x, points[i].y - pts.back().y) <= 1e-9) continue;
+    pts.push_back(points[i]);
+  }
+  if (o.closed && pts.size() > 1 && std::hypot(pts.front().x - pts.back().x, pts.front().y - pts.back().y) <= 1e-9)
+    pts.pop_back();  // the loop's closing point is implied
+  require(pts.size() >= (o.closed ? 3u : 2u), "needs at least " + std::string(o.closed ? "3" : "2") +
+                                                  " distinct points, got " + std::to_string(pts.size()));
+  Data data;
+  double t = 0.0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (i > 0) t += std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y);
+    data.t.push_back(t), data.x.push_back(pts[i].x), data.y.push_back(pts[i].y);
+  }
+  double lap = t;
+  if (o.closed) {
+    // One lap plus a margin of points from the other end on both sides, so that the open fit is periodic to
+    // rounding over the lap (the spline's support is 6 knots).
+    lap = t + std::hypot(pts.front().x - pts.back().x, pts.front().y - pts.back().y);
+    const double margin = std::min(0.5 * lap, std::max(20.0, 12.0 * o.knot_spacing));
+    Data wrapped;
+    const std::size_t n = pts.size();
+    for (std::size_t i = 0; i < n; ++i)  // before: the end of the lap
+      if (data.t[i] - lap >= -margin) wrapped.t.push_back(data.t[i] - lap), wrapped.x.push_back(data.x[i]),
+                                          wrapped.y.push_back(data.y[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      wrapped.t.push_back(data.t[i]), wrapped.x.push_back(data.x[i]), wrapped.y.push_back(data.y[i]);
+    for (std::size_t i = 0; i < n && data.t[i] + lap <= lap + margin; ++i)
+      wrapped.t.push_back(data.t[i] + lap), wrapped.x.push_back(data.x[i]), wrapped.y.push_back(data.y[i]);
+    data = std::move(wrapped);
+  }
+  const double t_lo = data.t.front(), t_hi = data.t.back();
+  const double mean_spacing = (t_hi - t_lo) / static_cast<double>(data.t.size() - 1);
+
+  // Knots: refine until the least-squares fit is within tolerance (or the knots are as dense as the points).
+  Spline spline;
+  double knot = o.knot_spacing;
+  auto layout = [&](double k) {
+    spline.t0 = t_lo;
+    spline.intervals = std::max(1, static_cast<int>(std::ceil((t_hi - t_lo) / k - 1e-9)));
+    spline.delta = (t_hi - t_lo) / spline.intervals;
+  };
+  constexpr double kLogMin = -14.0, kLogMax = 6.0;
+  layout(knot);
+  auto problem = std::make_unique<Problem>(data, spline);
+  double dev = problem->solve(std::pow(10.0, kLogMin), spline);
+  while (dev > o.tolerance && knot > mean_spacing) {
+    knot = std::max(0.5 * knot, mean_spacing);
+    layout(knot);
+    problem = std::make_unique<Problem>(data, spline);
+    dev = problem->solve(std::pow(10.0, kLogMin), spline);
+  }
+  SplineFit result;
+  result.penalty = std::pow(10.0, kLogMin);
+  if (dev <= o.tolerance) {
+    // Smoothest fit within tolerance: bisection on log10(penalty) (the deviation grows with the penalty); 10 steps
+    // resolve the penalty to a factor of 1.05.
+    Spline trial = spline;
+    const double dev_max = problem->solve(std::pow(10.0, kLogMax), trial);
+    if (dev_max <= o.tolerance) {
+      spline = trial, dev = dev_max, result.penalty = std::pow(10.0, kLogMax);
+    } else {
+      double lo = kLogMin, hi = kLogMax;
+      for (int it = 0; it < 10; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const double d = problem->solve(std::pow(10.0, mid), trial);
+        if (d <= o.tolerance) {
+          lo = mid, spline = trial, dev = d, result.penalty = std::pow(10.0, mid);
+        } else {
+          hi = mid;
+        }
+      }
+    }
+  }
+  result.max_deviation = dev;
+  result.within_tolerance = dev <= o.tolerance;
+
+  // Arc length: per interval, then from the origin (t = 0, the first input point).
+  std::vector<double> cum(spline.intervals + 1, 0.0);
+  for (int m = 0; m < spline.intervals; ++m) cum[m + 1] = cum[m] + spline.arc(m, 1.0);
+  auto arc_at = [&](double t) {  // arc length from the start of the spline to parameter t
+    int mi;
+    double xi;
+    spline.locate(t, mi, xi);
+    return cum[mi] + spline.arc(mi, xi);
+  };
+  const double s_origin = arc_at(0.0);  // the first input point is s = 0
+  const double length = (o.closed ? arc_at(lap) : cum[spline.intervals]) - s_origin;
+  int m0;
+  double x0;
+  spline.locate(0.0, m0, x0);
+  require(length > 0.0, "the fitted curve has zero length");
+  const auto knots = static_cast<std::size_t>(std::ceil(length / o.spacing - 1e-9)) + 1;
+  const double h = length / static_cast<double>(knots - 1);
+  std::vector<double> X(knots), Y(knots), TH(knots), K(knots), DK(knots);
+  int m = m0;
+  for (std::size_t k = 0; k < knots; ++k) {
+    const double target = s_origin + h * static_cast<double>(k);
+    while (m + 1 < spline.intervals && cum[m + 1] <= target) ++m;
+    double x = std::clamp((target - cum[m]) / std::max(cum[m + 1] - cum[m], 1e-12), 0.0, 1.0);
+    for (int it = 0; it < 8; ++it) {  // Newton on the arc length within the interval
+      const double f = cum[m] + spline.arc(m, x) - target;
+      const double next = std::clamp(x - f / std::max(spline.speed(m, x), 1e-12), 0.0, 1.0);
+      const bool done = std::abs(next - x) < 1e-13;
+      x = next;
+      if (done) break;
+    }
+    const auto e = spline.eval_local(m, x);
+    const double sp2 = e.dx * e.dx + e.dy * e.dy, sp = std::sqrt(sp2);
+    const double cross = e.dx * e.ddy - e.dy * e.ddx;
+    const double dcross = e.dx * e.dddy - e.dy * e.dddx;  // d/du of the cross product
+    const double dot = e.dx * e.ddx + e.dy * e.ddy;
+    X[k] = e.x, Y[k] = e.y;
+    TH[k] = std::atan2(e.dy, e.dx);
+    if (k > 0) {  // unwrap
+      while (TH[k] - TH[k - 1] > std::numbers::pi) TH[k] -= 2 * std::numbers::pi;
+      while (TH[k] - TH[k - 1] < -std::numbers::pi) TH[k] += 2 * std::numbers::pi;
+    }
+    K[k] = cross / (sp2 * sp);
+    DK[k] = (dcross * sp2 - 3.0 * cross * dot) / (sp2 * sp2 * sp) / sp;  // dkappa/du / |dp/du|
+  }
+  result.path = ReferencePath::from_tables(h, std::move(X), std::move(Y), std::move(TH), std::move(K), std::move(DK));
+  return result;
+}
+
+}  // namespace fastfrenet::planner
