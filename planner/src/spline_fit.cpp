@@ -249,8 +249,10 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   layout(knot);
   auto problem = std::make_unique<Problem>(data, spline);
   double dev = problem->solve(std::pow(10.0, kLogMin), spline);
-  while (dev > o.tolerance && knot > mean_spacing) {
-    knot = std::max(0.5 * knot, mean_spacing);
+  // At least two points per knot interval: denser knots leave the spline free to wiggle between the points.
+  const double min_knot = 2.0 * mean_spacing;
+  while (dev > o.tolerance && knot > min_knot) {
+    knot = std::max(0.5 * knot, min_knot);
     layout(knot);
     problem = std::make_unique<Problem>(data, spline);
     dev = problem->solve(std::pow(10.0, kLogMin), spline);

@@ -26,7 +26,7 @@ struct SplineFit {
 /// Fits x(u), y(u) (u: chord length) with a uniform quintic B-spline (C4: curvature and its derivative are
 /// continuous) that minimises the squared distance to the points plus `penalty` times the squared third differences
 /// of the coefficients. The penalty is the largest (smoothest) one whose fit stays within `tolerance` of every
-/// point (bisection over its logarithm; the knot spacing is halved, down to the point spacing, when even the
+/// point (bisection over its logarithm; the knot spacing is halved, down to twice the point spacing, when even the
 /// least-squares fit is not close enough), as Dierckx's smoothing factor does with a sum of squares.
 /// The curve is then resampled at uniform arc length (Gauss-Legendre quadrature, Newton inversion) and heading
 /// (unwrapped), curvature and curvature derivative are evaluated from its derivatives, not by differences.
