@@ -9,7 +9,8 @@ add_executable(fastfrenet_tests
   kernels/validation_test.cpp
   planner/curvilinear_frame_test.cpp
   planner/reference_path_test.cpp
-  planner/sampling_test.cpp)
+  planner/sampling_test.cpp
+  planner/spline_fit_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)

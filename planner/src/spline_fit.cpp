@@ -138,12 +138,18 @@ struct BandedSystem {
 
 struct Data {
   std::vector<double> t, x, y;
+  std::vector<double> w;  ///< least-squares weight per point (empty: all 1)
+  double weight(std::size_t i) const { return w.empty() ? 1.0 : w[i]; }
 };
+
+/// Weight of the continuation points beyond the ends (data points weigh 1).
+constexpr double kContinuationWeight = 0.25;
 
 /// The least-squares part of the normal equations for one knot layout, built once and reused for every penalty
 /// the bisection tries (only the penalty term and the factorisation change).
 struct Problem {
   const Data* data;
+  std::size_t first_checked = 0, last_checked = 0;  // the points held to the tolerance
   std::vector<int> interval;                 // per point
   std::vector<std::array<double, 6>> basis;  // per point
   BandedSystem btb{1};
@@ -160,10 +166,11 @@ struct Problem {
       const Basis b = quintic_basis(x);
       interval.push_back(m);
       basis.push_back(b.v);
+      const double wi = d.weight(i);
       for (int j = 0; j <= kDegree; ++j) {
-        btx[m + j] += b.v[j] * d.x[i];
-        bty[m + j] += b.v[j] * d.y[i];
-        for (int k = j; k <= kDegree; ++k) btb.at(m + j, m + k) += b.v[j] * b.v[k];
+        btx[m + j] += wi * b.v[j] * d.x[i];
+        bty[m + j] += wi * b.v[j] * d.y[i];
+        for (int k = j; k <= kDegree; ++k) btb.at(m + j, m + k) += wi * b.v[j] * b.v[k];
       }
     }
   }
@@ -181,7 +188,7 @@ struct Problem {
     std::vector<double> cx = btx, cy = bty;
     if (!sys.solve(cx, cy)) return std::numeric_limits<double>::infinity();
     double worst = 0.0;
-    for (std::size_t i = 0; i < basis.size(); ++i) {
+    for (std::size_t i = first_checked; i < last_checked; ++i) {
       double x = 0.0, y = 0.0;
       for (int j = 0; j <= kDegree; ++j) x += basis[i][j] * cx[interval[i] + j], y += basis[i][j] * cy[interval[i] + j];
       const double ex = x - data->x[i], ey = y - data->y[i];
@@ -192,6 +199,89 @@ struct Problem {
     return std::sqrt(worst);
   }
 };
+
+/// Points continuing the curve beyond its start (end = false) or its end (end = true), `count` of them `step`
+/// apart, on the clothoid theta(r) = theta0 + kappa0 r + dkappa r^2 / 2 fitted by least squares to the chord
+/// directions of the last few metres (a chord's direction is the heading at its midpoint: exact for lines and
+/// circles, second order for clothoids; the least squares average noise out). Fitting these points too, with a low
+/// weight and not held to the tolerance, removes most of the end effect of the penalised fit: without them the
+/// curvature at the ends of the reference road was off by a fifth of its amplitude, and a circle's by 3e-5.
+struct Continuation {
+  std::vector<Point2> points;
+  double weight;  ///< least-squares weight: kContinuationWeight, less where the end is noisy
+};
+
+Continuation continuation(const Data& d, bool end, int count, double step) {
+  const std::size_t n = d.t.size();
+  auto at = [&](std::size_t k) { return end ? Point2{d.x[n - 1 - k], d.y[n - 1 - k]} : Point2{d.x[k], d.y[k]}; };
+  auto t_from_end = [&](std::size_t k) { return end ? d.t[n - 1] - d.t[n - 1 - k] : d.t[k] - d.t[0]; };
+  const double window = std::min(8.0, 0.5 * t_from_end(n - 1));
+  std::size_t last = 1;
+  while (last + 1 < n && t_from_end(last + 1) <= window) ++last;
+  // Least squares for theta(r) over the chords (k, k + 1), r = chord midpoint distance from the end, inwards.
+  const int terms = last >= 3 ? 3 : (last >= 2 ? 2 : 1);
+  double M[3][4] = {};
+  double prev = 0.0;
+  for (std::size_t k = 0; k < last; ++k) {
+    const Point2 p = at(k), q = at(k + 1);
+    double th = std::atan2(q.y - p.y, q.x - p.x);
+    if (k > 0) th = prev + std::remainder(th - prev, 2.0 * std::numbers::pi);  // unwrap
+    prev = th;
+    const double r = 0.5 * (t_from_end(k) + t_from_end(k + 1));
+    const double pw[3] = {1.0, r, 0.5 * r * r};
+    for (int i = 0; i < terms; ++i) {
+      for (int j = 0; j < terms; ++j) M[i][j] += pw[i] * pw[j];
+      M[i][3] += pw[i] * th;
+    }
+  }
+  double c[3] = {prev, 0.0, 0.0};
+  bool solved = true;
+  for (int col = 0; col < terms && solved; ++col) {
+    int piv = col;
+    for (int r = col + 1; r < terms; ++r)
+      if (std::abs(M[r][col]) > std::abs(M[piv][col])) piv = r;
+    if (std::abs(M[piv][col]) < 1e-14) solved = false;
+    std::swap(M[col], M[piv]);
+    for (int r = 0; r < terms && solved; ++r) {
+      if (r == col) continue;
+      const double f = M[r][col] / M[col][col];
+      for (int k = col; k < 4; ++k) M[r][k] -= f * M[col][k];
+    }
+  }
+  if (solved)
+    for (int i = 0; i < terms; ++i) c[i] = M[i][3] / M[i][i];
+  // Noisy ends (chord directions scattered about the fitted clothoid) get less say: weight ~ 1 / variance.
+  double sq = 0.0;
+  prev = 0.0;
+  for (std::size_t k = 0; k < last; ++k) {
+    const Point2 p = at(k), q = at(k + 1);
+    double th = std::atan2(q.y - p.y, q.x - p.x);
+    if (k > 0) th = prev + std::remainder(th - prev, 2.0 * std::numbers::pi);
+    prev = th;
+    const double r = 0.5 * (t_from_end(k) + t_from_end(k + 1));
+    const double e = th - (c[0] + c[1] * r + 0.5 * c[2] * r * r);
+    sq += e * e;
+  }
+  const double rms = std::sqrt(sq / static_cast<double>(last));
+  const double weight = kContinuationWeight / (1.0 + (rms / 1e-3) * (rms / 1e-3));
+  // Outwards (sigma = distance beyond the end, r = -sigma) the orientation is reversed.
+  auto heading_out = [&](double sigma) {
+    const double r = -sigma;
+    return c[0] + c[1] * r + 0.5 * c[2] * r * r + std::numbers::pi;
+  };
+  std::vector<Point2> out;
+  Point2 p = at(0);
+  constexpr int kSub = 16;
+  for (int k = 1; k <= count; ++k) {
+    for (int j = 0; j < kSub; ++j) {  // midpoint rule
+      const double h = step / kSub, mid = step * (k - 1) + h * (j + 0.5);
+      p.x += h * std::cos(heading_out(mid));
+      p.y += h * std::sin(heading_out(mid));
+    }
+    out.push_back(p);
+  }
+  return {std::move(out), weight};
+}
 
 }  // namespace
 
@@ -234,8 +324,45 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
       wrapped.t.push_back(data.t[i] + lap), wrapped.x.push_back(data.x[i]), wrapped.y.push_back(data.y[i]);
     data = std::move(wrapped);
   }
+  const double mean_spacing = (data.t.back() - data.t.front()) / static_cast<double>(data.t.size() - 1);
+  // Open curves: continue both ends on their osculating circles for three knot spacings (see continuation()).
+  // Only the original points [first_checked, last_checked) count against the tolerance.
+  std::size_t first_checked = 0, last_checked = data.t.size();
+  if (!o.closed && pts.size() >= 3) {
+    const int count = std::max(3, static_cast<int>(std::ceil(8.0 * o.knot_spacing / mean_spacing)));
+    const Continuation cb = continuation(data, false, count, mean_spacing);
+    const Continuation ca = continuation(data, true, count, mean_spacing);
+    const auto& before = cb.points;
+    const auto& after = ca.points;
+    // Chord-length parameters for the continuations too, so the parameterisation stays consistent.
+    std::vector<double> t_before(count);
+    Point2 prev{data.x.front(), data.y.front()};
+    double tb = data.t.front();
+    for (int k = 0; k < count; ++k) {
+      tb -= std::hypot(before[k].x - prev.x, before[k].y - prev.y);
+      t_before[k] = tb;
+      prev = before[k];
+    }
+    Data ext;
+    for (int k = count - 1; k >= 0; --k)
+      ext.t.push_back(t_before[k]), ext.x.push_back(before[k].x), ext.y.push_back(before[k].y);
+    first_checked = ext.t.size();
+    for (std::size_t i = 0; i < data.t.size(); ++i)
+      ext.t.push_back(data.t[i]), ext.x.push_back(data.x[i]), ext.y.push_back(data.y[i]);
+    last_checked = ext.t.size();
+    prev = {data.x.back(), data.y.back()};
+    double ta = data.t.back();
+    for (int k = 0; k < count; ++k) {
+      ta += std::hypot(after[k].x - prev.x, after[k].y - prev.y);
+      ext.t.push_back(ta), ext.x.push_back(after[k].x), ext.y.push_back(after[k].y);
+      prev = after[k];
+    }
+    ext.w.assign(ext.t.size(), 1.0);
+    std::fill(ext.w.begin(), ext.w.begin() + static_cast<std::ptrdiff_t>(first_checked), cb.weight);
+    std::fill(ext.w.begin() + static_cast<std::ptrdiff_t>(last_checked), ext.w.end(), ca.weight);
+    data = std::move(ext);
+  }
   const double t_lo = data.t.front(), t_hi = data.t.back();
-  const double mean_spacing = (t_hi - t_lo) / static_cast<double>(data.t.size() - 1);
 
   // Knots: refine until the least-squares fit is within tolerance (or the knots are as dense as the points).
   Spline spline;
@@ -247,14 +374,20 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   };
   constexpr double kLogMin = -14.0, kLogMax = 6.0;
   layout(knot);
-  auto problem = std::make_unique<Problem>(data, spline);
+  auto make_problem = [&] {
+    auto p = std::make_unique<Problem>(data, spline);
+    p->first_checked = first_checked;
+    p->last_checked = last_checked;
+    return p;
+  };
+  auto problem = make_problem();
   double dev = problem->solve(std::pow(10.0, kLogMin), spline);
   // At least two points per knot interval: denser knots leave the spline free to wiggle between the points.
   const double min_knot = 2.0 * mean_spacing;
   while (dev > o.tolerance && knot > min_knot) {
     knot = std::max(0.5 * knot, min_knot);
     layout(knot);
-    problem = std::make_unique<Problem>(data, spline);
+    problem = make_problem();
     dev = problem->solve(std::pow(10.0, kLogMin), spline);
   }
   SplineFit result;
@@ -292,7 +425,7 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
     return cum[mi] + spline.arc(mi, xi);
   };
   const double s_origin = arc_at(0.0);  // the first input point is s = 0
-  const double length = (o.closed ? arc_at(lap) : cum[spline.intervals]) - s_origin;
+  const double length = arc_at(lap) - s_origin;  // lap: the last point (open) or the closing point (loop)
   int m0;
   double x0;
   spline.locate(0.0, m0, x0);
