@@ -7,6 +7,7 @@
 
 #include "fastfrenet/planner/curvilinear_frame.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/planner/spline_fit.hpp"
 
 namespace ff = fastfrenet;
 
@@ -41,6 +42,14 @@ std::vector<Query> queries(std::size_t n, double hint_error) {
 void BM_FrameFromPolyline(benchmark::State& state) {
   for (auto _ : state) {
     const ff::planner::CurvilinearFrame f(ff::planner::ReferencePath::from_polyline(road(), 0.5));
+    benchmark::DoNotOptimize(f.view().segments.data());
+  }
+}
+
+/// Smoothing-spline fit of the 300 m centre line (default tolerance 1 cm) and the frame on it.
+void BM_FrameFromSplineFit(benchmark::State& state) {
+  for (auto _ : state) {
+    const ff::planner::CurvilinearFrame f(ff::planner::fit_reference_path(road()).path);
     benchmark::DoNotOptimize(f.view().segments.data());
   }
 }
@@ -85,6 +94,7 @@ void BM_StateToFrenet(benchmark::State& state) {
 }
 
 BENCHMARK(BM_FrameFromPolyline)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FrameFromSplineFit)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProjectWithHint);
 BENCHMARK(BM_ProjectGlobal)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProjectBatch10000)->Unit(benchmark::kMicrosecond);

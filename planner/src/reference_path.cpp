@@ -127,13 +127,14 @@ void ReferencePath::build_segments() {
   using kernels::scalar::quintic_coefficients;
   const double h = spacing_;
   segments_.resize(x_.size() - 1);
+  double c1 = std::cos(theta_[0]), s1 = std::sin(theta_[0]);
   for (std::size_t i = 0; i + 1 < x_.size(); ++i) {
     kernels::PathSegment& seg = segments_[i];
     const auto th = quintic_coefficients(theta_[i], kappa_[i], dkappa_[i], theta_[i + 1], kappa_[i + 1],
                                          dkappa_[i + 1], h);
     for (int k = 0; k < 6; ++k) seg.theta[k] = th[k];
-    const double c0 = std::cos(theta_[i]), s0 = std::sin(theta_[i]);
-    const double c1 = std::cos(theta_[i + 1]), s1 = std::sin(theta_[i + 1]);
+    const double c0 = c1, s0 = s1;  // each knot's cos and sin once
+    c1 = std::cos(theta_[i + 1]), s1 = std::sin(theta_[i + 1]);
     auto hermite = [h](double p0, double p1, double m0, double m1, double* c) {
       c[0] = p0;
       c[1] = m0;

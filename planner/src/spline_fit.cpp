@@ -106,30 +106,37 @@ struct BandedSystem {
   explicit BandedSystem(int size) : n(size), a(static_cast<std::size_t>(size) * (kBand + 1), 0.0) {}
   double& at(int i, int j) { return a[static_cast<std::size_t>(std::min(i, j)) * (kBand + 1) + std::abs(i - j)]; }
   /// Solves in place for two right-hand sides; false if the matrix is not positive definite.
-  bool solve(std::vector<double>& bx, std::vector<double>& by) {
-    std::vector<double> l(a.size(), 0.0);  // l[i * (kBand + 1) + k] = L(i, i - k)
-    auto L = [&](int i, int j) -> double& { return l[static_cast<std::size_t>(i) * (kBand + 1) + (i - j)]; };
+  bool solve(std::vector<double>& bx, std::vector<double>& by) const {
+    // Band Cholesky A = L L^T; l[i * W + k] = L(i, i - k), W = kBand + 1.
+    constexpr int W = kBand + 1;
+    std::vector<double> l(a.size(), 0.0);
     for (int i = 0; i < n; ++i) {
-      for (int j = std::max(0, i - kBand); j <= i; ++j) {
-        double sum = at(j, i);
-        for (int k = std::max(0, i - kBand); k < j; ++k) sum -= L(i, k) * L(j, k);
+      double* li = l.data() + static_cast<std::size_t>(i) * W;
+      const int j0 = std::max(0, i - kBand);
+      for (int j = j0; j <= i; ++j) {
+        const double* lj = l.data() + static_cast<std::size_t>(j) * W;
+        double sum = a[static_cast<std::size_t>(j) * W + (i - j)];
+        for (int k = j0; k < j; ++k) sum -= li[i - k] * lj[j - k];
         if (i == j) {
           if (!(sum > 0.0)) return false;
-          L(i, i) = std::sqrt(sum);
+          li[0] = std::sqrt(sum);
         } else {
-          L(i, j) = sum / L(j, j);
+          li[i - j] = sum / lj[0];
         }
       }
     }
     for (auto* b : {&bx, &by}) {
-      auto& v = *b;
+      double* v = b->data();
       for (int i = 0; i < n; ++i) {
-        for (int k = std::max(0, i - kBand); k < i; ++k) v[i] -= L(i, k) * v[k];
-        v[i] /= L(i, i);
+        const double* li = l.data() + static_cast<std::size_t>(i) * W;
+        double sum = v[i];
+        for (int k = std::max(0, i - kBand); k < i; ++k) sum -= li[i - k] * v[k];
+        v[i] = sum / li[0];
       }
       for (int i = n - 1; i >= 0; --i) {
-        for (int k = i + 1; k <= std::min(n - 1, i + kBand); ++k) v[i] -= L(k, i) * v[k];
-        v[i] /= L(i, i);
+        double sum = v[i];
+        for (int k = i + 1; k <= std::min(n - 1, i + kBand); ++k) sum -= l[static_cast<std::size_t>(k) * W + (k - i)] * v[k];
+        v[i] = sum / l[static_cast<std::size_t>(i) * W];
       }
     }
     return true;
@@ -393,15 +400,15 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   SplineFit result;
   result.penalty = std::pow(10.0, kLogMin);
   if (dev <= o.tolerance) {
-    // Smoothest fit within tolerance: bisection on log10(penalty) (the deviation grows with the penalty); 10 steps
-    // resolve the penalty to a factor of 1.05.
+    // Smoothest fit within tolerance: bisection on log10(penalty) (the deviation grows with the penalty); 8 steps
+    // resolve the penalty to a factor of 1.2.
     Spline trial = spline;
     const double dev_max = problem->solve(std::pow(10.0, kLogMax), trial);
     if (dev_max <= o.tolerance) {
       spline = trial, dev = dev_max, result.penalty = std::pow(10.0, kLogMax);
     } else {
       double lo = kLogMin, hi = kLogMax;
-      for (int it = 0; it < 10; ++it) {
+      for (int it = 0; it < 8; ++it) {
         const double mid = 0.5 * (lo + hi);
         const double d = problem->solve(std::pow(10.0, mid), trial);
         if (d <= o.tolerance) {
@@ -440,10 +447,8 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
     double x = std::clamp((target - cum[m]) / std::max(cum[m + 1] - cum[m], 1e-12), 0.0, 1.0);
     for (int it = 0; it < 8; ++it) {  // Newton on the arc length within the interval
       const double f = cum[m] + spline.arc(m, x) - target;
-      const double next = std::clamp(x - f / std::max(spline.speed(m, x), 1e-12), 0.0, 1.0);
-      const bool done = std::abs(next - x) < 1e-13;
-      x = next;
-      if (done) break;
+      if (std::abs(f) < 1e-12 * (1.0 + std::abs(target))) break;
+      x = std::clamp(x - f / std::max(spline.speed(m, x), 1e-12), 0.0, 1.0);
     }
     const auto e = spline.eval_local(m, x);
     const double sp2 = e.dx * e.dx + e.dy * e.dy, sp = std::sqrt(sp2);
