@@ -27,6 +27,7 @@ if(TARGET xsimd AND NOT TARGET xtl)
   set_property(TARGET xsimd PROPERTY INTERFACE_LINK_LIBRARIES "")
 endif()
 find_package(TBB REQUIRED)
+find_package(pugixml REQUIRED)
 
 add_subdirectory(soa)
 add_subdirectory(kernels)

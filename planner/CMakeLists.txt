@@ -1,9 +1,9 @@
-add_library(fastfrenet_planner src/curvilinear_frame.cpp src/reference_path.cpp src/reference_workload.cpp
+add_library(fastfrenet_planner src/commonroad_reader.cpp src/curvilinear_frame.cpp src/reference_path.cpp src/reference_workload.cpp
   src/sampling.cpp src/spline_fit.cpp src/vehicle.cpp)
 add_library(fastfrenet::planner ALIAS fastfrenet_planner)
 set_target_properties(fastfrenet_planner PROPERTIES EXPORT_NAME planner OUTPUT_NAME fastfrenet_planner)
 target_include_directories(fastfrenet_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(fastfrenet_planner PUBLIC fastfrenet::kernels PRIVATE $<BUILD_INTERFACE:fastfrenet_flags>)
+target_link_libraries(fastfrenet_planner PUBLIC fastfrenet::kernels PRIVATE pugixml::pugixml $<BUILD_INTERFACE:fastfrenet_flags>)
 install(TARGETS fastfrenet_planner EXPORT fastfrenetTargets)
 install(DIRECTORY include/ DESTINATION include)

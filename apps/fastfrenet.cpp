@@ -1,0 +1,77 @@
+// fastfrenet: the command-line front end. Subcommands so far:
+//   fastfrenet info SCENARIO.xml   JSON summary of a CommonRoad scenario (exit 1 with a readable error otherwise)
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/planner/scenario.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::ostringstream o;
+  o << '"';
+  for (const unsigned char c : s) {
+    if (c == '"' || c == '\\') o << '\\' << c;
+    else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o << buf;
+    } else o << c;
+  }
+  o << '"';
+  return o.str();
+}
+
+int info(const std::string& path) {
+  const ff::planner::Scenario s = ff::planner::read_commonroad_file(path);
+  using R = ff::planner::Obstacle::Role;
+  std::ostringstream o;
+  o << "{\"version\": " << json_string(s.version) << ", \"benchmark_id\": " << json_string(s.benchmark_id)
+    << ", \"dt\": " << s.dt << ", \"lanelets\": " << s.lanelets.size()
+    << ", \"static_obstacles\": " << s.count(R::static_obstacle)
+    << ", \"dynamic_obstacles\": " << s.count(R::dynamic_obstacle)
+    << ", \"environment_obstacles\": " << s.count(R::environment) << ", \"phantom_obstacles\": " << s.count(R::phantom)
+    << ", \"traffic_signs\": " << s.traffic_signs << ", \"traffic_lights\": " << s.traffic_lights
+    << ", \"intersections\": " << s.intersections << ", \"planning_problems\": [";
+  for (std::size_t i = 0; i < s.planning_problems.size(); ++i) {
+    const auto& p = s.planning_problems[i];
+    o << (i ? ", " : "") << "{\"id\": " << p.id << ", \"goal_states\": " << p.goals.size()
+      << ", \"initial_time_step\": " << p.initial.time_step << "}";
+  }
+  o << "], \"warnings\": [";
+  for (std::size_t i = 0; i < s.warnings.size(); ++i) o << (i ? ", " : "") << json_string(s.warnings[i]);
+  o << "]}";
+  std::cout << o.str() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string usage = "usage: fastfrenet info SCENARIO.xml";
+  if (argc < 2) {
+    std::cerr << usage << "\n";
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  try {
+    if (cmd == "info") {
+      if (argc != 3) {
+        std::cerr << usage << "\n";
+        return 2;
+      }
+      return info(argv[2]);
+    }
+    std::cerr << "fastfrenet: unknown command '" << cmd << "'\n" << usage << "\n";
+    return 2;
+  } catch (const ff::InvalidInput& e) {
+    std::cerr << "fastfrenet: " << e.what() << "\n";
+    return 1;
+  }
+}

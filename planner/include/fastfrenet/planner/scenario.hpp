@@ -1,0 +1,110 @@
+#pragma once
+/// \file
+/// The CommonRoad scenario model (road network, obstacles with predictions, planning problems) and its native XML
+/// reader for the 2020a and 2018b formats (../shared/reference/COMMONROAD-FORMAT.md has the subset and its pitfalls).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fastfrenet/planner/reference_path.hpp"
+
+namespace fastfrenet::planner {
+
+using ElementId = std::int64_t;
+
+/// Closed interval [lo, hi] (CommonRoad `Interval.contains` is closed at both ends).
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+  bool contains(double x) const noexcept { return x >= lo && x <= hi; }
+};
+
+/// A rectangle (length along its orientation), circle or polygon. Obstacle shapes are in the obstacle's frame
+/// (centre at the origin, heading along +x); goal and occupancy shapes are in world coordinates.
+struct Shape {
+  enum class Kind : std::uint8_t { rectangle, circle, polygon };
+  Kind kind = Kind::rectangle;
+  double length = 0.0, width = 0.0, radius = 0.0, orientation = 0.0;
+  Point2 center{};
+  std::vector<Point2> vertices;  ///< polygon only
+};
+
+/// A state of an obstacle or the ego (exact values; uncertain positions and intervals are reduced to their
+/// centre / midpoint, with a warning).
+struct State {
+  int time_step = 0;
+  Point2 position{};
+  double orientation = 0.0;
+  double velocity = 0.0;
+  double acceleration = 0.0;
+  double yaw_rate = 0.0;
+  double slip_angle = 0.0;
+};
+
+struct Lanelet {
+  ElementId id = 0;
+  std::vector<Point2> left, right, center;  ///< bounds in driving direction; centre = (left + right) / 2
+  std::vector<ElementId> predecessors, successors;
+  struct Neighbour {
+    ElementId id = 0;
+    bool same_direction = true;
+  };
+  std::optional<Neighbour> adjacent_left, adjacent_right;
+  std::vector<std::string> types;            ///< 2020a laneletType values
+  std::vector<ElementId> traffic_signs;      ///< 2020a trafficSignRef
+  std::vector<ElementId> traffic_lights;     ///< 2020a trafficLightRef
+  std::optional<double> speed_limit;         ///< 2018b speedLimit (m/s)
+};
+
+struct Obstacle {
+  enum class Role : std::uint8_t { static_obstacle, dynamic_obstacle, environment, phantom };
+  enum class Prediction : std::uint8_t { none, trajectory, occupancy_set };
+  ElementId id = 0;
+  Role role = Role::static_obstacle;
+  std::string type;
+  std::vector<Shape> shape;               ///< several children form a shape group
+  std::optional<State> initial;           ///< absent for environment and phantom obstacles
+  Prediction prediction = Prediction::none;
+  std::vector<State> trajectory;          ///< states after the initial one (a repeated initial state is dropped)
+  std::size_t occupancy_steps = 0;        ///< number of occupancy-set entries
+};
+
+struct GoalState {
+  std::optional<Interval> time_step;      ///< mandatory in the format; missing ones are reported
+  std::optional<Interval> velocity, orientation;
+  std::vector<Shape> position;            ///< rectangles / circles / polygons (any of them), world frame
+  std::vector<ElementId> lanelets;        ///< lanelet goal: the vehicle centre inside any of these lanelets
+};
+
+struct PlanningProblem {
+  ElementId id = 0;
+  State initial;
+  std::vector<GoalState> goals;           ///< alternatives (OR); may be empty in non-conforming files
+};
+
+struct Scenario {
+  std::string version;                    ///< "2020a" or "2018b"
+  std::string benchmark_id;
+  double dt = 0.1;
+  std::vector<Lanelet> lanelets;
+  std::vector<Obstacle> obstacles;
+  std::size_t traffic_signs = 0, traffic_lights = 0, intersections = 0;
+  std::vector<PlanningProblem> planning_problems;
+  /// What could not be read or was read with a repair, each with its element and line ("line 120: ...").
+  std::vector<std::string> warnings;
+
+  std::size_t count(Obstacle::Role role) const noexcept;
+  const Lanelet* lanelet(ElementId id) const noexcept;
+};
+
+/// Reads a CommonRoad 2020a or 2018b document. Throws InvalidInput, naming the line, for malformed XML, an
+/// unsupported version (2017a and others), missing mandatory values, values that are not numbers, duplicate ids
+/// and references to ids that do not exist. Deviations that real files have (missing goal states, obstacles
+/// without prediction, initial time not 0, 3D points, repeated initial states) are read and listed in warnings.
+Scenario read_commonroad(std::string_view xml);
+/// The same for a file (the error names the file).
+Scenario read_commonroad_file(const std::string& path);
+
+}  // namespace fastfrenet::planner

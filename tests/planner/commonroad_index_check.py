@@ -1,0 +1,68 @@
+#!/usr/bin/env python3
+"""Reads every shared CommonRoad scenario with `fastfrenet info` and checks it against independent statistics
+(../shared/scenarios/index.json, gathered with other tools): version, benchmark id, dt, element counts, planning
+problem ids and goal-state counts. Exits 77 (skipped) when the shared scenarios are not there."""
+import json
+import os
+import subprocess
+import sys
+
+
+# Files where FastFrenet follows commonroad-io and the statistics' tool did something else.
+KNOWN = {
+    # pre-release tutorial with planningProblem/goalRegion: commonroad-io reads no goal state from it
+    "ZAM_Tutorial-1_1_T-1__commonroad-search.xml": {"planning_problems"},
+}
+
+
+def main(fastfrenet: str, folder: str) -> int:
+    index_path = os.path.join(folder, "index.json")
+    if not os.path.exists(index_path):
+        print(f"SKIPPED: no {index_path} (the shared scenarios are not on this machine)")
+        return 77
+    index = json.load(open(index_path))
+    failures = 0
+    warnings = 0
+    for entry in index:
+        path = os.path.join(folder, entry["file"] if "file" in entry else entry["benchmarkID"] + ".xml")
+        if not os.path.exists(path):
+            # index entries are named by benchmark id; file names may differ
+            candidates = [f for f in os.listdir(folder) if f.endswith(".xml") and f.startswith(entry["benchmarkID"])]
+            if not candidates:
+                continue
+            path = os.path.join(folder, candidates[0])
+        r = subprocess.run([fastfrenet, "info", path], capture_output=True, text=True)
+        if entry["version"] not in ("2018b", "2020a"):  # must be refused, with a message that says why
+            if r.returncode == 0 or "is not supported" not in r.stderr:
+                print(f"FAIL {os.path.basename(path)}: version {entry['version']} was not refused clearly")
+                failures += 1
+            continue
+        if r.returncode != 0:
+            print(f"FAIL {os.path.basename(path)}: {r.stderr.strip()}")
+            failures += 1
+            continue
+        got = json.loads(r.stdout)
+        warnings += len(got["warnings"])
+        expect = {
+            "version": entry["version"], "benchmark_id": entry["benchmarkID"], "dt": float(entry["dt"]),
+            "lanelets": entry["n_lanelets"], "static_obstacles": entry["n_static"],
+            "dynamic_obstacles": entry["n_dynamic"], "environment_obstacles": entry["n_environment"],
+            "phantom_obstacles": entry["n_phantom"], "traffic_signs": entry["n_traffic_signs"],
+            "traffic_lights": entry["n_traffic_lights"], "intersections": entry["n_intersections"],
+        }
+        bad = {k: (got[k], v) for k, v in expect.items() if got[k] != v}
+        problems = [(int(p["id"]), len(p["goals"])) for p in entry["planning_problems"]]
+        ours = [(p["id"], p["goal_states"]) for p in got["planning_problems"]]
+        if sorted(problems) != sorted(ours):
+            bad["planning_problems"] = (ours, problems)
+        for k in KNOWN.get(os.path.basename(path), ()):
+            bad.pop(k, None)
+        if bad:
+            print(f"FAIL {os.path.basename(path)}: {bad}")
+            failures += 1
+    print(f"{len(index)} scenarios, {failures} mismatches, {warnings} warnings reported")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2]))
