@@ -7,6 +7,7 @@ add_executable(fastfrenet_tests
   kernels/backend_equivalence_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
+  planner/commonroad_reader_test.cpp
   planner/curvilinear_frame_test.cpp
   planner/reference_path_test.cpp
   planner/sampling_test.cpp
@@ -39,3 +40,14 @@ add_test(NAME peer_frenetix_crosscheck
   COMMAND ${FASTFRENET_PEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/peer/frenetix_crosscheck.py
           $<TARGET_FILE:fastfrenet-peer-export> 2)
 set_tests_properties(peer_frenetix_crosscheck PROPERTIES SKIP_RETURN_CODE 77)
+
+# Every shared CommonRoad scenario read and checked against independent statistics (skipped without them).
+set(_shared "${PROJECT_SOURCE_DIR}/../shared/scenarios")
+if(NOT EXISTS "${_shared}" AND EXISTS "/work/shared/scenarios")
+  set(_shared "/work/shared/scenarios")  # clean clones elsewhere on the development machines
+endif()
+set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared CommonRoad scenarios and index.json")
+add_test(NAME commonroad_shared_scenarios
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/planner/commonroad_index_check.py $<TARGET_FILE:fastfrenet>
+          ${FASTFRENET_SHARED_SCENARIOS})
+set_tests_properties(commonroad_shared_scenarios PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -1,0 +1,196 @@
+#include "fastfrenet/planner/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "fastfrenet/kernels/errors.hpp"
+
+namespace ff = fastfrenet;
+using ff::planner::Obstacle;
+using ff::planner::read_commonroad;
+
+namespace {
+
+// A small 2020a scenario written for these tests: two lanelets side by side, one static and two dynamic
+// obstacles (one without prediction), a planning problem with a lanelet goal and a rectangle goal.
+const std::string kScenario = R"(<?xml version="1.0" encoding="UTF-8"?>
+<commonRoad commonRoadVersion="2020a" benchmarkID="ZAM_FastFrenetTest-1_1_T-1" date="2026-12-13" author="FastFrenet"
+            affiliation="FastFrenet" source="hand-written" timeStepSize="0.1">
+  <lanelet id="1">
+    <leftBound><point><x>0</x><y>3.5</y></point><point><x>50</x><y>3.5</y><z>1.0</z></point></leftBound>
+    <rightBound><point><x>0</x><y>0</y></point><point><x>50</x><y>0</y></point></rightBound>
+    <successor ref="3"/>
+    <adjacentLeft ref="2" drivingDir="same"/>
+    <laneletType>urban</laneletType>
+    <trafficSignRef ref="100"/>
+  </lanelet>
+  <lanelet id="2">
+    <leftBound><point><x>0</x><y>7</y></point><point><x>50</x><y>7</y></point></leftBound>
+    <rightBound><point><x>0</x><y>3.5</y></point><point><x>50</x><y>3.5</y></point></rightBound>
+    <adjacentRight ref="1" drivingDir="same"/>
+  </lanelet>
+  <lanelet id="3">
+    <leftBound><point><x>50</x><y>3.5</y></point><point><x>80</x><y>3.5</y></point></leftBound>
+    <rightBound><point><x>50</x><y>0</y></point><point><x>80</x><y>0</y></point></rightBound>
+    <predecessor ref="1"/>
+  </lanelet>
+  <trafficSign id="100"><trafficSignElement><trafficSignID>274</trafficSignID><additionalValue>13.89</additionalValue></trafficSignElement></trafficSign>
+  <staticObstacle id="20">
+    <type>parkedVehicle</type>
+    <shape><rectangle><length>4.5</length><width>1.8</width></rectangle></shape>
+    <initialState><position><point><x>30</x><y>5.25</y></point></position><orientation><exact>0</exact></orientation>
+      <time><exact>0</exact></time></initialState>
+  </staticObstacle>
+  <dynamicObstacle id="21">
+    <type>car</type>
+    <shape><rectangle><length>4.5</length><width>1.8</width></rectangle></shape>
+    <initialState><position><point><x>10</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation>
+      <time><exact>0</exact></time><velocity><exact>10</exact></velocity></initialState>
+    <trajectory>
+      <state><position><point><x>10</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation><time><exact>0</exact></time><velocity><exact>10</exact></velocity></state>
+      <state><position><point><x>11</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation><time><exact>1</exact></time><velocity><exact>10</exact></velocity></state>
+      <state><position><point><x>12</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation><time><exact>2</exact></time><velocity><intervalStart>9</intervalStart><intervalEnd>11</intervalEnd></velocity></state>
+    </trajectory>
+  </dynamicObstacle>
+  <dynamicObstacle id="22">
+    <type>pedestrian</type>
+    <shape><circle><radius>0.4</radius></circle></shape>
+    <initialState><position><point><x>40</x><y>-2</y></point></position><orientation><exact>1.57</exact></orientation>
+      <time><exact>0</exact></time><velocity><exact>1.2</exact></velocity></initialState>
+  </dynamicObstacle>
+  <planningProblem id="30">
+    <initialState><position><point><x>2</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation>
+      <time><exact>0</exact></time><velocity><exact>8</exact></velocity><yawRate><exact>0</exact></yawRate>
+      <slipAngle><exact>0</exact></slipAngle></initialState>
+    <goalState>
+      <position><lanelet ref="3"/></position>
+      <time><intervalStart>40</intervalStart><intervalEnd>60</intervalEnd></time>
+      <velocity><intervalStart>5</intervalStart><intervalEnd>15</intervalEnd></velocity>
+    </goalState>
+    <goalState>
+      <position><rectangle><length>10</length><width>3</width><orientation>0</orientation><center><x>70</x><y>1.75</y></center></rectangle></position>
+      <time><intervalStart>40</intervalStart><intervalEnd>80</intervalEnd></time>
+      <orientation><intervalStart>-0.5</intervalStart><intervalEnd>0.5</intervalEnd></orientation>
+    </goalState>
+  </planningProblem>
+</commonRoad>
+)";
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  return s.replace(p, from.size(), to);
+}
+
+std::string error_of(const std::string& xml) {
+  try {
+    read_commonroad(xml);
+  } catch (const ff::InvalidInput& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(CommonRoadReader, ReadsRoadNetworkObstaclesAndPlanningProblem) {
+  const auto s = read_commonroad(kScenario);
+  EXPECT_EQ(s.version, "2020a");
+  EXPECT_EQ(s.benchmark_id, "ZAM_FastFrenetTest-1_1_T-1");
+  EXPECT_DOUBLE_EQ(s.dt, 0.1);
+  ASSERT_EQ(s.lanelets.size(), 3u);
+  const auto* l1 = s.lanelet(1);
+  ASSERT_NE(l1, nullptr);
+  EXPECT_EQ(l1->center.size(), 2u);
+  EXPECT_DOUBLE_EQ(l1->center[1].x, 50.0);
+  EXPECT_DOUBLE_EQ(l1->center[1].y, 1.75);  // the z of a 3D point is read and ignored
+  EXPECT_EQ(l1->successors, std::vector<ff::planner::ElementId>{3});
+  ASSERT_TRUE(l1->adjacent_left);
+  EXPECT_EQ(l1->adjacent_left->id, 2);
+  EXPECT_TRUE(l1->adjacent_left->same_direction);
+  EXPECT_EQ(l1->types, std::vector<std::string>{"urban"});
+  EXPECT_EQ(s.traffic_signs, 1u);
+  EXPECT_EQ(s.count(Obstacle::Role::static_obstacle), 1u);
+  EXPECT_EQ(s.count(Obstacle::Role::dynamic_obstacle), 2u);
+  const Obstacle& car = s.obstacles[1];
+  EXPECT_EQ(car.type, "car");
+  EXPECT_EQ(car.prediction, Obstacle::Prediction::trajectory);
+  ASSERT_EQ(car.trajectory.size(), 2u);  // the repeated initial state is dropped
+  EXPECT_EQ(car.trajectory[0].time_step, 1);
+  EXPECT_DOUBLE_EQ(car.trajectory[1].velocity, 10.0);  // an interval is read as its midpoint
+  EXPECT_EQ(s.obstacles[2].prediction, Obstacle::Prediction::none);
+  EXPECT_EQ(s.obstacles[2].shape[0].kind, ff::planner::Shape::Kind::circle);
+  ASSERT_EQ(s.planning_problems.size(), 1u);
+  const auto& p = s.planning_problems[0];
+  EXPECT_EQ(p.id, 30);
+  EXPECT_DOUBLE_EQ(p.initial.velocity, 8.0);
+  ASSERT_EQ(p.goals.size(), 2u);
+  EXPECT_EQ(p.goals[0].lanelets, std::vector<ff::planner::ElementId>{3});
+  EXPECT_TRUE(p.goals[0].time_step->contains(40) && p.goals[0].time_step->contains(60));
+  EXPECT_FALSE(p.goals[0].time_step->contains(61));
+  EXPECT_DOUBLE_EQ(p.goals[0].velocity->lo, 5.0);
+  ASSERT_EQ(p.goals[1].position.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.goals[1].position[0].center.x, 70.0);
+  EXPECT_DOUBLE_EQ(p.goals[1].orientation->hi, 0.5);
+  // What was repaired is reported with its line.
+  bool dropped = false, no_prediction = false, midpoint = false;
+  for (const auto& w : s.warnings) {
+    dropped |= w.find("repeats the initial state") != std::string::npos;
+    no_prediction |= w.find("without prediction") != std::string::npos;
+    midpoint |= w.find("midpoint") != std::string::npos;
+    EXPECT_EQ(w.rfind("line ", 0), 0u) << w;
+  }
+  EXPECT_TRUE(dropped && no_prediction && midpoint);
+}
+
+TEST(CommonRoadReader, Reads2018bObstaclesAndSpeedLimits) {
+  std::string xml = replaced(kScenario, "commonRoadVersion=\"2020a\"", "commonRoadVersion=\"2018b\"");
+  xml = replaced(xml, "<laneletType>urban</laneletType>", "<speedLimit>13.89</speedLimit>");
+  xml = replaced(xml, "<staticObstacle id=\"20\">\n    <type>parkedVehicle</type>",
+                 "<obstacle id=\"20\">\n    <role>static</role><type>parkedVehicle</type>");
+  xml = replaced(xml, "</staticObstacle>", "</obstacle>");
+  const auto s = read_commonroad(xml);
+  EXPECT_EQ(s.version, "2018b");
+  EXPECT_DOUBLE_EQ(*s.lanelet(1)->speed_limit, 13.89);
+  EXPECT_EQ(s.count(Obstacle::Role::static_obstacle), 1u);
+  EXPECT_TRUE(s.lanelet(1)->traffic_signs.empty());  // 2020a references are not part of 2018b
+}
+
+TEST(CommonRoadReader, BadDocumentsGiveErrorsThatNameTheProblemAndLine) {
+  EXPECT_NE(error_of(kScenario.substr(0, kScenario.size() / 2)).find("malformed XML"), std::string::npos);
+  EXPECT_NE(error_of("<foo/>").find("no <commonRoad> root"), std::string::npos);
+  EXPECT_NE(error_of(replaced(kScenario, "commonRoadVersion=\"2020a\"", "commonRoadVersion=\"2017a\""))
+                .find("version '2017a' is not supported"),
+            std::string::npos);
+  const std::string bad_number = error_of(replaced(kScenario, "<radius>0.4</radius>", "<radius>0.4m</radius>"));
+  EXPECT_NE(bad_number.find("radius '0.4m' is not a number"), std::string::npos) << bad_number;
+  EXPECT_NE(bad_number.find("line 42"), std::string::npos) << bad_number;  // where <radius> is in kScenario
+  EXPECT_NE(error_of(replaced(kScenario, "<lanelet id=\"2\">", "<lanelet id=\"1\">")).find("duplicate id 1"),
+            std::string::npos);
+  EXPECT_NE(error_of(replaced(kScenario, "<successor ref=\"3\"/>", "<successor ref=\"9\"/>"))
+                .find("references unknown successor lanelet 9"),
+            std::string::npos);
+  EXPECT_NE(error_of(replaced(kScenario, "<lanelet ref=\"3\"/>", "<lanelet ref=\"7\"/>"))
+                .find("goal references unknown lanelet 7"),
+            std::string::npos);
+  EXPECT_NE(error_of(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1.5</exact></time>"))
+                .find("time step must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of(replaced(kScenario, "<point><x>0</x><y>7</y></point><point><x>50</x><y>7</y></point>",
+                              "<point><x>0</x><y>7</y></point>"))
+                .find("bounds need at least 2 points"),
+            std::string::npos);
+  EXPECT_THROW(ff::planner::read_commonroad_file("/nonexistent/scenario.xml"), ff::InvalidInput);
+}
+
+TEST(CommonRoadReader, MissingGoalStatesAreReadAndReported) {
+  std::string xml = kScenario;
+  const auto a = xml.find("<goalState>"), b = xml.rfind("</goalState>") + std::string("</goalState>").size();
+  xml.erase(a, b - a);
+  const auto s = read_commonroad(xml);
+  EXPECT_TRUE(s.planning_problems[0].goals.empty());
+  bool reported = false;
+  for (const auto& w : s.warnings) reported |= w.find("without goal states") != std::string::npos;
+  EXPECT_TRUE(reported);
+}
+
+}  // namespace
