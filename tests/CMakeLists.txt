@@ -9,6 +9,7 @@ add_executable(fastfrenet_tests
   kernels/validation_test.cpp
   planner/commonroad_reader_test.cpp
   planner/curvilinear_frame_test.cpp
+  planner/goal_test.cpp
   planner/reference_path_test.cpp
   planner/sampling_test.cpp
   planner/spline_fit_test.cpp)

@@ -1,0 +1,33 @@
+#pragma once
+/// \file
+/// Goal semantics of CommonRoad, as commonroad-io defines them (planning/goal.py, common/util.py,
+/// geometry/shape.py): closed intervals, wrap-safe angle intervals, boundary-inclusive shapes, the vehicle centre
+/// as the position, OR over the goal states of a planning problem.
+
+#include <span>
+#include <vector>
+
+#include "fastfrenet/planner/scenario.hpp"
+
+namespace fastfrenet::planner {
+
+/// commonroad-io AngleInterval.contains: 0 <= wrap(x - start) <= wrap(end - start), wrap into [-pi, pi).
+bool angle_interval_contains(const Interval& interval, double angle) noexcept;
+
+/// Point in a world-frame shape, boundary included (rectangle with centre and orientation, circle, polygon).
+bool shape_contains(const Shape& shape, Point2 p) noexcept;
+
+/// Point in a polygon (open or closed vertex list), boundary included.
+bool polygon_contains(std::span<const Point2> polygon, Point2 p) noexcept;
+
+/// The lanelet's polygon as commonroad-io builds it: right bound followed by the reversed left bound.
+std::vector<Point2> lanelet_polygon(const Lanelet& lanelet);
+
+/// One goal state: time (closed), position (any shape or any referenced lanelet contains the centre),
+/// orientation (angle interval) and velocity (closed); absent parts do not constrain.
+bool goal_state_reached(const GoalState& goal, const Scenario& scenario, const State& state);
+
+/// OR over the planning problem's goal states (false when it has none).
+bool goal_reached(const PlanningProblem& problem, const Scenario& scenario, const State& state);
+
+}  // namespace fastfrenet::planner
