@@ -7,6 +7,7 @@
 #include <string>
 
 #include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/planner/routing.hpp"
 #include "fastfrenet/planner/scenario.hpp"
 
 namespace ff = fastfrenet;
@@ -42,7 +43,10 @@ int info(const std::string& path) {
   for (std::size_t i = 0; i < s.planning_problems.size(); ++i) {
     const auto& p = s.planning_problems[i];
     o << (i ? ", " : "") << "{\"id\": " << p.id << ", \"goal_states\": " << p.goals.size()
-      << ", \"initial_time_step\": " << p.initial.time_step << "}";
+      << ", \"initial_time_step\": " << p.initial.time_step << ", \"route_lanelets\": [";
+    if (const auto route = ff::planner::plan_route(s, p))
+      for (std::size_t k = 0; k < route->lanelets.size(); ++k) o << (k ? ", " : "") << route->lanelets[k];
+    o << "]}";
   }
   o << "], \"warnings\": [";
   for (std::size_t i = 0; i < s.warnings.size(); ++i) o << (i ? ", " : "") << json_string(s.warnings[i]);

@@ -11,6 +11,7 @@ add_executable(fastfrenet_tests
   planner/curvilinear_frame_test.cpp
   planner/goal_test.cpp
   planner/reference_path_test.cpp
+  planner/routing_test.cpp
   planner/sampling_test.cpp
   planner/spline_fit_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

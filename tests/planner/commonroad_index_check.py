@@ -11,7 +11,7 @@ import sys
 # Files where FastFrenet follows commonroad-io and the statistics' tool did something else.
 KNOWN = {
     # pre-release tutorial with planningProblem/goalRegion: commonroad-io reads no goal state from it
-    "ZAM_Tutorial-1_1_T-1__commonroad-search.xml": {"planning_problems"},
+    "ZAM_Tutorial-1_1_T-1__commonroad-search.xml": {"planning_problems", "route"},
 }
 
 
@@ -23,6 +23,7 @@ def main(fastfrenet: str, folder: str) -> int:
     index = json.load(open(index_path))
     failures = 0
     warnings = 0
+    routes = lanelet_goal_problems = 0
     for entry in index:
         path = os.path.join(folder, entry["file"] if "file" in entry else entry["benchmarkID"] + ".xml")
         if not os.path.exists(path):
@@ -55,12 +56,25 @@ def main(fastfrenet: str, folder: str) -> int:
         ours = [(p["id"], p["goal_states"]) for p in got["planning_problems"]]
         if sorted(problems) != sorted(ours):
             bad["planning_problems"] = (ours, problems)
+        # Routes to lanelet goals end in a goal lanelet (the goal lanelets come from the statistics).
+        for p_index, p_ours in zip(sorted(entry["planning_problems"], key=lambda p: int(p["id"])),
+                                   sorted(got["planning_problems"], key=lambda p: p["id"])):
+            goal_lanelets = {l for g in p_index["goals"] if "lanelet" in g.get("position", {}) for l in g.get("lanelets", [])}
+            if goal_lanelets and len(goal_lanelets) == sum(len(g.get("lanelets", [])) for g in p_index["goals"]):
+                lanelet_goal_problems += 1
+                if not p_ours["route_lanelets"]:
+                    print(f"note {os.path.basename(path)}: no route for planning problem {p_ours['id']}")
+                if p_ours["route_lanelets"]:
+                    routes += 1
+                    if p_ours["route_lanelets"][-1] not in goal_lanelets:
+                        bad["route"] = (p_ours["route_lanelets"], sorted(goal_lanelets))
         for k in KNOWN.get(os.path.basename(path), ()):
             bad.pop(k, None)
         if bad:
             print(f"FAIL {os.path.basename(path)}: {bad}")
             failures += 1
-    print(f"{len(index)} scenarios, {failures} mismatches, {warnings} warnings reported")
+    print(f"{len(index)} scenarios, {failures} mismatches, {warnings} warnings reported; "
+          f"routes found for {routes} of {lanelet_goal_problems} planning problems with lanelet goals")
     return 1 if failures else 0
 
 

@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// Route planning on the lanelet network (paper module M1): Dijkstra over longitudinal successors and lane changes
+/// to same-direction neighbours, from the lanelet under the initial state to the goal's lanelets.
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "fastfrenet/planner/scenario.hpp"
+
+namespace fastfrenet::planner {
+
+struct RouteOptions {
+  double lane_change_cost = 30.0;    ///< cost of a lane change, in metres of driving
+  double max_start_distance = 5.0;   ///< m: the initial state may lie this far outside every lanelet
+};
+
+struct Route {
+  std::vector<ElementId> lanelets;   ///< in driving order; a lane change appears as consecutive neighbours
+  /// The reference line: the centre lines of the lanelets driven along (a lanelet left by a lane change is
+  /// replaced by its neighbour), joined in order. Input for fit_reference_path / CurvilinearFrame.
+  std::vector<Point2> centre_line;
+  double cost = 0.0;
+};
+
+/// Lanelets whose polygon contains p (boundary included).
+std::vector<ElementId> lanelets_at(const Scenario& scenario, Point2 p);
+
+/// Cheapest route from `start` to any of `goals` (successor edges cost the next lanelet's centre-line length, lane
+/// changes lane_change_cost); nullopt if none is reachable.
+std::optional<Route> shortest_route(const Scenario& scenario, ElementId start, std::span<const ElementId> goals,
+                                    const RouteOptions& options = {});
+
+/// The route of a planning problem: from the lanelet under its initial state (the one heading closest to the
+/// initial orientation where several overlap) to the lanelets of its goal states (their lanelet references, or
+/// the lanelets under the centres of their shapes); for goals without a position, the longest drivable chain of
+/// successors of the start lanelet. nullopt when the start is off the road or no goal lanelet is reachable.
+std::optional<Route> plan_route(const Scenario& scenario, const PlanningProblem& problem,
+                                const RouteOptions& options = {});
+
+}  // namespace fastfrenet::planner
