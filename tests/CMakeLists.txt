@@ -11,10 +11,17 @@ add_executable(fastfrenet_tests
   planner/curvilinear_frame_test.cpp
   planner/goal_test.cpp
   planner/reference_path_test.cpp
+  planner/route_fit_sweep_test.cpp
   planner/routing_test.cpp
   planner/sampling_test.cpp
   planner/spline_fit_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set(_shared "${PROJECT_SOURCE_DIR}/../shared/scenarios")
+if(NOT EXISTS "${_shared}" AND EXISTS "/work/shared/scenarios")
+  set(_shared "/work/shared/scenarios")  # clean clones elsewhere on the development machines
+endif()
+set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared CommonRoad scenarios and index.json")
+target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}")
 target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 
@@ -44,11 +51,6 @@ add_test(NAME peer_frenetix_crosscheck
 set_tests_properties(peer_frenetix_crosscheck PROPERTIES SKIP_RETURN_CODE 77)
 
 # Every shared CommonRoad scenario read and checked against independent statistics (skipped without them).
-set(_shared "${PROJECT_SOURCE_DIR}/../shared/scenarios")
-if(NOT EXISTS "${_shared}" AND EXISTS "/work/shared/scenarios")
-  set(_shared "/work/shared/scenarios")  # clean clones elsewhere on the development machines
-endif()
-set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared CommonRoad scenarios and index.json")
 add_test(NAME commonroad_shared_scenarios
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/planner/commonroad_index_check.py $<TARGET_FILE:fastfrenet>
           ${FASTFRENET_SHARED_SCENARIOS})

@@ -53,22 +53,29 @@ std::optional<ElementId> start_lanelet(const Scenario& s, const State& init, con
 Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost) {
   Route r;
   r.cost = cost;
-  // Lanelets driven along: a lanelet followed by its lane-change neighbour is replaced by that neighbour.
-  std::vector<ElementId> along;
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    const Lanelet& l = *s.lanelet(ids[i]);
-    const bool changes_lane =
-        i + 1 < ids.size() && ((l.adjacent_left && l.adjacent_left->id == ids[i + 1] && l.adjacent_left->same_direction) ||
-                               (l.adjacent_right && l.adjacent_right->id == ids[i + 1] && l.adjacent_right->same_direction));
-    if (!changes_lane) along.push_back(ids[i]);
-  }
-  for (ElementId id : along) {
-    const auto& c = s.lanelet(id)->center;
-    for (const Point2& p : c) {
-      if (!r.centre_line.empty() && std::hypot(p.x - r.centre_line.back().x, p.y - r.centre_line.back().y) < 1e-6)
-        continue;
-      r.centre_line.push_back(p);
-    }
+  auto append = [&](const Point2& p) {
+    if (!r.centre_line.empty() && std::hypot(p.x - r.centre_line.back().x, p.y - r.centre_line.back().y) < 1e-6) return;
+    r.centre_line.push_back(p);
+  };
+  auto is_lane_change = [&](ElementId from, ElementId to) {
+    const Lanelet& l = *s.lanelet(from);
+    return (l.adjacent_left && l.adjacent_left->id == to && l.adjacent_left->same_direction) ||
+           (l.adjacent_right && l.adjacent_right->id == to && l.adjacent_right->same_direction);
+  };
+  // Centre lines in order. A lane change from X to its neighbour Y crosses over along the pair: X's centre line
+  // up to its middle, then Y's from its middle, so the reference line has no sideways jump.
+  std::size_t i = 0;
+  bool from_middle = false;  // the current lanelet is entered half way by a lane change
+  while (i < ids.size()) {
+    const auto& c = s.lanelet(ids[i])->center;
+    const bool leaves_by_change = i + 1 < ids.size() && is_lane_change(ids[i], ids[i + 1]);
+    const std::size_t half = c.size() / 2;
+    const std::size_t first = from_middle ? half : 0;
+    const std::size_t last = leaves_by_change ? std::max<std::size_t>(1, half) - 1 : c.size() - 1;
+    if (!(from_middle && leaves_by_change))  // chained lane changes: keep only the crossing
+      for (std::size_t k = first; k <= last && k < c.size(); ++k) append(c[k]);
+    from_middle = leaves_by_change;
+    ++i;
   }
   r.lanelets = std::move(ids);
   return r;

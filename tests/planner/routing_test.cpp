@@ -27,7 +27,9 @@ TEST(Routing, ChangesLaneToASameDirectionNeighbour) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->lanelets, (std::vector<ElementId>{1, 2}));
   EXPECT_DOUBLE_EQ(r->cost, 12.0);
-  EXPECT_DOUBLE_EQ(r->centre_line.front().y, 5.25);  // the reference line is the target lane's centre
+  // The reference line crosses over along the pair: lanelet 1's centre up to its middle, then lanelet 2's.
+  EXPECT_DOUBLE_EQ(r->centre_line.front().y, 1.75);
+  EXPECT_DOUBLE_EQ(r->centre_line.back().y, 5.25);
   EXPECT_FALSE(ff::planner::shortest_route(s, 3, goal));  // no way back from lanelet 3
 }
 

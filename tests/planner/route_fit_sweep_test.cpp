@@ -1,0 +1,64 @@
+// Fits the route centre lines of all shared CommonRoad scenarios (reader -> route -> smoothing spline -> frame)
+// and checks what the reference-path issue asks of them: bounded curvature, a usable frame, projections back.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/planner/curvilinear_frame.hpp"
+#include "fastfrenet/planner/routing.hpp"
+#include "fastfrenet/planner/spline_fit.hpp"
+
+namespace ff = fastfrenet;
+namespace fs = std::filesystem;
+
+namespace {
+
+TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
+  const fs::path dir = FASTFRENET_SHARED_SCENARIOS;
+  if (!fs::exists(dir)) GTEST_SKIP() << "no shared scenarios at " << dir;
+  std::size_t routes = 0, fitted = 0, within = 0, bounded = 0;
+  double worst_kappa = 0.0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".xml") continue;
+    ff::planner::Scenario s;
+    try {
+      s = ff::planner::read_commonroad_file(entry.path().string());
+    } catch (const ff::InvalidInput&) {
+      continue;  // the 2017a file
+    }
+    for (const auto& p : s.planning_problems) {
+      const auto route = ff::planner::plan_route(s, p);
+      if (!route || route->centre_line.size() < 2) continue;
+      ++routes;
+      SCOPED_TRACE(entry.path().filename().string() + " problem " + std::to_string(p.id));
+      const auto fit = ff::planner::fit_reference_path(route->centre_line, {.tolerance = 0.05});
+      ++fitted;
+      within += fit.within_tolerance;
+      double kmax = 0.0;
+      for (double k : fit.path.kappa()) kmax = std::max(kmax, std::abs(k));
+      worst_kappa = std::max(worst_kappa, kmax);
+      // Road centre lines turn at most ~0.5 1/m; larger values mark kinks in the map or in how the route joins
+      // lanelets (listed; the known ones are in the closing note of the reference-path issue).
+      if (kmax > 1.0) std::printf("  %s problem %lld: |kappa| up to %.2f 1/m\n", entry.path().filename().c_str(),
+                                  static_cast<long long>(p.id), kmax);
+      bounded += kmax <= 1.0;
+      // The frame works on it: the centre-line points project back within the fit's deviation.
+      const ff::planner::CurvilinearFrame frame(fit.path);
+      const auto mid = route->centre_line[route->centre_line.size() / 2];
+      const auto pr = frame.project(mid);
+      EXPECT_TRUE(pr.in_range);
+      EXPECT_LE(std::abs(pr.d), fit.max_deviation + 1e-6);
+    }
+  }
+  std::printf("route centre lines: %zu routes, %zu fitted, %zu within 5 cm, %zu with |kappa| <= 1/m, largest %.3f\n",
+              routes, fitted, within, bounded, worst_kappa);
+  EXPECT_GT(routes, 280u);
+  EXPECT_GE(within, routes - routes / 50);     // measured: all but 1 of 293
+  EXPECT_GE(bounded, routes - routes / 20);    // measured: 281 of 293
+}
+
+}  // namespace
