@@ -14,6 +14,7 @@ add_executable(fastfrenet_tests
   planner/route_fit_sweep_test.cpp
   planner/routing_test.cpp
   planner/sampling_test.cpp
+  planner/solution_test.cpp
   planner/spline_fit_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set(_shared "${PROJECT_SOURCE_DIR}/../shared/scenarios")
@@ -22,7 +23,7 @@ if(NOT EXISTS "${_shared}" AND EXISTS "/work/shared/scenarios")
 endif()
 set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared CommonRoad scenarios and index.json")
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}")
-target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner GTest::gtest_main fastfrenet_flags)
+target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner pugixml::pugixml GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 
 # find_package(fastfrenet) from a separate project against a fresh install of this build.
