@@ -1,6 +1,8 @@
 // fastfrenet: the command-line front end. Subcommands so far:
 //   fastfrenet info SCENARIO.xml   JSON summary of a CommonRoad scenario (exit 1 with a readable error otherwise)
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -38,8 +40,19 @@ int info(const std::string& path) {
     << ", \"static_obstacles\": " << s.count(R::static_obstacle)
     << ", \"dynamic_obstacles\": " << s.count(R::dynamic_obstacle)
     << ", \"environment_obstacles\": " << s.count(R::environment) << ", \"phantom_obstacles\": " << s.count(R::phantom)
-    << ", \"traffic_signs\": " << s.traffic_signs << ", \"traffic_lights\": " << s.traffic_lights
-    << ", \"intersections\": " << s.intersections << ", \"planning_problems\": [";
+    << ", \"traffic_signs\": " << s.traffic_signs.size() << ", \"traffic_lights\": " << s.traffic_lights.size()
+    << ", \"intersections\": " << s.intersections << ", \"speed_limits\": [";
+  {
+    std::vector<double> limits;  // every distinct limit that governs some lanelet
+    for (const auto& l : s.lanelets) {
+      const ff::planner::ElementId id = l.id;
+      if (const auto v = s.speed_limit(std::span(&id, 1))) limits.push_back(std::round(*v * 100.0) / 100.0);
+    }
+    std::sort(limits.begin(), limits.end());
+    limits.erase(std::unique(limits.begin(), limits.end()), limits.end());
+    for (std::size_t i = 0; i < limits.size(); ++i) o << (i ? ", " : "") << limits[i];
+  }
+  o << "], \"planning_problems\": [";
   for (std::size_t i = 0; i < s.planning_problems.size(); ++i) {
     const auto& p = s.planning_problems[i];
     o << (i ? ", " : "") << "{\"id\": " << p.id << ", \"goal_states\": " << p.goals.size()

@@ -25,6 +25,52 @@ const Lanelet* Scenario::lanelet(ElementId id) const noexcept {
   return nullptr;
 }
 
+std::string Scenario::max_speed_sign_id() const {
+  std::string_view id = benchmark_id;
+  if (id.rfind("C-", 0) == 0) id.remove_prefix(2);
+  const std::string country(id.substr(0, 3));
+  static const std::unordered_map<std::string, std::string> table = {
+      {"DEU", "274"}, {"ZAM", "274"}, {"CHN", "274"}, {"USA", "R2-1"}, {"ESP", "r301"}, {"RUS", "3.24"},
+      {"ARG", "R15"}, {"BEL", "C43"}, {"FRA", "B14"}, {"GRC", "\u03a1-32"}, {"HRV", "B31"}};
+  const auto it = table.find(country);
+  return it == table.end() ? "274" : it->second;
+}
+
+bool is_max_speed_sign(std::string_view sign_id) {
+  static const std::unordered_set<std::string_view> ids = {"274", "R2-1", "r301", "3.24", "R15", "C43", "B14",
+                                                           "\u03a1-32", "B31", "MAX_SPEED"};
+  return ids.count(sign_id) > 0;
+}
+
+std::optional<double> Scenario::speed_limit(std::span<const ElementId> ids) const {
+  std::optional<double> limit;
+  auto take = [&](double v) { limit = limit ? std::min(*limit, v) : v; };
+  for (ElementId id : ids) {
+    const Lanelet* l = lanelet(id);
+    if (!l) continue;
+    if (l->speed_limit) take(*l->speed_limit);
+    for (ElementId sid : l->traffic_signs)
+      for (const TrafficSign& sign : traffic_signs)
+        if (sign.id == sid)
+          for (const auto& e : sign.elements)
+            if (is_max_speed_sign(e.sign_id) && !e.values.empty()) take(e.values.front());
+  }
+  return limit;
+}
+
+TrafficLight::Color TrafficLight::color_at(int k) const noexcept {
+  int total = 0;
+  for (const Phase& p : cycle) total += p.duration;
+  if (!active || cycle.empty() || total <= 0) return Color::inactive;
+  const int rel = ((k - time_offset) % total + total) % total;
+  int t = 0;
+  for (const Phase& p : cycle) {
+    if (rel < t + p.duration) return p.color;
+    t += p.duration;
+  }
+  return cycle.back().color;
+}
+
 namespace {
 
 /// Reader state: the scenario being built, line numbers for messages, the id registry for duplicate and
@@ -54,8 +100,8 @@ class Reader {
     for (pugi::xml_node n : root.children()) {
       const std::string_view name = n.name();
       if (name == "lanelet") lanelet(n);
-      else if (name == "trafficSign") register_id(n), ++s_.traffic_signs, traffic_sign_ids_.insert(id(n));
-      else if (name == "trafficLight") register_id(n), ++s_.traffic_lights, traffic_light_ids_.insert(id(n));
+      else if (name == "trafficSign") traffic_sign(n);
+      else if (name == "trafficLight") traffic_light(n);
       else if (name == "intersection") intersection(n);
       else if (name == "staticObstacle") obstacle(n, Obstacle::Role::static_obstacle);
       else if (name == "dynamicObstacle") obstacle(n, Obstacle::Role::dynamic_obstacle);
@@ -230,14 +276,65 @@ class Reader {
     l.adjacent_left = neighbour("adjacentLeft");
     l.adjacent_right = neighbour("adjacentRight");
     for (pugi::xml_node c : n.children("laneletType")) l.types.emplace_back(c.child_value());
-    if (s_.version == "2020a") {
-      for (pugi::xml_node c : n.children("trafficSignRef")) l.traffic_signs.push_back(ref(c));
-      for (pugi::xml_node c : n.children("trafficLightRef")) l.traffic_lights.push_back(ref(c));
-    } else if (n.child("trafficSignRef") || n.child("trafficLightRef")) {
-      warn(n, "2020a traffic sign/light references in a 2018b file are ignored");
-    }
+    // 2020a elements; some 2018b test files carry them too (read; unknown targets are then only reported).
+    for (pugi::xml_node c : n.children("trafficSignRef")) l.traffic_signs.push_back(ref(c));
+    for (pugi::xml_node c : n.children("trafficLightRef")) l.traffic_lights.push_back(ref(c));
     if (const pugi::xml_node c = n.child("speedLimit")) l.speed_limit = number(c, c.child_value(), "speedLimit");
     s_.lanelets.push_back(std::move(l));
+  }
+
+  void traffic_sign(pugi::xml_node n) {
+    register_id(n);
+    traffic_sign_ids_.insert(id(n));
+    TrafficSign sign;
+    sign.id = id(n);
+    for (pugi::xml_node e : n.children("trafficSignElement")) {
+      TrafficSign::Element el;
+      el.sign_id = e.child_value("trafficSignID");
+      for (pugi::xml_node v : e.children("additionalValue")) {
+        std::string_view text = v.child_value();
+        double x = 0.0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+        const std::string_view rest(end, static_cast<std::size_t>(text.data() + text.size() - end));
+        if (ec == std::errc() && rest.empty() && std::isfinite(x)) {
+          el.values.push_back(x);
+        } else if (ec == std::errc() && (rest == "kmh" || rest == "km/h")) {  // seen in two map-designer files
+          el.values.push_back(x / 3.6);
+          warn(v, "speed '" + std::string(text) + "' read as " + std::to_string(x / 3.6) + " m/s");
+        } else if (ec == std::errc() && rest == "mph") {
+          el.values.push_back(x * 0.44704);
+          warn(v, "speed '" + std::string(text) + "' read as " + std::to_string(x * 0.44704) + " m/s");
+        } else {
+          warn(v, "additionalValue '" + std::string(text) + "' is not a number; ignored");
+        }
+      }
+      sign.elements.push_back(std::move(el));
+    }
+    s_.traffic_signs.push_back(std::move(sign));
+  }
+
+  void traffic_light(pugi::xml_node n) {
+    register_id(n);
+    traffic_light_ids_.insert(id(n));
+    TrafficLight tl;
+    tl.id = id(n);
+    static const std::unordered_map<std::string, TrafficLight::Color> colors = {
+        {"red", TrafficLight::Color::red}, {"redYellow", TrafficLight::Color::red_yellow},
+        {"green", TrafficLight::Color::green}, {"yellow", TrafficLight::Color::yellow},
+        {"inactive", TrafficLight::Color::inactive}};
+    if (const pugi::xml_node cycle = n.child("cycle")) {
+      for (pugi::xml_node e : cycle.children("cycleElement")) {
+        TrafficLight::Phase ph;
+        ph.duration = static_cast<int>(child_number(e, "duration"));
+        const auto it = colors.find(e.child_value("color"));
+        if (it == colors.end()) fail(e, "unknown traffic light colour '" + std::string(e.child_value("color")) + "'");
+        ph.color = it->second;
+        tl.cycle.push_back(ph);
+      }
+      if (cycle.child("timeOffset")) tl.time_offset = static_cast<int>(child_number(cycle, "timeOffset"));
+    }
+    if (const pugi::xml_node a = n.child("active")) tl.active = std::string_view(a.child_value()) != "false";
+    s_.traffic_lights.push_back(std::move(tl));
   }
 
   void intersection(pugi::xml_node n) {
@@ -337,7 +434,7 @@ class Reader {
   void check_references() {
     std::unordered_set<ElementId> lanelet_ids;
     for (const Lanelet& l : s_.lanelets) lanelet_ids.insert(l.id);
-    for (const Lanelet& l : s_.lanelets) {
+    for (Lanelet& l : s_.lanelets) {
       auto check = [&](ElementId r, const char* what) {
         if (!lanelet_ids.count(r))
           throw InvalidInput("CommonRoad: lanelet " + std::to_string(l.id) + " references unknown " + what + " " +
@@ -347,14 +444,19 @@ class Reader {
       for (ElementId r : l.successors) check(r, "successor lanelet");
       if (l.adjacent_left) check(l.adjacent_left->id, "left neighbour lanelet");
       if (l.adjacent_right) check(l.adjacent_right->id, "right neighbour lanelet");
-      for (ElementId r : l.traffic_signs)
-        if (!traffic_sign_ids_.count(r))
-          throw InvalidInput("CommonRoad: lanelet " + std::to_string(l.id) + " references unknown traffic sign " +
-                             std::to_string(r));
-      for (ElementId r : l.traffic_lights)
-        if (!traffic_light_ids_.count(r))
-          throw InvalidInput("CommonRoad: lanelet " + std::to_string(l.id) + " references unknown traffic light " +
-                             std::to_string(r));
+      auto check_other = [&](std::vector<ElementId>& refs, const std::unordered_set<ElementId>& known,
+                             const char* what) {
+        for (ElementId r : refs) {
+          if (known.count(r)) continue;
+          const std::string msg = "lanelet " + std::to_string(l.id) + " references unknown " + what + " " +
+                                  std::to_string(r);
+          if (s_.version == "2020a") throw InvalidInput("CommonRoad: " + msg);
+          s_.warnings.push_back(msg + " (ignored: not a 2018b element)");
+        }
+        std::erase_if(refs, [&](ElementId r) { return !known.count(r); });
+      };
+      check_other(l.traffic_signs, traffic_sign_ids_, "traffic sign");
+      check_other(l.traffic_lights, traffic_light_ids_, "traffic light");
     }
     for (const auto& [r, node] : lanelet_refs_)
       if (!lanelet_ids.count(r)) fail(node, "goal references unknown lanelet " + std::to_string(r));

@@ -52,6 +52,10 @@ def main(fastfrenet: str, folder: str) -> int:
             "traffic_lights": entry["n_traffic_lights"], "intersections": entry["n_intersections"],
         }
         bad = {k: (got[k], v) for k, v in expect.items() if got[k] != v}
+        def mps(v):  # the statistics keep the two map-designer values like "30kmh" verbatim
+            return round(float(v[:-3]) / 3.6, 2) if isinstance(v, str) and v.endswith("kmh") else round(float(v), 2)
+        if sorted(got["speed_limits"]) != sorted(set(mps(v) for v in entry["speed_limits_mps"])):
+            bad["speed_limits"] = (got["speed_limits"], entry["speed_limits_mps"])
         problems = [(int(p["id"]), len(p["goals"])) for p in entry["planning_problems"]]
         ours = [(p["id"], p["goal_states"]) for p in got["planning_problems"]]
         if sorted(problems) != sorted(ours):

@@ -46,7 +46,11 @@ TEST(CommonRoadReader, ReadsRoadNetworkObstaclesAndPlanningProblem) {
   EXPECT_EQ(l1->adjacent_left->id, 2);
   EXPECT_TRUE(l1->adjacent_left->same_direction);
   EXPECT_EQ(l1->types, std::vector<std::string>{"urban"});
-  EXPECT_EQ(s.traffic_signs, 1u);
+  ASSERT_EQ(s.traffic_signs.size(), 1u);
+  const std::vector<ff::planner::ElementId> on1{1}, on2{2}, both{1, 2};
+  EXPECT_DOUBLE_EQ(*s.speed_limit(on1), 13.89);  // ZAM: MAX_SPEED is sign 274
+  EXPECT_FALSE(s.speed_limit(on2));
+  EXPECT_DOUBLE_EQ(*s.speed_limit(both), 13.89);
   EXPECT_EQ(s.count(Obstacle::Role::static_obstacle), 1u);
   EXPECT_EQ(s.count(Obstacle::Role::dynamic_obstacle), 2u);
   const Obstacle& car = s.obstacles[1];
@@ -90,7 +94,36 @@ TEST(CommonRoadReader, Reads2018bObstaclesAndSpeedLimits) {
   EXPECT_EQ(s.version, "2018b");
   EXPECT_DOUBLE_EQ(*s.lanelet(1)->speed_limit, 13.89);
   EXPECT_EQ(s.count(Obstacle::Role::static_obstacle), 1u);
-  EXPECT_TRUE(s.lanelet(1)->traffic_signs.empty());  // 2020a references are not part of 2018b
+  EXPECT_EQ(s.lanelet(1)->traffic_signs.size(), 1u);  // a 2020a element some 2018b test files carry
+}
+
+TEST(CommonRoadReader, SpeedValuesWithUnitsAreReadLeniently) {
+  const auto s = read_commonroad(replaced(kScenario, "<additionalValue>13.89</additionalValue>",
+                                          "<additionalValue>50kmh</additionalValue>"));
+  const std::vector<ff::planner::ElementId> on1{1};
+  EXPECT_NEAR(*s.speed_limit(on1), 50.0 / 3.6, 1e-12);
+  EXPECT_FALSE(s.warnings.empty());
+  EXPECT_EQ(s.max_speed_sign_id(), "274");
+}
+
+TEST(CommonRoadReader, TrafficLightColourFollowsItsCycle) {
+  const std::string light = R"(<trafficLight id="101"><cycle>
+      <cycleElement><duration>20</duration><color>red</color></cycleElement>
+      <cycleElement><duration>5</duration><color>redYellow</color></cycleElement>
+      <cycleElement><duration>30</duration><color>green</color></cycleElement>
+      <timeOffset>10</timeOffset></cycle></trafficLight>
+  <staticObstacle id="20">)";
+  const auto s = read_commonroad(replaced(kScenario, "<staticObstacle id=\"20\">", light));
+  ASSERT_EQ(s.traffic_lights.size(), 1u);
+  using C = ff::planner::TrafficLight::Color;
+  const auto& tl = s.traffic_lights[0];
+  EXPECT_EQ(tl.color_at(10), C::red);
+  EXPECT_EQ(tl.color_at(29), C::red);
+  EXPECT_EQ(tl.color_at(30), C::red_yellow);
+  EXPECT_EQ(tl.color_at(35), C::green);
+  EXPECT_EQ(tl.color_at(64), C::green);
+  EXPECT_EQ(tl.color_at(65), C::red);  // the 55-step cycle repeats from the offset
+  EXPECT_EQ(tl.color_at(9), C::green);  // before the offset the cycle runs backwards in time
 }
 
 TEST(CommonRoadReader, BadDocumentsGiveErrorsThatNameTheProblemAndLine) {

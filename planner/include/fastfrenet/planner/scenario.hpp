@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -58,6 +59,29 @@ struct Lanelet {
   std::optional<double> speed_limit;         ///< 2018b speedLimit (m/s)
 };
 
+struct TrafficSign {
+  ElementId id = 0;
+  struct Element {
+    std::string sign_id;                    ///< country-specific, e.g. "274" (DEU max speed), "R2-1" (USA)
+    std::vector<double> values;             ///< additionalValue entries that are numbers (speeds in m/s)
+  };
+  std::vector<Element> elements;
+};
+
+struct TrafficLight {
+  enum class Color : std::uint8_t { red, red_yellow, green, yellow, inactive };
+  ElementId id = 0;
+  struct Phase {
+    int duration = 0;                       ///< time steps
+    Color color = Color::inactive;
+  };
+  std::vector<Phase> cycle;
+  int time_offset = 0;
+  bool active = true;
+  /// Colour at time step k (commonroad-io traffic_light.py: the cycle repeats from time_offset).
+  Color color_at(int k) const noexcept;
+};
+
 struct Obstacle {
   enum class Role : std::uint8_t { static_obstacle, dynamic_obstacle, environment, phantom };
   enum class Prediction : std::uint8_t { none, trajectory, occupancy_set };
@@ -84,19 +108,31 @@ struct PlanningProblem {
   std::vector<GoalState> goals;           ///< alternatives (OR); may be empty in non-conforming files
 };
 
+/// True for any country's MAX_SPEED sign id (274, R2-1, r301, 3.24, R15, C43, B14, Ρ-32, B31) or MAX_SPEED.
+bool is_max_speed_sign(std::string_view sign_id);
+
 struct Scenario {
   std::string version;                    ///< "2020a" or "2018b"
   std::string benchmark_id;
   double dt = 0.1;
   std::vector<Lanelet> lanelets;
   std::vector<Obstacle> obstacles;
-  std::size_t traffic_signs = 0, traffic_lights = 0, intersections = 0;
+  std::vector<TrafficSign> traffic_signs;
+  std::vector<TrafficLight> traffic_lights;
+  std::size_t intersections = 0;
   std::vector<PlanningProblem> planning_problems;
   /// What could not be read or was read with a repair, each with its element and line ("line 120: ...").
   std::vector<std::string> warnings;
 
   std::size_t count(Obstacle::Role role) const noexcept;
   const Lanelet* lanelet(ElementId id) const noexcept;
+  /// The sign id that means "maximum speed" in this scenario's country (first letters of the benchmark id, as
+  /// commonroad-io: DEU/ZAM/CHN 274, USA R2-1, ESP r301, ...; unknown countries use ZAM's).
+  std::string max_speed_sign_id() const;
+  /// Speed limit (m/s) on these lanelets: the minimum over their MAX_SPEED signs (2020a) or speedLimit values
+  /// (2018b); nullopt if none applies. A sign counts as MAX_SPEED when its id is any country's MAX_SPEED id: the
+  /// shared files write the German 274 in Spain, Croatia, Argentina, ... and the US R2-1 in ZAM test files.
+  std::optional<double> speed_limit(std::span<const ElementId> lanelets) const;
 };
 
 /// Reads a CommonRoad 2020a or 2018b document. Throws InvalidInput, naming the line, for malformed XML, an
