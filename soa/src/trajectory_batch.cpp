@@ -32,7 +32,7 @@ void for_each_slot_column(TrajectoryBatch& b, F&& f) {
 }  // namespace
 
 void TrajectoryBatch::enable_obstacle_terms() {
-  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].assign(slot_size(), 0.0);
+  for (std::size_t k = kNumKernelCostTerms; k < kNumCostTerms; ++k) cost[k].assign(slot_size(), 0.0f);
 }
 
 void TrajectoryBatch::clear() {

@@ -69,8 +69,9 @@ TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
         verdict_mismatches += b.first_violation[k][s] != ref.first_violation[k][s];
       if (!ref.feasible[s] || !b.feasible[s]) continue;  // costs of infeasible ones may be wild (v ~ 0.001)
       for (std::size_t k = 0; k < ff::soa::kNumKernelCostTerms; ++k) {
+        // Per-term values are stored as float (the total is double): float rounding is the floor here.
         const double r = ref.cost[k][s];
-        ASSERT_NEAR(b.cost[k][s], r, tol * std::max(1.0, std::abs(r)))
+        ASSERT_NEAR(b.cost[k][s], r, std::max(tol, 2e-7) * std::max(1.0, std::abs(r)))
             << "slot " << s << " term " << ff::soa::cost_term_name(static_cast<ff::soa::CostTerm>(k));
       }
     }
@@ -156,7 +157,8 @@ TEST(BackendEquivalence, EvaluateStatesAgreesWithEvaluate) {
       const double d = ps.value(ff::soa::PointQuantity::d, k, i);
       integral += (i == 0 || i + 1 == ps.points() ? 0.5 : 1.0) * dt * d * d;
     }
-    EXPECT_NEAR(b.cost[static_cast<std::size_t>(ff::soa::CostTerm::distance_to_reference)][slots[k]], integral, 1e-12);
+    EXPECT_NEAR(b.cost[static_cast<std::size_t>(ff::soa::CostTerm::distance_to_reference)][slots[k]], integral,
+                2e-7 * std::max(1.0, integral));  // stored as float
   }
 }
 

@@ -25,7 +25,7 @@ struct BatchPointers {
   const double *lat_d1, *lat_d1_u, *lat_d1_uu;
   std::array<std::int16_t*, soa::kNumChecks> first_violation;
   std::uint8_t* feasible;
-  std::array<double*, soa::kNumCostTerms> cost;
+  std::array<float*, soa::kNumCostTerms> cost;
   double* total_cost;
 };
 

@@ -307,7 +307,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   for (std::size_t j = 0; j < W; ++j) b.feasible[base + j] = tmp[j] < static_cast<T>(n) ? 0 : 1;
   for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k) {
     store(terms[k], tmp);
-    for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<double>(tmp[j]);
+    for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<float>(tmp[j]);
   }
   store(total, tmp);
   for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);

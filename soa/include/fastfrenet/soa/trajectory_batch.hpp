@@ -69,7 +69,9 @@ struct TrajectoryBatch {
   /// Unweighted cost terms. The kernel's terms [0, kNumKernelCostTerms) have one value per slot; the obstacle
   /// terms stay empty (size 0) unless an obstacle stage sizes them with enable_obstacle_terms(), fills them and
   /// adds their weighted sum to total_cost (writing always-zero columns cost 14 % of evaluate at 87k trajectories).
-  std::array<Column<double>, kNumCostTerms> cost;
+  /// Stored as float: they explain a choice, while total_cost (double) decides the order; result columns are
+  /// written once per cycle and the evaluation is partly memory-bound.
+  std::array<Column<float>, kNumCostTerms> cost;
   Column<double> total_cost;                                      ///< Sum of weight * term, in CostTerm order.
 
   std::size_t group_size() const noexcept { return group_t1.size(); }
