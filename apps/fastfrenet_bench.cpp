@@ -1,6 +1,7 @@
 // fastfrenet-bench: the reference workload of the paper's timing table (docs/benchmarks.md), printed as a table.
 // Stages per repetition: sample (grid + coefficients into the batch), evaluate (fused kernel), order (feasible
-// first, by cost). Medians over repetitions after warm-up; peak RSS per configuration (VmHWM, reset before it).
+// first, by cost). Medians over repetitions after a warm-up of at least 5 cycles and 100 ms; peak RSS per
+// configuration (VmHWM, reset before it).
 
 #include <algorithm>
 #include <chrono>
@@ -158,8 +159,14 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
   const ff::kernels::ReferencePathView path = w.path.view();
   std::vector<double> t_sample, t_eval, t_order, t_total;
   reset_peak_rss();
-  const int warmup = 2;
-  for (int r = 0; r < warmup + o.repetitions; ++r) {
+  // Warm-up: at least 5 cycles and 100 ms, so that fresh memory (page faults) and clocks settle first.
+  int warmup = 0;
+  for (const auto start = Clock::now(); warmup < 5 || Clock::now() - start < std::chrono::milliseconds(100); ++warmup) {
+    ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
+    ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
+    ff::kernels::order_trajectories(batch, order, &executor, &ws);
+  }
+  for (int r = 0; r < o.repetitions; ++r) {
     const auto t0 = Clock::now();
     const ff::planner::SamplingGrid grid = ff::planner::reference_grid(level, w.state, w.sampling);
     ff::planner::fill_batch(grid, w.state, w.sampling, batch);
@@ -168,12 +175,10 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     const auto t2 = Clock::now();
     ff::kernels::order_trajectories(batch, order, &executor, &ws);
     const auto t3 = Clock::now();
-    if (r >= warmup) {
-      t_sample.push_back(ms(t1 - t0));
-      t_eval.push_back(ms(t2 - t1));
-      t_order.push_back(ms(t3 - t2));
-      t_total.push_back(ms(t3 - t0));
-    }
+    t_sample.push_back(ms(t1 - t0));
+    t_eval.push_back(ms(t2 - t1));
+    t_order.push_back(ms(t3 - t2));
+    t_total.push_back(ms(t3 - t0));
   }
   std::size_t feasible = 0;
   for (std::uint32_t s : order) feasible += batch.feasible[s];
