@@ -296,14 +296,14 @@ class Reader {
         double x = 0.0;
         const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
         const std::string_view rest(end, static_cast<std::size_t>(text.data() + text.size() - end));
-        if (ec == std::errc() && rest.empty() && std::isfinite(x)) {
-          el.values.push_back(x);
-        } else if (ec == std::errc() && (rest == "kmh" || rest == "km/h")) {  // seen in two map-designer files
-          el.values.push_back(x / 3.6);
-          warn(v, "speed '" + std::string(text) + "' read as " + std::to_string(x / 3.6) + " m/s");
-        } else if (ec == std::errc() && rest == "mph") {
-          el.values.push_back(x * 0.44704);
-          warn(v, "speed '" + std::string(text) + "' read as " + std::to_string(x * 0.44704) + " m/s");
+        // Values are m/s; two map-designer files write "30kmh" (read with the unit, reported).
+        static constexpr std::pair<std::string_view, double> units[] = {{"", 1.0}, {"kmh", 1.0 / 3.6},
+                                                                        {"km/h", 1.0 / 3.6}, {"mph", 0.44704}};
+        const auto unit = std::find_if(std::begin(units), std::end(units), [&](auto& u) { return u.first == rest; });
+        if (ec == std::errc() && std::isfinite(x) && unit != std::end(units)) {
+          el.values.push_back(x * unit->second);
+          if (!rest.empty())
+            warn(v, "speed '" + std::string(text) + "' read as " + std::to_string(x * unit->second) + " m/s");
         } else {
           warn(v, "additionalValue '" + std::string(text) + "' is not a number; ignored");
         }
