@@ -1,4 +1,4 @@
-add_library(fastfrenet_planner src/commonroad_reader.cpp src/curvilinear_frame.cpp src/goal.cpp src/routing.cpp src/solution.cpp src/reference_path.cpp src/reference_workload.cpp
+add_library(fastfrenet_planner src/commonroad_reader.cpp src/obstacle.cpp src/curvilinear_frame.cpp src/goal.cpp src/routing.cpp src/solution.cpp src/reference_path.cpp src/reference_workload.cpp
   src/sampling.cpp src/spline_fit.cpp src/vehicle.cpp)
 add_library(fastfrenet::planner ALIAS fastfrenet_planner)
 set_target_properties(fastfrenet_planner PROPERTIES EXPORT_NAME planner OUTPUT_NAME fastfrenet_planner)

@@ -12,7 +12,9 @@ add_executable(fastfrenet_tests
   planner/goal_test.cpp
   planner/reference_path_test.cpp
   planner/route_fit_sweep_test.cpp
+  planner/obstacle_sweep_test.cpp
   planner/routing_test.cpp
+  planner/obstacle_test.cpp
   planner/sampling_test.cpp
   planner/solution_test.cpp
   planner/spline_fit_test.cpp)

@@ -239,7 +239,7 @@ class Reader {
         for (const Point2& v : sh.front().vertices) c.x += v.x, c.y += v.y;
         st.position = {c.x / sh.front().vertices.size(), c.y / sh.front().vertices.size()};
       }
-      warn(pos, "uncertain position read as the centre of its shape");
+      st.position_region = sh;
     }
     if (!n.child("time")) fail(n, "missing <time>");
     st.time_step = time_value(n.child("time"));
@@ -372,8 +372,14 @@ class Reader {
     } else if (const pugi::xml_node occ = n.child("occupancySet")) {
       o.prediction = Obstacle::Prediction::occupancy_set;
       for (pugi::xml_node c : occ.children("occupancy")) {
-        (void)c;
-        ++o.occupancy_steps;
+        Occupancy oc;
+        const auto t = interval(c.child("time"));
+        if (!t) fail(c, "missing <time>");
+        if (t->lo != std::floor(t->lo) || t->hi != std::floor(t->hi)) fail(c, "time steps must be integers");
+        oc.time = *t;
+        oc.shape = shapes(c.child("shape"));
+        if (oc.shape.empty()) fail(c, "missing <shape>");
+        o.occupancies.push_back(std::move(oc));
       }
     } else if (role == Obstacle::Role::dynamic_obstacle) {
       warn(n, "dynamic obstacle without prediction: it exists only at its initial time step");

@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/planner/goal.hpp"
 
 namespace fastfrenet::planner {
@@ -90,10 +91,36 @@ std::vector<ElementId> lanelets_at(const Scenario& s, Point2 p) {
   return out;
 }
 
-std::optional<Route> shortest_route(const Scenario& s, ElementId start, std::span<const ElementId> goals,
-                                    const RouteOptions& o) {
-  if (!s.lanelet(start)) return std::nullopt;
-  const std::unordered_set<ElementId> goal_set(goals.begin(), goals.end());
+namespace {
+
+/// Cost of driving from lanelet `from` into `to`: the next lanelet's centre-line length along a successor edge,
+/// lane_change_cost to a same-direction neighbour (the cheaper where both apply); nullopt if not connected.
+std::optional<double> edge_cost(const Scenario& s, const Lanelet& from, ElementId to, const RouteOptions& o) {
+  std::optional<double> c;
+  if (std::find(from.successors.begin(), from.successors.end(), to) != from.successors.end())
+    c = polyline_length(s.lanelet(to)->center);
+  const bool neighbour = (from.adjacent_left && from.adjacent_left->id == to && from.adjacent_left->same_direction) ||
+                         (from.adjacent_right && from.adjacent_right->id == to && from.adjacent_right->same_direction);
+  if (neighbour) c = c ? std::min(*c, o.lane_change_cost) : o.lane_change_cost;
+  return c;
+}
+
+struct Path {
+  std::vector<ElementId> ids;
+  double cost = 0.0;
+};
+
+using Edge = std::pair<ElementId, ElementId>;
+struct EdgeHash {
+  std::size_t operator()(const Edge& e) const noexcept {
+    return std::hash<ElementId>()(e.first) * 31u + std::hash<ElementId>()(e.second);
+  }
+};
+
+/// Dijkstra from `start` to the first goal lanelet reached, avoiding banned lanelets and edges.
+std::optional<Path> dijkstra(const Scenario& s, ElementId start, const std::unordered_set<ElementId>& goals,
+                             const RouteOptions& o, const std::unordered_set<ElementId>& banned_lanelets = {},
+                             const std::unordered_set<Edge, EdgeHash>& banned_edges = {}) {
   std::unordered_map<ElementId, double> dist;
   std::unordered_map<ElementId, ElementId> prev;
   using Item = std::pair<double, ElementId>;
@@ -104,14 +131,16 @@ std::optional<Route> shortest_route(const Scenario& s, ElementId start, std::spa
     const auto [d, id] = open.top();
     open.pop();
     if (d > dist[id]) continue;
-    if (goal_set.count(id)) {
-      std::vector<ElementId> ids{id};
-      while (ids.back() != start) ids.push_back(prev.at(ids.back()));
-      std::reverse(ids.begin(), ids.end());
-      return make_route(s, std::move(ids), d);
+    if (goals.count(id)) {
+      Path p{{id}, d};
+      while (p.ids.back() != start) p.ids.push_back(prev.at(p.ids.back()));
+      std::reverse(p.ids.begin(), p.ids.end());
+      return p;
     }
     const Lanelet& l = *s.lanelet(id);
-    auto relax = [&](ElementId next, double cost) {
+    auto relax = [&](ElementId next) {
+      if (banned_lanelets.count(next) || banned_edges.count({id, next})) return;
+      const double cost = *edge_cost(s, l, next, o);
       const auto it = dist.find(next);
       if (it == dist.end() || d + cost < it->second) {
         dist[next] = d + cost;
@@ -119,18 +148,17 @@ std::optional<Route> shortest_route(const Scenario& s, ElementId start, std::spa
         open.push({d + cost, next});
       }
     };
-    for (ElementId n : l.successors) relax(n, polyline_length(s.lanelet(n)->center));
-    if (l.adjacent_left && l.adjacent_left->same_direction) relax(l.adjacent_left->id, o.lane_change_cost);
-    if (l.adjacent_right && l.adjacent_right->same_direction) relax(l.adjacent_right->id, o.lane_change_cost);
+    for (ElementId n : l.successors) relax(n);
+    if (l.adjacent_left && l.adjacent_left->same_direction) relax(l.adjacent_left->id);
+    if (l.adjacent_right && l.adjacent_right->same_direction) relax(l.adjacent_right->id);
   }
   return std::nullopt;
 }
 
-std::optional<Route> plan_route(const Scenario& s, const PlanningProblem& p, const RouteOptions& o) {
-  const std::optional<ElementId> start = start_lanelet(s, p.initial, o);
-  if (!start) return std::nullopt;
+/// Lanelets a planning problem's goals name or cover; `positionless` is set when some goal has no position.
+std::vector<ElementId> goal_lanelets(const Scenario& s, const PlanningProblem& p, bool& positionless) {
   std::vector<ElementId> goals;
-  bool positionless = p.goals.empty();
+  positionless = p.goals.empty();
   for (const GoalState& g : p.goals) {
     goals.insert(goals.end(), g.lanelets.begin(), g.lanelets.end());
     for (const Shape& sh : g.position) {
@@ -144,14 +172,14 @@ std::optional<Route> plan_route(const Scenario& s, const PlanningProblem& p, con
     }
     positionless |= g.position.empty() && g.lanelets.empty();
   }
-  if (!goals.empty()) {
-    if (auto r = shortest_route(s, *start, goals, o)) return r;
-    if (!positionless) return std::nullopt;
-  }
-  // No goal position: the longest chain of successors from the start (depth-first, each lanelet once).
-  std::vector<ElementId> best, path{*start};
+  return goals;
+}
+
+/// The longest chain of successors from `start` (depth-first, each lanelet once).
+Route longest_continuation(const Scenario& s, ElementId start) {
+  std::vector<ElementId> best, path{start};
   double best_len = -1.0;
-  std::unordered_set<ElementId> on_path{*start};
+  std::unordered_set<ElementId> on_path{start};
   std::size_t budget = 100000;  // forks make the number of chains exponential: stop after this many steps
   std::function<void(double)> dfs = [&](double len) {
     const Lanelet& l = *s.lanelet(path.back());
@@ -169,8 +197,85 @@ std::optional<Route> plan_route(const Scenario& s, const PlanningProblem& p, con
     }
     if (!extended && len > best_len) best_len = len, best = path;
   };
-  dfs(polyline_length(s.lanelet(*start)->center));
+  dfs(polyline_length(s.lanelet(start)->center));
   return make_route(s, best, best_len);
+}
+
+}  // namespace
+
+std::optional<Route> shortest_route(const Scenario& s, ElementId start, std::span<const ElementId> goals,
+                                    const RouteOptions& o) {
+  if (!s.lanelet(start)) return std::nullopt;
+  auto p = dijkstra(s, start, {goals.begin(), goals.end()}, o);
+  if (!p) return std::nullopt;
+  return make_route(s, std::move(p->ids), p->cost);
+}
+
+std::vector<Route> shortest_routes(const Scenario& s, ElementId start, std::span<const ElementId> goals,
+                                   std::size_t k, const RouteOptions& o) {
+  if (k == 0) throw InvalidInput("shortest_routes: k must be at least 1");
+  std::vector<Route> out;
+  if (!s.lanelet(start)) return out;
+  const std::unordered_set<ElementId> goal_set(goals.begin(), goals.end());
+  // Yen's algorithm: each further route leaves an accepted one at a "spur" lanelet, along an edge no accepted
+  // route with the same root takes, and avoids the root's lanelets (loopless).
+  std::vector<Path> accepted, candidates;
+  if (auto first = dijkstra(s, start, goal_set, o)) accepted.push_back(std::move(*first));
+  while (!accepted.empty() && accepted.size() < k) {
+    const Path& last = accepted.back();
+    double root_cost = 0.0;
+    for (std::size_t i = 0; i + 1 < last.ids.size(); ++i) {
+      const std::span<const ElementId> root(last.ids.data(), i + 1);
+      std::unordered_set<Edge, EdgeHash> banned_edges;
+      for (const Path& a : accepted)
+        if (a.ids.size() > i + 1 && std::equal(root.begin(), root.end(), a.ids.begin()))
+          banned_edges.insert({a.ids[i], a.ids[i + 1]});
+      const std::unordered_set<ElementId> banned_lanelets(root.begin(), root.end() - 1);
+      if (auto spur = dijkstra(s, last.ids[i], goal_set, o, banned_lanelets, banned_edges)) {
+        Path p{{root.begin(), root.end() - 1}, root_cost + spur->cost};
+        p.ids.insert(p.ids.end(), spur->ids.begin(), spur->ids.end());
+        const auto same = [&](const Path& q) { return q.ids == p.ids; };
+        if (std::none_of(candidates.begin(), candidates.end(), same) &&
+            std::none_of(accepted.begin(), accepted.end(), same))
+          candidates.push_back(std::move(p));
+      }
+      root_cost += *edge_cost(s, *s.lanelet(last.ids[i]), last.ids[i + 1], o);
+    }
+    if (candidates.empty()) break;
+    const auto best = std::min_element(candidates.begin(), candidates.end(), [](const Path& a, const Path& b) {
+      return a.cost < b.cost || (a.cost == b.cost && a.ids < b.ids);  // ties: a stable, id-ordered choice
+    });
+    accepted.push_back(std::move(*best));
+    candidates.erase(best);
+  }
+  for (Path& p : accepted) out.push_back(make_route(s, std::move(p.ids), p.cost));
+  return out;
+}
+
+std::optional<Route> plan_route(const Scenario& s, const PlanningProblem& p, const RouteOptions& o) {
+  const std::optional<ElementId> start = start_lanelet(s, p.initial, o);
+  if (!start) return std::nullopt;
+  bool positionless = false;
+  const std::vector<ElementId> goals = goal_lanelets(s, p, positionless);
+  if (!goals.empty()) {
+    if (auto r = shortest_route(s, *start, goals, o)) return r;
+    if (!positionless) return std::nullopt;
+  }
+  return longest_continuation(s, *start);
+}
+
+std::vector<Route> candidate_routes(const Scenario& s, const PlanningProblem& p, std::size_t k,
+                                    const RouteOptions& o) {
+  if (k == 0) throw InvalidInput("candidate_routes: k must be at least 1");
+  const std::optional<ElementId> start = start_lanelet(s, p.initial, o);
+  if (!start) return {};
+  bool positionless = false;
+  const std::vector<ElementId> goals = goal_lanelets(s, p, positionless);
+  if (!goals.empty()) {
+    auto routes = shortest_routes(s, *start, goals, k, o);
+    if (!routes.empty() || !positionless) return routes;
+  }
+  return {longest_continuation(s, *start)};
 }
 
 }  // namespace fastfrenet::planner

@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+#include <set>
+
+#include "fastfrenet/kernels/errors.hpp"
+
 #include "planner/scenario_fixture.hpp"
 
 namespace ff = fastfrenet;
@@ -48,6 +54,80 @@ TEST(Routing, GoalWithoutPositionTakesTheLongestContinuation) {
   const auto r = ff::planner::plan_route(s, s.planning_problems[0]);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->lanelets, (std::vector<ElementId>{1, 3}));
+}
+
+// A two-lane road of four 20 m segments: right lane 1 -> ... -> 4, left lane 11 -> ... -> 14, lane changes both
+// ways between i and 10 + i.
+ff::planner::Scenario two_lane_road() {
+  ff::planner::Scenario s;
+  for (int lane = 0; lane < 2; ++lane)
+    for (int i = 1; i <= 4; ++i) {
+      ff::planner::Lanelet l;
+      l.id = 10 * lane + i;
+      const double y = 3.5 * lane;
+      l.right = {{20.0 * (i - 1), y - 1.75}, {20.0 * i, y - 1.75}};
+      l.left = {{20.0 * (i - 1), y + 1.75}, {20.0 * i, y + 1.75}};
+      l.center = {{20.0 * (i - 1), y}, {20.0 * i, y}};
+      if (i < 4) l.successors = {l.id + 1};
+      if (i > 1) l.predecessors = {l.id - 1};
+      if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{l.id + 10, true};
+      else l.adjacent_right = ff::planner::Lanelet::Neighbour{l.id - 10, true};
+      s.lanelets.push_back(l);
+    }
+  return s;
+}
+
+TEST(Routing, KShortestRoutesAreEveryLooplessRouteInCostOrder) {
+  const auto s = two_lane_road();
+  const ff::planner::RouteOptions o{.lane_change_cost = 7.0};
+  const std::vector<ElementId> goal{4};
+  // Independent truth: every loopless path from 1 that first reaches the goal at its end, by depth-first search.
+  std::vector<std::pair<double, std::vector<ElementId>>> all;
+  std::vector<ElementId> path{1};
+  std::function<void(double)> dfs = [&](double cost) {
+    if (path.back() == 4) return all.push_back({cost, path});
+    const auto& l = *s.lanelet(path.back());
+    std::vector<std::pair<ElementId, double>> next;
+    for (ElementId n : l.successors) next.push_back({n, 20.0});
+    if (l.adjacent_left) next.push_back({l.adjacent_left->id, 7.0});
+    if (l.adjacent_right) next.push_back({l.adjacent_right->id, 7.0});
+    for (auto [n, c] : next) {
+      if (std::find(path.begin(), path.end(), n) != path.end()) continue;
+      path.push_back(n);
+      dfs(cost + c);
+      path.pop_back();
+    }
+  };
+  dfs(0.0);
+  std::sort(all.begin(), all.end());
+  ASSERT_EQ(all.size(), 8u);  // the lane changes at segments 1-3: each one's choice of lane decides
+
+  const auto routes = ff::planner::shortest_routes(s, 1, goal, 100, o);
+  ASSERT_EQ(routes.size(), all.size());  // asks for more than exist: gets all of them, each once
+  std::set<std::vector<ElementId>> seen;
+  for (std::size_t i = 0; i < routes.size(); ++i) {
+    EXPECT_DOUBLE_EQ(routes[i].cost, all[i].first) << "route " << i;
+    EXPECT_TRUE(seen.insert(routes[i].lanelets).second) << "route " << i << " repeats an earlier one";
+    EXPECT_TRUE(std::any_of(all.begin(), all.end(), [&](const auto& a) { return a.second == routes[i].lanelets; }));
+  }
+  EXPECT_EQ(routes.front().lanelets, (std::vector<ElementId>{1, 2, 3, 4}));
+  EXPECT_EQ(routes.front().lanelets, ff::planner::shortest_route(s, 1, goal, o)->lanelets);
+
+  const auto two = ff::planner::shortest_routes(s, 1, goal, 2, o);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_DOUBLE_EQ(two[1].cost, all[1].first);
+  EXPECT_THROW(ff::planner::shortest_routes(s, 1, goal, 0, o), ff::InvalidInput);
+  EXPECT_TRUE(ff::planner::shortest_routes(s, 4, std::vector<ElementId>{1}, 3, o).empty());  // no way back
+}
+
+TEST(Routing, CandidateRoutesOfAPlanningProblemStartWithItsRoute) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto& p = s.planning_problems[0];
+  const auto routes = ff::planner::candidate_routes(s, p, 3);
+  ASSERT_FALSE(routes.empty());
+  EXPECT_EQ(routes.front().lanelets, ff::planner::plan_route(s, p)->lanelets);
+  for (std::size_t i = 1; i < routes.size(); ++i) EXPECT_LE(routes[i - 1].cost, routes[i].cost);
+  EXPECT_THROW(ff::planner::candidate_routes(s, p, 0), ff::InvalidInput);
 }
 
 }  // namespace

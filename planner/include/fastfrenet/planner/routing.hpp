@@ -32,11 +32,24 @@ std::vector<ElementId> lanelets_at(const Scenario& scenario, Point2 p);
 std::optional<Route> shortest_route(const Scenario& scenario, ElementId start, std::span<const ElementId> goals,
                                     const RouteOptions& options = {});
 
+/// Up to k cheapest loopless routes from `start` to any of `goals`, cheapest first (Yen's algorithm over the same
+/// graph and costs as shortest_route; equal costs are ordered by their lanelet ids). Fewer when fewer exist; empty
+/// when none does. The alternatives differ in where they change lanes or which branch they take: the behaviour
+/// planner's lane choices. Throws InvalidInput for k == 0.
+std::vector<Route> shortest_routes(const Scenario& scenario, ElementId start, std::span<const ElementId> goals,
+                                   std::size_t k, const RouteOptions& options = {});
+
 /// The route of a planning problem: from the lanelet under its initial state (the one heading closest to the
 /// initial orientation where several overlap) to the lanelets of its goal states (their lanelet references, or
 /// the lanelets under the centres of their shapes); for goals without a position, the longest drivable chain of
 /// successors of the start lanelet. nullopt when the start is off the road or no goal lanelet is reachable.
 std::optional<Route> plan_route(const Scenario& scenario, const PlanningProblem& problem,
                                 const RouteOptions& options = {});
+
+/// Up to k candidate routes of a planning problem, cheapest first: shortest_routes from plan_route's start lanelet
+/// to its goal lanelets (the first is plan_route's route); for goals without a position, the single longest
+/// continuation. Empty when the start is off the road or no goal lanelet is reachable. Throws InvalidInput for k == 0.
+std::vector<Route> candidate_routes(const Scenario& scenario, const PlanningProblem& problem, std::size_t k,
+                                    const RouteOptions& options = {});
 
 }  // namespace fastfrenet::planner

@@ -32,11 +32,12 @@ struct Shape {
   std::vector<Point2> vertices;  ///< polygon only
 };
 
-/// A state of an obstacle or the ego (exact values; uncertain positions and intervals are reduced to their
-/// centre / midpoint, with a warning).
+/// A state of an obstacle or the ego. Uncertain values (intervals) are reduced to their midpoint, with a warning;
+/// an uncertain position keeps its region in position_region and has its centre in position.
 struct State {
   int time_step = 0;
   Point2 position{};
+  std::vector<Shape> position_region;     ///< uncertain position: shapes (world frame) that contain the centre
   double orientation = 0.0;
   double velocity = 0.0;
   double acceleration = 0.0;
@@ -82,6 +83,12 @@ struct TrafficLight {
   Color color_at(int k) const noexcept;
 };
 
+/// One occupancy-set entry: the region an obstacle may occupy (world frame) during a time-step interval.
+struct Occupancy {
+  Interval time;                          ///< time steps, closed (exact: lo == hi)
+  std::vector<Shape> shape;
+};
+
 struct Obstacle {
   enum class Role : std::uint8_t { static_obstacle, dynamic_obstacle, environment, phantom };
   enum class Prediction : std::uint8_t { none, trajectory, occupancy_set };
@@ -92,7 +99,23 @@ struct Obstacle {
   std::optional<State> initial;           ///< absent for environment and phantom obstacles
   Prediction prediction = Prediction::none;
   std::vector<State> trajectory;          ///< states after the initial one (a repeated initial state is dropped)
-  std::size_t occupancy_steps = 0;        ///< number of occupancy-set entries
+  std::vector<Occupancy> occupancies;     ///< occupancy-set prediction, in file order
+
+  /// Lifetime as commonroad-io defines it: static and environment obstacles exist at every step; a dynamic or
+  /// phantom obstacle from its initial step (0 without one) to its last trajectory state or occupancy (only at
+  /// its initial step without a prediction). last_step is nullopt for "forever".
+  int first_step() const noexcept;
+  std::optional<int> last_step() const noexcept;
+  bool exists_at(int step) const noexcept;
+  /// The state at a time step: the initial state for static obstacles and at the initial step, else the
+  /// trajectory state with that time step; nullopt where the obstacle does not exist or has no state there.
+  std::optional<State> state_at(int step) const;
+  /// The world-frame region the obstacle occupies at a step: its occupancy-set entries whose time contains the
+  /// step, or its shape placed at the state there (every shape of a group), or the shape itself for an obstacle
+  /// without initial state and occupancies (environment obstacles are given in the world frame). For a state with an uncertain
+  /// position the region is enclosing and conservative: one circle around each position-region shape, its
+  /// radius grown by the obstacle shape's circumradius. Empty where the obstacle does not exist.
+  std::vector<Shape> occupancy_at(int step) const;
 };
 
 struct GoalState {
