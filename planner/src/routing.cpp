@@ -51,32 +51,74 @@ std::optional<ElementId> start_lanelet(const Scenario& s, const State& init, con
                            [&](ElementId a, ElementId b) { return heading_error(a) < heading_error(b); });
 }
 
+/// The point at arc-length fraction u in [0, 1] of a polyline.
+Point2 at_fraction(const std::vector<Point2>& p, double u) {
+  const double target = u * polyline_length(p);
+  double run = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const double seg = std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
+    if (run + seg >= target && seg > 0.0) {
+      const double t = std::clamp((target - run) / seg, 0.0, 1.0);
+      return {p[i - 1].x + t * (p[i].x - p[i - 1].x), p[i - 1].y + t * (p[i].y - p[i - 1].y)};
+    }
+    run += seg;
+  }
+  return p.back();
+}
+
 Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost) {
   Route r;
   r.cost = cost;
+  auto& line = r.centre_line;
   auto append = [&](const Point2& p) {
-    if (!r.centre_line.empty() && std::hypot(p.x - r.centre_line.back().x, p.y - r.centre_line.back().y) < 1e-6) return;
-    r.centre_line.push_back(p);
+    if (!line.empty() && std::hypot(p.x - line.back().x, p.y - line.back().y) < 1e-6) return;
+    line.push_back(p);
+  };
+  // Is p behind the end of the line (against its last segment's direction)?
+  auto behind = [&](const Point2& p) {
+    if (line.size() < 2) return false;
+    const Point2 a = line[line.size() - 2], b = line.back();
+    return (p.x - b.x) * (b.x - a.x) + (p.y - b.y) * (b.y - a.y) < 0.0;
+  };
+  // Real maps join lanelets with small overlaps (the successor starts before its predecessor's end) and have
+  // centre lines that double back for a point: the line would turn by more than 90 degrees. Points of the line's
+  // tail that lie beyond the next lanelet's start (within 2 m) are dropped, and so are points behind the line's
+  // end (a lanelet's last point is kept, so the line still reaches it).
+  auto append_lanelet = [&](const std::vector<Point2>& c) {
+    if (c.empty()) return;
+    while (line.size() >= 2 && behind(c.front()) &&
+           std::hypot(c.front().x - line.back().x, c.front().y - line.back().y) < 2.0)
+      line.pop_back();
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (k + 1 == c.size() || !behind(c[k])) append(c[k]);
   };
   auto is_lane_change = [&](ElementId from, ElementId to) {
     const Lanelet& l = *s.lanelet(from);
     return (l.adjacent_left && l.adjacent_left->id == to && l.adjacent_left->same_direction) ||
            (l.adjacent_right && l.adjacent_right->id == to && l.adjacent_right->same_direction);
   };
-  // Centre lines in order. A lane change from X to its neighbour Y crosses over along the pair: X's centre line
-  // up to its middle, then Y's from its middle, so the reference line has no sideways jump.
+  // Centre lines in order. A lane change (or a chain of them) from X to a neighbour Y crosses over along the whole
+  // pair: X's and Y's centre lines at equal arc-length fractions u, blended with the smoothstep w(u) = 3u^2 - 2u^3,
+  // so the reference line has neither a sideways jump nor a kink (w' = 0 at both ends: it leaves X and joins Y
+  // tangentially; the lateral curvature is about 6 * offset / length^2).
   std::size_t i = 0;
-  bool from_middle = false;  // the current lanelet is entered half way by a lane change
   while (i < ids.size()) {
-    const auto& c = s.lanelet(ids[i])->center;
-    const bool leaves_by_change = i + 1 < ids.size() && is_lane_change(ids[i], ids[i + 1]);
-    const std::size_t half = c.size() / 2;
-    const std::size_t first = from_middle ? half : 0;
-    const std::size_t last = leaves_by_change ? std::max<std::size_t>(1, half) - 1 : c.size() - 1;
-    if (!(from_middle && leaves_by_change))  // chained lane changes: keep only the crossing
-      for (std::size_t k = first; k <= last && k < c.size(); ++k) append(c[k]);
-    from_middle = leaves_by_change;
-    ++i;
+    std::size_t j = i;
+    while (j + 1 < ids.size() && is_lane_change(ids[j], ids[j + 1])) ++j;
+    const auto& from = s.lanelet(ids[i])->center;
+    if (j == i) {
+      append_lanelet(from);
+    } else {
+      const auto& to = s.lanelet(ids[j])->center;
+      const double len = std::max(polyline_length(from), polyline_length(to));
+      const std::size_t n = std::max<std::size_t>({from.size(), to.size(), static_cast<std::size_t>(std::ceil(len)) + 1, 3});
+      for (std::size_t k = 0; k < n; ++k) {  // about 1 m spacing
+        const double u = static_cast<double>(k) / static_cast<double>(n - 1), w = u * u * (3.0 - 2.0 * u);
+        const Point2 a = at_fraction(from, u), b = at_fraction(to, u);
+        append({a.x + w * (b.x - a.x), a.y + w * (b.y - a.y)});
+      }
+    }
+    i = j + 1;
   }
   r.lanelets = std::move(ids);
   return r;

@@ -33,9 +33,20 @@ TEST(Routing, ChangesLaneToASameDirectionNeighbour) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->lanelets, (std::vector<ElementId>{1, 2}));
   EXPECT_DOUBLE_EQ(r->cost, 12.0);
-  // The reference line crosses over along the pair: lanelet 1's centre up to its middle, then lanelet 2's.
-  EXPECT_DOUBLE_EQ(r->centre_line.front().y, 1.75);
-  EXPECT_DOUBLE_EQ(r->centre_line.back().y, 5.25);
+  // The reference line crosses over along the whole pair with a smoothstep: from lanelet 1's centre (y 1.75) to
+  // lanelet 2's (5.25), half way at the middle, leaving and arriving tangentially, without a kink.
+  const auto& c = r->centre_line;
+  EXPECT_DOUBLE_EQ(c.front().y, 1.75);
+  EXPECT_DOUBLE_EQ(c.back().y, 5.25);
+  ASSERT_GT(c.size(), 40u);  // about 1 m spacing over 50 m
+  for (std::size_t i = 1; i < c.size(); ++i) {
+    EXPECT_GT(c[i].x, c[i - 1].x);
+    EXPECT_GE(c[i].y, c[i - 1].y);
+    const double u = c[i].x / 50.0;
+    EXPECT_NEAR(c[i].y, 1.75 + 3.5 * u * u * (3 - 2 * u), 1e-9);
+  }
+  EXPECT_LT((c[1].y - c[0].y) / (c[1].x - c[0].x), 0.01);  // tangential at both ends
+  EXPECT_LT((c.back().y - c[c.size() - 2].y) / (c.back().x - c[c.size() - 2].x), 0.01);
   EXPECT_FALSE(ff::planner::shortest_route(s, 3, goal));  // no way back from lanelet 3
 }
 
@@ -128,6 +139,25 @@ TEST(Routing, CandidateRoutesOfAPlanningProblemStartWithItsRoute) {
   EXPECT_EQ(routes.front().lanelets, ff::planner::plan_route(s, p)->lanelets);
   for (std::size_t i = 1; i < routes.size(); ++i) EXPECT_LE(routes[i - 1].cost, routes[i].cost);
   EXPECT_THROW(ff::planner::candidate_routes(s, p, 0), ff::InvalidInput);
+}
+
+TEST(Routing, CentreLineDoesNotDoubleBackAtOverlappingJoins) {
+  // Lanelet 2 starts 0.6 m before lanelet 1 ends (as real maps have it), and lanelet 1 has a point that goes back.
+  ff::planner::Scenario s;
+  ff::planner::Lanelet a, b;
+  a.id = 1;
+  a.center = {{0, 0}, {5, 0}, {9.8, 0}, {9.7, 0.01}, {10, 0}};
+  a.successors = {2};
+  b.id = 2;
+  b.center = {{9.4, 0}, {12, 0}, {20, 0}};
+  b.predecessors = {1};
+  s.lanelets = {a, b};
+  const auto r = ff::planner::shortest_route(s, 1, std::vector<ElementId>{2});
+  ASSERT_TRUE(r);
+  const auto& c = r->centre_line;
+  for (std::size_t i = 1; i < c.size(); ++i) EXPECT_GT(c[i].x, c[i - 1].x) << i;
+  EXPECT_DOUBLE_EQ(c.front().x, 0.0);
+  EXPECT_DOUBLE_EQ(c.back().x, 20.0);
 }
 
 }  // namespace
