@@ -29,6 +29,14 @@ endif()
 find_package(TBB REQUIRED)
 find_package(pugixml REQUIRED)
 
+# The shared CommonRoad scenarios (outside the repository) for tests and benchmarks; both skip what needs them when
+# the folder is absent.
+set(_shared "${PROJECT_SOURCE_DIR}/../shared/scenarios")
+if(NOT EXISTS "${_shared}" AND EXISTS "/work/shared/scenarios")
+  set(_shared "/work/shared/scenarios")  # clean clones elsewhere on the development machines
+endif()
+set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared CommonRoad scenarios and index.json")
+
 add_subdirectory(soa)
 add_subdirectory(kernels)
 add_subdirectory(planner)

@@ -3,3 +3,7 @@ add_executable(fastfrenet-timings-kernel timings-kernel.cpp)
 target_link_libraries(fastfrenet-timings-kernel PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)
 add_executable(fastfrenet-timings-frame timings-frame.cpp)
 target_link_libraries(fastfrenet-timings-frame PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)
+add_executable(fastfrenet-timings-scenario timings-scenario.cpp)
+target_link_libraries(fastfrenet-timings-scenario PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)
+target_compile_definitions(fastfrenet-timings-scenario PRIVATE
+  FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}")

@@ -19,11 +19,6 @@ add_executable(fastfrenet_tests
   planner/solution_test.cpp
   planner/spline_fit_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-set(_shared "${PROJECT_SOURCE_DIR}/../shared/scenarios")
-if(NOT EXISTS "${_shared}" AND EXISTS "/work/shared/scenarios")
-  set(_shared "/work/shared/scenarios")  # clean clones elsewhere on the development machines
-endif()
-set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared CommonRoad scenarios and index.json")
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}")
 target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner pugixml::pugixml GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)

@@ -59,11 +59,11 @@ std::optional<double> Scenario::speed_limit(std::span<const ElementId> ids) cons
 }
 
 TrafficLight::Color TrafficLight::color_at(int k) const noexcept {
-  int total = 0;
+  long long total = 0;  // durations are read up to 1e9 each: sum them without overflow
   for (const Phase& p : cycle) total += p.duration;
   if (!active || cycle.empty() || total <= 0) return Color::inactive;
-  const int rel = ((k - time_offset) % total + total) % total;
-  int t = 0;
+  const long long rel = ((static_cast<long long>(k) - time_offset) % total + total) % total;
+  long long t = 0;
   for (const Phase& p : cycle) {
     if (rel < t + p.duration) return p.color;
     t += p.duration;
@@ -146,15 +146,25 @@ class Reader {
     if (!c) fail(n, std::string("missing <") + child + ">");
     return number(c, c.child_value(), child);
   }
+  /// v as an integer in [lo, hi] (converting a larger or fractional double would be undefined or lossy).
+  template <class Int>
+  Int integer(pugi::xml_node n, double v, const char* what, double lo, double hi) const {
+    if (!(v == std::floor(v) && v >= lo && v <= hi))
+      fail(n, std::string(what) + " must be an integer in [" + std::to_string(static_cast<long long>(lo)) + ", " +
+                  std::to_string(static_cast<long long>(hi)) + "], got " + std::to_string(v));
+    return static_cast<Int>(v);
+  }
+  static constexpr double kMaxId = 9007199254740992.0;  // 2^53: every id up to it is exact in a double
+  static constexpr double kMaxStep = 1e9;
   ElementId id(pugi::xml_node n) const {
     const pugi::xml_attribute a = n.attribute("id");
     if (!a) fail(n, "missing id");
-    return static_cast<ElementId>(number(n, a.value(), "id"));
+    return integer<ElementId>(n, number(n, a.value(), "id"), "id", -kMaxId, kMaxId);
   }
   ElementId ref(pugi::xml_node n) const {
     const pugi::xml_attribute a = n.attribute("ref");
     if (!a) fail(n, "missing ref");
-    return static_cast<ElementId>(number(n, a.value(), "ref"));
+    return integer<ElementId>(n, number(n, a.value(), "ref"), "ref", -kMaxId, kMaxId);
   }
   void register_id(pugi::xml_node n) {
     const ElementId i = id(n);
@@ -182,9 +192,7 @@ class Reader {
     return 0.5 * (iv->lo + iv->hi);
   }
   int time_value(pugi::xml_node n) {
-    const double t = value(n, 0.0);
-    if (t != std::floor(t)) fail(n, "time step must be an integer, got " + std::to_string(t));
-    return static_cast<int>(t);
+    return integer<int>(n, value(n, 0.0), "time step", -kMaxStep, kMaxStep);
   }
   Point2 point(pugi::xml_node p) const { return {child_number(p, "x"), child_number(p, "y")}; }
   std::vector<Point2> points(pugi::xml_node n) const {
@@ -325,13 +333,13 @@ class Reader {
     if (const pugi::xml_node cycle = n.child("cycle")) {
       for (pugi::xml_node e : cycle.children("cycleElement")) {
         TrafficLight::Phase ph;
-        ph.duration = static_cast<int>(child_number(e, "duration"));
+        ph.duration = integer<int>(e, child_number(e, "duration"), "duration", 0, kMaxStep);
         const auto it = colors.find(e.child_value("color"));
         if (it == colors.end()) fail(e, "unknown traffic light colour '" + std::string(e.child_value("color")) + "'");
         ph.color = it->second;
         tl.cycle.push_back(ph);
       }
-      if (cycle.child("timeOffset")) tl.time_offset = static_cast<int>(child_number(cycle, "timeOffset"));
+      if (cycle.child("timeOffset")) tl.time_offset = integer<int>(cycle, child_number(cycle, "timeOffset"), "timeOffset", -kMaxStep, kMaxStep);
     }
     if (const pugi::xml_node a = n.child("active")) tl.active = std::string_view(a.child_value()) != "false";
     s_.traffic_lights.push_back(std::move(tl));
@@ -375,8 +383,8 @@ class Reader {
         Occupancy oc;
         const auto t = interval(c.child("time"));
         if (!t) fail(c, "missing <time>");
-        if (t->lo != std::floor(t->lo) || t->hi != std::floor(t->hi)) fail(c, "time steps must be integers");
-        oc.time = *t;
+        oc.time = {static_cast<double>(integer<int>(c, t->lo, "occupancy time", -kMaxStep, kMaxStep)),
+                   static_cast<double>(integer<int>(c, t->hi, "occupancy time", -kMaxStep, kMaxStep))};
         oc.shape = shapes(c.child("shape"));
         if (oc.shape.empty()) fail(c, "missing <shape>");
         o.occupancies.push_back(std::move(oc));

@@ -170,7 +170,8 @@ std::optional<Path> dijkstra(const Scenario& s, ElementId start, const std::unor
   dist[start] = 0.0;
   open.push({0.0, start});
   while (!open.empty()) {
-    const auto [d, id] = open.top();
+    const double d = open.top().first;  // not a structured binding: the lambda below captures them
+    const ElementId id = open.top().second;
     open.pop();
     if (d > dist[id]) continue;
     if (goals.count(id)) {

@@ -150,6 +150,13 @@ TEST(CommonRoadReader, BadDocumentsGiveErrorsThatNameTheProblemAndLine) {
                               "<point><x>0</x><y>7</y></point>"))
                 .find("bounds need at least 2 points"),
             std::string::npos);
+  // Found by the fuzzer: ids and time steps beyond the integer range (converting them was undefined behaviour).
+  EXPECT_NE(error_of(replaced(kScenario, "<successor ref=\"3\"/>", "<successor ref=\"3e62\"/>"))
+                .find("ref must be an integer in"),
+            std::string::npos);
+  EXPECT_NE(error_of(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1e12</exact></time>"))
+                .find("time step must be an integer in"),
+            std::string::npos);
   EXPECT_THROW(ff::planner::read_commonroad_file("/nonexistent/scenario.xml"), ff::InvalidInput);
 }
 
