@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -135,65 +136,76 @@ std::vector<ElementId> lanelets_at(const Scenario& s, Point2 p) {
 
 namespace {
 
-/// Cost of driving from lanelet `from` into `to`: the next lanelet's centre-line length along a successor edge,
-/// lane_change_cost to a same-direction neighbour (the cheaper where both apply); nullopt if not connected.
-std::optional<double> edge_cost(const Scenario& s, const Lanelet& from, ElementId to, const RouteOptions& o) {
-  std::optional<double> c;
-  if (std::find(from.successors.begin(), from.successors.end(), to) != from.successors.end())
-    c = polyline_length(s.lanelet(to)->center);
-  const bool neighbour = (from.adjacent_left && from.adjacent_left->id == to && from.adjacent_left->same_direction) ||
-                         (from.adjacent_right && from.adjacent_right->id == to && from.adjacent_right->same_direction);
-  if (neighbour) c = c ? std::min(*c, o.lane_change_cost) : o.lane_change_cost;
-  return c;
-}
-
-struct Path {
+/// The lanelet network as an index graph for the searches: successor edges cost the next lanelet's centre-line
+/// length, lane changes to same-direction neighbours lane_change_cost (the cheaper where both connect the same
+/// pair). Built once per query, so the search does no id lookups.
+struct LaneletGraph {
   std::vector<ElementId> ids;
-  double cost = 0.0;
-};
+  std::unordered_map<ElementId, std::uint32_t> index;
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> next;
 
-using Edge = std::pair<ElementId, ElementId>;
-struct EdgeHash {
-  std::size_t operator()(const Edge& e) const noexcept {
-    return std::hash<ElementId>()(e.first) * 31u + std::hash<ElementId>()(e.second);
+  LaneletGraph(const Scenario& s, const RouteOptions& o) {
+    ids.reserve(s.lanelets.size());
+    std::vector<double> length;
+    for (const Lanelet& l : s.lanelets) {
+      index.emplace(l.id, static_cast<std::uint32_t>(ids.size()));
+      ids.push_back(l.id);
+      length.push_back(polyline_length(l.center));
+    }
+    next.resize(ids.size());
+    for (std::size_t i = 0; i < s.lanelets.size(); ++i) {
+      const Lanelet& l = s.lanelets[i];
+      auto add = [&](ElementId to, double cost) {
+        const std::uint32_t j = index.at(to);  // the reader rejects unknown references
+        for (auto& e : next[i])
+          if (e.first == j) return void(e.second = std::min(e.second, cost));
+        next[i].push_back({j, cost});
+      };
+      for (ElementId n : l.successors) add(n, length[index.at(n)]);
+      if (l.adjacent_left && l.adjacent_left->same_direction) add(l.adjacent_left->id, o.lane_change_cost);
+      if (l.adjacent_right && l.adjacent_right->same_direction) add(l.adjacent_right->id, o.lane_change_cost);
+    }
+  }
+  double cost(std::uint32_t from, std::uint32_t to) const {
+    for (const auto& e : next[from])
+      if (e.first == to) return e.second;
+    return std::numeric_limits<double>::infinity();
   }
 };
 
-/// Dijkstra from `start` to the first goal lanelet reached, avoiding banned lanelets and edges.
-std::optional<Path> dijkstra(const Scenario& s, ElementId start, const std::unordered_set<ElementId>& goals,
-                             const RouteOptions& o, const std::unordered_set<ElementId>& banned_lanelets = {},
-                             const std::unordered_set<Edge, EdgeHash>& banned_edges = {}) {
-  std::unordered_map<ElementId, double> dist;
-  std::unordered_map<ElementId, ElementId> prev;
-  using Item = std::pair<double, ElementId>;
+struct Path {
+  std::vector<std::uint32_t> nodes;  ///< graph indices
+  double cost = 0.0;
+};
+
+/// Dijkstra from `start` to the first goal reached, avoiding banned lanelets and edges (indices).
+std::optional<Path> dijkstra(const LaneletGraph& g, std::uint32_t start, const std::vector<char>& goal,
+                             const std::vector<char>& banned,
+                             const std::vector<std::pair<std::uint32_t, std::uint32_t>>& banned_edges) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(g.ids.size(), kInf);
+  std::vector<std::uint32_t> prev(g.ids.size(), start);
+  using Item = std::pair<double, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
   dist[start] = 0.0;
   open.push({0.0, start});
   while (!open.empty()) {
-    const double d = open.top().first;  // not a structured binding: the lambda below captures them
-    const ElementId id = open.top().second;
+    const auto [d, u] = open.top();
     open.pop();
-    if (d > dist[id]) continue;
-    if (goals.count(id)) {
-      Path p{{id}, d};
-      while (p.ids.back() != start) p.ids.push_back(prev.at(p.ids.back()));
-      std::reverse(p.ids.begin(), p.ids.end());
+    if (d > dist[u]) continue;
+    if (goal[u]) {
+      Path p{{u}, d};
+      while (p.nodes.back() != start) p.nodes.push_back(prev[p.nodes.back()]);
+      std::reverse(p.nodes.begin(), p.nodes.end());
       return p;
     }
-    const Lanelet& l = *s.lanelet(id);
-    auto relax = [&](ElementId next) {
-      if (banned_lanelets.count(next) || banned_edges.count({id, next})) return;
-      const double cost = *edge_cost(s, l, next, o);
-      const auto it = dist.find(next);
-      if (it == dist.end() || d + cost < it->second) {
-        dist[next] = d + cost;
-        prev[next] = id;
-        open.push({d + cost, next});
-      }
-    };
-    for (ElementId n : l.successors) relax(n);
-    if (l.adjacent_left && l.adjacent_left->same_direction) relax(l.adjacent_left->id);
-    if (l.adjacent_right && l.adjacent_right->same_direction) relax(l.adjacent_right->id);
+    for (const auto& [v, cost] : g.next[u]) {
+      if (banned[v] || d + cost >= dist[v]) continue;
+      if (std::find(banned_edges.begin(), banned_edges.end(), std::pair{u, v}) != banned_edges.end()) continue;
+      dist[v] = d + cost;
+      prev[v] = u;
+      open.push({d + cost, v});
+    }
   }
   return std::nullopt;
 }
@@ -248,50 +260,63 @@ Route longest_continuation(const Scenario& s, ElementId start) {
 
 std::optional<Route> shortest_route(const Scenario& s, ElementId start, std::span<const ElementId> goals,
                                     const RouteOptions& o) {
-  if (!s.lanelet(start)) return std::nullopt;
-  auto p = dijkstra(s, start, {goals.begin(), goals.end()}, o);
-  if (!p) return std::nullopt;
-  return make_route(s, std::move(p->ids), p->cost);
+  auto routes = shortest_routes(s, start, goals, 1, o);
+  if (routes.empty()) return std::nullopt;
+  return std::move(routes.front());
 }
 
 std::vector<Route> shortest_routes(const Scenario& s, ElementId start, std::span<const ElementId> goals,
                                    std::size_t k, const RouteOptions& o) {
   if (k == 0) throw InvalidInput("shortest_routes: k must be at least 1");
   std::vector<Route> out;
-  if (!s.lanelet(start)) return out;
-  const std::unordered_set<ElementId> goal_set(goals.begin(), goals.end());
+  const LaneletGraph g(s, o);
+  const auto start_it = g.index.find(start);
+  if (start_it == g.index.end()) return out;
+  std::vector<char> goal(g.ids.size(), 0), banned(g.ids.size(), 0);
+  for (ElementId id : goals)
+    if (const auto it = g.index.find(id); it != g.index.end()) goal[it->second] = 1;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> banned_edges;
+  auto id_order = [&](const Path& a, const Path& b) {  // ties: a stable choice, ordered by lanelet ids
+    return std::lexicographical_compare(a.nodes.begin(), a.nodes.end(), b.nodes.begin(), b.nodes.end(),
+                                        [&](std::uint32_t x, std::uint32_t y) { return g.ids[x] < g.ids[y]; });
+  };
   // Yen's algorithm: each further route leaves an accepted one at a "spur" lanelet, along an edge no accepted
   // route with the same root takes, and avoids the root's lanelets (loopless).
   std::vector<Path> accepted, candidates;
-  if (auto first = dijkstra(s, start, goal_set, o)) accepted.push_back(std::move(*first));
+  if (auto first = dijkstra(g, start_it->second, goal, banned, banned_edges)) accepted.push_back(std::move(*first));
   while (!accepted.empty() && accepted.size() < k) {
-    const Path& last = accepted.back();
+    const Path last = accepted.back();
     double root_cost = 0.0;
-    for (std::size_t i = 0; i + 1 < last.ids.size(); ++i) {
-      const std::span<const ElementId> root(last.ids.data(), i + 1);
-      std::unordered_set<Edge, EdgeHash> banned_edges;
+    for (std::size_t i = 0; i + 1 < last.nodes.size(); ++i) {
+      const auto root_end = last.nodes.begin() + static_cast<std::ptrdiff_t>(i) + 1;
+      banned_edges.clear();
       for (const Path& a : accepted)
-        if (a.ids.size() > i + 1 && std::equal(root.begin(), root.end(), a.ids.begin()))
-          banned_edges.insert({a.ids[i], a.ids[i + 1]});
-      const std::unordered_set<ElementId> banned_lanelets(root.begin(), root.end() - 1);
-      if (auto spur = dijkstra(s, last.ids[i], goal_set, o, banned_lanelets, banned_edges)) {
-        Path p{{root.begin(), root.end() - 1}, root_cost + spur->cost};
-        p.ids.insert(p.ids.end(), spur->ids.begin(), spur->ids.end());
-        const auto same = [&](const Path& q) { return q.ids == p.ids; };
+        if (a.nodes.size() > i + 1 && std::equal(last.nodes.begin(), root_end, a.nodes.begin()))
+          banned_edges.push_back({a.nodes[i], a.nodes[i + 1]});
+      for (auto it = last.nodes.begin(); it + 1 != root_end; ++it) banned[*it] = 1;
+      if (auto spur = dijkstra(g, last.nodes[i], goal, banned, banned_edges)) {
+        Path p{{last.nodes.begin(), root_end - 1}, root_cost + spur->cost};
+        p.nodes.insert(p.nodes.end(), spur->nodes.begin(), spur->nodes.end());
+        const auto same = [&](const Path& q) { return q.nodes == p.nodes; };
         if (std::none_of(candidates.begin(), candidates.end(), same) &&
             std::none_of(accepted.begin(), accepted.end(), same))
           candidates.push_back(std::move(p));
       }
-      root_cost += *edge_cost(s, *s.lanelet(last.ids[i]), last.ids[i + 1], o);
+      for (auto it = last.nodes.begin(); it + 1 != root_end; ++it) banned[*it] = 0;
+      root_cost += g.cost(last.nodes[i], last.nodes[i + 1]);
     }
     if (candidates.empty()) break;
-    const auto best = std::min_element(candidates.begin(), candidates.end(), [](const Path& a, const Path& b) {
-      return a.cost < b.cost || (a.cost == b.cost && a.ids < b.ids);  // ties: a stable, id-ordered choice
+    const auto best = std::min_element(candidates.begin(), candidates.end(), [&](const Path& a, const Path& b) {
+      return a.cost < b.cost || (a.cost == b.cost && id_order(a, b));
     });
     accepted.push_back(std::move(*best));
     candidates.erase(best);
   }
-  for (Path& p : accepted) out.push_back(make_route(s, std::move(p.ids), p.cost));
+  for (const Path& p : accepted) {
+    std::vector<ElementId> ids;
+    for (std::uint32_t n : p.nodes) ids.push_back(g.ids[n]);
+    out.push_back(make_route(s, std::move(ids), p.cost));
+  }
   return out;
 }
 
