@@ -35,21 +35,26 @@ std::pair<double, double> centre_distance(const Lanelet& l, Point2 p) {
   return {best, heading};
 }
 
-std::optional<ElementId> start_lanelet(const Scenario& s, const State& init, const RouteOptions& o) {
+/// Lanelets the initial state may be on, best first: those containing its position (or the nearest within
+/// max_start_distance), ordered by how closely their heading there matches the vehicle's; lanelets heading more
+/// than 90 degrees away (the opposite direction) only where nothing else is left.
+std::vector<ElementId> start_lanelets(const Scenario& s, const State& init, const RouteOptions& o) {
   std::vector<ElementId> candidates = lanelets_at(s, init.position);
   if (candidates.empty()) {  // slightly off the road: the nearest lanelet within max_start_distance
     double best = o.max_start_distance;
     for (const Lanelet& l : s.lanelets)
       if (const double d = centre_distance(l, init.position).first; d <= best) best = d, candidates = {l.id};
   }
-  if (candidates.empty()) return std::nullopt;
-  // Overlapping lanelets (junctions, opposite directions): the one heading closest to the vehicle.
-  auto heading_error = [&](ElementId id) {
+  std::vector<std::pair<double, ElementId>> by_error;
+  for (ElementId id : candidates) {
     const double h = centre_distance(*s.lanelet(id), init.position).second;
-    return std::abs(std::remainder(h - init.orientation, 2.0 * std::numbers::pi));
-  };
-  return *std::min_element(candidates.begin(), candidates.end(),
-                           [&](ElementId a, ElementId b) { return heading_error(a) < heading_error(b); });
+    by_error.push_back({std::abs(std::remainder(h - init.orientation, 2.0 * std::numbers::pi)), id});
+  }
+  std::sort(by_error.begin(), by_error.end());
+  std::vector<ElementId> out;
+  for (const auto& [error, id] : by_error)
+    if (error <= 0.5 * std::numbers::pi || out.empty()) out.push_back(id);
+  return out;
 }
 
 /// The point at arc-length fraction u in [0, 1] of a polyline.
@@ -321,29 +326,25 @@ std::vector<Route> shortest_routes(const Scenario& s, ElementId start, std::span
 }
 
 std::optional<Route> plan_route(const Scenario& s, const PlanningProblem& p, const RouteOptions& o) {
-  const std::optional<ElementId> start = start_lanelet(s, p.initial, o);
-  if (!start) return std::nullopt;
-  bool positionless = false;
-  const std::vector<ElementId> goals = goal_lanelets(s, p, positionless);
-  if (!goals.empty()) {
-    if (auto r = shortest_route(s, *start, goals, o)) return r;
-    if (!positionless) return std::nullopt;
-  }
-  return longest_continuation(s, *start);
+  auto routes = candidate_routes(s, p, 1, o);
+  if (routes.empty()) return std::nullopt;
+  return std::move(routes.front());
 }
 
 std::vector<Route> candidate_routes(const Scenario& s, const PlanningProblem& p, std::size_t k,
                                     const RouteOptions& o) {
   if (k == 0) throw InvalidInput("candidate_routes: k must be at least 1");
-  const std::optional<ElementId> start = start_lanelet(s, p.initial, o);
-  if (!start) return {};
+  const std::vector<ElementId> starts = start_lanelets(s, p.initial, o);
+  if (starts.empty()) return {};
   bool positionless = false;
   const std::vector<ElementId> goals = goal_lanelets(s, p, positionless);
   if (!goals.empty()) {
-    auto routes = shortest_routes(s, *start, goals, k, o);
-    if (!routes.empty() || !positionless) return routes;
+    // In a junction several lanelets overlap the start: the best-heading one from which a goal is reachable.
+    for (ElementId start : starts)
+      if (auto routes = shortest_routes(s, start, goals, k, o); !routes.empty()) return routes;
+    if (!positionless) return {};
   }
-  return {longest_continuation(s, *start)};
+  return {longest_continuation(s, starts.front())};
 }
 
 }  // namespace fastfrenet::planner

@@ -66,8 +66,8 @@ def main(fastfrenet: str, folder: str) -> int:
             goal_lanelets = {l for g in p_index["goals"] if "lanelet" in g.get("position", {}) for l in g.get("lanelets", [])}
             if goal_lanelets and len(goal_lanelets) == sum(len(g.get("lanelets", [])) for g in p_index["goals"]):
                 lanelet_goal_problems += 1
-                if not p_ours["route_lanelets"]:
-                    print(f"note {os.path.basename(path)}: no route for planning problem {p_ours['id']}")
+                if not p_ours["route_lanelets"]:  # every lanelet goal in the shared files is reachable
+                    bad["route"] = (f"no route for planning problem {p_ours['id']}", sorted(goal_lanelets))
                 if p_ours["route_lanelets"]:
                     routes += 1
                     if p_ours["route_lanelets"][-1] not in goal_lanelets:

@@ -57,8 +57,8 @@ TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
   std::printf("route centre lines: %zu routes, %zu fitted, %zu within 5 cm, %zu with |kappa| <= 1/m, largest %.3f\n",
               routes, fitted, within, bounded, worst_kappa);
   EXPECT_GT(routes, 280u);
-  EXPECT_GE(within, routes - routes / 100);    // measured: 293 of 293
-  EXPECT_GE(bounded, routes - routes / 100);   // measured: 291 of 293 (ITA_Foggia-7_2 10.1, ESP_SantBoi-19_1 1.15)
+  EXPECT_GE(within, routes - routes / 100);    // measured: 296 of 296
+  EXPECT_GE(bounded, routes - routes / 100);   // measured: 294 of 296 (ITA_Foggia-7_2 10.1, ESP_SantBoi-19_1 1.15)
 }
 
 }  // namespace

@@ -160,4 +160,37 @@ TEST(Routing, CentreLineDoesNotDoubleBackAtOverlappingJoins) {
   EXPECT_DOUBLE_EQ(c.back().x, 20.0);
 }
 
+TEST(Routing, InAJunctionTheStartIsTheBestHeadingLaneletThatLeadsToTheGoal) {
+  // Lanelets 1 (heading 0, a dead end) and 2 (heading ~0.45 rad, on to 3) overlap at the start (2, 0).
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  ff::planner::Lanelet dead_end, turn, exit;
+  dead_end.id = 101;
+  dead_end.right = {{0, -1.75}, {20, -1.75}};
+  dead_end.left = {{0, 1.75}, {20, 1.75}};
+  dead_end.center = {{0, 0}, {20, 0}};
+  turn.id = 102;
+  turn.right = {{0, -1.75}, {20, 8}};
+  turn.left = {{0, 1.75}, {20, 11.5}};
+  turn.center = {{0, 0}, {20, 9.75}};
+  turn.successors = {103};
+  exit.id = 103;
+  exit.right = {{20, 8}, {40, 8}};
+  exit.left = {{20, 11.5}, {40, 11.5}};
+  exit.center = {{20, 9.75}, {40, 9.75}};
+  exit.predecessors = {102};
+  s.lanelets = {dead_end, turn, exit};
+  ff::planner::PlanningProblem p;
+  p.initial.position = {2, 0};
+  p.initial.orientation = 0.0;
+  p.goals.resize(1);
+  p.goals[0].lanelets = {103};
+  const auto r = ff::planner::plan_route(s, p);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->lanelets, (std::vector<ElementId>{102, 103}));
+  p.goals[0].lanelets.clear();  // no goal position: the longest continuation of the best-heading lanelet
+  EXPECT_EQ(ff::planner::plan_route(s, p)->lanelets, (std::vector<ElementId>{101}));
+  p.initial.position = {2, -30};  // off the road
+  EXPECT_FALSE(ff::planner::plan_route(s, p));
+}
+
 }  // namespace

@@ -39,10 +39,12 @@ std::optional<Route> shortest_route(const Scenario& scenario, ElementId start, s
 std::vector<Route> shortest_routes(const Scenario& scenario, ElementId start, std::span<const ElementId> goals,
                                    std::size_t k, const RouteOptions& options = {});
 
-/// The route of a planning problem: from the lanelet under its initial state (the one heading closest to the
-/// initial orientation where several overlap) to the lanelets of its goal states (their lanelet references, or
-/// the lanelets under the centres of their shapes); for goals without a position, the longest drivable chain of
-/// successors of the start lanelet. nullopt when the start is off the road or no goal lanelet is reachable.
+/// The route of a planning problem: from the lanelet under its initial state to the lanelets of its goal states
+/// (their lanelet references, or the lanelets under the centres of their shapes). Where several lanelets overlap
+/// the start (junctions), they are tried by how closely their heading matches the initial orientation (within 90
+/// degrees), and the first from which a goal is reachable is used. For goals without a position, the longest
+/// drivable chain of successors of the best-heading start lanelet. nullopt when the start is off the road
+/// (farther than max_start_distance) or no goal lanelet is reachable.
 std::optional<Route> plan_route(const Scenario& scenario, const PlanningProblem& problem,
                                 const RouteOptions& options = {});
 
