@@ -57,20 +57,30 @@ std::vector<ElementId> start_lanelets(const Scenario& s, const State& init, cons
   return out;
 }
 
-/// The point at arc-length fraction u in [0, 1] of a polyline.
-Point2 at_fraction(const std::vector<Point2>& p, double u) {
-  const double target = u * polyline_length(p);
-  double run = 0.0;
-  for (std::size_t i = 1; i < p.size(); ++i) {
-    const double seg = std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
-    if (run + seg >= target && seg > 0.0) {
-      const double t = std::clamp((target - run) / seg, 0.0, 1.0);
-      return {p[i - 1].x + t * (p[i].x - p[i - 1].x), p[i - 1].y + t * (p[i].y - p[i - 1].y)};
+/// Points of a polyline at increasing arc-length fractions u in [0, 1], in amortised constant time per query.
+class FractionWalker {
+ public:
+  explicit FractionWalker(const std::vector<Point2>& p) : p_(p), total_(polyline_length(p)) {}
+  Point2 at(double u) {
+    const double target = u * total_;
+    while (i_ + 1 < p_.size()) {
+      const double seg = std::hypot(p_[i_ + 1].x - p_[i_].x, p_[i_ + 1].y - p_[i_].y);
+      if (run_ + seg >= target && seg > 0.0) {
+        const double t = std::clamp((target - run_) / seg, 0.0, 1.0);
+        return {p_[i_].x + t * (p_[i_ + 1].x - p_[i_].x), p_[i_].y + t * (p_[i_ + 1].y - p_[i_].y)};
+      }
+      run_ += seg;
+      ++i_;
     }
-    run += seg;
+    return p_.back();
   }
-  return p.back();
-}
+
+ private:
+  const std::vector<Point2>& p_;
+  double total_;
+  double run_ = 0.0;
+  std::size_t i_ = 0;
+};
 
 Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost) {
   Route r;
@@ -116,11 +126,14 @@ Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost) {
       append_lanelet(from);
     } else {
       const auto& to = s.lanelet(ids[j])->center;
+      // About 1 m spacing, at least the lanelets' own points; capped for absurd lengths (fuzzed maps).
       const double len = std::max(polyline_length(from), polyline_length(to));
-      const std::size_t n = std::max<std::size_t>({from.size(), to.size(), static_cast<std::size_t>(std::ceil(len)) + 1, 3});
-      for (std::size_t k = 0; k < n; ++k) {  // about 1 m spacing
+      const std::size_t n = std::max<std::size_t>(
+          {from.size(), to.size(), 3, static_cast<std::size_t>(std::min(std::ceil(len), 10000.0)) + 1});
+      FractionWalker walk_from(from), walk_to(to);
+      for (std::size_t k = 0; k < n; ++k) {
         const double u = static_cast<double>(k) / static_cast<double>(n - 1), w = u * u * (3.0 - 2.0 * u);
-        const Point2 a = at_fraction(from, u), b = at_fraction(to, u);
+        const Point2 a = walk_from.at(u), b = walk_to.at(u);
         append({a.x + w * (b.x - a.x), a.y + w * (b.y - a.y)});
       }
     }

@@ -193,4 +193,20 @@ TEST(Routing, InAJunctionTheStartIsTheBestHeadingLaneletThatLeadsToTheGoal) {
   EXPECT_FALSE(ff::planner::plan_route(s, p));
 }
 
+TEST(Routing, LaneChangeOnAbsurdlyLongLaneletsStaysBounded) {
+  // Found by the fuzzer: the crossover sampled about one point per metre, so a 1e12 m pair never finished.
+  ff::planner::Scenario s;
+  ff::planner::Lanelet a, b;
+  a.id = 1;
+  a.center = {{0, 0}, {1e12, 0}};
+  a.adjacent_left = ff::planner::Lanelet::Neighbour{2, true};
+  b.id = 2;
+  b.center = {{0, 3.5}, {1e12, 3.5}};
+  s.lanelets = {a, b};
+  const auto r = ff::planner::shortest_route(s, 1, std::vector<ElementId>{2});
+  ASSERT_TRUE(r);
+  EXPECT_LE(r->centre_line.size(), 10001u);
+  EXPECT_DOUBLE_EQ(r->centre_line.back().y, 3.5);
+}
+
 }  // namespace
