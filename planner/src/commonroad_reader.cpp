@@ -241,12 +241,7 @@ class Reader {
     } else {
       const auto sh = shapes(pos);
       if (sh.empty()) fail(pos, "needs a <point> or a shape");
-      st.position = sh.front().kind == Shape::Kind::polygon ? sh.front().vertices.front() : sh.front().center;
-      if (sh.front().kind == Shape::Kind::polygon) {  // centroid of the vertices
-        Point2 c{};
-        for (const Point2& v : sh.front().vertices) c.x += v.x, c.y += v.y;
-        st.position = {c.x / sh.front().vertices.size(), c.y / sh.front().vertices.size()};
-      }
+      st.position = sh.front().centre();
       st.position_region = sh;
     }
     if (!n.child("time")) fail(n, "missing <time>");

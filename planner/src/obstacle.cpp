@@ -31,17 +31,11 @@ double circumradius(const Shape& sh) noexcept {
 Shape enclosing_circle(const Shape& region) {
   Shape c;
   c.kind = Shape::Kind::circle;
-  c.center = region.center;
-  Shape centred = region;  // circumradius about the region's own centre
+  c.center = region.centre();
+  Shape centred = region;  // the region moved so that its centre is the origin
   centred.center = {};
+  for (Point2& v : centred.vertices) v = {v.x - c.center.x, v.y - c.center.y};
   c.radius = circumradius(centred);
-  if (region.kind == Shape::Kind::polygon) {
-    Point2 m{};
-    for (const Point2& v : region.vertices) m.x += v.x / region.vertices.size(), m.y += v.y / region.vertices.size();
-    c.center = m;
-    c.radius = 0.0;
-    for (const Point2& v : region.vertices) c.radius = std::max(c.radius, std::hypot(v.x - m.x, v.y - m.y));
-  }
   return c;
 }
 

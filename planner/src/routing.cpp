@@ -235,12 +235,7 @@ std::vector<ElementId> goal_lanelets(const Scenario& s, const PlanningProblem& p
   for (const GoalState& g : p.goals) {
     goals.insert(goals.end(), g.lanelets.begin(), g.lanelets.end());
     for (const Shape& sh : g.position) {
-      Point2 c = sh.center;
-      if (sh.kind == Shape::Kind::polygon) {
-        c = {};
-        for (const Point2& v : sh.vertices) c.x += v.x / sh.vertices.size(), c.y += v.y / sh.vertices.size();
-      }
-      const auto under = lanelets_at(s, c);
+      const auto under = lanelets_at(s, sh.centre());
       goals.insert(goals.end(), under.begin(), under.end());
     }
     positionless |= g.position.empty() && g.lanelets.empty();

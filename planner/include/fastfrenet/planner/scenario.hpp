@@ -30,6 +30,14 @@ struct Shape {
   double length = 0.0, width = 0.0, radius = 0.0, orientation = 0.0;
   Point2 center{};
   std::vector<Point2> vertices;  ///< polygon only
+
+  /// Where the shape is: `center` for rectangles and circles, the mean of the vertices for polygons.
+  Point2 centre() const noexcept {
+    if (kind != Kind::polygon || vertices.empty()) return center;
+    Point2 m{};
+    for (const Point2& v : vertices) m.x += v.x, m.y += v.y;
+    return {m.x / static_cast<double>(vertices.size()), m.y / static_cast<double>(vertices.size())};
+  }
 };
 
 /// A state of an obstacle or the ego. Uncertain values (intervals) are reduced to their midpoint, with a warning;
