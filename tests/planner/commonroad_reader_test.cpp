@@ -30,6 +30,12 @@ std::string error_of(const std::string& xml) {
   return "no error";
 }
 
+/// The document is rejected with an error that contains `fragment`.
+void expect_error(const std::string& xml, const std::string& fragment) {
+  const std::string e = error_of(xml);
+  EXPECT_NE(e.find(fragment), std::string::npos) << "expected '" << fragment << "', got: " << e;
+}
+
 TEST(CommonRoadReader, ReadsRoadNetworkObstaclesAndPlanningProblem) {
   const auto s = read_commonroad(kScenario);
   EXPECT_EQ(s.version, "2020a");
@@ -127,36 +133,27 @@ TEST(CommonRoadReader, TrafficLightColourFollowsItsCycle) {
 }
 
 TEST(CommonRoadReader, BadDocumentsGiveErrorsThatNameTheProblemAndLine) {
-  EXPECT_NE(error_of(kScenario.substr(0, kScenario.size() / 2)).find("malformed XML"), std::string::npos);
-  EXPECT_NE(error_of("<foo/>").find("no <commonRoad> root"), std::string::npos);
-  EXPECT_NE(error_of(replaced(kScenario, "commonRoadVersion=\"2020a\"", "commonRoadVersion=\"2017a\""))
-                .find("version '2017a' is not supported"),
-            std::string::npos);
+  expect_error(kScenario.substr(0, kScenario.size() / 2), "malformed XML");
+  expect_error("<foo/>", "no <commonRoad> root");
+  expect_error(replaced(kScenario, "commonRoadVersion=\"2020a\"", "commonRoadVersion=\"2017a\""),
+               "version '2017a' is not supported");
   const std::string bad_number = error_of(replaced(kScenario, "<radius>0.4</radius>", "<radius>0.4m</radius>"));
   EXPECT_NE(bad_number.find("radius '0.4m' is not a number"), std::string::npos) << bad_number;
   EXPECT_NE(bad_number.find("line 42"), std::string::npos) << bad_number;  // where <radius> is in kScenario
-  EXPECT_NE(error_of(replaced(kScenario, "<lanelet id=\"2\">", "<lanelet id=\"1\">")).find("duplicate id 1"),
-            std::string::npos);
-  EXPECT_NE(error_of(replaced(kScenario, "<successor ref=\"3\"/>", "<successor ref=\"9\"/>"))
-                .find("references unknown successor lanelet 9"),
-            std::string::npos);
-  EXPECT_NE(error_of(replaced(kScenario, "<lanelet ref=\"3\"/>", "<lanelet ref=\"7\"/>"))
-                .find("goal references unknown lanelet 7"),
-            std::string::npos);
-  EXPECT_NE(error_of(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1.5</exact></time>"))
-                .find("time step must be an integer"),
-            std::string::npos);
-  EXPECT_NE(error_of(replaced(kScenario, "<point><x>0</x><y>7</y></point><point><x>50</x><y>7</y></point>",
-                              "<point><x>0</x><y>7</y></point>"))
-                .find("bounds need at least 2 points"),
-            std::string::npos);
+  expect_error(replaced(kScenario, "<lanelet id=\"2\">", "<lanelet id=\"1\">"), "duplicate id 1");
+  expect_error(replaced(kScenario, "<successor ref=\"3\"/>", "<successor ref=\"9\"/>"),
+               "references unknown successor lanelet 9");
+  expect_error(replaced(kScenario, "<lanelet ref=\"3\"/>", "<lanelet ref=\"7\"/>"),
+               "goal references unknown lanelet 7");
+  expect_error(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1.5</exact></time>"),
+               "time step must be an integer");
+  expect_error(replaced(kScenario, "<point><x>0</x><y>7</y></point><point><x>50</x><y>7</y></point>",
+               "<point><x>0</x><y>7</y></point>"),
+               "bounds need at least 2 points");
   // Found by the fuzzer: ids and time steps beyond the integer range (converting them was undefined behaviour).
-  EXPECT_NE(error_of(replaced(kScenario, "<successor ref=\"3\"/>", "<successor ref=\"3e62\"/>"))
-                .find("ref must be an integer in"),
-            std::string::npos);
-  EXPECT_NE(error_of(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1e12</exact></time>"))
-                .find("time step must be an integer in"),
-            std::string::npos);
+  expect_error(replaced(kScenario, "<successor ref=\"3\"/>", "<successor ref=\"3e62\"/>"), "ref must be an integer in");
+  expect_error(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1e12</exact></time>"),
+               "time step must be an integer in");
   EXPECT_THROW(ff::planner::read_commonroad_file("/nonexistent/scenario.xml"), ff::InvalidInput);
 }
 

@@ -5,32 +5,23 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <filesystem>
+#include <string>
 
-#include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/planner/goal.hpp"
 #include "fastfrenet/planner/routing.hpp"
 #include "fastfrenet/planner/scenario.hpp"
+#include "planner/shared_scenarios.hpp"
 
 namespace ff = fastfrenet;
-namespace fs = std::filesystem;
 using ff::planner::Obstacle;
 
 namespace {
 
 TEST(ObstacleSweep, SharedScenarioObstaclesOccupyARegionExactlyWhileTheyExist) {
-  const fs::path dir = FASTFRENET_SHARED_SCENARIOS;
-  if (!fs::exists(dir)) GTEST_SKIP() << "no shared scenarios at " << dir;
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
   std::size_t obstacles = 0, steps = 0, occupancy_sets = 0, uncertain = 0, problems = 0, alternatives = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() != ".xml") continue;
-    ff::planner::Scenario s;
-    try {
-      s = ff::planner::read_commonroad_file(entry.path().string());
-    } catch (const ff::InvalidInput&) {
-      continue;  // the 2017a file
-    }
-    SCOPED_TRACE(entry.path().filename().string());
+  ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
+    SCOPED_TRACE(name);
     for (const Obstacle& o : s.obstacles) {
       ++obstacles;
       occupancy_sets += !o.occupancies.empty();
@@ -73,7 +64,7 @@ TEST(ObstacleSweep, SharedScenarioObstaclesOccupyARegionExactlyWhileTheyExist) {
       EXPECT_EQ(routes.front().lanelets, route->lanelets) << "problem " << p.id;
       for (std::size_t i = 1; i < routes.size(); ++i) EXPECT_LE(routes[i - 1].cost, routes[i].cost);
     }
-  }
+  });
   std::printf("obstacles: %zu over %zu steps (%zu with occupancy sets, %zu uncertain states); %zu routes with %zu "
               "alternatives\n", obstacles, steps, occupancy_sets, uncertain, problems, alternatives);
   EXPECT_GT(obstacles, 1000u);

@@ -5,36 +5,27 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
+#include <string>
 
-#include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/planner/curvilinear_frame.hpp"
 #include "fastfrenet/planner/routing.hpp"
 #include "fastfrenet/planner/spline_fit.hpp"
+#include "planner/shared_scenarios.hpp"
 
 namespace ff = fastfrenet;
-namespace fs = std::filesystem;
 
 namespace {
 
 TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
-  const fs::path dir = FASTFRENET_SHARED_SCENARIOS;
-  if (!fs::exists(dir)) GTEST_SKIP() << "no shared scenarios at " << dir;
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
   std::size_t routes = 0, fitted = 0, within = 0, bounded = 0;
   double worst_kappa = 0.0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() != ".xml") continue;
-    ff::planner::Scenario s;
-    try {
-      s = ff::planner::read_commonroad_file(entry.path().string());
-    } catch (const ff::InvalidInput&) {
-      continue;  // the 2017a file
-    }
+  ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
     for (const auto& p : s.planning_problems) {
       const auto route = ff::planner::plan_route(s, p);
       if (!route || route->centre_line.size() < 2) continue;
       ++routes;
-      SCOPED_TRACE(entry.path().filename().string() + " problem " + std::to_string(p.id));
+      SCOPED_TRACE(name + " problem " + std::to_string(p.id));
       const auto fit = ff::planner::fit_reference_path(route->centre_line, {.tolerance = 0.05});
       ++fitted;
       within += fit.within_tolerance;
@@ -43,7 +34,7 @@ TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
       worst_kappa = std::max(worst_kappa, kmax);
       // Road centre lines turn at most ~0.5 1/m; larger values mark kinks in the map or in how the route joins
       // lanelets (listed; the known ones are in the closing note of the reference-path issue).
-      if (kmax > 1.0) std::printf("  %s problem %lld: |kappa| up to %.2f 1/m\n", entry.path().filename().c_str(),
+      if (kmax > 1.0) std::printf("  %s problem %lld: |kappa| up to %.2f 1/m\n", name.c_str(),
                                   static_cast<long long>(p.id), kmax);
       bounded += kmax <= 1.0;
       // The frame works on it: the centre-line points project back within the fit's deviation.
@@ -53,7 +44,7 @@ TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
       EXPECT_TRUE(pr.in_range);
       EXPECT_LE(std::abs(pr.d), fit.max_deviation + 1e-6);
     }
-  }
+  });
   std::printf("route centre lines: %zu routes, %zu fitted, %zu within 5 cm, %zu with |kappa| <= 1/m, largest %.3f\n",
               routes, fitted, within, bounded, worst_kappa);
   EXPECT_GT(routes, 280u);
