@@ -48,11 +48,18 @@ Basis quintic_basis(double x) {
   return r;
 }
 
+/// The uniform quintic B-splines of one knot interval in the power basis: B_j(x) = sum_k kPowerBasis[k][j] x^k / 120
+/// (the same functions quintic_basis evaluates by Cox-de Boor; used where a curve is evaluated many times).
+constexpr double kPowerBasis[6][6] = {{1, 26, 66, 26, 1, 0},      {-5, -50, 0, 50, 5, 0}, {10, 20, -60, 20, 10, 0},
+                                      {-10, 20, 0, -20, 10, 0}, {5, -20, 30, -20, 5, 0}, {-1, 5, -10, 10, -5, 1}};
+
 /// A uniform quintic B-spline curve over the parameter range [t0, t0 + K * delta].
 struct Spline {
   double t0 = 0.0, delta = 1.0;
   int intervals = 1;
   std::vector<double> cx, cy;  // intervals + 5 coefficients
+  /// Per interval, x(u) and y(u) as quintics in the local coordinate (power basis; filled by to_power_basis()).
+  std::vector<std::array<double, 6>> px, py;
 
   struct Eval {
     double x, y, dx, dy, ddx, ddy, dddx, dddy;  // derivatives per knot unit
@@ -62,29 +69,32 @@ struct Spline {
     m = std::clamp(static_cast<int>(std::floor(u)), 0, intervals - 1);
     x = u - m;
   }
+  void to_power_basis() {
+    px.assign(intervals, {}), py.assign(intervals, {});
+    for (int m = 0; m < intervals; ++m)
+      for (int k = 0; k <= kDegree; ++k)
+        for (int j = 0; j <= kDegree; ++j) {
+          px[m][k] += kPowerBasis[k][j] / 120.0 * cx[m + j];
+          py[m][k] += kPowerBasis[k][j] / 120.0 * cy[m + j];
+        }
+  }
+  static void horner(const std::array<double, 6>& a, double x, double& v, double& d1, double& d2, double& d3) {
+    v = a[0] + x * (a[1] + x * (a[2] + x * (a[3] + x * (a[4] + x * a[5]))));
+    d1 = a[1] + x * (2 * a[2] + x * (3 * a[3] + x * (4 * a[4] + x * 5 * a[5])));
+    d2 = 2 * a[2] + x * (6 * a[3] + x * (12 * a[4] + x * 20 * a[5]));
+    d3 = 6 * a[3] + x * (24 * a[4] + x * 60 * a[5]);
+  }
   Eval eval_local(int m, double x) const {
-    const Basis b = quintic_basis(x);
     Eval e{};
-    for (int j = 0; j <= kDegree; ++j) {
-      const double X = cx[m + j], Y = cy[m + j];
-      e.x += b.v[j] * X, e.y += b.v[j] * Y;
-      e.dx += b.d1[j] * X, e.dy += b.d1[j] * Y;
-      e.ddx += b.d2[j] * X, e.ddy += b.d2[j] * Y;
-      e.dddx += b.d3[j] * X, e.dddy += b.d3[j] * Y;
-    }
+    horner(px[m], x, e.x, e.dx, e.ddx, e.dddx);
+    horner(py[m], x, e.y, e.dy, e.ddy, e.dddy);
     return e;
   }
-  double speed(int m, double x) const {  // |dp/du|, metres per knot unit: only the degree-4 basis is needed
-    double b[kDegree][kDegree] = {};
-    b[0][0] = 1.0;
-    for (int k = 1; k < kDegree; ++k)
-      for (int j = 0; j <= k; ++j)
-        b[k][j] = ((x + k - j) * (j > 0 ? b[k - 1][j - 1] : 0.0) + (j + 1 - x) * (j < k ? b[k - 1][j] : 0.0)) / k;
-    double dx = 0.0, dy = 0.0;
-    for (int j = 0; j <= kDegree; ++j) {
-      const double d1 = (j > 0 ? b[4][j - 1] : 0.0) - (j < kDegree ? b[4][j] : 0.0);
-      dx += d1 * cx[m + j], dy += d1 * cy[m + j];
-    }
+  double speed(int m, double x) const {  // |dp/du|, metres per knot unit
+    const auto& a = px[m];
+    const auto& b = py[m];
+    const double dx = a[1] + x * (2 * a[2] + x * (3 * a[3] + x * (4 * a[4] + x * 5 * a[5])));
+    const double dy = b[1] + x * (2 * b[2] + x * (3 * b[3] + x * (4 * b[4] + x * 5 * b[5])));
     return std::sqrt(dx * dx + dy * dy);
   }
   /// Arc length over local [0, x] of interval m (5-point Gauss-Legendre).
@@ -423,6 +433,7 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   result.within_tolerance = dev <= o.tolerance;
 
   // Arc length: per interval, then from the origin (t = 0, the first input point).
+  spline.to_power_basis();
   std::vector<double> cum(spline.intervals + 1, 0.0);
   for (int m = 0; m < spline.intervals; ++m) cum[m + 1] = cum[m] + spline.arc(m, 1.0);
   auto arc_at = [&](double t) {  // arc length from the start of the spline to parameter t

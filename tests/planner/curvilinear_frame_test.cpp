@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -163,10 +165,52 @@ TEST(CurvilinearFrame, BatchProjectionFollowsAPrediction) {
   }
 }
 
+/// The batch (knot walk, then independent Newton solves) must give what one hinted query per point gives with the
+/// previous foot point as the hint: on gentle and tight curves (the monotone proof fails and the scan decides),
+/// through points beyond the frame's ends and near the centre of curvature (ambiguous), and after jumps.
+TEST(CurvilinearFrame, BatchProjectionEqualsSequentialHintedQueries) {
+  std::mt19937 rng(11);
+  std::vector<ff::planner::ReferencePath> paths = curved_paths();
+  paths.push_back(ff::test::circle_path(3.0, 15.0, 0.5));  // kappa = 1/3: |d| of a few metres is not provably unique
+  for (const auto& path : paths) {
+    const CurvilinearFrame frame(path);
+    std::uniform_real_distribution<double> jump(0.0, 1.0), dd(-0.3, 0.3);
+    std::vector<ff::planner::Point2> pts;
+    double s = frame.s_min() - 3.0, d = 0.5;
+    const double radius = path.kappa()[path.knots() / 2] != 0.0 ? 1.0 / std::abs(path.kappa()[path.knots() / 2]) : 1e9;
+    for (int i = 0; i < 400; ++i) {
+      s += jump(rng) < 0.03 ? 8.0 : 0.3;  // mostly along the path, sometimes a jump beyond the knot walk
+      d = std::clamp(d + dd(rng), -std::min(6.0, 0.99 * radius), std::min(6.0, 0.99 * radius));
+      const double sc = std::clamp(s, frame.s_min(), frame.s_max());
+      const ff::planner::Point2 p = frame.to_cartesian(sc, d);
+      // Beyond the ends the point continues straight along the end direction (out of range).
+      const double beyond = s - sc;
+      const auto r = ff::kernels::scalar::sample_reference(frame.view(), sc, true);
+      pts.push_back({p.x + beyond * r.cos_theta, p.y + beyond * r.sin_theta});
+      if (s > frame.s_max() + 5.0) s = frame.s_min() - 3.0;
+    }
+    std::vector<ff::planner::Projection> out(pts.size());
+    frame.project(pts, out);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const auto expect = (i > 0 && out[i - 1].in_range) ? frame.project(pts[i], out[i - 1].s) : frame.project(pts[i]);
+      SCOPED_TRACE(i);
+      ASSERT_EQ(out[i].in_range, expect.in_range);
+      EXPECT_EQ(out[i].ambiguous, expect.ambiguous);
+      EXPECT_NEAR(out[i].s, expect.s, 1e-9);
+      EXPECT_NEAR(out[i].d, expect.d, 1e-9);
+    }
+  }
+}
+
 TEST(CurvilinearFrame, BadInputIsRejected) {
   const CurvilinearFrame frame(ff::test::circle_path(10.0, 40.0, 0.5));
   EXPECT_THROW(frame.project({std::nan(""), 0.0}), ff::InvalidInput);
   EXPECT_THROW(frame.project({1.0, 0.0}, std::nan("")), ff::InvalidInput);
+  std::vector<ff::planner::Point2> pts{{1.0, 0.0}, {2.0, std::numeric_limits<double>::infinity()}};
+  std::vector<ff::planner::Projection> out(2);
+  EXPECT_THROW(frame.project(pts, out), ff::InvalidInput);
+  out.resize(1);
+  EXPECT_THROW(frame.project(pts, out), ff::InvalidInput);
   ff::planner::CartesianState c;
   c.x = 5.0, c.y = 0.5, c.heading = std::numbers::pi, c.velocity = 5.0;  // driving against the path
   EXPECT_THROW(frame.to_frenet(c), ff::InvalidInput);

@@ -34,10 +34,12 @@ FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& p
   const std::size_t n = path.segments.size();
   s -= path.s_begin;
   r.in_range = s >= -1e-9 && s <= path.length + 1e-9;
-  double k = std::floor(s * path.inv_spacing);
-  k = k < 0.0 ? 0.0 : (k > static_cast<double>(n - 1) ? static_cast<double>(n - 1) : k);
-  const PathSegment& seg = path.segments.data()[static_cast<std::size_t>(k)];
-  const double u = s - k * path.spacing;
+  // Segment index by truncation of the clamped position (std::floor is a library call without SSE4.1);
+  // NaN takes segment 0 (and stays NaN).
+  const double pos = s * path.inv_spacing;
+  const std::size_t k = !(pos > 0.0) ? 0 : (pos >= static_cast<double>(n - 1) ? n - 1 : static_cast<std::size_t>(pos));
+  const PathSegment& seg = path.segments.data()[k];
+  const double u = s - static_cast<double>(k) * path.spacing;
   const double* c = seg.theta;
   r.kappa = c[1] + u * (2 * c[2] + u * (3 * c[3] + u * (4 * c[4] + u * 5 * c[5])));
   r.dkappa = 2 * c[2] + u * (6 * c[3] + u * (12 * c[4] + u * 20 * c[5]));

@@ -4,6 +4,8 @@
 /// map, and the full state conversion (Werling) in both directions, which starts every planning cycle.
 
 #include <span>
+#include <utility>
+#include <vector>
 
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/planner/reference_path.hpp"
@@ -80,11 +82,21 @@ class CurvilinearFrame {
 
  private:
   Projection project_range(Point2 q, std::size_t k_begin, std::size_t k_end) const;
+  /// Newton's method from s_start, accepted only where the foot-point equation is provably monotone over the
+  /// segments [k_begin, k_end) (then it has the unique root the knot scan would find); false otherwise.
+  bool project_newton(Point2 q, double s_start, std::size_t k_begin, std::size_t k_end, Projection& out) const;
+  /// (q - p_k) . t_k at knot k: positive while the foot point of q lies after knot k (locally).
+  double knot_offset(Point2 q, std::size_t k) const;
+  /// Segments [k_begin, k_end) covering [s - half_width, s + half_width] within the frame.
+  std::pair<std::size_t, std::size_t> segment_range(double s, double half_width) const;
   kernels::FrenetState to_frenet(const CartesianState& c, const Projection& p) const;
 
   ReferencePath path_;
   Options options_;
   double path_begin_ = 0.0, path_end_ = 0.0;
+  std::vector<double> knot_cos_, knot_sin_;  ///< cos, sin of the heading at each knot
+  /// Per segment, an upper bound of |kappa| on it (the coefficient magnitudes of kappa(sigma) summed).
+  std::vector<double> kappa_bound_;
 };
 
 }  // namespace fastfrenet::planner
