@@ -197,6 +197,33 @@ inline void sink_point(const PointSink& sink, std::size_t base, const GroupTable
   sink_lanes(sink, base, Q::yaw_rate, i, m.v * m.kappa);
 }
 
+/// Calls point(i, d, du, duu, parallel) for the points 0..n-1 of one vector of lanes: the lateral polynomial
+/// d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 and its u-derivatives before t1, the exact end state at t1 (when t1 is
+/// a grid point), and the extension to the horizon (d held, derivatives 0, parallel = true). Every stage that
+/// walks a trajectory's points goes through here, so they cannot disagree about where it is.
+template <class L, class F>
+FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
+                                           const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
+                                           std::size_t lateral, L c3, L c4, L c5, L end_d, F& point) {
+  using T = lane_value_t<L>;
+  const L zero = broadcast<L>(T(0));
+  for (std::size_t i = 0; i < shape.n_poly; ++i) {
+    const L d = fmadd(c5, broadcast<L>(lb.p5[i]),
+                      fmadd(c4, broadcast<L>(lb.p4[i]), fmadd(c3, broadcast<L>(lb.p3[i]), broadcast<L>(lb.base[i]))));
+    const L du = fmadd(c5, broadcast<L>(lb.q5[i]),
+                       fmadd(c4, broadcast<L>(lb.q4[i]), fmadd(c3, broadcast<L>(lb.q3[i]), broadcast<L>(lb.base_u[i]))));
+    const L duu = fmadd(c5, broadcast<L>(lb.r5[i]),
+                        fmadd(c4, broadcast<L>(lb.r4[i]), fmadd(c3, broadcast<L>(lb.r3[i]), broadcast<L>(lb.base_uu[i]))));
+    point(i, d, du, duu, false);
+  }
+  std::size_t i = shape.n_poly;
+  if (shape.exact_end && i < n) {  // the exact end state at t1
+    point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
+    ++i;
+  }
+  for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
+}
+
 /// The fused kernel for the lane_width<L> lateral variants of group g starting at slot `base`. Writes per-slot
 /// results for all lanes (padding lanes lie inside the group's padded slots and are never reported).
 /// kKeep: also write per-point states to the sink. A separate instantiation, so the hot loop has no call in it
@@ -260,22 +287,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
     prev_kappa = m.kappa;
     prev_a = m.a;
   };
-  const LateralBasis<T>& lb = *tab.lateral;
-  for (std::size_t i = 0; i < shape.n_poly; ++i) {
-    const L d = fmadd(c5, broadcast<L>(lb.p5[i]),
-                      fmadd(c4, broadcast<L>(lb.p4[i]), fmadd(c3, broadcast<L>(lb.p3[i]), broadcast<L>(lb.base[i]))));
-    const L du = fmadd(c5, broadcast<L>(lb.q5[i]),
-                       fmadd(c4, broadcast<L>(lb.q4[i]), fmadd(c3, broadcast<L>(lb.q3[i]), broadcast<L>(lb.base_u[i]))));
-    const L duu = fmadd(c5, broadcast<L>(lb.r5[i]),
-                        fmadd(c4, broadcast<L>(lb.r4[i]), fmadd(c3, broadcast<L>(lb.r3[i]), broadcast<L>(lb.base_uu[i]))));
-    point(i, d, du, duu, false);
-  }
-  std::size_t i = shape.n_poly;
-  if (shape.exact_end && i < n) {  // the exact end state at t1
-    point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
-    ++i;
-  }
-  for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
+  visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, point);
 
   // Per-trajectory results: the kernel's cost terms and their weighted sum (obstacle terms are the obstacle
   // stage's, see TrajectoryBatch::cost).
