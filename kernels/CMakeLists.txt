@@ -1,5 +1,5 @@
 add_library(fastfrenet_kernels
-  src/errors.cpp src/executor.cpp src/evaluate.cpp src/ordering.cpp src/pipeline_scalar.cpp)
+  src/errors.cpp src/executor.cpp src/evaluate.cpp src/obstacles.cpp src/ordering.cpp src/pipeline_scalar.cpp)
 add_library(fastfrenet::kernels ALIAS fastfrenet_kernels)
 set_target_properties(fastfrenet_kernels PROPERTIES EXPORT_NAME kernels OUTPUT_NAME fastfrenet_kernels)
 target_include_directories(fastfrenet_kernels PUBLIC

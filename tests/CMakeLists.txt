@@ -5,6 +5,7 @@ add_executable(fastfrenet_tests
   kernels/frenet_to_cartesian_test.cpp
   kernels/feasibility_test.cpp
   kernels/backend_equivalence_test.cpp
+  kernels/obstacle_costs_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
   planner/commonroad_reader_test.cpp

@@ -41,25 +41,7 @@ bool cpu_has(Isa isa) noexcept {
 #endif
 }
 
-GroupKernel pick_kernel(Backend backend) {
-  if (!isa_supported(backend.isa)) {
-    throw InvalidInput("backend ISA '" + std::string(isa_name(backend.isa)) +
-                       "' is not supported by this CPU or build (best available: " +
-                       std::string(isa_name(best_isa())) + ")");
-  }
-  const bool f32 = backend.precision == Precision::float32;
-  switch (backend.isa) {
-    case Isa::scalar: return f32 ? detail::evaluate_groups_scalar_f32 : detail::evaluate_groups_scalar_f64;
-#if defined(FASTFRENET_HAVE_AVX2)
-    case Isa::avx2: return f32 ? detail::evaluate_groups_avx2_f32 : detail::evaluate_groups_avx2_f64;
-#endif
-#if defined(FASTFRENET_HAVE_AVX512)
-    case Isa::avx512: return f32 ? detail::evaluate_groups_avx512_f32 : detail::evaluate_groups_avx512_f64;
-#endif
-    default: break;
-  }
-  throw InvalidInput("backend ISA not compiled in");
-}
+GroupKernel pick_kernel(Backend backend) { return detail::kernel_set(backend).evaluate; }
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidInput(message);
@@ -112,6 +94,36 @@ void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& pat
 }
 
 }  // namespace
+
+namespace detail {
+
+KernelSet kernel_set(Backend backend) {
+  if (!isa_supported(backend.isa)) {
+    throw InvalidInput("backend ISA '" + std::string(isa_name(backend.isa)) +
+                       "' is not supported by this CPU or build (best available: " +
+                       std::string(isa_name(best_isa())) + ")");
+  }
+  const bool f32 = backend.precision == Precision::float32;
+  switch (backend.isa) {
+    case Isa::scalar:
+      return f32 ? KernelSet{evaluate_groups_scalar_f32, obstacle_groups_scalar_f32}
+                 : KernelSet{evaluate_groups_scalar_f64, obstacle_groups_scalar_f64};
+#if defined(FASTFRENET_HAVE_AVX2)
+    case Isa::avx2:
+      return f32 ? KernelSet{evaluate_groups_avx2_f32, obstacle_groups_avx2_f32}
+                 : KernelSet{evaluate_groups_avx2_f64, obstacle_groups_avx2_f64};
+#endif
+#if defined(FASTFRENET_HAVE_AVX512)
+    case Isa::avx512:
+      return f32 ? KernelSet{evaluate_groups_avx512_f32, obstacle_groups_avx512_f32}
+                 : KernelSet{evaluate_groups_avx512_f64, obstacle_groups_avx512_f64};
+#endif
+    default: break;
+  }
+  throw InvalidInput("backend ISA not compiled in");
+}
+
+}  // namespace detail
 
 bool isa_supported(Isa isa) noexcept {
   if (!cpu_has(isa)) return false;

@@ -1,16 +1,32 @@
 #pragma once
-// Entry points of the per-ISA instantiations of the fused kernel (defined in pipeline_<isa>.cpp).
+// Entry points of the per-ISA instantiations of the lane-generic kernels (defined in pipeline_<isa>.cpp), and the
+// table that picks them for a Backend (evaluate.cpp).
 #include "fastfrenet/kernels/batch_pointers.hpp"
 
 namespace fastfrenet::kernels::detail {
-#define FASTFRENET_DECLARE_KERNEL(name)                                                                        \
-  void name(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&, const PointSink*,         \
-            std::size_t, std::size_t);
-FASTFRENET_DECLARE_KERNEL(evaluate_groups_scalar_f32)
-FASTFRENET_DECLARE_KERNEL(evaluate_groups_scalar_f64)
-FASTFRENET_DECLARE_KERNEL(evaluate_groups_avx2_f32)
-FASTFRENET_DECLARE_KERNEL(evaluate_groups_avx2_f64)
-FASTFRENET_DECLARE_KERNEL(evaluate_groups_avx512_f32)
-FASTFRENET_DECLARE_KERNEL(evaluate_groups_avx512_f64)
-#undef FASTFRENET_DECLARE_KERNEL
+
+/// The obstacle stage over groups [g0, g1).
+using ObstacleKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,
+                                const ObstaclePointers&, std::size_t g0, std::size_t g1);
+
+#define FASTFRENET_DECLARE_KERNELS(isa, prec)                                                                    \
+  void evaluate_groups_##isa##_##prec(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&, \
+                                      const PointSink*, std::size_t, std::size_t);                              \
+  void obstacle_groups_##isa##_##prec(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&, \
+                                      const ObstaclePointers&, std::size_t, std::size_t);
+FASTFRENET_DECLARE_KERNELS(scalar, f32)
+FASTFRENET_DECLARE_KERNELS(scalar, f64)
+FASTFRENET_DECLARE_KERNELS(avx2, f32)
+FASTFRENET_DECLARE_KERNELS(avx2, f64)
+FASTFRENET_DECLARE_KERNELS(avx512, f32)
+FASTFRENET_DECLARE_KERNELS(avx512, f64)
+#undef FASTFRENET_DECLARE_KERNELS
+
+struct KernelSet {
+  GroupKernel evaluate;
+  ObstacleKernel obstacles;
+};
+/// The kernels of `backend`; throws InvalidInput when its ISA is not supported here.
+KernelSet kernel_set(Backend backend);
+
 }  // namespace fastfrenet::kernels::detail

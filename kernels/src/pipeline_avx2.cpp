@@ -1,18 +1,24 @@
-// The fused kernel compiled for avx2 (this file alone is built with the avx2 flags; see target.hpp).
+// The lane-generic kernels compiled for avx2 (this file alone is built with the avx2 flags; see target.hpp).
 #define FASTFRENET_TARGET avx2
+#include "fastfrenet/kernels/obstacle_stage.hpp"
 #include "fastfrenet/kernels/pipeline.hpp"
 #include "kernel_table.hpp"
 
 namespace fastfrenet::kernels::detail {
 
-void evaluate_groups_avx2_f32(const BatchPointers& b, const ReferencePathView& p, const EvaluationSettings& s,
-                             const PointSink* sink, std::size_t g0, std::size_t g1) {
-  avx2::evaluate_groups<xsimd::batch<float, xsimd::fma3<xsimd::avx2>>>(b, p, s, sink, g0, g1);
-}
-
-void evaluate_groups_avx2_f64(const BatchPointers& b, const ReferencePathView& p, const EvaluationSettings& s,
-                             const PointSink* sink, std::size_t g0, std::size_t g1) {
-  avx2::evaluate_groups<xsimd::batch<double, xsimd::fma3<xsimd::avx2>>>(b, p, s, sink, g0, g1);
-}
+#define FASTFRENET_DEFINE_KERNELS(prec, ...)                                                                    \
+  void evaluate_groups_avx2_##prec(const BatchPointers& b, const ReferencePathView& p,                         \
+                                 const EvaluationSettings& s, const PointSink* sink, std::size_t g0,           \
+                                 std::size_t g1) {                                                            \
+    avx2::evaluate_groups<__VA_ARGS__>(b, p, s, sink, g0, g1);                                                       \
+  }                                                                                                          \
+  void obstacle_groups_avx2_##prec(const BatchPointers& b, const ReferencePathView& p,                         \
+                                 const EvaluationSettings& s, const ObstaclePointers& o, std::size_t g0,       \
+                                 std::size_t g1) {                                                            \
+    avx2::obstacle_groups<__VA_ARGS__>(b, p, s, o, g0, g1);                                                          \
+  }
+FASTFRENET_DEFINE_KERNELS(f32, xsimd::batch<float, xsimd::fma3<xsimd::avx2>>)
+FASTFRENET_DEFINE_KERNELS(f64, xsimd::batch<double, xsimd::fma3<xsimd::avx2>>)
+#undef FASTFRENET_DEFINE_KERNELS
 
 }  // namespace fastfrenet::kernels::detail

@@ -1,7 +1,10 @@
 #include "fastfrenet/planner/reference_workload.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "fastfrenet/planner/curvilinear_frame.hpp"
 
 namespace fastfrenet::planner {
 
@@ -43,6 +46,27 @@ ReferenceWorkload reference_workload() {
   e.weights[CostTerm::collision_probability] = 0.2;
   e.weights.desired_velocity = 12.0;
   return w;
+}
+
+kernels::ObstacleSteps reference_obstacles(const ReferenceWorkload& w, std::size_t count) {
+  const CurvilinearFrame frame(w.path, {.extension = CurvilinearFrame::kMaxExtension});
+  const std::size_t steps = w.evaluation.grid.points;
+  const double dt = w.evaluation.grid.dt;
+  kernels::ObstacleSteps o;
+  o.resize(count, steps);
+  constexpr double kOffsets[3] = {0.0, 3.5, -3.5};
+  for (std::size_t k = 0; k < count; ++k) {
+    const double s_start = w.state.s + 15.0 + 10.0 * static_cast<double>(k);
+    const double speed = 6.0 + static_cast<double>(k);
+    for (std::size_t i = 0; i < steps; ++i) {
+      const double s = std::min(s_start + speed * dt * static_cast<double>(i), frame.s_max());
+      const Point2 p = frame.to_cartesian(s, kOffsets[k % 3]);
+      const double sigma = 0.3 + 0.05 * static_cast<double>(i);
+      o.set(k, i, p.x, p.y, sigma * sigma, 0.0, 0.5 * sigma * sigma);
+    }
+  }
+  o.prepare();
+  return o;
 }
 
 }  // namespace fastfrenet::planner

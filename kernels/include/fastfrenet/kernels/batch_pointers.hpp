@@ -37,6 +37,16 @@ struct PointSink {
 
 BatchPointers batch_pointers(soa::TrajectoryBatch& batch);
 
+/// Plain pointers of a prepared ObstacleSteps and the obstacle stage's settings (what the per-ISA code sees).
+struct ObstaclePointers {
+  std::size_t obstacles, steps;
+  const double *x, *y, *cov_xx, *cov_xy, *cov_yy, *inv_xx, *inv_xy, *inv_yy, *reach;
+  const std::uint8_t* present;
+  double half_length, half_width, min_distance, min_mahalanobis;
+  double weights[3];  ///< collision_probability, distance_to_obstacles, mahalanobis
+  bool skip_infeasible;
+};
+
 /// Signature of one instantiation of the fused kernel over groups [g0, g1).
 using GroupKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,
                              const PointSink*, std::size_t g0, std::size_t g1);

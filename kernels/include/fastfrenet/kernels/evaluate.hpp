@@ -25,8 +25,8 @@ std::string_view precision_name(Precision p) noexcept;
 void validate(const ReferencePathView& path, const EvaluationSettings& settings);
 
 /// Evaluates every group of `batch`: for each trajectory (slot) writes the first violating point of each check,
-/// the feasibility flag, the kernel's cost terms and the total cost (the weighted sum of all terms, including any
-/// obstacle terms an earlier stage wrote into their columns). Per-point states are not kept (evaluate_states).
+/// the feasibility flag, the kernel's cost terms and the total cost (the weighted sum of the kernel's terms; the
+/// obstacle stage, evaluate_obstacle_costs, adds its own). Per-point states are not kept (evaluate_states).
 ///
 /// The math is one lane-generic implementation (kernels/pipeline.hpp); `backend` picks the scalar reference or a
 /// SIMD instantiation, `executor` (optional) spreads groups over its threads. Results do not depend on the thread
@@ -34,8 +34,8 @@ void validate(const ReferencePathView& path, const EvaluationSettings& settings)
 void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
               Backend backend, const Executor* executor = nullptr);
 
-/// Re-runs the same fused kernel for the groups that hold `slots` and keeps their per-point states in `out`
-/// (row k = slots[k]); verdicts and costs of those groups are rewritten with identical values.
+/// Re-runs the same fused kernel for the vectors of lanes that hold `slots` and keeps their per-point states in
+/// `out` (row k = slots[k]). The batch's results are not touched (obstacle terms added to total_cost stay).
 void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> slots,
                      const ReferencePathView& path, const EvaluationSettings& settings, Backend backend,
                      soa::PointStates& out);

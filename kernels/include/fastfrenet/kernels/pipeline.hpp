@@ -226,7 +226,7 @@ FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupSh
 
 /// The fused kernel for the lane_width<L> lateral variants of group g starting at slot `base`. Writes per-slot
 /// results for all lanes (padding lanes lie inside the group's padded slots and are never reported).
-/// kKeep: also write per-point states to the sink. A separate instantiation, so the hot loop has no call in it
+/// kKeep: write per-point states to the sink instead of the per-slot results. A separate instantiation, so the hot loop has no call in it
 /// (a call would force every accumulator out of the vector registers).
 template <class L, bool kKeep>
 inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
@@ -304,6 +304,19 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   // NaN/Inf states cannot be judged: never report them feasible.
   validity = select(abs(total) < broadcast<L>(std::numeric_limits<T>::infinity()), validity, zero);
 
+  if constexpr (kKeep) {  // per-point states only: the batch's results stay as evaluate() wrote them (an obstacle
+                         // stage may have added to total_cost since)
+    if (n > 1) {  // curvature rate at point 0: the forward difference, i.e. point 1's value
+      for (std::size_t j = 0; j < W; ++j) {
+        const std::int32_t row = sink->row_of_slot[base + j];
+        if (row < 0) continue;
+        auto& ps = *sink->states;
+        const auto r = static_cast<std::size_t>(row);
+        ps.value(soa::PointQuantity::curvature_rate, r, 0) = ps.value(soa::PointQuantity::curvature_rate, r, 1);
+      }
+    }
+    return;
+  }
   const L firsts[soa::kNumChecks] = {validity, checks.acceleration, checks.curvature, checks.curvature_rate,
                                      checks.yaw_rate};
   L worst = none;
@@ -323,16 +336,6 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   }
   store(total, tmp);
   for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);
-
-  if (kKeep && n > 1) {  // curvature rate at point 0: the forward difference, i.e. point 1's value
-    for (std::size_t j = 0; j < W; ++j) {
-      const std::int32_t row = sink->row_of_slot[base + j];
-      if (row < 0) continue;
-      auto& ps = *sink->states;
-      const auto r = static_cast<std::size_t>(row);
-      ps.value(soa::PointQuantity::curvature_rate, r, 0) = ps.value(soa::PointQuantity::curvature_rate, r, 1);
-    }
-  }
 }
 
 /// The fused kernel for all slots of group g, one vector of lanes at a time. (Finishing a group's partial last
@@ -348,8 +351,8 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   const std::size_t end = begin + b.group_count[g];
   const std::size_t lateral = b.group_lateral_begin[g];
   for (std::size_t base = begin; base < end; base += W) {
-    if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, base, lateral + base - begin);
-    else evaluate_lanes<L, false>(b, shape, tab, st, sink, base, lateral + base - begin);
+    if (sink == nullptr) evaluate_lanes<L, false>(b, shape, tab, st, sink, base, lateral + base - begin);
+    else if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, base, lateral + base - begin);
   }
 }
 

@@ -4,6 +4,9 @@
 /// vehicle type 2 and the peer's default cost weights. Used by fastfrenet-bench, the Google Benchmark timings and
 /// the tests, so all three time and check the same thing.
 
+#include <cstddef>
+
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/planner/reference_path.hpp"
 #include "fastfrenet/planner/sampling.hpp"
@@ -25,5 +28,12 @@ std::vector<Point2> reference_road_polyline();
 /// Ego at s0 = 20 m, d0 = 0.2 m, v0 = 10 m/s, a0 = 0; dt 0.1 s, T 3 s (31 points); weights lateral jerk 0.2,
 /// longitudinal jerk 0.2, distance to reference 5, velocity offset 1 (12 m/s), collision probability 0.2.
 ReferenceWorkload reference_workload();
+
+/// The obstacle variant of BENCHMARK.md: obstacle k starts at s0 + 15 + 10 k with lateral offset 0, +3.5, -3.5
+/// (repeating for k >= 3), drives along the road at 6 + k m/s, and is predicted at every point i of the time grid
+/// with cov_xx = sigma^2, cov_yy = sigma^2 / 2, cov_xy = 0, sigma = 0.3 + 0.05 i. Positions past the road's end
+/// continue straight along its end heading. Returned prepared. Shape 4.5 x 1.8 m: kReferenceObstacleLength/Width.
+kernels::ObstacleSteps reference_obstacles(const ReferenceWorkload& w, std::size_t count);
+inline constexpr double kReferenceObstacleLength = 4.5, kReferenceObstacleWidth = 1.8;
 
 }  // namespace fastfrenet::planner

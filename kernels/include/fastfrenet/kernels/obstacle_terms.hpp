@@ -1,0 +1,132 @@
+#pragma once
+/// \file
+/// The obstacle cost terms for one ego pose and one predicted obstacle position (lane-generic): collision
+/// probability, inverse squared distance and inverse Mahalanobis distance. docs/math.md derives them.
+
+#include <cmath>
+
+#include "fastfrenet/kernels/lanes.hpp"
+
+namespace fastfrenet::kernels {
+
+/// Standard deviations beyond which the Gaussian's mass is neglected: a convex set at distance r from the mean lies
+/// in a half-plane at that distance, whose mass is Phi(-r / sigma_max) <= Phi(-5) = 2.9e-7.
+inline constexpr double kCullSigmas = 5.0;
+/// The quadrature window of the collision probability, in conditional standard deviations: the mass outside is
+/// 2 Phi(-4.5) = 6.8e-6.
+inline constexpr double kWindowSigmas = 4.5;
+
+}  // namespace fastfrenet::kernels
+
+namespace fastfrenet::kernels::FASTFRENET_TARGET {
+
+template <class L>
+FASTFRENET_HD inline L exp_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) return std::exp(x);
+  else return xsimd::exp(x);
+}
+
+template <class L>
+FASTFRENET_HD inline L erf_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) return std::erf(x);
+  else return xsimd::erf(x);
+}
+
+template <class L>
+FASTFRENET_HD inline L sqrt_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) return std::sqrt(x);
+  else return xsimd::sqrt(x);
+}
+
+template <class L>
+FASTFRENET_HD inline bool any_lane(lane_mask_t<L> m) {
+  if constexpr (is_scalar_lane<L>) return m;
+  else return xsimd::any(m);
+}
+
+/// One predicted obstacle position at one time step, as the terms need it (the stage broadcasts these).
+template <class T>
+struct ObstaclePoint {
+  T x, y;                  ///< mean position
+  T cov_xx, cov_xy, cov_yy;
+  T inv_xx, inv_xy, inv_yy;  ///< the inverse covariance
+  T reach;                 ///< kCullSigmas times the largest standard deviation: farther, the probability is < 3e-7
+};
+
+/// Probability that the obstacle's position, N(mean, cov), lies inside the ego rectangle centred at (x, y) with
+/// heading (c, s) = (cos, sin) and half-sizes (half_length, half_width).
+///
+/// In the ego frame (u along the heading, v to the left) the mean is (mu, mv) and the covariance R^T cov R. The mass
+/// over [-hl, hl] x [-hw, hw] is the integral over v of phi(v) [Phi((hl - m(v)) / s) - Phi((-hl - m(v)) / s)], with
+/// the conditional mean m(v) and standard deviation s of u given v, exactly. The v-integral runs over the short side
+/// clipped to +-4.5 sigma_v and uses 12-point Gauss-Legendre: against a 300-point reference, the error is below
+/// 2e-5 for covariances up to 10:1 at any angle (|rho| <= 0.8 in the ego frame) and 3e-3 at 50:1 (docs/math.md).
+/// Lanes farther than `reach` from the rectangle get 0 without the quadrature.
+template <class L>
+FASTFRENET_HD inline L collision_probability(L x, L y, L c, L s, L half_length, L half_width,
+                                             const ObstaclePoint<lane_value_t<L>>& o) {
+  using T = lane_value_t<L>;
+  const L zero = broadcast<L>(T(0));
+  const L dx = broadcast<L>(o.x) - x, dy = broadcast<L>(o.y) - y;
+  const L mu = fmadd(c, dx, s * dy);   // mean along the heading
+  const L mv = fmadd(c, dy, -s * dx);  // mean to the left
+  // Cull: distance from the mean to the rectangle.
+  const L ou = max(abs(mu) - half_length, zero), ov = max(abs(mv) - half_width, zero);
+  const L reach = broadcast<L>(o.reach);
+  const auto near = fmadd(ou, ou, ov * ov) < reach * reach;
+  if (!any_lane<L>(near)) return zero;
+  const L sxx = broadcast<L>(o.cov_xx), sxy = broadcast<L>(o.cov_xy), syy = broadcast<L>(o.cov_yy);
+  const L cc = c * c, ss = s * s, cs = c * s;
+  const L suu = fmadd(cc, sxx, fmadd(broadcast<L>(T(2)) * cs, sxy, ss * syy));
+  const L svv = fmadd(ss, sxx, fmadd(broadcast<L>(T(-2)) * cs, sxy, cc * syy));
+  const L suv = fmadd(cs, syy - sxx, (cc - ss) * sxy);
+  const L inv_svv = broadcast<L>(T(1)) / svv;
+  const L sigma_v = sqrt_lanes(svv);
+  const L beta = suv * inv_svv;                                        // dm/dv
+  const L s_cond = sqrt_lanes(max(fmadd(-suv, beta, suu), suu * broadcast<L>(T(1e-12))));
+  const L inv_s_sqrt2 = broadcast<L>(static_cast<T>(0.70710678118654752)) / s_cond;
+  const L window = broadcast<L>(static_cast<T>(kWindowSigmas)) * sigma_v;
+  const L a = max(-half_width, mv - window), b = min(half_width, mv + window);
+  const L half = max((b - a) * broadcast<L>(T(0.5)), zero);
+  const L mid = (a + b) * broadcast<L>(T(0.5));
+  const L inv_sigma_v = broadcast<L>(T(1)) / sigma_v;
+  // 12-point Gauss-Legendre on [-1, 1]: nodes +-xi_k, weights w_k.
+  constexpr double xi[6] = {0.1252334085114689, 0.3678314989981802, 0.5873179542866175,
+                            0.7699026741943047, 0.9041172563704748, 0.9815606342467192};
+  constexpr double wk[6] = {0.2491470458134027, 0.2334925365383546, 0.2031674267230657,
+                            0.1600783285433464, 0.1069393259953191, 0.0471753363865114};
+  L sum = zero;
+  for (int k = 0; k < 6; ++k) {
+    for (int side = 0; side < 2; ++side) {
+      const L v = fmadd(half, broadcast<L>(static_cast<T>(side == 0 ? xi[k] : -xi[k])), mid);
+      const L z = (v - mv) * inv_sigma_v;
+      const L density = exp_lanes(broadcast<L>(T(-0.5)) * z * z);
+      const L m = fmadd(beta, v - mv, mu);
+      const L g = erf_lanes((half_length - m) * inv_s_sqrt2) - erf_lanes((-half_length - m) * inv_s_sqrt2);
+      sum = fmadd(broadcast<L>(static_cast<T>(wk[k])) * density, g, sum);
+    }
+  }
+  // phi(v) = exp(-z^2 / 2) / (sigma_v sqrt(2 pi)), 1 / sqrt(2 pi) = 0.3989...; Phi difference = erf difference / 2.
+  const L p = sum * half * inv_sigma_v * broadcast<L>(static_cast<T>(0.5 * 0.39894228040143268));
+  return select(near, min(max(p, zero), broadcast<L>(T(1))), zero);
+}
+
+/// 1 / max(|p - mean|, min_distance)^2: the distance-to-obstacle integrand (centre distance; the floor keeps it
+/// finite where the centres meet, which is a collision anyway).
+template <class L>
+FASTFRENET_HD inline L inverse_squared_distance(L x, L y, const ObstaclePoint<lane_value_t<L>>& o, L min_distance) {
+  const L dx = broadcast<L>(o.x) - x, dy = broadcast<L>(o.y) - y;
+  return broadcast<L>(lane_value_t<L>(1)) / max(fmadd(dx, dx, dy * dy), min_distance * min_distance);
+}
+
+/// 1 / max(d_M, min_distance), d_M = sqrt((p - mean)^T cov^-1 (p - mean)): the Mahalanobis integrand.
+template <class L>
+FASTFRENET_HD inline L inverse_mahalanobis(L x, L y, const ObstaclePoint<lane_value_t<L>>& o, L min_distance) {
+  using T = lane_value_t<L>;
+  const L dx = broadcast<L>(o.x) - x, dy = broadcast<L>(o.y) - y;
+  const L q = fmadd(broadcast<L>(o.inv_xx) * dx, dx,
+                    fmadd(broadcast<L>(T(2) * o.inv_xy) * dx, dy, broadcast<L>(o.inv_yy) * dy * dy));
+  return broadcast<L>(T(1)) / max(sqrt_lanes(max(q, broadcast<L>(T(0)))), min_distance);
+}
+
+}  // namespace fastfrenet::kernels::FASTFRENET_TARGET

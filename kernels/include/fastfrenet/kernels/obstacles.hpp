@@ -1,0 +1,65 @@
+#pragma once
+/// \file
+/// The obstacle stage of the evaluation: predicted obstacles per time step (structure-of-arrays, prepared once per
+/// planning cycle and shared by all trajectories) and the batch kernel that adds the obstacle cost terms.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "fastfrenet/kernels/executor.hpp"
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/soa/trajectory_batch.hpp"
+
+namespace fastfrenet::kernels {
+
+/// Gaussian position predictions of K obstacles on the planner's time grid (step i at t = i dt), obstacle-major:
+/// value (o, i) is at index o * steps + i. An obstacle without a prediction at a step (not yet appeared, already
+/// gone) has present = 0 there and counts nowhere. Fill the raw columns (resize() first), then prepare().
+struct ObstacleSteps {
+  std::size_t obstacles = 0, steps = 0;
+  std::vector<double> x, y;                   ///< mean position (m)
+  std::vector<double> cov_xx, cov_xy, cov_yy;  ///< position covariance (m^2)
+  std::vector<std::uint8_t> present;
+  // Derived by prepare():
+  std::vector<double> inv_xx, inv_xy, inv_yy;  ///< inverse covariance
+  std::vector<double> reach;                   ///< kCullSigmas x the largest standard deviation (m)
+
+  /// Sizes every column for `obstacle_count` obstacles x `step_count` steps (present = 0 everywhere).
+  void resize(std::size_t obstacle_count, std::size_t step_count);
+  std::size_t index(std::size_t obstacle, std::size_t step) const noexcept { return obstacle * steps + step; }
+  /// Sets obstacle o at step i (present = 1).
+  void set(std::size_t o, std::size_t i, double mean_x, double mean_y, double cxx, double cxy, double cyy);
+  /// Validates every present entry (finite mean and covariance, covariance symmetric positive definite with
+  /// eigenvalues >= 1e-8 m^2) and computes the derived columns. Throws InvalidInput naming the obstacle index
+  /// and step (the peer crashes on NaN predictions).
+  void prepare();
+  bool prepared() const noexcept { return inv_xx.size() == x.size() && !x.empty(); }
+};
+
+/// Ego shape and the floors that keep the obstacle terms finite.
+struct ObstacleCostSettings {
+  double ego_half_length = 2.25;   ///< m; the ego rectangle is centred on the planned (x, y)
+  double ego_half_width = 0.9;     ///< m
+  double min_distance = 0.5;       ///< m, floor of the centre distance in the inverse-squared-distance term
+  double min_mahalanobis = 0.1;    ///< floor of d_M in the Mahalanobis term
+  /// Skip the obstacle terms of vectors of trajectories that are all infeasible (their order is decided by
+  /// feasibility; the peer computes every cost of every trajectory).
+  bool skip_infeasible = true;
+};
+
+/// Adds the obstacle cost terms (soa::CostTerm::collision_probability, distance_to_obstacles, mahalanobis) of
+/// every trajectory of `batch`, after evaluate() ran on it:
+///   collision_probability = sum_o int_0^T P(obstacle o's position inside the ego rectangle at t) dt
+///   distance_to_obstacles = sum_o int_0^T 1 / max(|p(t) - mu_o(t)|, min_distance)^2 dt
+///   mahalanobis           = sum_o int_0^T (1 - t/T) / max(d_M(p(t), mu_o(t), cov_o(t)), min_mahalanobis) dt
+/// (trapezoid rule on the time grid, steps where the obstacle is absent contribute nothing), writes them into the
+/// batch's obstacle-term columns (sized here) and adds weight x term to total_cost. Call it once per evaluate().
+/// The same lane-generic code runs for every backend (kernels/obstacle_stage.hpp). Throws InvalidInput when the
+/// obstacles are not prepared or their step count differs from the time grid's.
+void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                             const ObstacleCostSettings& cost_settings, Backend backend,
+                             const Executor* executor = nullptr);
+
+}  // namespace fastfrenet::kernels

@@ -1,0 +1,126 @@
+#include "fastfrenet/kernels/obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "fastfrenet/kernels/batch_pointers.hpp"
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacle_terms.hpp"
+#include "kernel_table.hpp"
+
+namespace fastfrenet::kernels {
+namespace {
+
+std::string str(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw InvalidInput(message);
+}
+
+/// Smallest covariance eigenvalue accepted (m^2): a 0.1 mm standard deviation; below it the inverse is meaningless.
+constexpr double kMinVariance = 1e-8;
+
+}  // namespace
+
+void ObstacleSteps::resize(std::size_t obstacle_count, std::size_t step_count) {
+  obstacles = obstacle_count;
+  steps = step_count;
+  const std::size_t n = obstacle_count * step_count;
+  for (auto* c : {&x, &y, &cov_xx, &cov_xy, &cov_yy}) c->assign(n, 0.0);
+  present.assign(n, 0);
+  inv_xx.clear(), inv_xy.clear(), inv_yy.clear(), reach.clear();
+}
+
+void ObstacleSteps::set(std::size_t o, std::size_t i, double mean_x, double mean_y, double cxx, double cxy,
+                        double cyy) {
+  require(o < obstacles && i < steps, "obstacle steps: (obstacle " + std::to_string(o) + ", step " +
+                                          std::to_string(i) + ") is outside " + std::to_string(obstacles) + " x " +
+                                          std::to_string(steps));
+  const std::size_t k = index(o, i);
+  x[k] = mean_x, y[k] = mean_y, cov_xx[k] = cxx, cov_xy[k] = cxy, cov_yy[k] = cyy;
+  present[k] = 1;
+  inv_xx.clear();  // not prepared any more
+}
+
+void ObstacleSteps::prepare() {
+  const std::size_t n = obstacles * steps;
+  require(x.size() == n && y.size() == n && cov_xx.size() == n && cov_xy.size() == n && cov_yy.size() == n &&
+              present.size() == n,
+          "obstacle steps: columns do not match " + std::to_string(obstacles) + " obstacles x " +
+              std::to_string(steps) + " steps (call resize first)");
+  inv_xx.assign(n, 0.0), inv_xy.assign(n, 0.0), inv_yy.assign(n, 0.0), reach.assign(n, 0.0);
+  for (std::size_t o = 0; o < obstacles; ++o) {
+    for (std::size_t i = 0; i < steps; ++i) {
+      const std::size_t k = index(o, i);
+      if (!present[k]) continue;
+      const auto where = [&] { return "obstacle " + std::to_string(o) + " at step " + std::to_string(i) + ": "; };
+      require(std::isfinite(x[k]) && std::isfinite(y[k]), where() + "predicted position is not finite");
+      const double a = cov_xx[k], b = cov_xy[k], c = cov_yy[k];
+      require(std::isfinite(a) && std::isfinite(b) && std::isfinite(c), where() + "covariance is not finite");
+      // Eigenvalues of [[a, b], [b, c]].
+      const double mean = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+      const double lo = mean - radius, hi = mean + radius;
+      require(lo >= kMinVariance, where() + "covariance [[" + str(a) + ", " + str(b) + "], [" + str(b) + ", " +
+                                      str(c) + "]] is not positive definite (smallest eigenvalue " + str(lo) +
+                                      ", needs >= " + str(kMinVariance) + " m^2)");
+      const double det = a * c - b * b;
+      inv_xx[k] = c / det, inv_xy[k] = -b / det, inv_yy[k] = a / det;
+      reach[k] = kCullSigmas * std::sqrt(hi);
+    }
+  }
+  if (n == 0) inv_xx.clear();
+}
+
+void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor) {
+  validate(path, settings);
+  require(batch.group_size() > 0, "obstacle stage: the trajectory batch is empty (zero samples)");
+  require(batch.feasible.size() == batch.slot_size() && batch.total_cost.size() == batch.slot_size(),
+          "obstacle stage: run evaluate() on the batch first");
+  require(obstacles.obstacles == 0 || obstacles.prepared(), "obstacle stage: call ObstacleSteps::prepare() first");
+  require(obstacles.obstacles == 0 || obstacles.steps == settings.grid.points,
+          "obstacle stage: predictions have " + std::to_string(obstacles.steps) + " steps, the time grid has " +
+              std::to_string(settings.grid.points) + " points");
+  require(std::isfinite(cs.ego_half_length) && cs.ego_half_length > 0.0 && std::isfinite(cs.ego_half_width) &&
+              cs.ego_half_width > 0.0,
+          "obstacle stage: ego half length and half width must be finite and > 0");
+  require(std::isfinite(cs.min_distance) && cs.min_distance > 0.0 && std::isfinite(cs.min_mahalanobis) &&
+              cs.min_mahalanobis > 0.0,
+          "obstacle stage: min_distance and min_mahalanobis must be finite and > 0");
+  batch.enable_obstacle_terms();
+  if (obstacles.obstacles == 0) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
+
+  const BatchPointers bp = batch_pointers(batch);
+  ObstaclePointers op{};
+  op.obstacles = obstacles.obstacles, op.steps = obstacles.steps;
+  op.x = obstacles.x.data(), op.y = obstacles.y.data();
+  op.cov_xx = obstacles.cov_xx.data(), op.cov_xy = obstacles.cov_xy.data(), op.cov_yy = obstacles.cov_yy.data();
+  op.inv_xx = obstacles.inv_xx.data(), op.inv_xy = obstacles.inv_xy.data(), op.inv_yy = obstacles.inv_yy.data();
+  op.reach = obstacles.reach.data();
+  op.present = obstacles.present.data();
+  op.half_length = cs.ego_half_length, op.half_width = cs.ego_half_width;
+  op.min_distance = cs.min_distance, op.min_mahalanobis = cs.min_mahalanobis;
+  using soa::CostTerm;
+  op.weights[0] = settings.weights[CostTerm::collision_probability];
+  op.weights[1] = settings.weights[CostTerm::distance_to_obstacles];
+  op.weights[2] = settings.weights[CostTerm::mahalanobis];
+  op.skip_infeasible = cs.skip_infeasible;
+  const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
+  const std::size_t groups = batch.group_size();
+  if (executor != nullptr && executor->threads() > 1) {
+    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
+    executor->for_blocks(groups, grain, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, op, g0, g1); });
+  } else {
+    kernel(bp, path, settings, op, 0, groups);
+  }
+}
+
+}  // namespace fastfrenet::kernels
