@@ -16,6 +16,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 
@@ -31,6 +32,7 @@ struct Options {
   int repetitions = 21;
   std::string json;
   ff::kernels::Isa isa = ff::kernels::best_isa();
+  int obstacles = 0;  ///< the obstacle variant of BENCHMARK.md with K obstacles (0: none)
 };
 
 struct Result {
@@ -38,7 +40,7 @@ struct Result {
   std::size_t trajectories;
   ff::kernels::Precision precision;
   int threads;
-  double sample, evaluate, order, total;  // median ms
+  double sample, evaluate, obstacles, order, total;  // median ms
   double peak_rss_mb;
   std::size_t feasible;
 };
@@ -46,7 +48,9 @@ struct Result {
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "fastfrenet-bench: " << problem << "\n"
             << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
-            << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--json FILE]\n";
+            << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--obstacles K] [--json FILE]\n"
+            << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
+            << "                 adds the obstacle cost stage\n";
   std::exit(2);
 }
 
@@ -116,6 +120,9 @@ Options parse(int argc, char** argv) {
       else if (v == "avx512") o.isa = ff::kernels::Isa::avx512;
       else usage("unknown ISA '" + v + "'");
       if (!ff::kernels::isa_supported(o.isa)) usage("ISA '" + v + "' is not supported on this machine");
+    } else if (a == "--obstacles") {
+      o.obstacles = parse_int(value(), "obstacle count");
+      if (o.obstacles < 0 || o.obstacles > 1000) usage("--obstacles must be in 0..1000");
     } else if (a == "--json") {
       o.json = value();
     } else if (a == "--help" || a == "-h") {
@@ -157,13 +164,22 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
   ff::kernels::OrderingWorkspace ws;
   std::vector<std::uint32_t> order;
   const ff::kernels::ReferencePathView path = w.path.view();
-  std::vector<double> t_sample, t_eval, t_order, t_total;
+  std::vector<double> t_sample, t_eval, t_obst, t_order, t_total;
+  const ff::kernels::ObstacleSteps obstacles =
+      ff::planner::reference_obstacles(w, static_cast<std::size_t>(o.obstacles));
+  const ff::kernels::ObstacleCostSettings obstacle_settings{.ego_half_length = 0.5 * w.vehicle.length,
+                                                            .ego_half_width = 0.5 * w.vehicle.width};
+  auto obstacle_stage = [&] {
+    if (o.obstacles > 0)
+      ff::kernels::evaluate_obstacle_costs(batch, path, w.evaluation, obstacles, obstacle_settings, backend, &executor);
+  };
   reset_peak_rss();
   // Warm-up: at least 5 cycles and 100 ms, so that fresh memory (page faults) and clocks settle first.
   int warmup = 0;
   for (const auto start = Clock::now(); warmup < 5 || Clock::now() - start < std::chrono::milliseconds(100); ++warmup) {
     ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
     ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
+    obstacle_stage();
     ff::kernels::order_trajectories(batch, order, &executor, &ws);
   }
   for (int r = 0; r < o.repetitions; ++r) {
@@ -173,17 +189,20 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     const auto t1 = Clock::now();
     ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
     const auto t2 = Clock::now();
+    obstacle_stage();
+    const auto t2b = Clock::now();
     ff::kernels::order_trajectories(batch, order, &executor, &ws);
     const auto t3 = Clock::now();
     t_sample.push_back(ms(t1 - t0));
     t_eval.push_back(ms(t2 - t1));
-    t_order.push_back(ms(t3 - t2));
+    t_obst.push_back(ms(t2b - t2));
+    t_order.push_back(ms(t3 - t2b));
     t_total.push_back(ms(t3 - t0));
   }
   std::size_t feasible = 0;
   for (std::uint32_t s : order) feasible += batch.feasible[s];
   return {level, batch.trajectory_count, precision, executor.threads(), median(t_sample), median(t_eval),
-          median(t_order), median(t_total), peak_rss_mb(), feasible};
+          median(t_obst), median(t_order), median(t_total), peak_rss_mb(), feasible};
 }
 
 }  // namespace
@@ -194,20 +213,20 @@ int main(int argc, char** argv) {
     const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
     std::vector<Result> results;
     std::printf("FastFrenet reference workload (docs/benchmarks.md): ISA %s, %u hardware threads, %d repetitions, "
-                "medians\n\n",
+                "%d obstacles, medians\n\n",
                 std::string(ff::kernels::isa_name(o.isa)).c_str(), std::thread::hardware_concurrency(),
-                o.repetitions);
-    std::printf("| level | trajectories | feasible | precision | threads | sample ms | evaluate ms | order ms | "
-                "total ms | ns/traj | peak RSS MB |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+                o.repetitions, o.obstacles);
+    std::printf("| level | trajectories | feasible | precision | threads | sample ms | evaluate ms | obstacles ms | "
+                "order ms | total ms | ns/traj | peak RSS MB |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int level : o.levels)
       for (auto p : o.precisions)
         for (int t : o.threads) {
           const Result r = run(w, level, p, t, o);
           results.push_back(r);
-          std::printf("| %d | %zu | %zu | %s | %d | %.4f | %.4f | %.4f | %.4f | %.1f | %.1f |\n", r.level,
+          std::printf("| %d | %zu | %zu | %s | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.1f | %.1f |\n", r.level,
                       r.trajectories, r.feasible, std::string(ff::kernels::precision_name(r.precision)).c_str(),
-                      r.threads, r.sample, r.evaluate, r.order, r.total, r.total * 1e6 / r.trajectories,
+                      r.threads, r.sample, r.evaluate, r.obstacles, r.order, r.total, r.total * 1e6 / r.trajectories,
                       r.peak_rss_mb);
           std::fflush(stdout);
         }
@@ -220,8 +239,9 @@ int main(int argc, char** argv) {
         const Result& r = results[i];
         f << (i ? ",\n  " : "\n  ") << "{\"level\": " << r.level << ", \"trajectories\": " << r.trajectories
           << ", \"feasible\": " << r.feasible << ", \"precision\": \"" << ff::kernels::precision_name(r.precision)
-          << "\", \"threads\": " << r.threads << ", \"median_ms\": {\"sample\": " << r.sample
-          << ", \"evaluate\": " << r.evaluate << ", \"order\": " << r.order << ", \"total\": " << r.total
+          << "\", \"threads\": " << r.threads << ", \"obstacles\": " << o.obstacles
+          << ", \"median_ms\": {\"sample\": " << r.sample << ", \"evaluate\": " << r.evaluate
+          << ", \"obstacles\": " << r.obstacles << ", \"order\": " << r.order << ", \"total\": " << r.total
           << "}, \"ns_per_trajectory\": " << r.total * 1e6 / r.trajectories << ", \"peak_rss_mb\": " << r.peak_rss_mb
           << "}";
       }

@@ -177,15 +177,21 @@ TEST(ObstacleStage, EqualsDirectSumsOverThePointStatesOnEveryBackend) {
     ff::planner::fill_batch(grid, w.state, w.sampling, b);
     ff::kernels::evaluate(b, w.path.view(), w.evaluation, backend, &two);
     ff::kernels::evaluate_obstacle_costs(b, w.path.view(), w.evaluation, obstacles, cs, backend, &two);
-    double worst[3] = {0, 0, 0};
+    // The probability may take the closed form in one backend and the quadrature in another where a lane sits on
+    // the switch (rounding): they differ by the quadrature's error, < 1e-5 per point and obstacle. The other terms
+    // are smooth: relative agreement.
+    const double switch_tolerance = 1e-5 * g.horizon() * static_cast<double>(obstacles.obstacles);
+    double worst_probability = 0.0, worst[2] = {0, 0};
     for (std::size_t s = 0; s < b.slot_size(); ++s) {
       if (b.is_padding(s) || !ref.feasible[s]) continue;
-      for (int t = 0; t < 3; ++t) {
-        const double a = b.cost[6 + t][s], e = ref.cost[6 + t][s];
-        worst[t] = std::max(worst[t], std::abs(a - e) / (1e-3 + std::abs(e)));
+      worst_probability = std::max(worst_probability, std::abs(double(b.cost[6][s]) - ref.cost[6][s]));
+      for (int t = 0; t < 2; ++t) {
+        const double a = b.cost[7 + t][s], e = ref.cost[7 + t][s];
+        worst[t] = std::max(worst[t], std::abs(a - e) / std::abs(e));
       }
     }
-    for (int t = 0; t < 3; ++t) EXPECT_LT(worst[t], f32 ? 2e-3 : 1e-9) << "term " << t;
+    EXPECT_LT(worst_probability, switch_tolerance + (f32 ? 1e-4 : 0.0));
+    for (int t = 0; t < 2; ++t) EXPECT_LT(worst[t], f32 ? 1e-5 : 1e-9) << "term " << 7 + t;
   }
 }
 

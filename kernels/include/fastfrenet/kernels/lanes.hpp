@@ -166,4 +166,29 @@ FASTFRENET_HD inline L rsqrt_full(L x) {
   }
 }
 
+/// 1/x to (nearly) full precision of the lane type for x >= 1e-30 (no division instruction on AVX-512 and AVX2
+/// float: an approximate reciprocal and one Newton step, relative error ~1e-7).
+template <class L>
+FASTFRENET_HD inline L reciprocal(L x) {
+  using T = lane_value_t<L>;
+  if constexpr (is_scalar_lane<L>) {
+    return T(1) / x;
+  }
+#if !defined(__CUDACC__) && defined(__AVX512F__)
+  else if constexpr (std::is_same_v<L, xsimd::batch<float, xsimd::avx512bw>>) {
+    const L r = _mm512_rcp14_ps(x);
+    return r * fmadd(-x, r, broadcast<L>(T(2)));
+  }
+#endif
+#if !defined(__CUDACC__) && defined(__AVX2__)
+  else if constexpr (std::is_same_v<L, xsimd::batch<float, xsimd::fma3<xsimd::avx2>>>) {
+    const L r = _mm256_rcp_ps(x);
+    return r * fmadd(-x, r, broadcast<L>(T(2)));
+  }
+#endif
+  else {
+    return broadcast<L>(T(1)) / x;
+  }
+}
+
 }  // namespace fastfrenet::kernels::FASTFRENET_TARGET

@@ -5,6 +5,7 @@
 /// obstacle_terms.hpp against every present obstacle. Per-point poses are never stored.
 
 #include <cstdint>
+#include <vector>
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
 #include "fastfrenet/kernels/obstacle_terms.hpp"
@@ -14,8 +15,8 @@ namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
 template <class L>
 inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
-                           const EvaluationSettings& st, const ObstaclePointers& ob, std::size_t base,
-                           std::size_t lateral) {
+                           const EvaluationSettings& st, const ObstaclePointers& ob,
+                           const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -48,9 +49,7 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
     for (std::size_t o = 0; o < ob.obstacles; ++o) {
       const std::size_t k = o * ob.steps + i;
       if (!ob.present[k]) continue;
-      const ObstaclePoint<T> op{static_cast<T>(ob.x[k]),      static_cast<T>(ob.y[k]),      static_cast<T>(ob.cov_xx[k]),
-                                static_cast<T>(ob.cov_xy[k]), static_cast<T>(ob.cov_yy[k]), static_cast<T>(ob.inv_xx[k]),
-                                static_cast<T>(ob.inv_xy[k]), static_cast<T>(ob.inv_yy[k]), static_cast<T>(ob.reach[k])};
+      const ObstaclePoint<T>& op = points[k];
       const L wl = broadcast<L>(static_cast<T>(w));
       prob = fmadd(wl, collision_probability(x, y, c, s, hl, hw, op), prob);
       dist = fmadd(wl, inverse_squared_distance(x, y, op, min_dist), dist);
@@ -81,6 +80,12 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
   LateralBasis<T> time_basis;
   fill_time_basis(b, st, time_basis);
   GroupTable<T> tab;
+  // The obstacles' per-step values in the lane precision, once per call (shared by every trajectory).
+  std::vector<ObstaclePoint<T>> points(ob.obstacles * ob.steps);
+  for (std::size_t k = 0; k < points.size(); ++k)
+    points[k] = {static_cast<T>(ob.x[k]),      static_cast<T>(ob.y[k]),      static_cast<T>(ob.cov_xx[k]),
+                 static_cast<T>(ob.cov_xy[k]), static_cast<T>(ob.cov_yy[k]), static_cast<T>(ob.inv_xx[k]),
+                 static_cast<T>(ob.inv_xy[k]), static_cast<T>(ob.inv_yy[k]), static_cast<T>(ob.reach[k])};
   for (std::size_t g = g0; g < g1; ++g) {
     const std::size_t begin = b.group_slot_begin[g];
     const std::size_t end = begin + b.group_count[g];
@@ -98,7 +103,7 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
         shape = fill_group_table(b, g, path, st, true, time_basis, tab);
         table_filled = true;
       }
-      obstacle_lanes<L>(b, shape, tab, st, ob, base, b.group_lateral_begin[g] + base - begin);
+      obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, b.group_lateral_begin[g] + base - begin);
     }
   }
 }

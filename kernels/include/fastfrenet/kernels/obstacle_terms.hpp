@@ -12,6 +12,9 @@ namespace fastfrenet::kernels {
 /// Standard deviations beyond which the Gaussian's mass is neglected: a convex set at distance r from the mean lies
 /// in a half-plane at that distance, whose mass is Phi(-r / sigma_max) <= Phi(-5) = 2.9e-7.
 inline constexpr double kCullSigmas = 5.0;
+/// Conditional standard deviations by which the ego's extent along its heading must contain u | v over the whole
+/// window for the inner factor to count as 1 (2 Phi(-5.3) = 1.2e-7).
+inline constexpr double kInnerSigmas = 5.3;
 /// The quadrature window of the collision probability, in conditional standard deviations: the mass outside is
 /// 2 Phi(-4.5) = 6.8e-6.
 inline constexpr double kWindowSigmas = 4.5;
@@ -26,10 +29,22 @@ FASTFRENET_HD inline L exp_lanes(L x) {
   else return xsimd::exp(x);
 }
 
+/// erf(x) = 1 - 1 / (1 + a1 x + ... + a6 x^6)^16 for x >= 0, odd in x (Abramowitz & Stegun 7.1.28: absolute
+/// error <= 3e-7). Branch-free and without exp, so it costs a dozen instructions per lane; the same formula in
+/// every backend (the collision probability needs 1e-4, see collision_probability).
 template <class L>
 FASTFRENET_HD inline L erf_lanes(L x) {
-  if constexpr (is_scalar_lane<L>) return std::erf(x);
-  else return xsimd::erf(x);
+  using T = lane_value_t<L>;
+  const L ax = min(abs(x), broadcast<L>(T(10)));  // beyond 10 the result is 1 in every precision
+  L p = fmadd(broadcast<L>(static_cast<T>(0.0000430638)), ax, broadcast<L>(static_cast<T>(0.0002765672)));
+  p = fmadd(p, ax, broadcast<L>(static_cast<T>(0.0001520143)));
+  p = fmadd(p, ax, broadcast<L>(static_cast<T>(0.0092705272)));
+  p = fmadd(p, ax, broadcast<L>(static_cast<T>(0.0422820123)));
+  p = fmadd(p, ax, broadcast<L>(static_cast<T>(0.0705230784)));
+  p = fmadd(p, ax, broadcast<L>(T(1)));
+  p = p * p, p = p * p, p = p * p, p = p * p;  // ^16
+  const L e = broadcast<L>(T(1)) - reciprocal(p);
+  return select(x < broadcast<L>(T(0)), -e, e);
 }
 
 template <class L>
@@ -61,54 +76,72 @@ struct ObstaclePoint {
 /// the conditional mean m(v) and standard deviation s of u given v, exactly. The v-integral runs over the short side
 /// clipped to +-4.5 sigma_v and uses 12-point Gauss-Legendre: against a 300-point reference, the error is below
 /// 2e-5 for covariances up to 10:1 at any angle (|rho| <= 0.8 in the ego frame) and 3e-3 at 50:1 (docs/math.md).
-/// Lanes farther than `reach` from the rectangle get 0 without the quadrature.
+/// Lanes farther than 5 standard deviations from the rectangle get 0, and lanes whose conditional distribution along
+/// the heading lies well inside the rectangle get the closed form (the v-marginal's mass): no quadrature for either.
 template <class L>
-FASTFRENET_HD inline L collision_probability(L x, L y, L c, L s, L half_length, L half_width,
+FASTFRENET_HD FASTFRENET_INLINE inline L collision_probability(L x, L y, L c, L s, L half_length, L half_width,
                                              const ObstaclePoint<lane_value_t<L>>& o) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0));
   const L dx = broadcast<L>(o.x) - x, dy = broadcast<L>(o.y) - y;
   const L mu = fmadd(c, dx, s * dy);   // mean along the heading
   const L mv = fmadd(c, dy, -s * dx);  // mean to the left
-  // Cull: distance from the mean to the rectangle.
+  // Cull by the distance from the mean to the rectangle against the largest standard deviation (cheap, before
+  // the rotation of the covariance).
   const L ou = max(abs(mu) - half_length, zero), ov = max(abs(mv) - half_width, zero);
   const L reach = broadcast<L>(o.reach);
-  const auto near = fmadd(ou, ou, ov * ov) < reach * reach;
-  if (!any_lane<L>(near)) return zero;
+  auto active = fmadd(ou, ou, ov * ov) < reach * reach;
+  if (!any_lane<L>(active)) return zero;
   const L sxx = broadcast<L>(o.cov_xx), sxy = broadcast<L>(o.cov_xy), syy = broadcast<L>(o.cov_yy);
   const L cc = c * c, ss = s * s, cs = c * s;
   const L suu = fmadd(cc, sxx, fmadd(broadcast<L>(T(2)) * cs, sxy, ss * syy));
   const L svv = fmadd(ss, sxx, fmadd(broadcast<L>(T(-2)) * cs, sxy, cc * syy));
   const L suv = fmadd(cs, syy - sxx, (cc - ss) * sxy);
+  // Tighter cull per axis: the rectangle lies in the half-plane |u| <= hl (and |v| <= hw), whose mass is at most
+  // Phi(-ou / sigma_u) (Phi(-ov / sigma_v)).
+  const L five = broadcast<L>(static_cast<T>(kCullSigmas));
+  active = active && (ou * ou < five * five * suu) && (ov * ov < five * five * svv);
+  if (!any_lane<L>(active)) return zero;
   const L inv_svv = broadcast<L>(T(1)) / svv;
-  const L sigma_v = sqrt_lanes(svv);
-  const L beta = suv * inv_svv;                                        // dm/dv
+  const L sigma_v = sqrt_lanes(svv), inv_sigma_v = broadcast<L>(T(1)) / sigma_v;
+  const L beta = suv * inv_svv;  // dm/dv of the conditional mean m(v) = mu + beta (v - mv)
   const L s_cond = sqrt_lanes(max(fmadd(-suv, beta, suu), suu * broadcast<L>(T(1e-12))));
   const L inv_s_sqrt2 = broadcast<L>(static_cast<T>(0.70710678118654752)) / s_cond;
   const L window = broadcast<L>(static_cast<T>(kWindowSigmas)) * sigma_v;
   const L a = max(-half_width, mv - window), b = min(half_width, mv + window);
   const L half = max((b - a) * broadcast<L>(T(0.5)), zero);
   const L mid = (a + b) * broadcast<L>(T(0.5));
-  const L inv_sigma_v = broadcast<L>(T(1)) / sigma_v;
-  // 12-point Gauss-Legendre on [-1, 1]: nodes +-xi_k, weights w_k.
-  constexpr double xi[6] = {0.1252334085114689, 0.3678314989981802, 0.5873179542866175,
-                            0.7699026741943047, 0.9041172563704748, 0.9815606342467192};
-  constexpr double wk[6] = {0.2491470458134027, 0.2334925365383546, 0.2031674267230657,
-                            0.1600783285433464, 0.1069393259953191, 0.0471753363865114};
-  L sum = zero;
-  for (int k = 0; k < 6; ++k) {
-    for (int side = 0; side < 2; ++side) {
-      const L v = fmadd(half, broadcast<L>(static_cast<T>(side == 0 ? xi[k] : -xi[k])), mid);
-      const L z = (v - mv) * inv_sigma_v;
-      const L density = exp_lanes(broadcast<L>(T(-0.5)) * z * z);
-      const L m = fmadd(beta, v - mv, mu);
-      const L g = erf_lanes((half_length - m) * inv_s_sqrt2) - erf_lanes((-half_length - m) * inv_s_sqrt2);
-      sum = fmadd(broadcast<L>(static_cast<T>(wk[k])) * density, g, sum);
+  // Where u | v lies inside [-hl, hl] with 5.3 conditional standard deviations to spare over the whole window,
+  // the inner factor is 1 (to 1.2e-7) and the mass is the v-marginal's over the window: two erf, no quadrature.
+  const L m_a = fmadd(beta, a - mv, mu), m_b = fmadd(beta, b - mv, mu);
+  const L margin = broadcast<L>(static_cast<T>(kInnerSigmas)) * s_cond;
+  const auto inner_one = max(abs(m_a), abs(m_b)) <= half_length - margin;
+  const L root_half = broadcast<L>(static_cast<T>(0.70710678118654752)) * inv_sigma_v;
+  const L marginal = broadcast<L>(T(0.5)) * (erf_lanes((b - mv) * root_half) - erf_lanes((a - mv) * root_half));
+  L p = select(inner_one, marginal, zero);
+  const auto needs_quadrature = active && !inner_one;
+  if (any_lane<L>(needs_quadrature)) {
+    // 12-point Gauss-Legendre on [-1, 1]: nodes +-xi_k, weights w_k.
+    constexpr double xi[6] = {0.1252334085114689, 0.3678314989981802, 0.5873179542866175,
+                              0.7699026741943047, 0.9041172563704748, 0.9815606342467192};
+    constexpr double wk[6] = {0.2491470458134027, 0.2334925365383546, 0.2031674267230657,
+                              0.1600783285433464, 0.1069393259953191, 0.0471753363865114};
+    L sum = zero;
+    for (int k = 0; k < 6; ++k) {
+      for (int side = 0; side < 2; ++side) {
+        const L v = fmadd(half, broadcast<L>(static_cast<T>(side == 0 ? xi[k] : -xi[k])), mid);
+        const L z = (v - mv) * inv_sigma_v;
+        const L density = exp_lanes(broadcast<L>(T(-0.5)) * z * z);
+        const L m = fmadd(beta, v - mv, mu);
+        const L g = erf_lanes((half_length - m) * inv_s_sqrt2) - erf_lanes((-half_length - m) * inv_s_sqrt2);
+        sum = fmadd(broadcast<L>(static_cast<T>(wk[k])) * density, g, sum);
+      }
     }
+    // phi(v) = exp(-z^2 / 2) / (sigma_v sqrt(2 pi)), 1 / sqrt(2 pi) = 0.3989...; Phi difference = erf difference / 2.
+    const L q = sum * half * inv_sigma_v * broadcast<L>(static_cast<T>(0.5 * 0.39894228040143268));
+    p = select(needs_quadrature, q, p);
   }
-  // phi(v) = exp(-z^2 / 2) / (sigma_v sqrt(2 pi)), 1 / sqrt(2 pi) = 0.3989...; Phi difference = erf difference / 2.
-  const L p = sum * half * inv_sigma_v * broadcast<L>(static_cast<T>(0.5 * 0.39894228040143268));
-  return select(near, min(max(p, zero), broadcast<L>(T(1))), zero);
+  return select(active, min(max(p, zero), broadcast<L>(T(1))), zero);
 }
 
 /// 1 / max(|p - mean|, min_distance)^2: the distance-to-obstacle integrand (centre distance; the floor keeps it
