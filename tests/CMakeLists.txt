@@ -8,10 +8,12 @@ add_executable(fastfrenet_tests
   kernels/obstacle_costs_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
+  planner/collision_test.cpp
   planner/commonroad_reader_test.cpp
   planner/curvilinear_frame_test.cpp
   planner/goal_test.cpp
   planner/reference_path_test.cpp
+  planner/road_boundary_test.cpp
   planner/route_fit_sweep_test.cpp
   planner/obstacle_sweep_test.cpp
   planner/routing_test.cpp
