@@ -18,6 +18,9 @@
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/collision.hpp"
+#include "fastfrenet/planner/funnel.hpp"
+#include "fastfrenet/planner/road_boundary.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 
 namespace ff = fastfrenet;
@@ -40,9 +43,12 @@ struct Result {
   std::size_t trajectories;
   ff::kernels::Precision precision;
   int threads;
-  double sample, evaluate, obstacles, order, total;  // median ms
+  double sample, evaluate, obstacles, order, funnel, total;  // median ms
   double peak_rss_mb;
   std::size_t feasible;
+  std::string outcome = {};  // of the funnel (obstacle variant only)
+  std::size_t checked = 0, rejected_collision = 0, rejected_road = 0, screened_hits = 0, screened_clear = 0;
+  double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0;  // of the last repetition
 };
 
 [[noreturn]] void usage(const std::string& problem) {
@@ -50,7 +56,8 @@ struct Result {
             << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
             << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--obstacles K] [--json FILE]\n"
             << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
-            << "                 adds the obstacle cost stage\n";
+            << "                 adds the obstacle cost stage and the funnel (collision and road checks to the\n"
+            << "                 first valid candidate, or the emergency trajectory)\n";
   std::exit(2);
 }
 
@@ -164,9 +171,18 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
   ff::kernels::OrderingWorkspace ws;
   std::vector<std::uint32_t> order;
   const ff::kernels::ReferencePathView path = w.path.view();
-  std::vector<double> t_sample, t_eval, t_obst, t_order, t_total;
-  const ff::kernels::ObstacleSteps obstacles =
-      ff::planner::reference_obstacles(w, static_cast<std::size_t>(o.obstacles));
+  std::vector<double> t_sample, t_eval, t_obst, t_order, t_funnel, t_total;
+  const auto predictions = ff::planner::reference_predictions(w, static_cast<std::size_t>(o.obstacles));
+  const ff::kernels::ObstacleSteps obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
+  const auto checker = ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points);
+  const auto road = ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(w));
+  const ff::planner::FunnelWorld world{&checker, &road, &obstacles, &predictions};
+  ff::planner::FunnelSettings funnel_settings;
+  funnel_settings.ego_half_length = 0.5 * w.vehicle.length, funnel_settings.ego_half_width = 0.5 * w.vehicle.width;
+  ff::planner::FunnelResult funnel;
+  auto funnel_stage = [&] {
+    if (o.obstacles > 0) funnel = ff::planner::run_funnel(batch, order, path, w.evaluation, backend, world, funnel_settings);
+  };
   const ff::kernels::ObstacleCostSettings obstacle_settings{.ego_half_length = 0.5 * w.vehicle.length,
                                                             .ego_half_width = 0.5 * w.vehicle.width};
   auto obstacle_stage = [&] {
@@ -181,6 +197,7 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
     obstacle_stage();
     ff::kernels::order_trajectories(batch, order, &executor, &ws);
+    funnel_stage();
   }
   for (int r = 0; r < o.repetitions; ++r) {
     const auto t0 = Clock::now();
@@ -193,16 +210,28 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     const auto t2b = Clock::now();
     ff::kernels::order_trajectories(batch, order, &executor, &ws);
     const auto t3 = Clock::now();
+    funnel_stage();
+    const auto t4 = Clock::now();
     t_sample.push_back(ms(t1 - t0));
     t_eval.push_back(ms(t2 - t1));
     t_obst.push_back(ms(t2b - t2));
     t_order.push_back(ms(t3 - t2b));
-    t_total.push_back(ms(t3 - t0));
+    t_funnel.push_back(ms(t4 - t3));
+    t_total.push_back(ms(t4 - t0));
   }
   std::size_t feasible = 0;
   for (std::uint32_t s : order) feasible += batch.feasible[s];
-  return {level, batch.trajectory_count, precision, executor.threads(), median(t_sample), median(t_eval),
-          median(t_obst), median(t_order), median(t_total), peak_rss_mb(), feasible};
+  Result r{level, batch.trajectory_count, precision, executor.threads(), median(t_sample), median(t_eval),
+           median(t_obst), median(t_order), median(t_funnel), median(t_total), peak_rss_mb(), feasible};
+  if (o.obstacles > 0) {
+    r.outcome = ff::planner::outcome_name(funnel.outcome);
+    r.checked = funnel.stats.checked, r.rejected_collision = funnel.stats.rejected_collision;
+    r.rejected_road = funnel.stats.rejected_road;
+    r.screened_hits = funnel.stats.screened_hits, r.screened_clear = funnel.stats.screened_clear;
+    r.screen_ms = funnel.stats.screen_ms, r.states_ms = funnel.stats.states_ms;
+    r.collision_ms = funnel.stats.collision_ms, r.road_ms = funnel.stats.road_ms;
+  }
+  return r;
 }
 
 }  // namespace
@@ -217,17 +246,17 @@ int main(int argc, char** argv) {
                 std::string(ff::kernels::isa_name(o.isa)).c_str(), std::thread::hardware_concurrency(),
                 o.repetitions, o.obstacles);
     std::printf("| level | trajectories | feasible | precision | threads | sample ms | evaluate ms | obstacles ms | "
-                "order ms | total ms | ns/traj | peak RSS MB |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                "order ms | funnel ms | total ms | ns/traj | peak RSS MB |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int level : o.levels)
       for (auto p : o.precisions)
         for (int t : o.threads) {
           const Result r = run(w, level, p, t, o);
           results.push_back(r);
-          std::printf("| %d | %zu | %zu | %s | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.1f | %.1f |\n", r.level,
-                      r.trajectories, r.feasible, std::string(ff::kernels::precision_name(r.precision)).c_str(),
-                      r.threads, r.sample, r.evaluate, r.obstacles, r.order, r.total, r.total * 1e6 / r.trajectories,
-                      r.peak_rss_mb);
+          std::printf("| %d | %zu | %zu | %s | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.1f | %.1f |\n",
+                      r.level, r.trajectories, r.feasible,
+                      std::string(ff::kernels::precision_name(r.precision)).c_str(), r.threads, r.sample, r.evaluate,
+                      r.obstacles, r.order, r.funnel, r.total, r.total * 1e6 / r.trajectories, r.peak_rss_mb);
           std::fflush(stdout);
         }
     if (!o.json.empty()) {
@@ -241,9 +270,16 @@ int main(int argc, char** argv) {
           << ", \"feasible\": " << r.feasible << ", \"precision\": \"" << ff::kernels::precision_name(r.precision)
           << "\", \"threads\": " << r.threads << ", \"obstacles\": " << o.obstacles
           << ", \"median_ms\": {\"sample\": " << r.sample << ", \"evaluate\": " << r.evaluate
-          << ", \"obstacles\": " << r.obstacles << ", \"order\": " << r.order << ", \"total\": " << r.total
-          << "}, \"ns_per_trajectory\": " << r.total * 1e6 / r.trajectories << ", \"peak_rss_mb\": " << r.peak_rss_mb
-          << "}";
+          << ", \"obstacles\": " << r.obstacles << ", \"order\": " << r.order << ", \"funnel\": " << r.funnel
+          << ", \"total\": " << r.total
+          << "}, \"ns_per_trajectory\": " << r.total * 1e6 / r.trajectories << ", \"peak_rss_mb\": " << r.peak_rss_mb;
+        if (o.obstacles > 0)
+          f << ", \"funnel\": {\"outcome\": \"" << r.outcome << "\", \"checked\": " << r.checked
+            << ", \"rejected_collision\": " << r.rejected_collision << ", \"rejected_road\": " << r.rejected_road
+            << ", \"screened_hits\": " << r.screened_hits << ", \"screened_clear\": " << r.screened_clear
+            << ", \"last_ms\": {\"screen\": " << r.screen_ms << ", \"states\": " << r.states_ms
+            << ", \"collision\": " << r.collision_ms << ", \"road\": " << r.road_ms << "}}";
+        f << "}";
       }
       f << "\n]}\n";
     }

@@ -106,17 +106,17 @@ KernelSet kernel_set(Backend backend) {
   const bool f32 = backend.precision == Precision::float32;
   switch (backend.isa) {
     case Isa::scalar:
-      return f32 ? KernelSet{evaluate_groups_scalar_f32, obstacle_groups_scalar_f32}
-                 : KernelSet{evaluate_groups_scalar_f64, obstacle_groups_scalar_f64};
+      return f32 ? KernelSet{evaluate_groups_scalar_f32, obstacle_groups_scalar_f32, screen_groups_scalar_f32}
+                 : KernelSet{evaluate_groups_scalar_f64, obstacle_groups_scalar_f64, screen_groups_scalar_f64};
 #if defined(FASTFRENET_HAVE_AVX2)
     case Isa::avx2:
-      return f32 ? KernelSet{evaluate_groups_avx2_f32, obstacle_groups_avx2_f32}
-                 : KernelSet{evaluate_groups_avx2_f64, obstacle_groups_avx2_f64};
+      return f32 ? KernelSet{evaluate_groups_avx2_f32, obstacle_groups_avx2_f32, screen_groups_avx2_f32}
+                 : KernelSet{evaluate_groups_avx2_f64, obstacle_groups_avx2_f64, screen_groups_avx2_f64};
 #endif
 #if defined(FASTFRENET_HAVE_AVX512)
     case Isa::avx512:
-      return f32 ? KernelSet{evaluate_groups_avx512_f32, obstacle_groups_avx512_f32}
-                 : KernelSet{evaluate_groups_avx512_f64, obstacle_groups_avx512_f64};
+      return f32 ? KernelSet{evaluate_groups_avx512_f32, obstacle_groups_avx512_f32, screen_groups_avx512_f32}
+                 : KernelSet{evaluate_groups_avx512_f64, obstacle_groups_avx512_f64, screen_groups_avx512_f64};
 #endif
     default: break;
   }
@@ -216,7 +216,7 @@ void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const 
 
 void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> slots,
                      const ReferencePathView& path, const EvaluationSettings& settings, Backend backend,
-                     soa::PointStates& out) {
+                     soa::PointStates& out, std::span<const soa::PointQuantity> only) {
   validate(path, settings);
   validate_groups(batch, path, settings);
   const GroupKernel kernel = pick_kernel(backend);
@@ -235,7 +235,9 @@ void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t>
   std::sort(groups.begin(), groups.end());
   groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
   const BatchPointers bp = batch_pointers(batch);
-  const PointSink sink{&out, row_of_slot.data()};
+  std::uint32_t quantities = only.empty() ? ~0u : 0u;
+  for (soa::PointQuantity q : only) quantities |= 1u << static_cast<unsigned>(q);
+  const PointSink sink{&out, row_of_slot.data(), quantities};
   for (std::uint32_t g : groups) kernel(bp, path, settings, &sink, g, g + 1);
 }
 

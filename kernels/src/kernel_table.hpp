@@ -9,11 +9,17 @@ namespace fastfrenet::kernels::detail {
 using ObstacleKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,
                                 const ObstaclePointers&, std::size_t g0, std::size_t g1);
 
+/// The collision screen over groups [g0, g1).
+using ScreenKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,
+                              const ScreenPointers&, std::size_t g0, std::size_t g1);
+
 #define FASTFRENET_DECLARE_KERNELS(isa, prec)                                                                    \
   void evaluate_groups_##isa##_##prec(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&, \
                                       const PointSink*, std::size_t, std::size_t);                              \
   void obstacle_groups_##isa##_##prec(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&, \
-                                      const ObstaclePointers&, std::size_t, std::size_t);
+                                      const ObstaclePointers&, std::size_t, std::size_t);                       \
+  void screen_groups_##isa##_##prec(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,   \
+                                    const ScreenPointers&, std::size_t, std::size_t);
 FASTFRENET_DECLARE_KERNELS(scalar, f32)
 FASTFRENET_DECLARE_KERNELS(scalar, f64)
 FASTFRENET_DECLARE_KERNELS(avx2, f32)
@@ -25,6 +31,7 @@ FASTFRENET_DECLARE_KERNELS(avx512, f64)
 struct KernelSet {
   GroupKernel evaluate;
   ObstacleKernel obstacles;
+  ScreenKernel screen;
 };
 /// The kernels of `backend`; throws InvalidInput when its ISA is not supported here.
 KernelSet kernel_set(Backend backend);

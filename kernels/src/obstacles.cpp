@@ -123,4 +123,36 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   }
 }
 
+void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                       const EvaluationSettings& settings, const CollisionScreenDisks& disks, double half_length,
+                       double half_width, Backend backend, std::vector<ScreenVerdict>& verdict,
+                       const Executor* executor) {
+  validate(path, settings);
+  require(batch.group_size() > 0 && batch.feasible.size() == batch.slot_size(),
+          "collision screen: run evaluate() on a non-empty batch first");
+  const std::size_t steps = settings.grid.points, intervals = steps > 1 ? steps - 1 : 1;
+  require(disks.inner_begin.size() == steps + 1 && disks.outer_begin.size() == intervals + 1,
+          "collision screen: the disks do not match the time grid (" + std::to_string(steps) + " points)");
+  require(std::isfinite(half_length) && half_length > 0.0 && std::isfinite(half_width) && half_width > 0.0,
+          "collision screen: ego half length and width must be finite and > 0");
+  verdict.resize(batch.slot_size());
+  const BatchPointers bp = batch_pointers(batch);
+  ScreenPointers sp{};
+  sp.outer_begin = disks.outer_begin.data(), sp.inner_begin = disks.inner_begin.data();
+  sp.outer_x = disks.outer_x.data(), sp.outer_y = disks.outer_y.data(), sp.outer_r = disks.outer_r.data();
+  sp.inner_x = disks.inner_x.data(), sp.inner_y = disks.inner_y.data(), sp.inner_r = disks.inner_r.data();
+  sp.intervals = intervals, sp.steps = steps;
+  // The screen's disks assume the box is longer than wide: swap the names for a wide box (same disks).
+  sp.half_length = std::max(half_length, half_width), sp.half_width = std::min(half_length, half_width);
+  sp.verdict = reinterpret_cast<std::uint8_t*>(verdict.data());
+  const detail::ScreenKernel kernel = detail::kernel_set(backend).screen;
+  const std::size_t groups = batch.group_size();
+  if (executor != nullptr && executor->threads() > 1) {
+    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
+    executor->for_blocks(groups, grain, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, sp, g0, g1); });
+  } else {
+    kernel(bp, path, settings, sp, 0, groups);
+  }
+}
+
 }  // namespace fastfrenet::kernels

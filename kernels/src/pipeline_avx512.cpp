@@ -16,6 +16,11 @@ namespace fastfrenet::kernels::detail {
                                  const EvaluationSettings& s, const ObstaclePointers& o, std::size_t g0,       \
                                  std::size_t g1) {                                                            \
     avx512::obstacle_groups<__VA_ARGS__>(b, p, s, o, g0, g1);                                                          \
+  }                                                                                                          \
+  void screen_groups_avx512_##prec(const BatchPointers& b, const ReferencePathView& p,                           \
+                               const EvaluationSettings& s, const ScreenPointers& o, std::size_t g0,           \
+                               std::size_t g1) {                                                              \
+    avx512::screen_groups<__VA_ARGS__>(b, p, s, o, g0, g1);                                                     \
   }
 FASTFRENET_DEFINE_KERNELS(f32, xsimd::batch<float, xsimd::avx512bw>)
 FASTFRENET_DEFINE_KERNELS(f64, xsimd::batch<double, xsimd::avx512bw>)

@@ -15,6 +15,11 @@ namespace fastfrenet::kernels::detail {
                                  const EvaluationSettings& s, const ObstaclePointers& o, std::size_t g0,       \
                                  std::size_t g1) {                                                            \
     scalar::obstacle_groups<__VA_ARGS__>(b, p, s, o, g0, g1);                                                          \
+  }                                                                                                          \
+  void screen_groups_scalar_##prec(const BatchPointers& b, const ReferencePathView& p,                           \
+                               const EvaluationSettings& s, const ScreenPointers& o, std::size_t g0,           \
+                               std::size_t g1) {                                                              \
+    scalar::screen_groups<__VA_ARGS__>(b, p, s, o, g0, g1);                                                     \
   }
 FASTFRENET_DEFINE_KERNELS(f32, float)
 FASTFRENET_DEFINE_KERNELS(f64, double)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fastfrenet/kernels/path_lookup.hpp"
 #include "fastfrenet/planner/curvilinear_frame.hpp"
 
 namespace fastfrenet::planner {
@@ -48,25 +49,57 @@ ReferenceWorkload reference_workload() {
   return w;
 }
 
-kernels::ObstacleSteps reference_obstacles(const ReferenceWorkload& w, std::size_t count) {
+std::vector<PredictedObstacle> reference_predictions(const ReferenceWorkload& w, std::size_t count) {
   const CurvilinearFrame frame(w.path, {.extension = CurvilinearFrame::kMaxExtension});
   const std::size_t steps = w.evaluation.grid.points;
   const double dt = w.evaluation.grid.dt;
-  kernels::ObstacleSteps o;
-  o.resize(count, steps);
   constexpr double kOffsets[3] = {0.0, 3.5, -3.5};
+  std::vector<PredictedObstacle> out;
   for (std::size_t k = 0; k < count; ++k) {
+    PredictedObstacle o;
+    o.id = static_cast<ElementId>(1000 + k);
+    o.type = "car";
+    o.length = kReferenceObstacleLength, o.width = kReferenceObstacleWidth;
+    type_properties(o.type, o.mass, o.vulnerable);
     const double s_start = w.state.s + 15.0 + 10.0 * static_cast<double>(k);
     const double speed = 6.0 + static_cast<double>(k);
     for (std::size_t i = 0; i < steps; ++i) {
       const double s = std::min(s_start + speed * dt * static_cast<double>(i), frame.s_max());
-      const Point2 p = frame.to_cartesian(s, kOffsets[k % 3]);
+      PredictedState p;
+      p.position = frame.to_cartesian(s, kOffsets[k % 3]);
+      p.orientation = kernels::scalar::sample_reference(frame.view(), s, true).theta;
       const double sigma = 0.3 + 0.05 * static_cast<double>(i);
-      o.set(k, i, p.x, p.y, sigma * sigma, 0.0, 0.5 * sigma * sigma);
+      p.cov_xx = sigma * sigma, p.cov_yy = 0.5 * sigma * sigma;
+      o.states.push_back(p);
     }
+    out.push_back(std::move(o));
   }
-  o.prepare();
-  return o;
+  return out;
+}
+
+kernels::ObstacleSteps reference_obstacles(const ReferenceWorkload& w, std::size_t count) {
+  return to_obstacle_steps(reference_predictions(w, count), w.evaluation.grid.points);
+}
+
+Scenario reference_road(const ReferenceWorkload& w) {
+  const CurvilinearFrame frame(w.path, {.extension = 0.0});
+  Scenario sc;
+  sc.benchmark_id = "ZAM_FastFrenetReferenceRoad-1_1_T-1";
+  constexpr double kLane = 3.5;
+  for (int lane = -1; lane <= 1; ++lane) {
+    Lanelet l;
+    l.id = 10 + lane;
+    for (double s = frame.s_min();; s = std::min(s + 2.0, frame.s_max())) {
+      l.left.push_back(frame.to_cartesian(s, (lane + 0.5) * kLane));
+      l.right.push_back(frame.to_cartesian(s, (lane - 0.5) * kLane));
+      l.center.push_back(frame.to_cartesian(s, lane * kLane));
+      if (s >= frame.s_max()) break;
+    }
+    if (lane > -1) l.adjacent_right = Lanelet::Neighbour{10 + lane - 1, true};
+    if (lane < 1) l.adjacent_left = Lanelet::Neighbour{10 + lane + 1, true};
+    sc.lanelets.push_back(std::move(l));
+  }
+  return sc;
 }
 
 }  // namespace fastfrenet::planner

@@ -33,6 +33,7 @@ struct BatchPointers {
 struct PointSink {
   soa::PointStates* states;
   const std::int32_t* row_of_slot;
+  std::uint32_t quantities = ~0u;  ///< bit q set: keep soa::PointQuantity q
 };
 
 BatchPointers batch_pointers(soa::TrajectoryBatch& batch);
@@ -45,6 +46,15 @@ struct ObstaclePointers {
   double half_length, half_width, min_distance, min_mahalanobis;
   double weights[3];  ///< collision_probability, distance_to_obstacles, mahalanobis
   bool skip_infeasible;
+};
+
+/// Plain pointers of CollisionScreenDisks and the ego's radii (what the per-ISA screen sees).
+struct ScreenPointers {
+  const std::uint32_t *outer_begin, *inner_begin;
+  const double *outer_x, *outer_y, *outer_r, *inner_x, *inner_y, *inner_r;
+  std::size_t intervals, steps;
+  double half_length, half_width;  ///< the ego box (half_length >= half_width)
+  std::uint8_t* verdict;
 };
 
 /// Signature of one instantiation of the fused kernel over groups [g0, g1).

@@ -36,8 +36,9 @@ void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const 
 
 /// Re-runs the same fused kernel for the vectors of lanes that hold `slots` and keeps their per-point states in
 /// `out` (row k = slots[k]). The batch's results are not touched (obstacle terms added to total_cost stay).
+/// `only` (optional) names the quantities to keep; the others stay 0 (the collision checks need x, y, heading).
 void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> slots,
                      const ReferencePathView& path, const EvaluationSettings& settings, Backend backend,
-                     soa::PointStates& out);
+                     soa::PointStates& out, std::span<const soa::PointQuantity> only = {});
 
 }  // namespace fastfrenet::kernels

@@ -59,6 +59,12 @@ FASTFRENET_HD inline bool any_lane(lane_mask_t<L> m) {
   else return xsimd::any(m);
 }
 
+template <class L>
+FASTFRENET_HD inline bool all_lanes(lane_mask_t<L> m) {
+  if constexpr (is_scalar_lane<L>) return m;
+  else return xsimd::all(m);
+}
+
 /// One predicted obstacle position at one time step, as the terms need it (the stage broadcasts these).
 template <class T>
 struct ObstaclePoint {

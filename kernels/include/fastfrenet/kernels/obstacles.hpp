@@ -62,4 +62,30 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
                              const ObstacleCostSettings& cost_settings, Backend backend,
                              const Executor* executor = nullptr);
 
+/// Conservative disks of a collision check, for the screen below. Per interval [t_i, t_{i+1}] (CSR: entries
+/// [outer_begin[i], outer_begin[i + 1])) disks that contain everything the obstacles sweep in it; per step i
+/// (inner_begin) disks that lie inside an obstacle's occupancy at t_i.
+struct CollisionScreenDisks {
+  std::vector<std::uint32_t> outer_begin, inner_begin;
+  std::vector<double> outer_x, outer_y, outer_r, inner_x, inner_y, inner_r;
+};
+
+/// Verdict of the collision screen per slot, exact about the collision check's yes/no where it is not `unknown`.
+enum class ScreenVerdict : std::uint8_t {
+  clear = 0,    ///< no interval's disks come near: the check finds no collision
+  hit = 1,      ///< at some step the ego's inner disk (radius: half width) meets an obstacle's inner disk: it collides
+  unknown = 2,  ///< neither: the exact check decides
+};
+
+/// Screens every trajectory of an evaluated batch against the disks, without storing per-point states: the ego
+/// box holds three inner disks (radius half_width, along its heading) and lies in three outer disks (radius
+/// hypot(half_length / 3, half_width)); an inner disk meeting an obstacle's inner disk at a step is a certain
+/// collision, no outer disk's sweep meeting an obstacle's outer disk in any interval is certainly none. Vectors of
+/// lanes that are all infeasible get `unknown`. `verdict` is resized to the slots. The heading is the kernel's
+/// (theta_r + atan2(d_s, 1 - kappa_r d)).
+void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                       const EvaluationSettings& settings, const CollisionScreenDisks& disks, double half_length,
+                       double half_width, Backend backend, std::vector<ScreenVerdict>& verdict,
+                       const Executor* executor = nullptr);
+
 }  // namespace fastfrenet::kernels

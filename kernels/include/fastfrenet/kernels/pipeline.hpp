@@ -156,6 +156,7 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
 template <class L>
 inline void sink_lanes(const PointSink& sink, std::size_t base, soa::PointQuantity q, std::size_t i, L v) {
   using T = lane_value_t<L>;
+  if (!(sink.quantities >> static_cast<unsigned>(q) & 1u)) return;
   alignas(64) T tmp[lane_width<L>];
   store(v, tmp);
   for (std::size_t j = 0; j < lane_width<L>; ++j) {

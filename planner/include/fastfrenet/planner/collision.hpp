@@ -12,7 +12,9 @@
 #include <span>
 #include <vector>
 
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/planner/geometry.hpp"
+#include "fastfrenet/planner/prediction.hpp"
 #include "fastfrenet/planner/scenario.hpp"
 
 namespace fastfrenet::planner {
@@ -38,6 +40,10 @@ class CollisionChecker {
   static CollisionChecker from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
                                         std::span<const ElementId> skip = {});
 
+  /// The predicted obstacles as boxes (length x width) at their predicted positions and orientations; steps
+  /// without a prediction are absent. Every prediction must have `steps` entries.
+  static CollisionChecker from_predictions(const std::vector<PredictedObstacle>& obstacles, std::size_t steps);
+
   /// Adds an obstacle given per step as convex pieces (an empty step: absent). `per_step.size()` must equal steps().
   /// Call finalize() after the last one.
   void add_obstacle(ElementId id, const std::vector<std::vector<RoundedConvex>>& per_step);
@@ -51,6 +57,10 @@ class CollisionChecker {
   /// The first interval in which the ego's sweep meets an obstacle's sweep, or nullopt. The pose sequence must
   /// have steps() points and finite values; the checker must be finalized (else InvalidInput). Thread-safe.
   std::optional<Hit> first_collision(const PoseSequence& ego) const;
+
+  /// Disks for kernels::screen_collisions: per interval the swept pieces' bounding circles, per step a disk inside
+  /// each piece (centroid and its distance to the nearest edge, plus the piece's radius). Needs finalize().
+  const kernels::CollisionScreenDisks& screen_disks() const;
 
   std::size_t steps() const noexcept { return steps_; }
   std::size_t intervals() const noexcept { return intervals_; }
@@ -68,6 +78,13 @@ class CollisionChecker {
   std::vector<RoundedConvex> pieces_;
   std::vector<double> cx_, cy_, r_;   ///< bounding circles, structure-of-arrays for the broadphase loop
   std::vector<std::uint32_t> owner_;
+  struct Disk {
+    Point2 centre;
+    double radius;
+  };
+  std::vector<std::vector<Disk>> inner_staged_;  ///< per step, disks inside each piece
+  static void append_inner_disks(const RoundedConvex& piece, std::vector<Disk>& out);
+  kernels::CollisionScreenDisks disks_;
 };
 
 }  // namespace fastfrenet::planner

@@ -8,6 +8,7 @@
 
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/planner/prediction.hpp"
 #include "fastfrenet/planner/reference_path.hpp"
 #include "fastfrenet/planner/sampling.hpp"
 #include "fastfrenet/planner/vehicle.hpp"
@@ -31,9 +32,15 @@ ReferenceWorkload reference_workload();
 
 /// The obstacle variant of BENCHMARK.md: obstacle k starts at s0 + 15 + 10 k with lateral offset 0, +3.5, -3.5
 /// (repeating for k >= 3), drives along the road at 6 + k m/s, and is predicted at every point i of the time grid
-/// with cov_xx = sigma^2, cov_yy = sigma^2 / 2, cov_xy = 0, sigma = 0.3 + 0.05 i. Positions past the road's end
-/// continue straight along its end heading. Returned prepared. Shape 4.5 x 1.8 m: kReferenceObstacleLength/Width.
+/// with cov_xx = sigma^2, cov_yy = sigma^2 / 2, cov_xy = 0, sigma = 0.3 + 0.05 i; shape 4.5 x 1.8 m, a car.
+/// Positions past the road's end continue straight along its end heading.
+std::vector<PredictedObstacle> reference_predictions(const ReferenceWorkload& w, std::size_t count);
+/// The same as the kernels' prepared table.
 kernels::ObstacleSteps reference_obstacles(const ReferenceWorkload& w, std::size_t count);
 inline constexpr double kReferenceObstacleLength = 4.5, kReferenceObstacleWidth = 1.8;
+
+/// A road for the reference workload's funnel: three 3.5 m lanes centred on the reference path (d in [-5.25,
+/// 5.25]), as lanelets every 2 m along it.
+Scenario reference_road(const ReferenceWorkload& w);
 
 }  // namespace fastfrenet::planner
