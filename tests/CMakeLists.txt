@@ -11,6 +11,7 @@ add_executable(fastfrenet_tests
   planner/collision_test.cpp
   planner/commonroad_reader_test.cpp
   planner/curvilinear_frame_test.cpp
+  planner/funnel_test.cpp
   planner/goal_test.cpp
   planner/reference_path_test.cpp
   planner/road_boundary_test.cpp
