@@ -176,7 +176,8 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
   const ff::kernels::ObstacleSteps obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
   const auto checker = ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points);
   const auto road = ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(w));
-  const ff::planner::FunnelWorld world{&checker, &road, &obstacles, &predictions};
+  std::vector<ff::kernels::ScreenVerdict> verdicts;  // the collision screen runs inside the obstacle stage
+  const ff::planner::FunnelWorld world{&checker, &road, &obstacles, &predictions, &verdicts};
   ff::planner::FunnelSettings funnel_settings;
   funnel_settings.ego_half_length = 0.5 * w.vehicle.length, funnel_settings.ego_half_width = 0.5 * w.vehicle.width;
   ff::planner::FunnelResult funnel;
@@ -187,7 +188,8 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
                                                             .ego_half_width = 0.5 * w.vehicle.width};
   auto obstacle_stage = [&] {
     if (o.obstacles > 0)
-      ff::kernels::evaluate_obstacle_costs(batch, path, w.evaluation, obstacles, obstacle_settings, backend, &executor);
+      ff::kernels::evaluate_obstacle_costs(batch, path, w.evaluation, obstacles, obstacle_settings, backend, &executor,
+                                           &checker.screen_disks(), &verdicts);
   };
   reset_peak_rss();
   // Warm-up: at least 5 cycles and 100 ms, so that fresh memory (page faults) and clocks settle first.

@@ -27,6 +27,26 @@ void require(bool ok, const std::string& message) {
 /// Smallest covariance eigenvalue accepted (m^2): a 0.1 mm standard deviation; below it the inverse is meaningless.
 constexpr double kMinVariance = 1e-8;
 
+ScreenPointers screen_pointers(const soa::TrajectoryBatch& batch, const EvaluationSettings& settings,
+                               const CollisionScreenDisks& disks, double half_length, double half_width,
+                               std::vector<ScreenVerdict>& verdict) {
+  const std::size_t steps = settings.grid.points, intervals = steps > 1 ? steps - 1 : 1;
+  require(disks.inner_begin.size() == steps + 1 && disks.outer_begin.size() == intervals + 1,
+          "collision screen: the disks do not match the time grid (" + std::to_string(steps) + " points)");
+  require(std::isfinite(half_length) && half_length > 0.0 && std::isfinite(half_width) && half_width > 0.0,
+          "collision screen: ego half length and width must be finite and > 0");
+  verdict.assign(batch.slot_size(), ScreenVerdict::unknown);
+  ScreenPointers sp{};
+  sp.outer_begin = disks.outer_begin.data(), sp.inner_begin = disks.inner_begin.data();
+  sp.outer_x = disks.outer_x.data(), sp.outer_y = disks.outer_y.data(), sp.outer_r = disks.outer_r.data();
+  sp.inner_x = disks.inner_x.data(), sp.inner_y = disks.inner_y.data(), sp.inner_r = disks.inner_r.data();
+  sp.intervals = intervals, sp.steps = steps;
+  // The screen's disks assume the box is longer than wide: swap the names for a wide box (same disks).
+  sp.half_length = std::max(half_length, half_width), sp.half_width = std::min(half_length, half_width);
+  sp.verdict = reinterpret_cast<std::uint8_t*>(verdict.data());
+  return sp;
+}
+
 }  // namespace
 
 void ObstacleSteps::resize(std::size_t obstacle_count, std::size_t step_count) {
@@ -80,7 +100,8 @@ void ObstacleSteps::prepare() {
 
 void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
                              const EvaluationSettings& settings, const ObstacleSteps& obstacles,
-                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor) {
+                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
+                             const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
   validate(path, settings);
   require(batch.group_size() > 0, "obstacle stage: the trajectory batch is empty (zero samples)");
   require(batch.feasible.size() == batch.slot_size() && batch.total_cost.size() == batch.slot_size(),
@@ -95,8 +116,11 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   require(std::isfinite(cs.min_distance) && cs.min_distance > 0.0 && std::isfinite(cs.min_mahalanobis) &&
               cs.min_mahalanobis > 0.0,
           "obstacle stage: min_distance and min_mahalanobis must be finite and > 0");
+  require((screen == nullptr) == (verdict == nullptr), "obstacle stage: a screen needs a verdict vector and back");
   batch.enable_obstacle_terms();
-  if (obstacles.obstacles == 0) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
+  ScreenPointers sp{};
+  if (screen != nullptr) sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
+  if (obstacles.obstacles == 0 && screen == nullptr) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
 
   const BatchPointers bp = batch_pointers(batch);
   ObstaclePointers op{};
@@ -112,7 +136,8 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   op.weights[0] = settings.weights[CostTerm::collision_probability];
   op.weights[1] = settings.weights[CostTerm::distance_to_obstacles];
   op.weights[2] = settings.weights[CostTerm::mahalanobis];
-  op.skip_infeasible = cs.skip_infeasible;
+  op.skip_infeasible = cs.skip_infeasible || screen != nullptr;  // the screen judges feasible vectors only
+  op.screen = screen != nullptr ? &sp : nullptr;
   const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
   const std::size_t groups = batch.group_size();
   if (executor != nullptr && executor->threads() > 1) {
@@ -130,21 +155,8 @@ void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& pat
   validate(path, settings);
   require(batch.group_size() > 0 && batch.feasible.size() == batch.slot_size(),
           "collision screen: run evaluate() on a non-empty batch first");
-  const std::size_t steps = settings.grid.points, intervals = steps > 1 ? steps - 1 : 1;
-  require(disks.inner_begin.size() == steps + 1 && disks.outer_begin.size() == intervals + 1,
-          "collision screen: the disks do not match the time grid (" + std::to_string(steps) + " points)");
-  require(std::isfinite(half_length) && half_length > 0.0 && std::isfinite(half_width) && half_width > 0.0,
-          "collision screen: ego half length and width must be finite and > 0");
-  verdict.resize(batch.slot_size());
+  const ScreenPointers sp = screen_pointers(batch, settings, disks, half_length, half_width, verdict);
   const BatchPointers bp = batch_pointers(batch);
-  ScreenPointers sp{};
-  sp.outer_begin = disks.outer_begin.data(), sp.inner_begin = disks.inner_begin.data();
-  sp.outer_x = disks.outer_x.data(), sp.outer_y = disks.outer_y.data(), sp.outer_r = disks.outer_r.data();
-  sp.inner_x = disks.inner_x.data(), sp.inner_y = disks.inner_y.data(), sp.inner_r = disks.inner_r.data();
-  sp.intervals = intervals, sp.steps = steps;
-  // The screen's disks assume the box is longer than wide: swap the names for a wide box (same disks).
-  sp.half_length = std::max(half_length, half_width), sp.half_width = std::min(half_length, half_width);
-  sp.verdict = reinterpret_cast<std::uint8_t*>(verdict.data());
   const detail::ScreenKernel kernel = detail::kernel_set(backend).screen;
   const std::size_t groups = batch.group_size();
   if (executor != nullptr && executor->threads() > 1) {

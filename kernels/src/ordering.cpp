@@ -157,8 +157,10 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
       order[j] = static_cast<std::uint32_t>(src[j]);
       ++j;
     }
-    if (j - i > 1)
-      std::sort(order.begin() + static_cast<std::ptrdiff_t>(i), order.begin() + static_cast<std::ptrdiff_t>(j), less);
+    // Runs are usually short, but one key can be shared by many (every trajectory the collision screen proved
+    // colliding has cost +inf): a run already in order, as the stable radix passes leave equal costs, is kept.
+    const auto first = order.begin() + static_cast<std::ptrdiff_t>(i), last = order.begin() + static_cast<std::ptrdiff_t>(j);
+    if (j - i > 1 && !std::is_sorted(first, last, less)) std::sort(first, last, less);
     i = j;
   }
 }

@@ -114,13 +114,16 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
 
   // 1. The screen, then lazy checks in cost order: candidates the screen finds colliding are rejected at once, the
   // others are checked a chunk at a time (cleared ones skip the exact collision check).
-  std::vector<kernels::ScreenVerdict> verdict;
-  if (world.collisions && !feasible.empty()) {
+  std::vector<kernels::ScreenVerdict> own_verdict;
+  if (world.verdicts && world.verdicts->size() != batch.slot_size())
+    throw InvalidInput("funnel: the screen verdicts do not match the batch");
+  if (world.collisions && !world.verdicts && !feasible.empty()) {
     const auto t0 = Clock::now();
     kernels::screen_collisions(batch, path, settings, world.collisions->screen_disks(), o.ego_half_length,
-                               o.ego_half_width, backend, verdict);
+                               o.ego_half_width, backend, own_verdict);
     r.stats.screen_ms = ms_since(t0);
   }
+  const std::vector<kernels::ScreenVerdict>& verdict = world.verdicts ? *world.verdicts : own_verdict;
   auto screened_hit = [&](std::uint32_t s) { return !verdict.empty() && verdict[s] == kernels::ScreenVerdict::hit; };
   std::size_t accounted = 0;  // feasible[0, accounted) are counted in the statistics
   auto account_hits_until = [&](std::size_t position) {

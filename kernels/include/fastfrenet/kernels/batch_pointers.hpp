@@ -38,16 +38,6 @@ struct PointSink {
 
 BatchPointers batch_pointers(soa::TrajectoryBatch& batch);
 
-/// Plain pointers of a prepared ObstacleSteps and the obstacle stage's settings (what the per-ISA code sees).
-struct ObstaclePointers {
-  std::size_t obstacles, steps;
-  const double *x, *y, *cov_xx, *cov_xy, *cov_yy, *inv_xx, *inv_xy, *inv_yy, *reach;
-  const std::uint8_t* present;
-  double half_length, half_width, min_distance, min_mahalanobis;
-  double weights[3];  ///< collision_probability, distance_to_obstacles, mahalanobis
-  bool skip_infeasible;
-};
-
 /// Plain pointers of CollisionScreenDisks and the ego's radii (what the per-ISA screen sees).
 struct ScreenPointers {
   const std::uint32_t *outer_begin, *inner_begin;
@@ -56,6 +46,18 @@ struct ScreenPointers {
   double half_length, half_width;  ///< the ego box (half_length >= half_width)
   std::uint8_t* verdict;
 };
+
+/// Plain pointers of a prepared ObstacleSteps and the obstacle stage's settings (what the per-ISA code sees).
+struct ObstaclePointers {
+  std::size_t obstacles, steps;
+  const double *x, *y, *cov_xx, *cov_xy, *cov_yy, *inv_xx, *inv_xy, *inv_yy, *reach;
+  const std::uint8_t* present;
+  double half_length, half_width, min_distance, min_mahalanobis;
+  double weights[3];  ///< collision_probability, distance_to_obstacles, mahalanobis
+  bool skip_infeasible;
+  const ScreenPointers* screen;  ///< the collision screen in the same pass, or null
+};
+
 
 /// Signature of one instantiation of the fused kernel over groups [g0, g1).
 using GroupKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,

@@ -48,20 +48,6 @@ struct ObstacleCostSettings {
   bool skip_infeasible = true;
 };
 
-/// Adds the obstacle cost terms (soa::CostTerm::collision_probability, distance_to_obstacles, mahalanobis) of
-/// every trajectory of `batch`, after evaluate() ran on it:
-///   collision_probability = sum_o int_0^T P(obstacle o's position inside the ego rectangle at t) dt
-///   distance_to_obstacles = sum_o int_0^T 1 / max(|p(t) - mu_o(t)|, min_distance)^2 dt
-///   mahalanobis           = sum_o int_0^T (1 - t/T) / max(d_M(p(t), mu_o(t), cov_o(t)), min_mahalanobis) dt
-/// (trapezoid rule on the time grid, steps where the obstacle is absent contribute nothing), writes them into the
-/// batch's obstacle-term columns (sized here) and adds weight x term to total_cost. Call it once per evaluate().
-/// The same lane-generic code runs for every backend (kernels/obstacle_stage.hpp). Throws InvalidInput when the
-/// obstacles are not prepared or their step count differs from the time grid's.
-void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
-                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
-                             const ObstacleCostSettings& cost_settings, Backend backend,
-                             const Executor* executor = nullptr);
-
 /// Conservative disks of a collision check, for the screen below. Per interval [t_i, t_{i+1}] (CSR: entries
 /// [outer_begin[i], outer_begin[i + 1])) disks that contain everything the obstacles sweep in it; per step i
 /// (inner_begin) disks that lie inside an obstacle's occupancy at t_i.
@@ -76,6 +62,26 @@ enum class ScreenVerdict : std::uint8_t {
   hit = 1,      ///< at some step the ego's inner disk (radius: half width) meets an obstacle's inner disk: it collides
   unknown = 2,  ///< neither: the exact check decides
 };
+
+/// Adds the obstacle cost terms (soa::CostTerm::collision_probability, distance_to_obstacles, mahalanobis) of
+/// every trajectory of `batch`, after evaluate() ran on it:
+///   collision_probability = sum_o int_0^T P(obstacle o's position inside the ego rectangle at t) dt
+///   distance_to_obstacles = sum_o int_0^T 1 / max(|p(t) - mu_o(t)|, min_distance)^2 dt
+///   mahalanobis           = sum_o int_0^T (1 - t/T) / max(d_M(p(t), mu_o(t), cov_o(t)), min_mahalanobis) dt
+/// (trapezoid rule on the time grid, steps where the obstacle is absent contribute nothing), writes them into the
+/// batch's obstacle-term columns (sized here) and adds weight x term to total_cost. Call it once per evaluate().
+/// The same lane-generic code runs for every backend (kernels/obstacle_stage.hpp). Throws InvalidInput when the
+/// obstacles are not prepared or their step count differs from the time grid's.
+///
+/// With `screen` (the collision check's disks) the collision screen runs in the same pass and writes `verdict`
+/// (as screen_collisions): trajectories it proves colliding get total_cost = +inf, so the ordering puts them after
+/// every other feasible candidate (the funnel would reject them anyway), and once every lane of a vector is proven
+/// colliding its terms are no longer integrated (they read +inf). Pass the verdicts to the funnel (FunnelWorld).
+void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                             const ObstacleCostSettings& cost_settings, Backend backend,
+                             const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
+                             std::vector<ScreenVerdict>* verdict = nullptr);
 
 /// Screens every trajectory of an evaluated batch against the disks, without storing per-point states: the ego
 /// box holds three inner disks (radius half_width, along its heading) and lies in three outer disks (radius

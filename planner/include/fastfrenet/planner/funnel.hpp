@@ -76,6 +76,9 @@ struct FunnelWorld {
   const RoadBoundary* road = nullptr;
   const kernels::ObstacleSteps* predictions = nullptr;          ///< prepared, on the planner's time grid
   const std::vector<PredictedObstacle>* obstacles = nullptr;   ///< the same obstacles: mass, vulnerability
+  /// Collision-screen verdicts from evaluate_obstacle_costs (with the checker's disks); without them the funnel
+  /// runs the screen itself.
+  const std::vector<kernels::ScreenVerdict>* verdicts = nullptr;
 };
 
 /// Runs the funnel over `order` (order_trajectories of the evaluated batch, obstacle terms included). First the
