@@ -220,24 +220,31 @@ void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t>
   validate(path, settings);
   validate_groups(batch, path, settings);
   const GroupKernel kernel = pick_kernel(backend);
-  std::vector<std::int32_t> row_of_slot(batch.slot_size(), -1);
+  // Requested slots sorted with their rows: memory in proportion to the request, not to the batch.
+  std::vector<std::pair<std::uint32_t, std::int32_t>> requested(slots.size());
   std::vector<std::uint32_t> groups;
   out.resize(slots.size(), settings.grid.points);
   for (std::size_t k = 0; k < slots.size(); ++k) {
     const std::uint32_t s = slots[k];
     require(s < batch.slot_size() && !batch.is_padding(s),
             [&] { return "evaluate_states: slot " + std::to_string(s) + " is not a trajectory of this batch"; });
-    require(row_of_slot[s] < 0, [&] { return "evaluate_states: slot " + std::to_string(s) + " requested twice"; });
-    row_of_slot[s] = static_cast<std::int32_t>(k);
+    requested[k] = {s, static_cast<std::int32_t>(k)};
     out.set_slot(k, s);
     groups.push_back(batch.slot_group[s]);
   }
+  std::sort(requested.begin(), requested.end());
+  for (std::size_t k = 1; k < requested.size(); ++k)
+    require(requested[k].first != requested[k - 1].first,
+            [&] { return "evaluate_states: slot " + std::to_string(requested[k].first) + " requested twice"; });
+  std::vector<std::uint32_t> sorted_slots(requested.size());
+  std::vector<std::int32_t> rows(requested.size());
+  for (std::size_t k = 0; k < requested.size(); ++k) sorted_slots[k] = requested[k].first, rows[k] = requested[k].second;
   std::sort(groups.begin(), groups.end());
   groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
   const BatchPointers bp = batch_pointers(batch);
   std::uint32_t quantities = only.empty() ? ~0u : 0u;
   for (soa::PointQuantity q : only) quantities |= 1u << static_cast<unsigned>(q);
-  const PointSink sink{&out, row_of_slot.data(), quantities};
+  const PointSink sink{&out, sorted_slots.data(), rows.data(), sorted_slots.size(), quantities};
   for (std::uint32_t g : groups) kernel(bp, path, settings, &sink, g, g + 1);
 }
 

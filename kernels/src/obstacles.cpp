@@ -136,6 +136,7 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   op.weights[0] = settings.weights[CostTerm::collision_probability];
   op.weights[1] = settings.weights[CostTerm::distance_to_obstacles];
   op.weights[2] = settings.weights[CostTerm::mahalanobis];
+  for (int t = 0; t < 3; ++t) op.terms[t] = cs.all_terms || op.weights[t] > 0.0;
   op.skip_infeasible = cs.skip_infeasible || screen != nullptr;  // the screen judges feasible vectors only
   op.screen = screen != nullptr ? &sp : nullptr;
   const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;

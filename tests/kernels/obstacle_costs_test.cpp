@@ -123,7 +123,7 @@ TEST(ObstacleStage, EqualsDirectSumsOverThePointStatesOnEveryBackend) {
   w.evaluation.weights[ff::soa::CostTerm::distance_to_obstacles] = 0.3;
   w.evaluation.weights[ff::soa::CostTerm::mahalanobis] = 0.1;
   const auto obstacles = ff::planner::reference_obstacles(w, 3);
-  const ff::kernels::ObstacleCostSettings cs;
+  const ff::kernels::ObstacleCostSettings cs;  // every weight is > 0 here, so every term is integrated
   const auto grid = ff::planner::reference_grid(2, w.state, w.sampling);
   ff::soa::TrajectoryBatch ref;
   ff::planner::fill_batch(grid, w.state, w.sampling, ref);

@@ -32,8 +32,20 @@ struct BatchPointers {
 /// Where evaluate_states puts per-point states: row_of_slot[slot] >= 0 selects the PointStates row.
 struct PointSink {
   soa::PointStates* states;
-  const std::int32_t* row_of_slot;
+  const std::uint32_t* slots;  ///< the requested slots, ascending
+  const std::int32_t* rows;    ///< rows[k]: the PointStates row of slots[k]
+  std::size_t count;
   std::uint32_t quantities = ~0u;  ///< bit q set: keep soa::PointQuantity q
+  /// The row of `slot`, or -1 when it was not requested (binary search: once per vector of lanes).
+  std::int32_t row(std::size_t slot) const noexcept {
+    std::size_t lo = 0, hi = count;
+    while (lo < hi) {
+      const std::size_t mid = (lo + hi) / 2;
+      if (slots[mid] < slot) lo = mid + 1;
+      else hi = mid;
+    }
+    return lo < count && slots[lo] == slot ? rows[lo] : -1;
+  }
 };
 
 BatchPointers batch_pointers(soa::TrajectoryBatch& batch);
@@ -54,6 +66,7 @@ struct ObstaclePointers {
   const std::uint8_t* present;
   double half_length, half_width, min_distance, min_mahalanobis;
   double weights[3];  ///< collision_probability, distance_to_obstacles, mahalanobis
+  bool terms[3];      ///< which of them to integrate (the others stay 0)
   bool skip_infeasible;
   const ScreenPointers* screen;  ///< the collision screen in the same pass, or null
 };

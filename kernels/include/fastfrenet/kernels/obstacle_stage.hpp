@@ -144,9 +144,10 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
       const std::size_t k = o * ob.steps + i;
       if (!ob.present[k]) continue;
       const ObstaclePoint<T>& op = points[k];
-      prob = fmadd(wl, collision_probability(p.x, p.y, p.c, p.s, hl, hw, op), prob);
-      dist = fmadd(wl, inverse_squared_distance(p.x, p.y, op, min_dist), dist);
-      maha = fmadd(broadcast<L>(static_cast<T>(w * fade)), inverse_mahalanobis(p.x, p.y, op, min_maha), maha);
+      if (ob.terms[0]) prob = fmadd(wl, collision_probability(p.x, p.y, p.c, p.s, hl, hw, op), prob);
+      if (ob.terms[1]) dist = fmadd(wl, inverse_squared_distance(p.x, p.y, op, min_dist), dist);
+      if (ob.terms[2])
+        maha = fmadd(broadcast<L>(static_cast<T>(w * fade)), inverse_mahalanobis(p.x, p.y, op, min_maha), maha);
     }
   };
   visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, point);

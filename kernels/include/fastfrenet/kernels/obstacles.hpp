@@ -46,6 +46,9 @@ struct ObstacleCostSettings {
   /// Skip the obstacle terms of vectors of trajectories that are all infeasible (their order is decided by
   /// feasibility; the peer computes every cost of every trajectory).
   bool skip_infeasible = true;
+  /// Also integrate the terms whose weight is 0 (for inspection; they do not change any cost). Off by default:
+  /// a zero-weight term's column reads 0.
+  bool all_terms = false;
 };
 
 /// Conservative disks of a collision check, for the screen below. Per interval [t_i, t_{i+1}] (CSR: entries

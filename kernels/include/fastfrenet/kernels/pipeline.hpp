@@ -154,13 +154,13 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
 
 /// Writes the lanes of `v` that the sink wants into PointStates.
 template <class L>
-inline void sink_lanes(const PointSink& sink, std::size_t base, soa::PointQuantity q, std::size_t i, L v) {
+inline void sink_lanes(const PointSink& sink, const std::int32_t* rows, soa::PointQuantity q, std::size_t i, L v) {
   using T = lane_value_t<L>;
   if (!(sink.quantities >> static_cast<unsigned>(q) & 1u)) return;
   alignas(64) T tmp[lane_width<L>];
   store(v, tmp);
   for (std::size_t j = 0; j < lane_width<L>; ++j) {
-    const std::int32_t row = sink.row_of_slot[base + j];
+    const std::int32_t row = rows[j];
     if (row >= 0) sink.states->value(q, static_cast<std::size_t>(row), i) = static_cast<double>(tmp[j]);
   }
 }
@@ -169,33 +169,33 @@ template <class L>
 inline bool sink_wants(const PointSink* sink, std::size_t base) {
   if (sink == nullptr) return false;
   for (std::size_t j = 0; j < lane_width<L>; ++j)
-    if (sink->row_of_slot[base + j] >= 0) return true;
+    if (sink->row(base + j) >= 0) return true;
   return false;
 }
 
 /// Keeps every per-point quantity of one vector of lanes at point i (the slow path of evaluate_states).
 template <class L>
-inline void sink_point(const PointSink& sink, std::size_t base, const GroupTable<lane_value_t<L>>& tab,
+inline void sink_point(const PointSink& sink, const std::int32_t* rows, const GroupTable<lane_value_t<L>>& tab,
                        std::size_t i, double dt, L d, L d_s, L d_t, L d_tt, const CartesianMotion<L>& m,
                        L prev_kappa) {
   using T = lane_value_t<L>;
   using Q = soa::PointQuantity;
   const L sin_r = broadcast<L>(static_cast<T>(tab.sin_r[i])), cos_r = broadcast<L>(static_cast<T>(tab.cos_r[i]));
-  sink_lanes(sink, base, Q::s, i, broadcast<L>(static_cast<T>(tab.s[i])));
-  sink_lanes(sink, base, Q::s_dot, i, broadcast<L>(tab.s_dot[i]));
-  sink_lanes(sink, base, Q::s_ddot, i, broadcast<L>(tab.s_ddot[i]));
-  sink_lanes(sink, base, Q::d, i, d);
-  sink_lanes(sink, base, Q::d_dot, i, d_t);
-  sink_lanes(sink, base, Q::d_ddot, i, d_tt);
-  sink_lanes(sink, base, Q::x, i, fmadd(-d, sin_r, broadcast<L>(static_cast<T>(tab.x_r[i]))));
-  sink_lanes(sink, base, Q::y, i, fmadd(d, cos_r, broadcast<L>(static_cast<T>(tab.y_r[i]))));
-  sink_lanes(sink, base, Q::heading, i, atan2(d_s, m.one_krd) + broadcast<L>(static_cast<T>(tab.theta_r[i])));
-  sink_lanes(sink, base, Q::curvature, i, m.kappa);
+  sink_lanes(sink, rows, Q::s, i, broadcast<L>(static_cast<T>(tab.s[i])));
+  sink_lanes(sink, rows, Q::s_dot, i, broadcast<L>(tab.s_dot[i]));
+  sink_lanes(sink, rows, Q::s_ddot, i, broadcast<L>(tab.s_ddot[i]));
+  sink_lanes(sink, rows, Q::d, i, d);
+  sink_lanes(sink, rows, Q::d_dot, i, d_t);
+  sink_lanes(sink, rows, Q::d_ddot, i, d_tt);
+  sink_lanes(sink, rows, Q::x, i, fmadd(-d, sin_r, broadcast<L>(static_cast<T>(tab.x_r[i]))));
+  sink_lanes(sink, rows, Q::y, i, fmadd(d, cos_r, broadcast<L>(static_cast<T>(tab.y_r[i]))));
+  sink_lanes(sink, rows, Q::heading, i, atan2(d_s, m.one_krd) + broadcast<L>(static_cast<T>(tab.theta_r[i])));
+  sink_lanes(sink, rows, Q::curvature, i, m.kappa);
   // Curvature rate: backward difference (point 0 gets point 1's value after the loop).
-  sink_lanes(sink, base, Q::curvature_rate, i, (m.kappa - prev_kappa) * broadcast<L>(static_cast<T>(1.0 / dt)));
-  sink_lanes(sink, base, Q::velocity, i, m.v);
-  sink_lanes(sink, base, Q::acceleration, i, m.a);
-  sink_lanes(sink, base, Q::yaw_rate, i, m.v * m.kappa);
+  sink_lanes(sink, rows, Q::curvature_rate, i, (m.kappa - prev_kappa) * broadcast<L>(static_cast<T>(1.0 / dt)));
+  sink_lanes(sink, rows, Q::velocity, i, m.v);
+  sink_lanes(sink, rows, Q::acceleration, i, m.a);
+  sink_lanes(sink, rows, Q::yaw_rate, i, m.v * m.kappa);
 }
 
 /// Calls point(i, d, du, duu, parallel) for the points 0..n-1 of one vector of lanes: the lateral polynomial
@@ -248,6 +248,9 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   L validity = broadcast<L>(static_cast<T>(shape.path_bad));
   if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
     validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat_initial[0]))) > zero, zero, validity);
+  std::int32_t rows[W];  // PointStates row per lane (kKeep only)
+  if constexpr (kKeep)
+    for (std::size_t j = 0; j < W; ++j) rows[j] = sink->row(base + j);
   KinematicChecker<L> checks(st.limits, dt, n);
   CostAccumulator<L> costs(st.weights.desired_velocity);
   L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
@@ -284,7 +287,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
       if (i > 0) costs.add_lateral_jerk(d_tt - prev_d_tt);
       prev_d_tt = d_tt;
     }
-    if constexpr (kKeep) sink_point(*sink, base, tab, i, dt, d, d_s, d_t, d_tt, m, i > 0 ? prev_kappa : m.kappa);
+    if constexpr (kKeep) sink_point(*sink, rows, tab, i, dt, d, d_s, d_t, d_tt, m, i > 0 ? prev_kappa : m.kappa);
     prev_kappa = m.kappa;
     prev_a = m.a;
   };
@@ -309,7 +312,7 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
                          // stage may have added to total_cost since)
     if (n > 1) {  // curvature rate at point 0: the forward difference, i.e. point 1's value
       for (std::size_t j = 0; j < W; ++j) {
-        const std::int32_t row = sink->row_of_slot[base + j];
+        const std::int32_t row = rows[j];
         if (row < 0) continue;
         auto& ps = *sink->states;
         const auto r = static_cast<std::size_t>(row);
