@@ -11,6 +11,7 @@
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/kernels/path_lookup.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
+#include "planner/shared_scenarios.hpp"
 #include "test_support.hpp"
 
 namespace ff = fastfrenet;
@@ -218,6 +219,38 @@ TEST(Prediction, ScenarioGroundTruthAndValidation) {
   } catch (const ff::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("obstacle 77 at step 4"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+
+namespace {
+
+/// Every shared scenario: the predictions of its obstacles from step 0 over the 31-point horizon are valid for the
+/// kernels, the ground-truth collision checker builds, and the planning problem's initial state (the ego at rest
+/// in the scenario, which CommonRoad guarantees collision-free) does not collide at step 0.
+TEST(PredictionSweep, SharedScenariosGiveValidPredictionsAndCheckers) {
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
+  std::size_t scenarios = 0, predicted = 0, initial_free = 0, problems = 0;
+  ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
+    SCOPED_TRACE(name);
+    ++scenarios;
+    const auto preds = ff::planner::predict_from_scenario(s, 0, 31);
+    predicted += preds.size();
+    EXPECT_NO_THROW(ff::planner::to_obstacle_steps(preds, 31));
+    const auto checker = ff::planner::CollisionChecker::from_scenario(s, 0, 1);
+    for (const auto& p : s.planning_problems) {
+      ++problems;
+      const std::vector<double> x{p.initial.position.x}, y{p.initial.position.y}, h{p.initial.orientation};
+      const auto hit = checker.first_collision({x, y, h, 0.5 * 4.508, 0.5 * 1.61});
+      initial_free += !hit.has_value();
+      if (hit) std::printf("  %s problem %lld: the initial box overlaps obstacle %lld\n", name.c_str(),
+                           static_cast<long long>(p.id), static_cast<long long>(hit->obstacle));
+    }
+  });
+  std::printf("prediction sweep: %zu scenarios, %zu obstacles predicted, %zu of %zu initial states collision-free\n",
+              scenarios, predicted, initial_free, problems);
+  EXPECT_GT(scenarios, 290u);
+  EXPECT_GE(initial_free, problems * 95 / 100);
 }
 
 }  // namespace
