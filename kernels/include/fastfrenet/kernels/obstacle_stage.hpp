@@ -124,18 +124,19 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
   L prob = zero, dist = zero, maha = zero;
   const double horizon = st.grid.horizon();
   ScreenAccumulator<L> screen(ob.screen != nullptr ? *ob.screen : ScreenPointers{});
-  bool stopped = false;  // every lane certainly collides: the terms are not needed (total_cost = inf)
+  // The screen first (cheap): when every lane certainly collides, the terms are not needed (total_cost = inf).
+  bool stopped = false;
+  if (ob.screen != nullptr) {
+    auto screen_point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
+      if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
+    };
+    visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, screen_point);
+    stopped = screen.all_hit;
+  }
 
   auto point = [&](std::size_t i, L d, L du, L /*duu*/, bool parallel) FASTFRENET_INLINE {
     if (stopped) return;
     const Pose<L> p = pose_at<L>(shape, tab, i, d, du, parallel);
-    if (ob.screen != nullptr) {
-      screen.add(i, p);
-      if (screen.all_hit) {
-        stopped = true;
-        return;
-      }
-    }
     // Trapezoid weight of point i; the Mahalanobis term also fades linearly to 0 at the horizon.
     const double w = (i == 0 || i + 1 == n) ? 0.5 * dt : dt;
     const double fade = 1.0 - static_cast<double>(i) * dt / horizon;
@@ -150,7 +151,7 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
         maha = fmadd(broadcast<L>(static_cast<T>(w * fade)), inverse_mahalanobis(p.x, p.y, op, min_maha), maha);
     }
   };
-  visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, point);
+  if (!stopped) visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, point);
 
   const L inf = broadcast<L>(std::numeric_limits<T>::infinity());
   L terms[3] = {prob, dist, maha};

@@ -123,11 +123,12 @@ FASTFRENET_HD FASTFRENET_INLINE inline L collision_probability(L x, L y, L c, L 
   const L five = broadcast<L>(static_cast<T>(kCullSigmas));
   active = active && (ou * ou < five * five * suu) && (ov * ov < five * five * svv);
   if (!any_lane<L>(active)) return zero;
-  const L inv_svv = broadcast<L>(T(1)) / svv;
-  const L sigma_v = sqrt_lanes(svv), inv_sigma_v = broadcast<L>(T(1)) / sigma_v;
+  // Reciprocal square roots instead of divisions and square roots (rsqrt_full: full precision of the lane type).
+  const L inv_sigma_v = rsqrt_full(svv), sigma_v = svv * inv_sigma_v, inv_svv = inv_sigma_v * inv_sigma_v;
   const L beta = suv * inv_svv;  // dm/dv of the conditional mean m(v) = mu + beta (v - mv)
-  const L s_cond = sqrt_lanes(max(fmadd(-suv, beta, suu), suu * broadcast<L>(T(1e-12))));
-  const L inv_s_sqrt2 = broadcast<L>(static_cast<T>(0.70710678118654752)) / s_cond;
+  const L s2_cond = max(fmadd(-suv, beta, suu), suu * broadcast<L>(T(1e-12)));
+  const L inv_s = rsqrt_full(s2_cond), s_cond = s2_cond * inv_s;
+  const L inv_s_sqrt2 = broadcast<L>(static_cast<T>(0.70710678118654752)) * inv_s;
   const L window = broadcast<L>(static_cast<T>(kWindowSigmas)) * sigma_v;
   const L a = max(-half_width, mv - window), b = min(half_width, mv + window);
   const L half = max((b - a) * broadcast<L>(T(0.5)), zero);
@@ -140,7 +141,10 @@ FASTFRENET_HD FASTFRENET_INLINE inline L collision_probability(L x, L y, L c, L 
   const L root_half = broadcast<L>(static_cast<T>(0.70710678118654752)) * inv_sigma_v;
   const L marginal = broadcast<L>(T(0.5)) * (erf_lanes((b - mv) * root_half) - erf_lanes((a - mv) * root_half));
   L p = select(inner_one, marginal, zero);
-  const auto needs_quadrature = active && !inner_one;
+  // Where u | v lies beyond one end of [-hl, hl] by 5.3 conditional standard deviations over the whole window, the
+  // inner factor is 0 (to 6e-8): nothing to integrate either.
+  const auto inner_zero = (min(m_a, m_b) >= half_length + margin) || (max(m_a, m_b) <= -half_length - margin);
+  const auto needs_quadrature = active && !inner_one && !inner_zero;
   if (any_lane<L>(needs_quadrature)) {
     // Gauss-Legendre with as few nodes as the window allows: what limits it is the window's width in standard
     // deviations of v, R = (b - a) / sigma_v (the inner factor varies no faster). Against a 200-node reference
