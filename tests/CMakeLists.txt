@@ -27,6 +27,16 @@ target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS=
 target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner pugixml::pugixml GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 
+# The narrow phase against FCL's GJK (independent truth for the separating-axis test), when FCL is installed.
+find_package(fcl QUIET)
+if(fcl_FOUND)
+  add_executable(fastfrenet_fcl_tests planner/fcl_crosscheck_test.cpp)
+  target_link_libraries(fastfrenet_fcl_tests PRIVATE fastfrenet::planner fcl GTest::gtest_main fastfrenet_flags)
+  gtest_discover_tests(fastfrenet_fcl_tests DISCOVERY_TIMEOUT 60)
+else()
+  message(STATUS "FCL not found: the FCL cross-check of the collision narrow phase is not built")
+endif()
+
 # find_package(fastfrenet) from a separate project against a fresh install of this build.
 add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}
