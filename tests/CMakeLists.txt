@@ -8,6 +8,7 @@ add_executable(fastfrenet_tests
   kernels/obstacle_costs_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
+  planner/closed_loop_test.cpp
   planner/collision_test.cpp
   planner/commonroad_reader_test.cpp
   planner/curvilinear_frame_test.cpp

@@ -1,0 +1,75 @@
+#pragma once
+/// \file
+/// Closed-loop planning over a CommonRoad scenario (the paper's planning procedure): preprocessing (route, reference
+/// path, curvilinear frame, road boundary), then per time step the cycle: the ego's state into the Frenet frame,
+/// sampling, the fused kernel, predictions and the obstacle stage, ordering, the funnel; the ego follows the chosen
+/// trajectory for one step (perfect tracking), and is judged against the scenario's real obstacles, the road and
+/// the goal with CommonRoad's semantics.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/planner/funnel.hpp"
+#include "fastfrenet/planner/prediction.hpp"
+#include "fastfrenet/planner/sampling.hpp"
+#include "fastfrenet/planner/scenario.hpp"
+#include "fastfrenet/planner/spline_fit.hpp"
+#include "fastfrenet/planner/vehicle.hpp"
+
+namespace fastfrenet::planner {
+
+/// How a run ended (the agent statuses of the paper).
+enum class AgentStatus : std::uint8_t {
+  running,
+  goal_reached,             ///< inside a goal state, within its time interval
+  goal_reached_faster,      ///< inside a goal state's region (velocity, orientation) before its time interval
+  goal_reached_out_of_time, ///< ... after its time interval (before the time limit)
+  missed_target,            ///< left the end of the route without reaching the goal
+  time_limit,               ///< step > int(time_limit_factor x end of the first goal's time interval)
+  collision,                ///< the ego's box meets a real obstacle of the scenario
+  off_road,                 ///< the ego's box crosses the road edge or its centre leaves the road
+  error,                    ///< the planner could not go on; the message names why (no route, no trajectory, ...)
+};
+std::string_view status_name(AgentStatus s) noexcept;
+
+struct PlannerConfig {
+  int level = 2;                          ///< sampling level (2: 800 trajectories, the peer's setting)
+  SamplingSettings sampling;
+  kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
+  VehicleParameters vehicle;
+  FunnelSettings funnel;                  ///< its ego half sizes are set from the vehicle
+  UncertaintyModel uncertainty;
+  SplineFitOptions fit{.tolerance = 0.05};
+  kernels::Backend backend{kernels::Precision::float32, kernels::Isa::scalar};  ///< set to best_isa() by default()
+  double default_speed = 13.89;           ///< m/s where no speed limit applies
+  double time_limit_factor = 1.7;         ///< the peer's time limit
+  /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine.
+  static PlannerConfig defaults();
+};
+
+/// One planning cycle's record.
+struct CycleRecord {
+  int step = 0;
+  FunnelOutcome outcome = FunnelOutcome::no_solution;
+  std::size_t trajectories = 0, feasible = 0, checked = 0;
+  double total_ms = 0.0;   ///< the whole cycle
+  double kernel_ms = 0.0;  ///< sampling + evaluate
+  double obstacles_ms = 0.0, order_ms = 0.0, funnel_ms = 0.0;
+};
+
+struct SimulationResult {
+  AgentStatus status = AgentStatus::running;
+  std::string message;        ///< why it ended (names the step, the obstacle, ...)
+  int final_step = 0;
+  std::vector<State> ego;     ///< the ego's states, one per step from the initial one
+  std::vector<CycleRecord> cycles;
+};
+
+/// Runs the planning problem to its end: goal, collision, leaving the road, the time limit or an error. Throws
+/// InvalidInput only for a bad configuration; everything scenario-side ends the run with a status and a message.
+SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config);
+
+}  // namespace fastfrenet::planner

@@ -1,0 +1,202 @@
+#include "fastfrenet/planner/closed_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/collision.hpp"
+#include "fastfrenet/planner/curvilinear_frame.hpp"
+#include "fastfrenet/planner/goal.hpp"
+#include "fastfrenet/planner/road_boundary.hpp"
+#include "fastfrenet/planner/routing.hpp"
+
+namespace fastfrenet::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+/// Whether `st` is inside some goal state's region, velocity and orientation; `when` says how its time step
+/// relates to that goal's interval (-1 before, 0 inside, +1 after).
+bool goal_region_reached(const PlanningProblem& p, const Scenario& s, const State& st, int& when) {
+  bool found = false;
+  when = 1;
+  for (const GoalState& g : p.goals) {
+    GoalState untimed = g;
+    untimed.time_step.reset();
+    if (!goal_state_reached(untimed, s, st)) continue;
+    found = true;
+    const int w = !g.time_step ? 0 : (st.time_step < g.time_step->lo ? -1 : (st.time_step > g.time_step->hi ? 1 : 0));
+    if (w == 0 || (w < 0 && when != 0)) when = w;
+  }
+  return found;
+}
+
+}  // namespace
+
+std::string_view status_name(AgentStatus s) noexcept {
+  switch (s) {
+    case AgentStatus::running: return "running";
+    case AgentStatus::goal_reached: return "goal_reached";
+    case AgentStatus::goal_reached_faster: return "goal_reached_faster";
+    case AgentStatus::goal_reached_out_of_time: return "goal_reached_out_of_time";
+    case AgentStatus::missed_target: return "missed_target";
+    case AgentStatus::time_limit: return "time_limit";
+    case AgentStatus::collision: return "collision";
+    case AgentStatus::off_road: return "off_road";
+    case AgentStatus::error: return "error";
+  }
+  return "?";
+}
+
+PlannerConfig PlannerConfig::defaults() {
+  PlannerConfig c;
+  c.backend = {kernels::Precision::float32, kernels::best_isa()};
+  c.sampling.a_max = c.vehicle.a_max;
+  c.sampling.v_max = c.vehicle.v_max;
+  c.evaluation.grid.dt = c.sampling.dt;
+  c.evaluation.grid.points = static_cast<std::size_t>(std::lround(c.sampling.horizon / c.sampling.dt)) + 1;
+  c.evaluation.limits = kinematic_limits(c.vehicle);
+  using soa::CostTerm;
+  c.evaluation.weights[CostTerm::lateral_jerk] = 0.2;
+  c.evaluation.weights[CostTerm::longitudinal_jerk] = 0.2;
+  c.evaluation.weights[CostTerm::distance_to_reference] = 5.0;
+  c.evaluation.weights[CostTerm::velocity_offset] = 1.0;
+  c.evaluation.weights[CostTerm::collision_probability] = 0.2;
+  c.funnel.ego_half_length = 0.5 * c.vehicle.length;
+  c.funnel.ego_half_width = 0.5 * c.vehicle.width;
+  return c;
+}
+
+SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& cfg) {
+  const std::size_t points = cfg.evaluation.grid.points;
+  if (cfg.level < 0 || cfg.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
+  if (std::abs(cfg.evaluation.grid.dt - cfg.sampling.dt) > 1e-12 ||
+      points != static_cast<std::size_t>(std::lround(cfg.sampling.horizon / cfg.sampling.dt)) + 1)
+    throw InvalidInput("planner: the evaluation grid must match the sampling (dt, horizon / dt + 1 points)");
+  SimulationResult result;
+  auto stop = [&](AgentStatus status, std::string message) {
+    result.status = status;
+    result.message = std::move(message);
+    return result;
+  };
+  if (std::abs(scenario.dt - cfg.sampling.dt) > 1e-9)
+    return stop(AgentStatus::error, "scenario time step " + std::to_string(scenario.dt) +
+                                        " s differs from the planner's " + std::to_string(cfg.sampling.dt) + " s");
+  // Preprocessing: route, reference path, frame, road.
+  const auto route = plan_route(scenario, problem);
+  if (!route || route->centre_line.size() < 2) return stop(AgentStatus::error, "no route from the initial state to a goal");
+  std::optional<CurvilinearFrame> frame;
+  std::optional<RoadBoundary> road;
+  try {
+    frame.emplace(fit_reference_path(route->centre_line, cfg.fit).path);
+    road.emplace(RoadBoundary::from_scenario(scenario));
+  } catch (const InvalidInput& e) {
+    return stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
+  }
+  double desired = scenario.speed_limit(route->lanelets).value_or(cfg.default_speed);
+  if (!problem.goals.empty() && problem.goals.front().velocity)  // arrive inside the goal's velocity interval
+    desired = std::clamp(desired, problem.goals.front().velocity->lo, problem.goals.front().velocity->hi);
+  desired = std::min(desired, cfg.vehicle.v_max);
+  const int limit = !problem.goals.empty() && problem.goals.front().time_step
+                        ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
+                        : problem.initial.time_step + 1000;
+  // The ego itself may be listed among the obstacles (same initial pose): leave it out of every check.
+  std::vector<ElementId> skip;
+  for (const Obstacle& o : scenario.obstacles)
+    if (o.initial && o.initial->time_step == problem.initial.time_step &&
+        std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5)
+      skip.push_back(o.id);
+
+  kernels::EvaluationSettings settings = cfg.evaluation;
+  settings.weights.desired_velocity = desired;
+  FunnelSettings fs = cfg.funnel;
+  fs.ego_half_length = 0.5 * cfg.vehicle.length, fs.ego_half_width = 0.5 * cfg.vehicle.width;
+  const kernels::ObstacleCostSettings cs{.ego_half_length = fs.ego_half_length, .ego_half_width = fs.ego_half_width};
+  kernels::Executor executor(1);
+  soa::TrajectoryBatch batch;
+  kernels::OrderingWorkspace ws;
+  std::vector<std::uint32_t> order;
+  std::vector<kernels::ScreenVerdict> verdicts;
+
+  CartesianState ego{problem.initial.position.x, problem.initial.position.y, problem.initial.orientation,
+                     std::max(0.0, problem.initial.velocity), problem.initial.acceleration,
+                     problem.initial.velocity > 0.1 ? problem.initial.yaw_rate / problem.initial.velocity : 0.0};
+  std::optional<double> s_hint;
+  for (int k = problem.initial.time_step;; ++k) {
+    State st;
+    st.time_step = k, st.position = {ego.x, ego.y}, st.orientation = ego.heading, st.velocity = ego.velocity;
+    st.acceleration = ego.acceleration;
+    result.ego.push_back(st);
+    result.final_step = k;
+    // Judge the state reached (the initial one included).
+    const std::vector<double> px{ego.x}, py{ego.y}, ph{ego.heading};
+    const PoseSequence pose{px, py, ph, fs.ego_half_length, fs.ego_half_width};
+    if (const auto hit = CollisionChecker::from_scenario(scenario, k, 1, skip).first_collision(pose))
+      return stop(AgentStatus::collision, "step " + std::to_string(k) + ": collision with obstacle " + std::to_string(hit->obstacle));
+    if (road->first_violation(pose)) return stop(AgentStatus::off_road, "step " + std::to_string(k) + ": off the road");
+    int when = 0;
+    if (goal_region_reached(problem, scenario, st, when))
+      return stop(when == 0 ? AgentStatus::goal_reached
+                            : (when < 0 ? AgentStatus::goal_reached_faster : AgentStatus::goal_reached_out_of_time),
+                  "step " + std::to_string(k));
+    if (k > limit) return stop(AgentStatus::time_limit, "step " + std::to_string(k) + " > " + std::to_string(limit));
+
+    // One planning cycle.
+    CycleRecord rec;
+    rec.step = k;
+    const auto t0 = Clock::now();
+    kernels::FrenetState x0;
+    try {
+      x0 = s_hint ? frame->to_frenet(ego, *s_hint) : frame->to_frenet(ego);
+    } catch (const InvalidInput& e) {
+      return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+    }
+    if (x0.s > frame->path_end()) return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route");
+    s_hint = x0.s;
+    FunnelResult fr;
+    try {
+      fill_batch(reference_grid(cfg.level, x0, cfg.sampling), x0, cfg.sampling, batch);
+      settings.limits = kinematic_limits(cfg.vehicle, ego.curvature);
+      kernels::evaluate(batch, frame->view(), settings, cfg.backend, &executor);
+      rec.kernel_ms = ms_since(t0);
+      const auto t1 = Clock::now();
+      const auto predictions = predict_from_scenario(scenario, k, points, cfg.uncertainty);
+      std::vector<PredictedObstacle> others;
+      for (const auto& p : predictions)
+        if (std::find(skip.begin(), skip.end(), p.id) == skip.end()) others.push_back(p);
+      const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
+      const CollisionChecker checker = CollisionChecker::from_scenario(scenario, k, points, skip);
+      kernels::evaluate_obstacle_costs(batch, frame->view(), settings, table, cs, cfg.backend, &executor,
+                                       &checker.screen_disks(), &verdicts);
+      rec.obstacles_ms = ms_since(t1);
+      const auto t2 = Clock::now();
+      kernels::order_trajectories(batch, order, &executor, &ws);
+      rec.order_ms = ms_since(t2);
+      const FunnelWorld world{&checker, &*road, &table, &others, &verdicts};
+      fr = run_funnel(batch, order, frame->view(), settings, cfg.backend, world, fs);
+      rec.funnel_ms = fr.stats.total_ms;
+    } catch (const InvalidInput& e) {
+      return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+    }
+    rec.outcome = fr.outcome;
+    rec.trajectories = batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
+    rec.total_ms = ms_since(t0);
+    result.cycles.push_back(rec);
+    if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0)
+      return stop(AgentStatus::error, "step " + std::to_string(k) + ": no kinematically feasible trajectory");
+    // Perfect tracking: the ego is where the chosen trajectory is one step later.
+    using Q = soa::PointQuantity;
+    ego.x = fr.states.value(Q::x, 0, 1), ego.y = fr.states.value(Q::y, 0, 1);
+    ego.heading = fr.states.value(Q::heading, 0, 1);
+    ego.velocity = std::max(0.0, fr.states.value(Q::velocity, 0, 1));
+    ego.acceleration = fr.states.value(Q::acceleration, 0, 1);
+    ego.curvature = fr.states.value(Q::curvature, 0, 1);
+  }
+}
+
+}  // namespace fastfrenet::planner

@@ -1,0 +1,36 @@
+// Closed-loop planning on scenarios written for the tests: the run ends with the status CommonRoad's semantics give.
+
+#include "fastfrenet/planner/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "planner/scenario_fixture.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+TEST(ClosedLoop, ReachesTheGoalOfTheTestScenario) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  std::printf("status %s (%s) after %zu cycles, final step %d, x = %.2f, v = %.2f\n",
+              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), r.cycles.size(),
+              r.final_step, r.ego.back().position.x, r.ego.back().velocity);
+  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached ||
+              r.status == ff::planner::AgentStatus::goal_reached_faster)
+      << ff::planner::status_name(r.status) << ": " << r.message;
+  ASSERT_EQ(r.ego.size(), r.cycles.size() + 1);
+  // The states are consecutive steps of a drivable motion.
+  for (std::size_t i = 1; i < r.ego.size(); ++i) {
+    EXPECT_EQ(r.ego[i].time_step, r.ego[i - 1].time_step + 1);
+    const double ds = std::hypot(r.ego[i].position.x - r.ego[i - 1].position.x, r.ego[i].position.y - r.ego[i - 1].position.y);
+    EXPECT_NEAR(ds, 0.05 * (r.ego[i].velocity + r.ego[i - 1].velocity), 0.05) << "step " << i;
+  }
+  for (const auto& c : r.cycles) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+}
+
+}  // namespace
