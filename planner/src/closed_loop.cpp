@@ -132,6 +132,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     st.time_step = k, st.position = {ego.x, ego.y}, st.orientation = ego.heading, st.velocity = ego.velocity;
     st.acceleration = ego.acceleration;
     result.ego.push_back(st);
+    result.ego_curvature.push_back(ego.curvature);
     result.final_step = k;
     // Judge the state reached (the initial one included).
     const std::vector<double> px{ego.x}, py{ego.y}, ph{ego.heading};
@@ -139,8 +140,8 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     if (const auto hit = CollisionChecker::from_scenario(scenario, k, 1, skip).first_collision(pose))
       return stop(AgentStatus::collision, "step " + std::to_string(k) + ": collision with obstacle " + std::to_string(hit->obstacle));
     if (road->first_violation(pose)) return stop(AgentStatus::off_road, "step " + std::to_string(k) + ": off the road");
-    int when = 0;
-    if (goal_region_reached(problem, scenario, st, when))
+    int when = 0;  // the initial state is not judged against the goal (T-1 scenarios often start inside it)
+    if (k > problem.initial.time_step && goal_region_reached(problem, scenario, st, when))
       return stop(when == 0 ? AgentStatus::goal_reached
                             : (when < 0 ? AgentStatus::goal_reached_faster : AgentStatus::goal_reached_out_of_time),
                   "step " + std::to_string(k));

@@ -65,6 +65,7 @@ struct SimulationResult {
   std::string message;        ///< why it ended (names the step, the obstacle, ...)
   int final_step = 0;
   std::vector<State> ego;     ///< the ego's states, one per step from the initial one
+  std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
   std::vector<CycleRecord> cycles;
 };
 
