@@ -53,6 +53,11 @@ if(FASTFRENET_BUILD_BENCHMARKS)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_runner_json.cmake)
 endif()
 
+# The closed loop through the command line on the project's own scenario files.
+add_test(NAME cli_evaluate
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-evaluate -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate.cmake)
+
 # Optional cross-check against the public Frenetix core: FASTFRENET_PEER_PYTHON names a Python with
 # `frenetix==0.4.0` installed; without it the test reports itself skipped.
 add_executable(fastfrenet-peer-export peer/export_states.cpp)
