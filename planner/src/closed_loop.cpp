@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include "fastfrenet/kernels/errors.hpp"
@@ -82,6 +83,11 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   auto stop = [&](AgentStatus status, std::string message) {
     result.status = status;
     result.message = std::move(message);
+    if (result.ego.empty()) {  // ended before the first cycle: the initial state is the whole run
+      result.ego.push_back(problem.initial);
+      result.ego_curvature.push_back(0.0);
+      result.final_step = problem.initial.time_step;
+    }
     return result;
   };
   if (std::abs(scenario.dt - cfg.sampling.dt) > 1e-9)
@@ -105,11 +111,13 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   const int limit = !problem.goals.empty() && problem.goals.front().time_step
                         ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
                         : problem.initial.time_step + 1000;
-  // The ego itself may be listed among the obstacles (same initial pose): leave it out of every check.
+  // The ego itself may be listed among the dynamic obstacles (same initial time, position and heading): leave it
+  // out of every check. Static obstacles are never skipped.
   std::vector<ElementId> skip;
   for (const Obstacle& o : scenario.obstacles)
-    if (o.initial && o.initial->time_step == problem.initial.time_step &&
-        std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5)
+    if (o.role == Obstacle::Role::dynamic_obstacle && o.initial && o.initial->time_step == problem.initial.time_step &&
+        std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
+        std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
       skip.push_back(o.id);
 
   kernels::EvaluationSettings settings = cfg.evaluation;

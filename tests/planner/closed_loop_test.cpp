@@ -33,4 +33,33 @@ TEST(ClosedLoop, ReachesTheGoalOfTheTestScenario) {
   for (const auto& c : r.cycles) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
 }
 
+TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  // No route: the goal lanelet does not exist in the network any more.
+  auto unreachable = s.planning_problems.front();
+  unreachable.goals.resize(1);
+  unreachable.goals[0].lanelets = {999};
+  unreachable.goals[0].position.clear();
+  auto r = ff::planner::simulate(s, unreachable, cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::error) << r.message;
+  ASSERT_EQ(r.ego.size(), 1u);
+  EXPECT_EQ(r.ego[0].time_step, unreachable.initial.time_step);
+  // A scenario whose time step differs from the planner's.
+  auto other_dt = s;
+  other_dt.dt = 0.2;
+  r = ff::planner::simulate(other_dt, s.planning_problems.front(), cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::error);
+  EXPECT_NE(r.message.find("time step"), std::string::npos) << r.message;
+  // Starting on an obstacle: collision at the initial step.
+  auto on_car = s.planning_problems.front();
+  on_car.initial.position = {30.0, 5.25};  // the parked car
+  r = ff::planner::simulate(s, on_car, cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::collision) << r.message;
+  // A bad configuration is the caller's error.
+  auto bad = cfg;
+  bad.level = 12;
+  EXPECT_THROW(ff::planner::simulate(s, s.planning_problems.front(), bad), ff::InvalidInput);
+}
+
 }  // namespace

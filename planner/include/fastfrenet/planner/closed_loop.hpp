@@ -64,7 +64,7 @@ struct SimulationResult {
   AgentStatus status = AgentStatus::running;
   std::string message;        ///< why it ended (names the step, the obstacle, ...)
   int final_step = 0;
-  std::vector<State> ego;     ///< the ego's states, one per step from the initial one
+  std::vector<State> ego;     ///< the ego's states, one per step from the initial one (never empty)
   std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
   std::vector<CycleRecord> cycles;
 };
