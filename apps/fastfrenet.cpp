@@ -147,10 +147,13 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   }
   const auto cfg = ff::planner::PlannerConfig::defaults();
   std::vector<std::string> json(tasks.size()), status(tasks.size());
-  std::atomic<std::size_t> done{0};
+  std::atomic<std::size_t> done{0}, next{0};
   const ff::kernels::Executor executor(jobs);
-  executor.for_blocks(tasks.size(), 1, [&](std::size_t b, std::size_t e) {
-    for (std::size_t t = b; t < e; ++t) {
+  // One block per thread, each taking the next task from a shared counter: planning problems differ in length by
+  // orders of magnitude, so static ranges would leave threads idle. Results go to their task's index.
+  const auto workers = static_cast<std::size_t>(executor.threads());
+  executor.for_blocks(workers, 1, [&](std::size_t, std::size_t) {
+    for (std::size_t t; (t = next++) < tasks.size();) {
       const auto s = ff::planner::read_commonroad_file(tasks[t].file);
       const auto& problem = s.planning_problems[tasks[t].problem];
       const auto r = ff::planner::simulate(s, problem, cfg);

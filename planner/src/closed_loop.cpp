@@ -108,6 +108,25 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   if (!problem.goals.empty() && problem.goals.front().velocity)  // arrive inside the goal's velocity interval
     desired = std::clamp(desired, problem.goals.front().velocity->lo, problem.goals.front().velocity->hi);
   desired = std::min(desired, cfg.vehicle.v_max);
+  const double cruise = desired;
+  // Where the first timed goal begins along the route (its shapes' centres or its lanelets' centre lines, projected):
+  // the velocity planner aims to get there in the middle of the goal's time window.
+  std::optional<double> goal_s;
+  std::optional<Interval> goal_time;
+  for (const GoalState& g : problem.goals) {
+    if (!g.time_step) continue;
+    std::vector<Point2> marks;
+    for (const Shape& sh : g.position) marks.push_back(sh.centre());
+    for (ElementId id : g.lanelets)
+      if (const Lanelet* l = scenario.lanelet(id)) marks.insert(marks.end(), l->center.begin(), l->center.end());
+    for (const Point2& m : marks)
+      if (const Projection p = frame->project(m); p.in_range && p.s >= frame->path_begin() && (!goal_s || p.s < *goal_s))
+        goal_s = p.s;
+    if (goal_s) {
+      goal_time = g.time_step;
+      break;
+    }
+  }
   const int limit = !problem.goals.empty() && problem.goals.front().time_step
                         ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
                         : problem.initial.time_step + 1000;
@@ -167,6 +186,11 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     }
     if (x0.s > frame->path_end()) return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route");
     s_hint = x0.s;
+    if (goal_s && goal_time) {  // velocity planner: arrive within the goal's time window, not before
+      const double to_go = *goal_s - x0.s;
+      const double t_mid = (0.5 * (goal_time->lo + goal_time->hi) - k) * scenario.dt;
+      settings.weights.desired_velocity = to_go > 0.0 && t_mid > 0.5 ? std::min(cruise, to_go / t_mid) : cruise;
+    }
     FunnelResult fr;
     try {
       fill_batch(reference_grid(cfg.level, x0, cfg.sampling), x0, cfg.sampling, batch);
