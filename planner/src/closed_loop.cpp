@@ -56,6 +56,7 @@ std::string_view status_name(AgentStatus s) noexcept {
 
 PlannerConfig PlannerConfig::defaults() {
   PlannerConfig c;
+  c.funnel.least_infeasible_fallback = true;  // users of the peer ask for it; the cycle records the outcome
   c.backend = {kernels::Precision::float32, kernels::best_isa()};
   c.sampling.a_max = c.vehicle.a_max;
   c.sampling.v_max = c.vehicle.v_max;
@@ -73,12 +74,22 @@ PlannerConfig PlannerConfig::defaults() {
   return c;
 }
 
-SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& cfg) {
-  const std::size_t points = cfg.evaluation.grid.points;
-  if (cfg.level < 0 || cfg.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
-  if (std::abs(cfg.evaluation.grid.dt - cfg.sampling.dt) > 1e-12 ||
-      points != static_cast<std::size_t>(std::lround(cfg.sampling.horizon / cfg.sampling.dt)) + 1)
+SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& given) {
+  if (given.level < 0 || given.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
+  if (std::abs(given.evaluation.grid.dt - given.sampling.dt) > 1e-12 ||
+      given.evaluation.grid.points != static_cast<std::size_t>(std::lround(given.sampling.horizon / given.sampling.dt)) + 1)
     throw InvalidInput("planner: the evaluation grid must match the sampling (dt, horizon / dt + 1 points)");
+  // The planner's time step follows the scenario's (predictions and judging are per scenario step), the horizon
+  // stays.
+  PlannerConfig cfg = given;
+  if (std::isfinite(scenario.dt) && scenario.dt > 0.0 && std::abs(scenario.dt - cfg.sampling.dt) > 1e-9) {
+    const auto steps = static_cast<std::size_t>(std::lround(cfg.sampling.horizon / scenario.dt)) + 1;
+    if (steps >= 2 && steps <= kernels::kMaxPoints) {
+      cfg.sampling.dt = cfg.evaluation.grid.dt = scenario.dt;
+      cfg.evaluation.grid.points = steps;
+    }
+  }
+  const std::size_t points = cfg.evaluation.grid.points;
   SimulationResult result;
   auto stop = [&](AgentStatus status, std::string message) {
     result.status = status;
@@ -127,9 +138,10 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       break;
     }
   }
-  const int limit = !problem.goals.empty() && problem.goals.front().time_step
-                        ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
-                        : problem.initial.time_step + 1000;
+  const int limit = std::min(!problem.goals.empty() && problem.goals.front().time_step
+                                 ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
+                                 : problem.initial.time_step + cfg.max_steps,
+                             problem.initial.time_step + cfg.max_steps);
   // The ego itself may be listed among the dynamic obstacles (same initial time, position and heading): leave it
   // out of every check. Static obstacles are never skipped.
   std::vector<ElementId> skip;

@@ -45,9 +45,10 @@ TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {
   EXPECT_EQ(r.status, ff::planner::AgentStatus::error) << r.message;
   ASSERT_EQ(r.ego.size(), 1u);
   EXPECT_EQ(r.ego[0].time_step, unreachable.initial.time_step);
-  // A scenario whose time step differs from the planner's.
+  // A scenario time step the grid cannot hold (the planner follows other time steps: 3 s at 0.001 s would need
+  // 3001 points).
   auto other_dt = s;
-  other_dt.dt = 0.2;
+  other_dt.dt = 0.001;
   r = ff::planner::simulate(other_dt, s.planning_problems.front(), cfg);
   EXPECT_EQ(r.status, ff::planner::AgentStatus::error);
   EXPECT_NE(r.message.find("time step"), std::string::npos) << r.message;

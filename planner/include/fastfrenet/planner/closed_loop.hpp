@@ -28,7 +28,7 @@ enum class AgentStatus : std::uint8_t {
   goal_reached_faster,      ///< inside a goal state's region (velocity, orientation) before its time interval
   goal_reached_out_of_time, ///< ... after its time interval (before the time limit)
   missed_target,            ///< left the end of the route without reaching the goal
-  time_limit,               ///< step > int(time_limit_factor x end of the first goal's time interval)
+  time_limit,               ///< step > int(time_limit_factor x end of the first goal's time interval), or max_steps
   collision,                ///< the ego's box meets a real obstacle of the scenario
   off_road,                 ///< the ego's box crosses the road edge or its centre leaves the road
   error,                    ///< the planner could not go on; the message names why (no route, no trajectory, ...)
@@ -46,7 +46,12 @@ struct PlannerConfig {
   kernels::Backend backend{kernels::Precision::float32, kernels::Isa::scalar};  ///< set to best_isa() by default()
   double default_speed = 13.89;           ///< m/s where no speed limit applies
   double time_limit_factor = 1.7;         ///< the peer's time limit
-  /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine.
+  /// A hard cap on the steps of one run (some goals allow 10,000 steps, whose 1.7-fold would be 28 simulated
+  /// minutes); reaching it is time_limit as well.
+  int max_steps = 1500;
+  /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine, and the
+  /// least-infeasible fallback on (the cycle records when it was used). A scenario with another time step gets a
+  /// grid of that step over the same horizon.
   static PlannerConfig defaults();
 };
 
