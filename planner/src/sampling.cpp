@@ -67,7 +67,12 @@ std::vector<double> time_samples(int level, const SamplingSettings& st) {
   if (step > 0.0) {  // numpy.arange(t_min, T + dt, step)
     const double stop = st.horizon + st.dt;
     const auto count = static_cast<long>(std::ceil((stop - st.t_min) / step));
-    for (long k = 0; k < count; ++k) t.push_back(std::round((st.t_min + static_cast<double>(k) * step) * 100.0) / 100.0);
+    for (long k = 0; k < count; ++k) {
+      const double tk = std::round((st.t_min + static_cast<double>(k) * step) * 100.0) / 100.0;
+      // arange may pass T when dt does not divide into the horizon's last step (dt = 0.25: 3.1 > 3): such samples
+      // would end after the horizon, so they are dropped (T itself is always a sample).
+      if (tk <= st.horizon + kernels::kTimeEps) t.push_back(tk);
+    }
   }
   return with_current(std::move(t), st.horizon);
 }

@@ -44,7 +44,8 @@ struct SamplingGrid {
 std::size_t samples_per_level(int level);
 
 /// The sampling grid of the paper / reference workload (../docs/benchmarks.md) at `level` (0..5 or more):
-/// t1 = round(arange(t_min, T + dt, step), 2) with step = int((1/(L+1))/dt) dt, plus T;
+/// t1 = round(arange(t_min, T + dt, step), 2) with step = int((1/(L+1))/dt) dt (values above T dropped: they occur
+/// when dt does not divide the horizon's last step), plus T;
 /// v1 = linspace(max(0.001, v0 - a_max T), min(v0 + a_max/6 T, v_cap, v_max), n_L) plus v0;
 /// d1 = linspace(d_min, d_max, n_L) plus d0 (the "current" values clip the grid to the state). Duplicates merge.
 SamplingGrid reference_grid(int level, const kernels::FrenetState& state, const SamplingSettings& settings);
