@@ -28,6 +28,7 @@ if(TARGET xsimd AND NOT TARGET xtl)
 endif()
 find_package(TBB REQUIRED)
 find_package(pugixml REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 # The shared CommonRoad scenarios (outside the repository) for tests and benchmarks; both skip what needs them when
 # the folder is absent.

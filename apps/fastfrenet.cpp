@@ -22,6 +22,7 @@
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/executor.hpp"
 #include "fastfrenet/planner/closed_loop.hpp"
+#include "fastfrenet/planner/config.hpp"
 #include "fastfrenet/planner/solution.hpp"
 #include "fastfrenet/planner/routing.hpp"
 #include "fastfrenet/planner/scenario.hpp"
@@ -114,7 +115,8 @@ bool reached(ff::planner::AgentStatus s) {
   return s == S::goal_reached || s == S::goal_reached_faster || s == S::goal_reached_out_of_time;
 }
 
-int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string& out_dir) {
+int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string& out_dir,
+             const ff::planner::PlannerConfig& cfg) {
   namespace fs = std::filesystem;
   std::vector<std::string> files;
   for (const auto& in : inputs) {
@@ -145,7 +147,6 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       read_errors[f] = e.what();
     }
   }
-  const auto cfg = ff::planner::PlannerConfig::defaults();
   std::vector<std::string> json(tasks.size()), status(tasks.size());
   std::atomic<std::size_t> done{0}, next{0};
   const ff::kernels::Executor executor(jobs);
@@ -204,9 +205,8 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   return 0;
 }
 
-int plan(const std::string& path) {
+int plan(const std::string& path, const ff::planner::PlannerConfig& cfg) {
   const ff::planner::Scenario s = ff::planner::read_commonroad_file(path);
-  const auto cfg = ff::planner::PlannerConfig::defaults();
   for (const auto& problem : s.planning_problems) {
     const auto r = ff::planner::simulate(s, problem, cfg);
     std::vector<double> cycle_ms;
@@ -229,8 +229,8 @@ int plan(const std::string& path) {
 
 int main(int argc, char** argv) {
   const std::string usage =
-      "usage: fastfrenet info SCENARIO.xml | fastfrenet plan SCENARIO.xml |\n"
-      "       fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR]";
+      "usage: fastfrenet info SCENARIO.xml | fastfrenet plan SCENARIO.xml [--config FILE] |\n"
+      "       fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE]";
   if (argc < 2) {
     std::cerr << usage << "\n";
     return 2;
@@ -244,24 +244,21 @@ int main(int argc, char** argv) {
       }
       return info(argv[2]);
     }
-    if (cmd == "plan") {
-      if (argc != 3) {
-        std::cerr << usage << "\n";
-        return 2;
-      }
-      return plan(argv[2]);
-    }
-    if (cmd == "evaluate") {
+    if (cmd == "plan" || cmd == "evaluate") {
       std::vector<std::string> inputs;
       int jobs = 0;
       std::string out = "evaluation";
+      ff::planner::PlannerConfig cfg = ff::planner::PlannerConfig::defaults();
       for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
-        if ((a == "--jobs" || a == "--out") && i + 1 >= argc) {
+        const bool takes_value = a == "--config" || (cmd == "evaluate" && (a == "--jobs" || a == "--out"));
+        if (takes_value && i + 1 >= argc) {
           std::cerr << "fastfrenet: missing value after " << a << "\n" << usage << "\n";
           return 2;
         }
-        if (a == "--jobs") {
+        if (a == "--config") {
+          cfg = ff::planner::load_planner_config_file(argv[++i]);
+        } else if (cmd == "evaluate" && a == "--jobs") {
           try {
             jobs = std::stoi(argv[++i]);
           } catch (const std::exception&) {
@@ -271,7 +268,7 @@ int main(int argc, char** argv) {
             std::cerr << "fastfrenet: --jobs needs a number >= 0 (0: all cores)\n";
             return 2;
           }
-        } else if (a == "--out") {
+        } else if (cmd == "evaluate" && a == "--out") {
           out = argv[++i];
         } else if (a.rfind("--", 0) == 0) {
           std::cerr << "fastfrenet: unknown option '" << a << "'\n" << usage << "\n";
@@ -280,11 +277,11 @@ int main(int argc, char** argv) {
           inputs.push_back(a);
         }
       }
-      if (inputs.empty()) {
+      if (inputs.empty() || (cmd == "plan" && inputs.size() != 1)) {
         std::cerr << usage << "\n";
         return 2;
       }
-      return evaluate(inputs, jobs, out);
+      return cmd == "plan" ? plan(inputs.front(), cfg) : evaluate(inputs, jobs, out, cfg);
     }
     std::cerr << "fastfrenet: unknown command '" << cmd << "'\n" << usage << "\n";
     return 2;

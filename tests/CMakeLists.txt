@@ -11,6 +11,7 @@ add_executable(fastfrenet_tests
   planner/closed_loop_test.cpp
   planner/collision_test.cpp
   planner/commonroad_reader_test.cpp
+  planner/config_test.cpp
   planner/curvilinear_frame_test.cpp
   planner/funnel_test.cpp
   planner/goal_test.cpp
@@ -24,7 +25,8 @@ add_executable(fastfrenet_tests
   planner/solution_test.cpp
   planner/spline_fit_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}")
+target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}"
+  FASTFRENET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner pugixml::pugixml GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,0 +1,44 @@
+# FastFrenet planner configuration: every key with its default (PlannerConfig::defaults(), the peer's settings).
+# Keys left out keep their defaults; unknown keys and out-of-range values are errors naming the key.
+sampling:
+  level: 2                      # 0..7; level 2 = 800 trajectories
+  dt: 0.1                       # s; the closed loop follows the scenario's time step instead
+  horizon: 3.0                  # s; every trajectory is extended to it
+  t_min: 1.1                    # s, shortest end time of the polynomials
+  d_min: -3.0                   # m, lateral end offsets
+  d_max: 3.0
+  low_velocity_threshold: 2.0   # m/s; below it the lateral polynomial is in arc length
+weights:                        # cost terms (docs/math.md)
+  acceleration: 0.0
+  jerk: 0.0
+  lateral_jerk: 0.2
+  longitudinal_jerk: 0.2
+  velocity_offset: 1.0
+  distance_to_reference: 5.0
+  collision_probability: 0.2
+  distance_to_obstacles: 0.0
+  mahalanobis: 0.0
+vehicle:                        # CommonRoad vehicle type 2 (BMW 320i)
+  length: 4.508
+  width: 1.61
+  a: 1.1562                     # centre of gravity to front axle, m
+  b: 1.4227                     # centre of gravity to rear axle, m
+  a_max: 11.5
+  v_switch: 7.319
+  v_max: 50.8
+  delta_max: 1.066
+  steering_rate_max: 0.4
+behaviour:
+  default_speed: 13.89          # m/s where no speed limit applies
+  time_limit_factor: 1.7        # time limit: step > int(factor x the goal's last step)
+  max_steps: 1500               # hard cap on one run
+funnel:
+  least_infeasible_fallback: true
+  chunk: 16                     # candidates per evaluate_states call
+uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
+  sigma0: 0.3
+  growth: 0.5
+  lateral_ratio: 0.5
+backend:
+  precision: float              # float | double
+  isa: best                     # best | scalar | avx2 | avx512

@@ -1,0 +1,30 @@
+#pragma once
+/// \file
+/// The planner's configuration as YAML (yaml-cpp). Every key is optional and starts from
+/// PlannerConfig::defaults(); an unknown key, a value of the wrong type or out of range is an InvalidInput that
+/// names the key (and, for unknown keys, the keys allowed there). docs/configuration.md lists every key with its
+/// default.
+///
+///     sampling:    {level: 2, dt: 0.1, horizon: 3.0, t_min: 1.1, d_min: -3.0, d_max: 3.0, low_velocity_threshold: 2.0}
+///     weights:     {acceleration: 0, jerk: 0, lateral_jerk: 0.2, longitudinal_jerk: 0.2, velocity_offset: 1.0,
+///                   distance_to_reference: 5.0, collision_probability: 0.2, distance_to_obstacles: 0, mahalanobis: 0}
+///     vehicle:     {length: 4.508, width: 1.61, a: 1.1562, b: 1.4227, a_max: 11.5, v_switch: 7.319, v_max: 50.8,
+///                   delta_max: 1.066, steering_rate_max: 0.4}
+///     behaviour:   {default_speed: 13.89, time_limit_factor: 1.7, max_steps: 1500}
+///     funnel:      {least_infeasible_fallback: true, chunk: 16}
+///     uncertainty: {sigma0: 0.3, growth: 0.5, lateral_ratio: 0.5}
+///     backend:     {precision: float, isa: best}
+
+#include <string>
+#include <string_view>
+
+#include "fastfrenet/planner/closed_loop.hpp"
+
+namespace fastfrenet::planner {
+
+/// Parses a YAML document into a configuration (defaults for what it leaves out).
+PlannerConfig load_planner_config(std::string_view yaml);
+/// The same from a file (InvalidInput naming the file when it cannot be read).
+PlannerConfig load_planner_config_file(const std::string& path);
+
+}  // namespace fastfrenet::planner

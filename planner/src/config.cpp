@@ -1,0 +1,168 @@
+#include "fastfrenet/planner/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+
+namespace fastfrenet::planner {
+namespace {
+
+[[noreturn]] void fail(const std::string& message) { throw InvalidInput("config: " + message); }
+
+double number(const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) fail("'" + key + "' must be a number");
+  try {
+    const double v = n.as<double>();
+    if (!std::isfinite(v)) fail("'" + key + "' must be finite, got " + n.Scalar());
+    return v;
+  } catch (const YAML::Exception&) {
+    fail("'" + key + "' must be a number, got '" + n.Scalar() + "'");
+  }
+}
+
+/// A section: a map of known keys to setters; anything else is an error listing what is allowed.
+using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
+void section(const YAML::Node& root, const std::string& name, const std::map<std::string, Setter>& keys) {
+  const YAML::Node s = root[name];
+  if (!s) return;
+  if (!s.IsMap()) fail("'" + name + "' must be a map of keys");
+  for (const auto& kv : s) {
+    const std::string key = kv.first.as<std::string>();
+    const auto it = keys.find(key);
+    if (it == keys.end()) {
+      std::string known;
+      for (const auto& [k, _] : keys) known += (known.empty() ? "" : ", ") + k;
+      fail("unknown key '" + name + "." + key + "' (known: " + known + ")");
+    }
+    it->second(kv.second, name + "." + key);
+  }
+}
+
+Setter real(double& target, double lo, double hi, bool lo_open = false) {
+  return [&target, lo, hi, lo_open](const YAML::Node& n, const std::string& key) {
+    const double v = number(n, key);
+    if ((lo_open ? v <= lo : v < lo) || v > hi) {
+      std::ostringstream o;
+      o << "'" << key << "' = " << v << " is out of range " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
+      fail(o.str());
+    }
+    target = v;
+  };
+}
+
+Setter integer(int& target, int lo, int hi) {
+  return [&target, lo, hi](const YAML::Node& n, const std::string& key) {
+    const double v = number(n, key);
+    if (v != std::floor(v) || v < lo || v > hi)
+      fail("'" + key + "' must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + n.Scalar());
+    target = static_cast<int>(v);
+  };
+}
+
+}  // namespace
+
+PlannerConfig load_planner_config(std::string_view text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    fail(std::string("not valid YAML: ") + e.what());
+  }
+  PlannerConfig c = PlannerConfig::defaults();
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) fail("the document must be a map of sections");
+  static const char* kSections[] = {"sampling", "weights", "vehicle", "behaviour", "funnel", "uncertainty", "backend"};
+  for (const auto& kv : root) {
+    const std::string name = kv.first.as<std::string>();
+    bool known = false;
+    for (const char* s : kSections) known = known || name == s;
+    if (!known)
+      fail("unknown section '" + name + "' (known: sampling, weights, vehicle, behaviour, funnel, uncertainty, backend)");
+  }
+  section(root, "sampling", {{"level", integer(c.level, 0, 7)},
+                             {"dt", real(c.sampling.dt, 0.0, 1.0, true)},
+                             {"horizon", real(c.sampling.horizon, 0.0, 25.0, true)},
+                             {"t_min", real(c.sampling.t_min, 0.0, 25.0, true)},
+                             {"d_min", real(c.sampling.d_min, -20.0, 20.0)},
+                             {"d_max", real(c.sampling.d_max, -20.0, 20.0)},
+                             {"low_velocity_threshold", real(c.sampling.low_velocity_threshold, 0.0, 20.0)}});
+  std::map<std::string, Setter> weights;
+  for (std::size_t k = 0; k < soa::kNumCostTerms; ++k)
+    weights[std::string(soa::cost_term_name(static_cast<soa::CostTerm>(k)))] = real(c.evaluation.weights.weight[k], 0.0, 1e6);
+  section(root, "weights", weights);
+  section(root, "vehicle", {{"length", real(c.vehicle.length, 0.0, 30.0, true)},
+                            {"width", real(c.vehicle.width, 0.0, 5.0, true)},
+                            {"a", real(c.vehicle.a, 0.0, 10.0, true)},
+                            {"b", real(c.vehicle.b, 0.0, 10.0, true)},
+                            {"a_max", real(c.vehicle.a_max, 0.0, 30.0, true)},
+                            {"v_switch", real(c.vehicle.v_switch, 0.0, 100.0, true)},
+                            {"v_max", real(c.vehicle.v_max, 0.0, 100.0, true)},
+                            {"delta_max", real(c.vehicle.delta_max, 0.0, 1.5, true)},
+                            {"steering_rate_max", real(c.vehicle.steering_rate_max, 0.0, 10.0, true)}});
+  section(root, "behaviour", {{"default_speed", real(c.default_speed, 0.0, 100.0)},
+                              {"time_limit_factor", real(c.time_limit_factor, 1.0, 100.0)},
+                              {"max_steps", integer(c.max_steps, 1, 1000000)}});
+  int chunk = static_cast<int>(c.funnel.chunk);
+  section(root, "funnel", {{"least_infeasible_fallback",
+                            [&](const YAML::Node& n, const std::string& key) {
+                              try {
+                                c.funnel.least_infeasible_fallback = n.as<bool>();
+                              } catch (const YAML::Exception&) {
+                                fail("'" + key + "' must be true or false");
+                              }
+                            }},
+                           {"chunk", integer(chunk, 1, 4096)}});
+  c.funnel.chunk = static_cast<std::size_t>(chunk);
+  section(root, "uncertainty", {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},
+                                {"growth", real(c.uncertainty.growth, 0.0, 100.0)},
+                                {"lateral_ratio", real(c.uncertainty.lateral_ratio, 0.0, 100.0, true)}});
+  section(root, "backend",
+          {{"precision",
+            [&](const YAML::Node& n, const std::string& key) {
+              const std::string v = n.IsScalar() ? n.Scalar() : "";
+              if (v == "float") c.backend.precision = kernels::Precision::float32;
+              else if (v == "double") c.backend.precision = kernels::Precision::float64;
+              else fail("'" + key + "' must be float or double, got '" + v + "'");
+            }},
+           {"isa", [&](const YAML::Node& n, const std::string& key) {
+              const std::string v = n.IsScalar() ? n.Scalar() : "";
+              if (v == "best") c.backend.isa = kernels::best_isa();
+              else if (v == "scalar") c.backend.isa = kernels::Isa::scalar;
+              else if (v == "avx2") c.backend.isa = kernels::Isa::avx2;
+              else if (v == "avx512") c.backend.isa = kernels::Isa::avx512;
+              else fail("'" + key + "' must be best, scalar, avx2 or avx512, got '" + v + "'");
+              if (!kernels::isa_supported(c.backend.isa)) fail("'" + key + "' = " + v + " is not supported on this machine");
+            }}});
+  // Consistency, and what derives from the values read.
+  if (c.sampling.d_min > c.sampling.d_max) fail("sampling.d_min must not exceed sampling.d_max");
+  if (c.sampling.t_min > c.sampling.horizon) fail("sampling.t_min must not exceed sampling.horizon");
+  const auto points = static_cast<std::size_t>(std::lround(c.sampling.horizon / c.sampling.dt)) + 1;
+  if (points > kernels::kMaxPoints) fail("sampling.horizon / sampling.dt gives more than 255 steps");
+  c.sampling.a_max = c.vehicle.a_max, c.sampling.v_max = c.vehicle.v_max;
+  c.evaluation.grid.dt = c.sampling.dt;
+  c.evaluation.grid.points = points;
+  c.evaluation.limits = kinematic_limits(c.vehicle);
+  c.funnel.ego_half_length = 0.5 * c.vehicle.length, c.funnel.ego_half_width = 0.5 * c.vehicle.width;
+  return c;
+}
+
+PlannerConfig load_planner_config_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) fail("cannot read '" + path + "'");
+  std::stringstream text;
+  text << f.rdbuf();
+  try {
+    return load_planner_config(text.str());
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(path + ": " + e.what());
+  }
+}
+
+}  // namespace fastfrenet::planner
