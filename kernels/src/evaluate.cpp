@@ -203,15 +203,8 @@ void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const 
   validate_groups(batch, path, settings);
   const GroupKernel kernel = pick_kernel(backend);
   const BatchPointers bp = batch_pointers(batch);
-  const std::size_t groups = batch.group_size();
-  if (executor != nullptr && executor->threads() > 1) {
-    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
-    executor->for_blocks(groups, grain, [&](std::size_t g0, std::size_t g1) {
-      kernel(bp, path, settings, nullptr, g0, g1);
-    });
-  } else {
-    kernel(bp, path, settings, nullptr, 0, groups);
-  }
+  detail::for_groups(batch.group_size(), executor,
+                     [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, nullptr, g0, g1); });
 }
 
 void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> slots,

@@ -1,7 +1,11 @@
 #pragma once
 // Entry points of the per-ISA instantiations of the lane-generic kernels (defined in pipeline_<isa>.cpp), and the
 // table that picks them for a Backend (evaluate.cpp).
+#include <algorithm>
+#include <cstddef>
+
 #include "fastfrenet/kernels/batch_pointers.hpp"
+#include "fastfrenet/kernels/executor.hpp"
 
 namespace fastfrenet::kernels::detail {
 
@@ -35,5 +39,17 @@ struct KernelSet {
 };
 /// The kernels of `backend`; throws InvalidInput when its ISA is not supported here.
 KernelSet kernel_set(Backend backend);
+
+/// Calls run(g0, g1) over blocks of the groups [0, groups): about 16 blocks per thread of `executor`, or one call
+/// without one. Groups are independent, so the results do not depend on the thread count.
+template <class F>
+void for_groups(std::size_t groups, const Executor* executor, const F& run) {
+  if (executor != nullptr && executor->threads() > 1) {
+    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
+    executor->for_blocks(groups, grain, run);
+  } else {
+    run(0, groups);
+  }
+}
 
 }  // namespace fastfrenet::kernels::detail

@@ -55,6 +55,7 @@ void ObstacleSteps::resize(std::size_t obstacle_count, std::size_t step_count) {
   const std::size_t n = obstacle_count * step_count;
   for (auto* c : {&x, &y, &cov_xx, &cov_xy, &cov_yy}) c->assign(n, 0.0);
   present.assign(n, 0);
+  ids.clear();
   inv_xx.clear(), inv_xy.clear(), inv_yy.clear(), reach.clear();
 }
 
@@ -80,7 +81,10 @@ void ObstacleSteps::prepare() {
     for (std::size_t i = 0; i < steps; ++i) {
       const std::size_t k = index(o, i);
       if (!present[k]) continue;
-      const auto where = [&] { return "obstacle " + std::to_string(o) + " at step " + std::to_string(i) + ": "; };
+      const auto where = [&] {
+        return "obstacle " + std::to_string(ids.size() == obstacles ? ids[o] : static_cast<std::int64_t>(o)) +
+               " at step " + std::to_string(i) + ": ";
+      };
       require(std::isfinite(x[k]) && std::isfinite(y[k]), where() + "predicted position is not finite");
       const double a = cov_xx[k], b = cov_xy[k], c = cov_yy[k];
       require(std::isfinite(a) && std::isfinite(b) && std::isfinite(c), where() + "covariance is not finite");
@@ -140,13 +144,8 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   op.skip_infeasible = cs.skip_infeasible || screen != nullptr;  // the screen judges feasible vectors only
   op.screen = screen != nullptr ? &sp : nullptr;
   const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
-  const std::size_t groups = batch.group_size();
-  if (executor != nullptr && executor->threads() > 1) {
-    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
-    executor->for_blocks(groups, grain, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, op, g0, g1); });
-  } else {
-    kernel(bp, path, settings, op, 0, groups);
-  }
+  detail::for_groups(batch.group_size(), executor,
+                     [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, op, g0, g1); });
 }
 
 void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& path,
@@ -159,13 +158,8 @@ void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& pat
   const ScreenPointers sp = screen_pointers(batch, settings, disks, half_length, half_width, verdict);
   const BatchPointers bp = batch_pointers(batch);
   const detail::ScreenKernel kernel = detail::kernel_set(backend).screen;
-  const std::size_t groups = batch.group_size();
-  if (executor != nullptr && executor->threads() > 1) {
-    const std::size_t grain = std::max<std::size_t>(1, groups / (static_cast<std::size_t>(executor->threads()) * 16));
-    executor->for_blocks(groups, grain, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, sp, g0, g1); });
-  } else {
-    kernel(bp, path, settings, sp, 0, groups);
-  }
+  detail::for_groups(batch.group_size(), executor,
+                     [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, sp, g0, g1); });
 }
 
 }  // namespace fastfrenet::kernels

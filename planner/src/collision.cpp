@@ -61,17 +61,21 @@ void CollisionChecker::append_inner_disks(const RoundedConvex& p, std::vector<Di
   out.push_back({c, r + p.radius});
 }
 
-std::vector<RoundedConvex> ego_boxes(const PoseSequence& p) {
+void validate_poses(const PoseSequence& p) {
   require(p.y.size() == p.size() && p.heading.size() == p.size(), "pose sequence columns differ in length");
   require(std::isfinite(p.half_length) && p.half_length > 0.0 && std::isfinite(p.half_width) && p.half_width > 0.0,
           "ego half length and width must be finite and > 0");
-  std::vector<RoundedConvex> boxes(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < p.size(); ++i)
     require(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.heading[i]),
             "ego pose " + std::to_string(i) + " is not finite");
+}
+
+std::vector<RoundedConvex> ego_boxes(const PoseSequence& p) {
+  validate_poses(p);
+  std::vector<RoundedConvex> boxes(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
     boxes[i] = oriented_box({p.x[i], p.y[i]}, std::cos(p.heading[i]), std::sin(p.heading[i]), p.half_length,
                             p.half_width);
-  }
   return boxes;
 }
 
@@ -180,14 +184,7 @@ std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const Pos
   require(finalized_, "call finalize() after adding obstacles");
   require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
                                     std::to_string(steps_) + " steps");
-  // Validates the poses; the boxes themselves are built only for intervals that pass the broadphase.
-  require(ego.y.size() == ego.size() && ego.heading.size() == ego.size(), "pose sequence columns differ in length");
-  require(std::isfinite(ego.half_length) && ego.half_length > 0.0 && std::isfinite(ego.half_width) &&
-              ego.half_width > 0.0,
-          "ego half length and width must be finite and > 0");
-  for (std::size_t i = 0; i < ego.size(); ++i)
-    require(std::isfinite(ego.x[i]) && std::isfinite(ego.y[i]) && std::isfinite(ego.heading[i]),
-            "ego pose " + std::to_string(i) + " is not finite");
+  validate_poses(ego);  // the boxes themselves are built only for intervals that pass the broadphase
   const double outer = std::hypot(ego.half_length, ego.half_width);
   auto box_at = [&](std::size_t i) {
     return oriented_box({ego.x[i], ego.y[i]}, std::cos(ego.heading[i]), std::sin(ego.heading[i]), ego.half_length,

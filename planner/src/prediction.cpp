@@ -124,6 +124,7 @@ std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, i
 kernels::ObstacleSteps to_obstacle_steps(const std::vector<PredictedObstacle>& obstacles, std::size_t steps) {
   kernels::ObstacleSteps o;
   o.resize(obstacles.size(), steps);
+  for (const PredictedObstacle& p : obstacles) o.ids.push_back(p.id);  // errors name obstacles by id
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     const PredictedObstacle& p = obstacles[k];
     if (p.states.size() != steps)
@@ -135,16 +136,8 @@ kernels::ObstacleSteps to_obstacle_steps(const std::vector<PredictedObstacle>& o
   }
   try {
     o.prepare();
-  } catch (const InvalidInput& e) {  // name the obstacle by its id, not its index
-    std::string m = e.what();
-    for (std::size_t k = 0; k < obstacles.size(); ++k) {
-      const std::string key = "obstacle " + std::to_string(k) + " at";
-      if (m.find(key) != std::string::npos) {
-        m.replace(m.find(key), key.size(), "obstacle " + std::to_string(obstacles[k].id) + " at");
-        break;
-      }
-    }
-    throw InvalidInput("prediction: " + m);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(std::string("prediction: ") + e.what());
   }
   return o;
 }

@@ -86,7 +86,8 @@ TEST(RoadBoundary, LeavingACurvedRoad) {
   EXPECT_FALSE(rb.first_violation(arc.poses()).has_value()) << "following the curve";
   const auto straight = rb.first_violation(line(0, 0, 30, 0).poses());
   ASSERT_TRUE(straight.has_value());
-  // The outer bound is at y = 50 - 51.75 cos(a), x = 51.75 sin(a): the box corner (y = -0.9) meets it near x = 13.5.
+  // The outer bound is at y = 50 - 51.75 cos(a), x = 51.75 sin(a): the front right corner (y = -0.9) meets it at
+  // x = 9.34, with the centre at x = 7.09, i.e. in interval 7.
   EXPECT_NEAR(static_cast<double>(*straight), 10.0, 3.0);
 }
 

@@ -133,6 +133,43 @@ FASTFRENET_HD inline L atan2(L y, L x) {
   else return xsimd::atan2(y, x);
 }
 
+template <class L>
+FASTFRENET_HD inline L exp_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) return std::exp(x);
+  else return xsimd::exp(x);
+}
+
+template <class L>
+FASTFRENET_HD inline L sqrt_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) return std::sqrt(x);
+  else return xsimd::sqrt(x);
+}
+
+template <class L>
+FASTFRENET_HD inline bool any_lane(lane_mask_t<L> m) {
+  if constexpr (is_scalar_lane<L>) return m;
+  else return xsimd::any(m);
+}
+
+template <class L>
+FASTFRENET_HD inline lane_value_t<L> reduce_max_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) {
+    return x;
+  } else {  // xsimd 8.1 has no reduce_max
+    alignas(64) lane_value_t<L> v[lane_width<L>];
+    x.store_aligned(v);
+    lane_value_t<L> m = v[0];
+    for (std::size_t j = 1; j < lane_width<L>; ++j) m = v[j] > m ? v[j] : m;
+    return m;
+  }
+}
+
+template <class L>
+FASTFRENET_HD inline bool all_lanes(lane_mask_t<L> m) {
+  if constexpr (is_scalar_lane<L>) return m;
+  else return xsimd::all(m);
+}
+
 /// One Newton step for 1/sqrt(x): r <- r (3 - x r^2) / 2.
 template <class L>
 FASTFRENET_HD inline L rsqrt_newton(L x, L r) {

@@ -114,10 +114,7 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
   const std::size_t n = st.grid.points;
   const double dt = st.grid.dt;
   const L zero = broadcast<L>(T(0));
-  const L c3 = load_from_double<L>(b.lat[0] + lateral);
-  const L c4 = load_from_double<L>(b.lat[1] + lateral);
-  const L c5 = load_from_double<L>(b.lat[2] + lateral);
-  const L end_d = load_from_double<L>(b.lat_d1 + lateral);
+  const LateralLanes<L> lat = load_lateral<L>(b, lateral);
   const L hl = broadcast<L>(static_cast<T>(ob.half_length)), hw = broadcast<L>(static_cast<T>(ob.half_width));
   const L min_dist = broadcast<L>(static_cast<T>(ob.min_distance));
   const L min_maha = broadcast<L>(static_cast<T>(ob.min_mahalanobis));
@@ -130,12 +127,11 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
     auto screen_point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
       if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
     };
-    visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, screen_point);
+    visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, screen_point);
     stopped = screen.all_hit;
   }
 
   auto point = [&](std::size_t i, L d, L du, L /*duu*/, bool parallel) FASTFRENET_INLINE {
-    if (stopped) return;
     const Pose<L> p = pose_at<L>(shape, tab, i, d, du, parallel);
     // Trapezoid weight of point i; the Mahalanobis term also fades linearly to 0 at the horizon.
     const double w = (i == 0 || i + 1 == n) ? 0.5 * dt : dt;
@@ -151,7 +147,7 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
         maha = fmadd(broadcast<L>(static_cast<T>(w * fade)), inverse_mahalanobis(p.x, p.y, op, min_maha), maha);
     }
   };
-  if (!stopped) visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, point);
+  if (!stopped) visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
 
   const L inf = broadcast<L>(std::numeric_limits<T>::infinity());
   L terms[3] = {prob, dist, maha};
@@ -239,15 +235,12 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
   for_feasible_vectors<L>(
       b, path, st, true, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
-        const L c3 = load_from_double<L>(b.lat[0] + lateral);
-        const L c4 = load_from_double<L>(b.lat[1] + lateral);
-        const L c5 = load_from_double<L>(b.lat[2] + lateral);
-        const L end_d = load_from_double<L>(b.lat_d1 + lateral);
+        const LateralLanes<L> lat = load_lateral<L>(b, lateral);
         ScreenAccumulator<L> screen(sp);
         auto point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
           if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
         };
-        visit_points<L>(b, shape, *tab.lateral, st.grid.points, lateral, c3, c4, c5, end_d, point);
+        visit_points<L>(b, shape, *tab.lateral, st.grid.points, lateral, lat, point);
         screen.write(base);
       },
       [&](std::size_t base) {

@@ -24,12 +24,6 @@ inline constexpr double kWindowSigmas = 4.5;
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
-template <class L>
-FASTFRENET_HD inline L exp_lanes(L x) {
-  if constexpr (is_scalar_lane<L>) return std::exp(x);
-  else return xsimd::exp(x);
-}
-
 /// erf(x) = 1 - 1 / (1 + a1 x + ... + a6 x^6)^16 for x >= 0, odd in x (Abramowitz & Stegun 7.1.28: absolute
 /// error <= 3e-7). Branch-free and without exp, so it costs a dozen instructions per lane; the same formula in
 /// every backend (the collision probability needs 1e-4, see collision_probability).
@@ -46,37 +40,6 @@ FASTFRENET_HD inline L erf_lanes(L x) {
   p = p * p, p = p * p, p = p * p, p = p * p;  // ^16
   const L e = broadcast<L>(T(1)) - reciprocal(p);
   return select(x < broadcast<L>(T(0)), -e, e);
-}
-
-template <class L>
-FASTFRENET_HD inline L sqrt_lanes(L x) {
-  if constexpr (is_scalar_lane<L>) return std::sqrt(x);
-  else return xsimd::sqrt(x);
-}
-
-template <class L>
-FASTFRENET_HD inline bool any_lane(lane_mask_t<L> m) {
-  if constexpr (is_scalar_lane<L>) return m;
-  else return xsimd::any(m);
-}
-
-template <class L>
-FASTFRENET_HD inline lane_value_t<L> reduce_max_lanes(L x) {
-  if constexpr (is_scalar_lane<L>) {
-    return x;
-  } else {  // xsimd 8.1 has no reduce_max
-    alignas(64) lane_value_t<L> v[lane_width<L>];
-    x.store_aligned(v);
-    lane_value_t<L> m = v[0];
-    for (std::size_t j = 1; j < lane_width<L>; ++j) m = v[j] > m ? v[j] : m;
-    return m;
-  }
-}
-
-template <class L>
-FASTFRENET_HD inline bool all_lanes(lane_mask_t<L> m) {
-  if constexpr (is_scalar_lane<L>) return m;
-  else return xsimd::all(m);
 }
 
 /// One predicted obstacle position at one time step, as the terms need it (the stage broadcasts these).

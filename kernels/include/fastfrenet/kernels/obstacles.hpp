@@ -21,6 +21,8 @@ struct ObstacleSteps {
   std::vector<double> x, y;                   ///< mean position (m)
   std::vector<double> cov_xx, cov_xy, cov_yy;  ///< position covariance (m^2)
   std::vector<std::uint8_t> present;
+  /// Optional: the caller's id per obstacle, used in error messages (the index when empty).
+  std::vector<std::int64_t> ids;
   // Derived by prepare():
   std::vector<double> inv_xx, inv_xy, inv_yy;  ///< inverse covariance
   std::vector<double> reach;                   ///< kCullSigmas x the largest standard deviation (m)
@@ -31,8 +33,8 @@ struct ObstacleSteps {
   /// Sets obstacle o at step i (present = 1).
   void set(std::size_t o, std::size_t i, double mean_x, double mean_y, double cxx, double cxy, double cyy);
   /// Validates every present entry (finite mean and covariance, covariance symmetric positive definite with
-  /// eigenvalues >= 1e-8 m^2) and computes the derived columns. Throws InvalidInput naming the obstacle index
-  /// and step (the peer crashes on NaN predictions).
+  /// eigenvalues >= 1e-8 m^2) and computes the derived columns. Throws InvalidInput naming the obstacle (its id,
+  /// or its index without ids) and the step (the peer crashes on NaN predictions).
   void prepare();
   bool prepared() const noexcept { return inv_xx.size() == x.size() && !x.empty(); }
 };

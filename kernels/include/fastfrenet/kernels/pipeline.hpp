@@ -198,6 +198,18 @@ inline void sink_point(const PointSink& sink, const std::int32_t* rows, const Gr
   sink_lanes(sink, rows, Q::yaw_rate, i, m.v * m.kappa);
 }
 
+/// The lane-specific part of one vector of lanes' lateral polynomials: c3..c5 and the end offset d(u1).
+template <class L>
+struct LateralLanes {
+  L c3, c4, c5, end_d;
+};
+
+template <class L>
+FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchPointers& b, std::size_t lateral) {
+  return {load_from_double<L>(b.lat[0] + lateral), load_from_double<L>(b.lat[1] + lateral),
+          load_from_double<L>(b.lat[2] + lateral), load_from_double<L>(b.lat_d1 + lateral)};
+}
+
 /// Calls point(i, d, du, duu, parallel) for the points 0..n-1 of one vector of lanes: the lateral polynomial
 /// d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 and its u-derivatives before t1, the exact end state at t1 (when t1 is
 /// a grid point), and the extension to the horizon (d held, derivatives 0, parallel = true). Every stage that
@@ -205,9 +217,10 @@ inline void sink_point(const PointSink& sink, const std::int32_t* rows, const Gr
 template <class L, class F>
 FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
                                            const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
-                                           std::size_t lateral, L c3, L c4, L c5, L end_d, F& point) {
+                                           std::size_t lateral, const LateralLanes<L>& lat, F& point) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0));
+  const L c3 = lat.c3, c4 = lat.c4, c5 = lat.c5, end_d = lat.end_d;
   for (std::size_t i = 0; i < shape.n_poly; ++i) {
     const L d = fmadd(c5, broadcast<L>(lb.p5[i]),
                       fmadd(c4, broadcast<L>(lb.p4[i]), fmadd(c3, broadcast<L>(lb.p3[i]), broadcast<L>(lb.base[i]))));
@@ -240,10 +253,8 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
   const double dt = st.grid.dt;
-  const L c3 = load_from_double<L>(b.lat[0] + lateral);
-  const L c4 = load_from_double<L>(b.lat[1] + lateral);
-  const L c5 = load_from_double<L>(b.lat[2] + lateral);
-  const L end_d = load_from_double<L>(b.lat_d1 + lateral);
+  const LateralLanes<L> lat = load_lateral<L>(b, lateral);
+  const L end_d = lat.end_d;
 
   L validity = broadcast<L>(static_cast<T>(shape.path_bad));
   if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
@@ -291,12 +302,12 @@ inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, cons
     prev_kappa = m.kappa;
     prev_a = m.a;
   };
-  visit_points<L>(b, shape, *tab.lateral, n, lateral, c3, c4, c5, end_d, point);
+  visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
 
   // Per-trajectory results: the kernel's cost terms and their weighted sum (obstacle terms are the obstacle
   // stage's, see TrajectoryBatch::cost).
   const SampledCosts<L> sc = costs.finish(dt, first_d, first_v, first_a, last_d, last_v, prev_a);
-  const Coefficients<L> lat_c{zero, zero, zero, c3, c4, c5};
+  const Coefficients<L> lat_c{zero, zero, zero, lat.c3, lat.c4, lat.c5};
   const L lat_jerk =
       shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
   const L terms[soa::kNumKernelCostTerms] = {sc.acceleration,    sc.jerk,           lat_jerk,

@@ -26,7 +26,9 @@ struct PoseSequence {
   std::size_t size() const noexcept { return x.size(); }
 };
 
-/// The ego's box at every point of a pose sequence (oriented_box of each pose).
+/// Throws InvalidInput for columns of different lengths, non-finite poses or half sizes that are not > 0.
+void validate_poses(const PoseSequence& poses);
+/// The ego's box at every point of a pose sequence (oriented_box of each pose; validated first).
 std::vector<RoundedConvex> ego_boxes(const PoseSequence& poses);
 
 class CollisionChecker {

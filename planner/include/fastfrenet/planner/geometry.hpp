@@ -35,8 +35,8 @@ RoundedConvex oriented_box(Point2 c, double cos_heading, double sin_heading, dou
 /// convex with the given radius. More than kCapacity hull vertices throw InvalidInput (inputs here have <= 12).
 RoundedConvex convex_hull(std::span<const Point2> points, double radius = 0.0);
 /// The hull of two rounded convexes of equal radius: what one sweeps moving linearly from a to b (exact for
-/// translation; for rotation, the few centimetres a box's corner bulges out between two 0.1 s steps at the yaw
-/// rates of road vehicles are not covered).
+/// translation; for rotation, the arc a box's corner bulges out beyond the hull between two poses is not covered:
+/// circumradius x (1 - cos(dpsi / 2)), 0.5 mm for a car turning at 0.4 rad/s over 0.1 s).
 RoundedConvex swept(const RoundedConvex& a, const RoundedConvex& b);
 /// True when the two shapes share a point (touching counts).
 bool intersects(const RoundedConvex& a, const RoundedConvex& b);
