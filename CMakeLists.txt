@@ -41,6 +41,7 @@ set(FASTFRENET_SHARED_SCENARIOS "${_shared}" CACHE PATH "Folder with the shared 
 add_subdirectory(soa)
 add_subdirectory(kernels)
 add_subdirectory(planner)
+add_subdirectory(viz)
 add_subdirectory(apps)
 
 if(FASTFRENET_BUILD_BENCHMARKS)

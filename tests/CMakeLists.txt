@@ -8,6 +8,7 @@ add_executable(fastfrenet_tests
   kernels/obstacle_costs_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
+  planner/behavior_test.cpp
   planner/closed_loop_test.cpp
   planner/collision_test.cpp
   planner/commonroad_reader_test.cpp
@@ -21,13 +22,16 @@ add_executable(fastfrenet_tests
   planner/obstacle_sweep_test.cpp
   planner/routing_test.cpp
   planner/obstacle_test.cpp
+  planner/overtaking_test.cpp
   planner/sampling_test.cpp
   planner/solution_test.cpp
-  planner/spline_fit_test.cpp)
+  planner/spline_fit_test.cpp
+  planner/tracking_test.cpp
+  viz/render_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}"
   FASTFRENET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner pugixml::pugixml GTest::gtest_main fastfrenet_flags)
+target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner fastfrenet::viz pugixml::pugixml GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 
 # The narrow phase against FCL's GJK (independent truth for the separating-axis test), when FCL is installed.

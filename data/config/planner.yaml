@@ -32,6 +32,20 @@ behaviour:
   default_speed: 13.89          # m/s where no speed limit applies
   time_limit_factor: 1.7        # time limit: step > int(factor x the goal's last step)
   max_steps: 1500               # hard cap on one run
+  replan_interval: 1            # steps between planning cycles (the peer: 3)
+  tracking: perfect             # perfect | single_track (kinematic single-track model integrating the plan)
+  time_gap: 1.5                 # s: following distance per m/s of the leading vehicle
+  standstill_gap: 4.0           # m, bumper to bumper at rest
+  gap_gain: 0.3                 # 1/s: target-speed correction per metre of gap error
+  lookahead: 100.0              # m: farther obstacles are not followed
+  corridor_margin: 0.3          # m of lateral clearance that still counts as in the ego's corridor
+  overtake: true                # keep the cruise speed behind a slower vehicle when its left lane stays free
+  overtake_min_speed_gain: 2.0  # m/s
+  overtake_max_time: 15.0       # s: longer manoeuvres are not started
+  overtake_safety_time: 2.0     # s the passing lane must stay free beyond the manoeuvre
+  comfortable_deceleration: 3.0 # m/s^2 for stopping at red lights and the route's end
+  stop_margin: 1.0              # m before the stop line / route end
+  stop_at_route_end: true
 funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call

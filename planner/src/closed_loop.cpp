@@ -9,6 +9,7 @@
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/behavior.hpp"
 #include "fastfrenet/planner/collision.hpp"
 #include "fastfrenet/planner/curvilinear_frame.hpp"
 #include "fastfrenet/planner/goal.hpp"
@@ -74,8 +75,10 @@ PlannerConfig PlannerConfig::defaults() {
   return c;
 }
 
-SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& given) {
+SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& given,
+                          const CycleObserver& on_cycle) {
   if (given.level < 0 || given.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
+  if (given.replan_interval < 1) throw InvalidInput("planner: replan_interval must be >= 1 step");
   if (std::abs(given.evaluation.grid.dt - given.sampling.dt) > 1e-12 ||
       given.evaluation.grid.points != static_cast<std::size_t>(std::lround(given.sampling.horizon / given.sampling.dt)) + 1)
     throw InvalidInput("planner: the evaluation grid must match the sampling (dt, horizon / dt + 1 points)");
@@ -120,24 +123,6 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     desired = std::clamp(desired, problem.goals.front().velocity->lo, problem.goals.front().velocity->hi);
   desired = std::min(desired, cfg.vehicle.v_max);
   const double cruise = desired;
-  // Where the first timed goal begins along the route (its shapes' centres or its lanelets' centre lines, projected):
-  // the velocity planner aims to get there in the middle of the goal's time window.
-  std::optional<double> goal_s;
-  std::optional<Interval> goal_time;
-  for (const GoalState& g : problem.goals) {
-    if (!g.time_step) continue;
-    std::vector<Point2> marks;
-    for (const Shape& sh : g.position) marks.push_back(sh.centre());
-    for (ElementId id : g.lanelets)
-      if (const Lanelet* l = scenario.lanelet(id)) marks.insert(marks.end(), l->center.begin(), l->center.end());
-    for (const Point2& m : marks)
-      if (const Projection p = frame->project(m); p.in_range && p.s >= frame->path_begin() && (!goal_s || p.s < *goal_s))
-        goal_s = p.s;
-    if (goal_s) {
-      goal_time = g.time_step;
-      break;
-    }
-  }
   const int limit = std::min(!problem.goals.empty() && problem.goals.front().time_step
                                  ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
                                  : problem.initial.time_step + cfg.max_steps,
@@ -150,6 +135,8 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
         std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
       skip.push_back(o.id);
+  const BehaviorPlanner behavior(scenario, problem, *route, *frame, cruise, cfg.vehicle.length, cfg.vehicle.width, skip,
+                                 cfg.behavior);
 
   kernels::EvaluationSettings settings = cfg.evaluation;
   settings.weights.desired_velocity = desired;
@@ -166,6 +153,9 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                      std::max(0.0, problem.initial.velocity), problem.initial.acceleration,
                      problem.initial.velocity > 0.1 ? problem.initial.yaw_rate / problem.initial.velocity : 0.0};
   std::optional<double> s_hint;
+  std::optional<std::vector<CartesianState>> plan;  // the last chosen trajectory, one state per point
+  std::size_t since_plan = 0;                       // steps followed since it was planned
+  double steering = std::atan(cfg.vehicle.wheelbase() * ego.curvature);
   for (int k = problem.initial.time_step;; ++k) {
     State st;
     st.time_step = k, st.position = {ego.x, ego.y}, st.orientation = ego.heading, st.velocity = ego.velocity;
@@ -186,10 +176,6 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                   "step " + std::to_string(k));
     if (k > limit) return stop(AgentStatus::time_limit, "step " + std::to_string(k) + " > " + std::to_string(limit));
 
-    // One planning cycle.
-    CycleRecord rec;
-    rec.step = k;
-    const auto t0 = Clock::now();
     kernels::FrenetState x0;
     try {
       x0 = s_hint ? frame->to_frenet(ego, *s_hint) : frame->to_frenet(ego);
@@ -198,49 +184,71 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     }
     if (x0.s > frame->path_end()) return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route");
     s_hint = x0.s;
-    if (goal_s && goal_time) {  // velocity planner: arrive within the goal's time window, not before
-      const double to_go = *goal_s - x0.s;
-      const double t_mid = (0.5 * (goal_time->lo + goal_time->hi) - k) * scenario.dt;
-      settings.weights.desired_velocity = to_go > 0.0 && t_mid > 0.5 ? std::min(cruise, to_go / t_mid) : cruise;
-    }
-    FunnelResult fr;
-    try {
-      fill_batch(reference_grid(cfg.level, x0, cfg.sampling), x0, cfg.sampling, batch);
-      settings.limits = kinematic_limits(cfg.vehicle, ego.curvature);
-      kernels::evaluate(batch, frame->view(), settings, cfg.backend, &executor);
-      rec.kernel_ms = ms_since(t0);
-      const auto t1 = Clock::now();
-      const auto predictions = predict_from_scenario(scenario, k, points, cfg.uncertainty);
+
+    // A planning cycle every replan_interval steps (and whenever the last plan is used up).
+    if (!plan || since_plan >= static_cast<std::size_t>(cfg.replan_interval) || since_plan + 1 >= plan->size()) {
+      CycleRecord rec;
+      rec.step = k;
+      const auto t0 = Clock::now();
+      const SpeedDecision speed = behavior.decide(k, x0);
+      settings.weights.desired_velocity = speed.target;
+      rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
+      FunnelResult fr;
       std::vector<PredictedObstacle> others;
-      for (const auto& p : predictions)
-        if (std::find(skip.begin(), skip.end(), p.id) == skip.end()) others.push_back(p);
-      const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
-      const CollisionChecker checker = CollisionChecker::from_scenario(scenario, k, points, skip);
-      kernels::evaluate_obstacle_costs(batch, frame->view(), settings, table, cs, cfg.backend, &executor,
-                                       &checker.screen_disks(), &verdicts);
-      rec.obstacles_ms = ms_since(t1);
-      const auto t2 = Clock::now();
-      kernels::order_trajectories(batch, order, &executor, &ws);
-      rec.order_ms = ms_since(t2);
-      const FunnelWorld world{&checker, &*road, &table, &others, &verdicts};
-      fr = run_funnel(batch, order, frame->view(), settings, cfg.backend, world, fs);
-      rec.funnel_ms = fr.stats.total_ms;
-    } catch (const InvalidInput& e) {
-      return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+      try {
+        fill_batch(reference_grid(cfg.level, x0, cfg.sampling), x0, cfg.sampling, batch);
+        settings.limits = kinematic_limits(cfg.vehicle, ego.curvature);
+        kernels::evaluate(batch, frame->view(), settings, cfg.backend, &executor);
+        rec.kernel_ms = ms_since(t0);
+        const auto t1 = Clock::now();
+        const auto predictions = predict_from_scenario(scenario, k, points, cfg.uncertainty);
+        for (const auto& p : predictions)
+          if (std::find(skip.begin(), skip.end(), p.id) == skip.end()) others.push_back(p);
+        const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
+        const CollisionChecker checker = CollisionChecker::from_scenario(scenario, k, points, skip);
+        kernels::evaluate_obstacle_costs(batch, frame->view(), settings, table, cs, cfg.backend, &executor,
+                                         &checker.screen_disks(), &verdicts);
+        rec.obstacles_ms = ms_since(t1);
+        const auto t2 = Clock::now();
+        kernels::order_trajectories(batch, order, &executor, &ws);
+        rec.order_ms = ms_since(t2);
+        const FunnelWorld world{&checker, &*road, &table, &others, &verdicts};
+        fr = run_funnel(batch, order, frame->view(), settings, cfg.backend, world, fs);
+        rec.funnel_ms = fr.stats.total_ms;
+      } catch (const InvalidInput& e) {
+        return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+      }
+      rec.outcome = fr.outcome;
+      rec.trajectories = batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
+      rec.total_ms = ms_since(t0);
+      if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {
+        result.cycles.push_back(rec);
+        return stop(AgentStatus::error, "step " + std::to_string(k) + ": no kinematically feasible trajectory");
+      }
+      using Q = soa::PointQuantity;
+      plan.emplace(fr.states.points());
+      for (std::size_t j = 0; j < plan->size(); ++j)
+        (*plan)[j] = {fr.states.value(Q::x, 0, j), fr.states.value(Q::y, 0, j), fr.states.value(Q::heading, 0, j),
+                      fr.states.value(Q::velocity, 0, j), fr.states.value(Q::acceleration, 0, j),
+                      fr.states.value(Q::curvature, 0, j)};
+      since_plan = 0;
+      if (on_cycle) on_cycle(CycleView{rec, st, batch, order, fr, *frame, settings, cfg.backend, others});
+      result.cycles.push_back(rec);
     }
-    rec.outcome = fr.outcome;
-    rec.trajectories = batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
-    rec.total_ms = ms_since(t0);
-    result.cycles.push_back(rec);
-    if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0)
-      return stop(AgentStatus::error, "step " + std::to_string(k) + ": no kinematically feasible trajectory");
-    // Perfect tracking: the ego is where the chosen trajectory is one step later.
-    using Q = soa::PointQuantity;
-    ego.x = fr.states.value(Q::x, 0, 1), ego.y = fr.states.value(Q::y, 0, 1);
-    ego.heading = fr.states.value(Q::heading, 0, 1);
-    ego.velocity = std::max(0.0, fr.states.value(Q::velocity, 0, 1));
-    ego.acceleration = fr.states.value(Q::acceleration, 0, 1);
-    ego.curvature = fr.states.value(Q::curvature, 0, 1);
+    // Follow the plan for one step.
+    const CartesianState& now = (*plan)[since_plan];
+    const CartesianState& next = (*plan)[since_plan + 1];
+    ++since_plan;
+    if (cfg.tracking == PlannerConfig::Tracking::perfect) {
+      ego = next;
+      ego.velocity = std::max(0.0, ego.velocity);
+    } else {
+      const double L = cfg.vehicle.wheelbase();
+      const SingleTrackState q = single_track_step({ego.x, ego.y, ego.heading, ego.velocity, steering},
+                                                   std::atan(L * now.curvature), now.acceleration, scenario.dt, cfg.vehicle);
+      steering = q.steering;
+      ego = {q.x, q.y, q.heading, q.velocity, now.acceleration, std::tan(q.steering) / L};
+    }
   }
 }
 

@@ -57,6 +57,16 @@ Setter real(double& target, double lo, double hi, bool lo_open = false) {
   };
 }
 
+Setter boolean(bool& target) {
+  return [&target](const YAML::Node& n, const std::string& key) {
+    try {
+      target = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail("'" + key + "' must be true or false");
+    }
+  };
+}
+
 Setter integer(int& target, int lo, int hi) {
   return [&target, lo, hi](const YAML::Node& n, const std::string& key) {
     const double v = number(n, key);
@@ -106,18 +116,32 @@ PlannerConfig load_planner_config(std::string_view text) {
                             {"v_max", real(c.vehicle.v_max, 0.0, 100.0, true)},
                             {"delta_max", real(c.vehicle.delta_max, 0.0, 1.5, true)},
                             {"steering_rate_max", real(c.vehicle.steering_rate_max, 0.0, 10.0, true)}});
+  BehaviorSettings& b = c.behavior;
   section(root, "behaviour", {{"default_speed", real(c.default_speed, 0.0, 100.0)},
                               {"time_limit_factor", real(c.time_limit_factor, 1.0, 100.0)},
-                              {"max_steps", integer(c.max_steps, 1, 1000000)}});
+                              {"max_steps", integer(c.max_steps, 1, 1000000)},
+                              {"replan_interval", integer(c.replan_interval, 1, 100)},
+                              {"tracking",
+                               [&](const YAML::Node& n, const std::string& key) {
+                                 const std::string v = n.IsScalar() ? n.Scalar() : "";
+                                 if (v == "perfect") c.tracking = PlannerConfig::Tracking::perfect;
+                                 else if (v == "single_track") c.tracking = PlannerConfig::Tracking::single_track;
+                                 else fail("'" + key + "' must be perfect or single_track, got '" + v + "'");
+                               }},
+                              {"time_gap", real(b.time_gap, 0.0, 10.0)},
+                              {"standstill_gap", real(b.standstill_gap, 0.0, 50.0)},
+                              {"gap_gain", real(b.gap_gain, 0.0, 10.0, true)},
+                              {"lookahead", real(b.lookahead, 0.0, 1000.0)},
+                              {"corridor_margin", real(b.corridor_margin, 0.0, 10.0)},
+                              {"overtake", boolean(b.overtake)},
+                              {"overtake_min_speed_gain", real(b.overtake_min_speed_gain, 0.0, 50.0)},
+                              {"overtake_max_time", real(b.overtake_max_time, 0.0, 120.0)},
+                              {"overtake_safety_time", real(b.overtake_safety_time, 0.0, 30.0)},
+                              {"comfortable_deceleration", real(b.comfortable_deceleration, 0.0, 20.0, true)},
+                              {"stop_margin", real(b.stop_margin, 0.0, 50.0)},
+                              {"stop_at_route_end", boolean(b.stop_at_route_end)}});
   int chunk = static_cast<int>(c.funnel.chunk);
-  section(root, "funnel", {{"least_infeasible_fallback",
-                            [&](const YAML::Node& n, const std::string& key) {
-                              try {
-                                c.funnel.least_infeasible_fallback = n.as<bool>();
-                              } catch (const YAML::Exception&) {
-                                fail("'" + key + "' must be true or false");
-                              }
-                            }},
+  section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},
                            {"chunk", integer(chunk, 1, 4096)}});
   c.funnel.chunk = static_cast<std::size_t>(chunk);
   section(root, "uncertainty", {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},

@@ -35,7 +35,8 @@ TEST(Config, ReadsEverySection) {
 sampling: {level: 3, dt: 0.05, horizon: 4.0, t_min: 1.5, d_min: -2.5, d_max: 2.0, low_velocity_threshold: 1.0}
 weights: {lateral_jerk: 0.4, collision_probability: 2.0, mahalanobis: 0.1}
 vehicle: {length: 5.0, width: 2.0, a_max: 8.0}
-behaviour: {default_speed: 10.0, time_limit_factor: 2.0, max_steps: 300}
+behaviour: {default_speed: 10.0, time_limit_factor: 2.0, max_steps: 300, replan_interval: 3, tracking: single_track,
+            time_gap: 2.0, overtake: false, stop_at_route_end: false}
 funnel: {least_infeasible_fallback: false, chunk: 8}
 uncertainty: {sigma0: 0.5, growth: 0.2, lateral_ratio: 0.3}
 backend: {precision: double, isa: scalar}
@@ -53,6 +54,12 @@ backend: {precision: double, isa: scalar}
   EXPECT_DOUBLE_EQ(c.sampling.a_max, 8.0);
   EXPECT_DOUBLE_EQ(c.evaluation.limits.a_max, 8.0);
   EXPECT_EQ(c.max_steps, 300);
+  EXPECT_EQ(c.replan_interval, 3);
+  EXPECT_EQ(c.tracking, ff::planner::PlannerConfig::Tracking::single_track);
+  EXPECT_DOUBLE_EQ(c.behavior.time_gap, 2.0);
+  EXPECT_FALSE(c.behavior.overtake);
+  EXPECT_FALSE(c.behavior.stop_at_route_end);
+  EXPECT_DOUBLE_EQ(c.behavior.standstill_gap, 4.0);  // default kept
   EXPECT_FALSE(c.funnel.least_infeasible_fallback);
   EXPECT_EQ(c.funnel.chunk, 8u);
   EXPECT_DOUBLE_EQ(c.uncertainty.sigma0, 0.5);

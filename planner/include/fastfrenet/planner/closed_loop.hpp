@@ -7,11 +7,15 @@
 /// the goal with CommonRoad's semantics.
 
 #include <cstdint>
+#include <functional>
+#include <span>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/planner/behavior.hpp"
 #include "fastfrenet/planner/funnel.hpp"
 #include "fastfrenet/planner/prediction.hpp"
 #include "fastfrenet/planner/sampling.hpp"
@@ -42,6 +46,7 @@ struct PlannerConfig {
   VehicleParameters vehicle;
   FunnelSettings funnel;                  ///< its ego half sizes are set from the vehicle
   UncertaintyModel uncertainty;
+  BehaviorSettings behavior;
   SplineFitOptions fit{.tolerance = 0.05};
   kernels::Backend backend{kernels::Precision::float32, kernels::Isa::scalar};  ///< set to best_isa() by default()
   double default_speed = 13.89;           ///< m/s where no speed limit applies
@@ -49,6 +54,11 @@ struct PlannerConfig {
   /// A hard cap on the steps of one run (some goals allow 10,000 steps, whose 1.7-fold would be 28 simulated
   /// minutes); reaching it is time_limit as well.
   int max_steps = 1500;
+  /// Steps between planning cycles (the peer replans every 3); in between the ego follows the last plan.
+  int replan_interval = 1;
+  /// How the ego follows the plan: exactly through its states (perfect), or by the kinematic single-track model
+  /// integrating the planned acceleration and the steering angle of the planned curvature (single_track).
+  enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::perfect;
   /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine, and the
   /// least-infeasible fallback on (the cycle records when it was used). A scenario with another time step gets a
   /// grid of that step over the same horizon.
@@ -63,6 +73,9 @@ struct CycleRecord {
   double total_ms = 0.0;   ///< the whole cycle
   double kernel_ms = 0.0;  ///< sampling + evaluate
   double obstacles_ms = 0.0, order_ms = 0.0, funnel_ms = 0.0;
+  double target_speed = 0.0;  ///< the behaviour planner's decision
+  SpeedReason speed_reason = SpeedReason::cruise;
+  std::optional<ElementId> leader;
 };
 
 struct SimulationResult {
@@ -74,8 +87,26 @@ struct SimulationResult {
   std::vector<CycleRecord> cycles;
 };
 
+class CurvilinearFrame;
+
+/// What one planning cycle saw and chose, for observers (visualisation, logging). Valid only during the call.
+struct CycleView {
+  const CycleRecord& record;
+  const State& ego;                        ///< the state the cycle planned from
+  soa::TrajectoryBatch& batch;             ///< evaluated, obstacle terms included (kernels::evaluate_states works)
+  std::span<const std::uint32_t> order;    ///< feasible slots by cost, then infeasible ones
+  const FunnelResult& funnel;              ///< the chosen trajectory in funnel.states row 0
+  const CurvilinearFrame& frame;
+  const kernels::EvaluationSettings& settings;
+  kernels::Backend backend;
+  std::span<const PredictedObstacle> predictions;  ///< what the planner assumed about the other road users
+};
+using CycleObserver = std::function<void(const CycleView&)>;
+
 /// Runs the planning problem to its end: goal, collision, leaving the road, the time limit or an error. Throws
 /// InvalidInput only for a bad configuration; everything scenario-side ends the run with a status and a message.
-SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config);
+/// `on_cycle` (optional) is called after every planning cycle.
+SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config,
+                          const CycleObserver& on_cycle = {});
 
 }  // namespace fastfrenet::planner

@@ -10,7 +10,11 @@
 ///                   distance_to_reference: 5.0, collision_probability: 0.2, distance_to_obstacles: 0, mahalanobis: 0}
 ///     vehicle:     {length: 4.508, width: 1.61, a: 1.1562, b: 1.4227, a_max: 11.5, v_switch: 7.319, v_max: 50.8,
 ///                   delta_max: 1.066, steering_rate_max: 0.4}
-///     behaviour:   {default_speed: 13.89, time_limit_factor: 1.7, max_steps: 1500}
+///     behaviour:   {default_speed: 13.89, time_limit_factor: 1.7, max_steps: 1500, replan_interval: 1,
+///                   tracking: perfect, time_gap: 1.5, standstill_gap: 4.0, gap_gain: 0.3, lookahead: 100.0,
+///                   corridor_margin: 0.3, overtake: true, overtake_min_speed_gain: 2.0, overtake_max_time: 15.0,
+///                   overtake_safety_time: 2.0, comfortable_deceleration: 3.0, stop_margin: 1.0,
+///                   stop_at_route_end: true}
 ///     funnel:      {least_infeasible_fallback: true, chunk: 16}
 ///     uncertainty: {sigma0: 0.3, growth: 0.5, lateral_ratio: 0.5}
 ///     backend:     {precision: float, isa: best}

@@ -27,4 +27,18 @@ struct VehicleParameters {
 /// dkappa/dt = ddelta/dt / (L cos^2 delta) with delta = atan(L kappa0), i.e. steering_rate_max (1 + (L kappa0)^2) / L.
 kernels::KinematicLimits kinematic_limits(const VehicleParameters& v, double current_curvature = 0.0);
 
+/// State of the kinematic single-track model (CommonRoad's KS): position of the reference point, heading, speed,
+/// steering angle.
+struct SingleTrackState {
+  double x = 0.0, y = 0.0, heading = 0.0, velocity = 0.0, steering = 0.0;
+};
+
+/// One time step of the kinematic single-track model under constant controls: x' = v cos psi, y' = v sin psi,
+/// psi' = v tan(delta) / L, v' = a, delta' = r, with the steering rate r that would reach `steering_target` within
+/// the step, clamped to +-steering_rate_max, the steering angle to +-delta_max, and the acceleration to CommonRoad's
+/// limit (+-a_max, above v_switch a_max v_switch / v for accelerating); the speed stops at 0 instead of reversing.
+/// Integrated by classical Runge-Kutta in 4 substeps. Throws InvalidInput for non-finite inputs or dt <= 0.
+SingleTrackState single_track_step(const SingleTrackState& s, double steering_target, double acceleration, double dt,
+                                   const VehicleParameters& v);
+
 }  // namespace fastfrenet::planner

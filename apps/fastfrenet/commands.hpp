@@ -1,0 +1,29 @@
+#pragma once
+// The fastfrenet subcommands (main.cpp parses the command line with CLI11 and calls one of them).
+
+#include <string>
+#include <vector>
+
+#include "fastfrenet/planner/closed_loop.hpp"
+#include "fastfrenet/planner/scenario.hpp"
+
+namespace fastfrenet::app {
+
+/// JSON summary of a CommonRoad scenario.
+int info(const std::string& path);
+
+/// Closed-loop planning of every planning problem of a scenario: one JSON line per problem. With `render_dir`, one
+/// PNG per planning cycle (every `png_every`-th; 0: none) in render_dir/SCENARIO-PROBLEM/ and an animated GIF
+/// render_dir/SCENARIO-PROBLEM.gif.
+int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::string& render_dir, int png_every);
+
+/// The closed loop over many scenarios in parallel: out_dir/summary.json, one JSON per problem, a solution file per
+/// problem that reached its goal, and the status table on stdout.
+int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string& out_dir,
+             const planner::PlannerConfig& cfg);
+
+/// One JSON object of a planning problem's result (status, steps, per-stage cycle times).
+std::string result_json(const planner::Scenario& s, const std::string& file, const planner::PlanningProblem& problem,
+                        const planner::SimulationResult& r);
+
+}  // namespace fastfrenet::app

@@ -1,0 +1,142 @@
+// fastfrenet evaluate: the closed loop over many scenarios in parallel (one task per planning problem, results
+// independent of the thread count), with a progress bar, summary.json, per-problem JSON and solution files.
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/executor.hpp"
+#include "fastfrenet/planner/solution.hpp"
+#include "json.hpp"
+
+namespace ff = fastfrenet;
+
+namespace fastfrenet::app {
+namespace {
+
+bool reached(ff::planner::AgentStatus s) {
+  using S = ff::planner::AgentStatus;
+  return s == S::goal_reached || s == S::goal_reached_faster || s == S::goal_reached_out_of_time;
+}
+
+}  // namespace
+
+std::string result_json(const ff::planner::Scenario& s, const std::string& file,
+                        const ff::planner::PlanningProblem& problem, const ff::planner::SimulationResult& r) {
+  std::vector<double> total, kernel, obstacles, order, funnel;
+  for (const auto& c : r.cycles)
+    total.push_back(c.total_ms), kernel.push_back(c.kernel_ms), obstacles.push_back(c.obstacles_ms),
+        order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
+  const auto& last = r.ego.back();
+  std::ostringstream o;
+  o << "{\"file\": " << json_string(file) << ", \"scenario\": " << json_string(s.benchmark_id)
+    << ", \"problem\": " << problem.id << ", \"status\": " << json_string(std::string(ff::planner::status_name(r.status)))
+    << ", \"message\": " << json_string(r.message) << ", \"final_step\": " << r.final_step
+    << ", \"final_time\": " << r.final_step * s.dt << ", \"cycles\": " << r.cycles.size()
+    << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
+    << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
+    << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)
+    << ", \"order\": " << stats_json(order) << ", \"funnel\": " << stats_json(funnel) << "}}";
+  return o.str();
+}
+
+int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string& out_dir,
+             const ff::planner::PlannerConfig& cfg) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const auto& in : inputs) {
+    if (fs::is_directory(in)) {
+      for (const auto& e : fs::directory_iterator(in))
+        if (e.path().extension() == ".xml") files.push_back(e.path().string());
+    } else if (fs::exists(in)) {
+      files.push_back(in);
+    } else {
+      throw ff::InvalidInput("evaluate: no such file or directory '" + in + "'");
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw ff::InvalidInput("evaluate: no .xml scenario files given");
+  fs::create_directories(out_dir);
+  struct Task {
+    std::string file;
+    std::size_t problem;  // index in the scenario (SIZE_MAX: the file could not be read)
+  };
+  std::vector<Task> tasks;
+  std::vector<std::string> read_errors(files.size());
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    try {
+      const auto s = ff::planner::read_commonroad_file(files[f]);
+      if (s.planning_problems.empty()) read_errors[f] = "no planning problem";
+      for (std::size_t p = 0; p < s.planning_problems.size(); ++p) tasks.push_back({files[f], p});
+    } catch (const ff::InvalidInput& e) {
+      read_errors[f] = e.what();
+    }
+  }
+  std::vector<std::string> json(tasks.size()), status(tasks.size());
+  std::atomic<std::size_t> done{0}, next{0};
+  const ff::kernels::Executor executor(jobs);
+  // One block per thread, each taking the next task from a shared counter: planning problems differ in length by
+  // orders of magnitude, so static ranges would leave threads idle. Results go to their task's index.
+  const auto workers = static_cast<std::size_t>(executor.threads());
+  executor.for_blocks(workers, 1, [&](std::size_t, std::size_t) {
+    for (std::size_t t; (t = next++) < tasks.size();) {
+      const auto s = ff::planner::read_commonroad_file(tasks[t].file);
+      const auto& problem = s.planning_problems[tasks[t].problem];
+      const auto r = ff::planner::simulate(s, problem, cfg);
+      const std::string name = fs::path(tasks[t].file).stem().string() + "-" + std::to_string(problem.id);
+      json[t] = result_json(s, fs::path(tasks[t].file).filename().string(), problem, r);
+      status[t] = std::string(ff::planner::status_name(r.status));
+      std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
+      if (reached(r.status)) {
+        ff::planner::SolutionTrajectory traj{problem.id, {}};
+        const double wheelbase = cfg.vehicle.wheelbase();
+        for (std::size_t i = 0; i < r.ego.size(); ++i)
+          traj.states.push_back({r.ego[i].time_step, r.ego[i].position.x, r.ego[i].position.y,
+                                 std::atan(wheelbase * r.ego_curvature[i]), r.ego[i].velocity, r.ego[i].orientation});
+        try {
+          std::ofstream(fs::path(out_dir) / (name + ".solution.xml")) << ff::planner::write_solution(s, std::span(&traj, 1));
+        } catch (const ff::InvalidInput& e) {
+          std::cerr << "fastfrenet evaluate: " << name << ": no solution file: " << e.what() << "\n";
+        }
+      }
+      const std::size_t n = ++done;
+      std::fprintf(stderr, "\r[%-40s] %zu/%zu", std::string(40 * n / tasks.size(), '#').c_str(), n, tasks.size());
+    }
+  });
+  std::fprintf(stderr, "\n");
+  std::map<std::string, std::size_t> by_status;
+  std::size_t successes = 0;
+  for (const auto& st : status) ++by_status[st], successes += st.rfind("goal_reached", 0) == 0;
+  std::ostringstream o;
+  o << "{\"scenarios\": " << tasks.size() << ", \"unreadable\": [";
+  bool first = true;
+  for (std::size_t f = 0; f < files.size(); ++f)
+    if (!read_errors[f].empty())
+      o << (first ? "" : ", ") << "{\"file\": " << json_string(files[f]) << ", \"error\": " << json_string(read_errors[f]) << "}",
+          first = false;
+  o << "], \"by_status\": {";
+  first = true;
+  for (const auto& [k, v] : by_status) o << (first ? "" : ", ") << json_string(k) << ": " << v, first = false;
+  o << "}, \"success_rate\": " << (tasks.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(tasks.size()))
+    << ", \"results\": [\n";
+  for (std::size_t t = 0; t < json.size(); ++t) o << "  " << json[t] << (t + 1 < json.size() ? ",\n" : "\n");
+  o << "]}\n";
+  std::ofstream(fs::path(out_dir) / "summary.json") << o.str();
+  std::printf("| status | count | share |\n|---|---|---|\n");
+  for (const auto& [k, v] : by_status)
+    std::printf("| %s | %zu | %.1f %% |\n", k.c_str(), v, 100.0 * static_cast<double>(v) / static_cast<double>(tasks.size()));
+  std::printf("success (goal region reached): %zu of %zu = %.1f %%\n", successes, tasks.size(),
+              100.0 * static_cast<double>(successes) / static_cast<double>(tasks.size()));
+  return 0;
+}
+
+}  // namespace fastfrenet::app

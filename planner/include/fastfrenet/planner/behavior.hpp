@@ -1,0 +1,97 @@
+#pragma once
+/// \file
+/// Behaviour and velocity planner (paper module M2): per cycle the target speed the velocity-offset cost pulls
+/// towards. It is the minimum of
+///  - the cruise speed: the speed limit on the route (or a default), clamped to the goal's velocity interval;
+///  - the goal window: reach the first timed goal's entry in the middle of its time interval, not before;
+///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: the
+///    lane to the left of it exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
+///  - stopping: at the end of the route and before the stop line of a red (or red-yellow / yellow) traffic light on
+///    the route, where a comfortable deceleration still stops the ego in time.
+/// The decision names its reason and the leading vehicle, so the closed loop can record and show it.
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/planner/curvilinear_frame.hpp"
+#include "fastfrenet/planner/routing.hpp"
+#include "fastfrenet/planner/scenario.hpp"
+
+namespace fastfrenet::planner {
+
+struct BehaviorSettings {
+  double time_gap = 1.5;             ///< s: following distance per m/s of the leader
+  double standstill_gap = 4.0;       ///< m: bumper-to-bumper distance kept at rest
+  double gap_gain = 0.3;             ///< 1/s: target-speed correction per metre of gap error
+  double lookahead = 100.0;          ///< m: obstacles farther ahead (bumper to bumper) are ignored
+  double corridor_margin = 0.3;      ///< m: lateral clearance beyond both half widths that still blocks
+  bool overtake = true;              ///< keep the cruise speed behind a slower vehicle when its left lane is free
+  double overtake_min_speed_gain = 2.0;  ///< m/s: overtake only vehicles at least this much slower than cruise
+  double overtake_max_time = 15.0;   ///< s: longer manoeuvres are not started
+  double overtake_safety_time = 2.0; ///< s: extra time the passing lane must stay free (each end)
+  double comfortable_deceleration = 3.0;  ///< m/s^2 for stopping at the route's end and at red lights
+  double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
+  bool stop_at_route_end = true;
+};
+
+/// Why the target speed is what it is.
+enum class SpeedReason : std::uint8_t { cruise, goal_window, following, overtaking, route_end, red_light };
+std::string_view speed_reason_name(SpeedReason r) noexcept;
+
+struct SpeedDecision {
+  double target = 0.0;                 ///< m/s
+  SpeedReason reason = SpeedReason::cruise;
+  std::optional<ElementId> leader;     ///< the vehicle followed or overtaken
+  double gap = 0.0;                    ///< m, bumper to bumper to the leader (when there is one)
+};
+
+/// The behaviour planner of one planning problem: built once from the route and its frame, asked once per cycle.
+class BehaviorPlanner {
+ public:
+  /// `skip`: obstacle ids never considered (the ego listed among the obstacles). `cruise` as described above.
+  BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
+                  const CurvilinearFrame& frame, double cruise, double ego_length, double ego_width,
+                  std::vector<ElementId> skip, BehaviorSettings settings = {});
+
+  /// The target speed at time step k for the ego at Frenet state x (its s, s_dot and d are used).
+  SpeedDecision decide(int k, const kernels::FrenetState& x) const;
+
+  double cruise() const noexcept { return cruise_; }
+  /// Where the first timed goal begins along the frame (nullopt: no timed goal with a position on the route).
+  std::optional<double> goal_s() const noexcept { return goal_s_; }
+
+ private:
+  struct Other {  ///< an obstacle at step k in frame coordinates
+    ElementId id = 0;
+    double s = 0, d = 0, v_s = 0, half_length = 0, half_width = 0;
+  };
+  std::vector<Other> others_at(int k) const;
+  enum class PassingLane : std::uint8_t { absent, busy, free };
+  /// The lane left of `leader`: absent, busy (other traffic, oncoming included, would be met before the ego is past
+  /// the leader at the cruise speed, or passing would take too long) or free.
+  PassingLane passing_lane(const Other& leader, const std::vector<Other>& others, const kernels::FrenetState& x) const;
+
+  const Scenario* scenario_;
+  const CurvilinearFrame* frame_;
+  double cruise_;
+  double ego_half_length_, ego_half_width_;
+  std::vector<ElementId> skip_;
+  BehaviorSettings settings_;
+  std::vector<ElementId> route_lanelets_;
+  std::optional<double> goal_s_;
+  std::optional<Interval> goal_time_;
+  struct StopLine {
+    double s = 0;
+    std::vector<ElementId> lights;
+  };
+  std::vector<StopLine> stop_lines_;  ///< ends of route lanelets with traffic lights, in s order
+};
+
+/// Half extents (along, across the heading) of an obstacle's shape (a group: the union's bounding box about the
+/// obstacle's centre).
+std::pair<double, double> shape_half_extents(const std::vector<Shape>& shape) noexcept;
+
+}  // namespace fastfrenet::planner

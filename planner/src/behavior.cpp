@@ -1,0 +1,205 @@
+#include "fastfrenet/planner/behavior.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fastfrenet::planner {
+namespace {
+
+double distance(Point2 a, Point2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+/// Index of the centre-line vertex of `l` nearest to p.
+std::size_t nearest_vertex(const Lanelet& l, Point2 p) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < l.center.size(); ++i)
+    if (distance(l.center[i], p) < distance(l.center[best], p)) best = i;
+  return best;
+}
+
+}  // namespace
+
+std::string_view speed_reason_name(SpeedReason r) noexcept {
+  switch (r) {
+    case SpeedReason::cruise: return "cruise";
+    case SpeedReason::goal_window: return "goal_window";
+    case SpeedReason::following: return "following";
+    case SpeedReason::overtaking: return "overtaking";
+    case SpeedReason::route_end: return "route_end";
+    case SpeedReason::red_light: return "red_light";
+  }
+  return "?";
+}
+
+std::pair<double, double> shape_half_extents(const std::vector<Shape>& shape) noexcept {
+  double hl = 0.0, hw = 0.0;
+  for (const Shape& s : shape) {
+    switch (s.kind) {
+      case Shape::Kind::rectangle: {
+        // A child of a group may be rotated and offset: bound its corners in the obstacle frame.
+        const double c = std::abs(std::cos(s.orientation)), n = std::abs(std::sin(s.orientation));
+        hl = std::max(hl, std::abs(s.center.x) + 0.5 * (c * s.length + n * s.width));
+        hw = std::max(hw, std::abs(s.center.y) + 0.5 * (n * s.length + c * s.width));
+        break;
+      }
+      case Shape::Kind::circle:
+        hl = std::max(hl, std::abs(s.center.x) + s.radius);
+        hw = std::max(hw, std::abs(s.center.y) + s.radius);
+        break;
+      case Shape::Kind::polygon:
+        for (const Point2& v : s.vertices) hl = std::max(hl, std::abs(v.x)), hw = std::max(hw, std::abs(v.y));
+        break;
+    }
+  }
+  return {hl, hw};
+}
+
+BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
+                                 const CurvilinearFrame& frame, double cruise, double ego_length, double ego_width,
+                                 std::vector<ElementId> skip, BehaviorSettings settings)
+    : scenario_(&scenario), frame_(&frame), cruise_(cruise), ego_half_length_(0.5 * ego_length),
+      ego_half_width_(0.5 * ego_width), skip_(std::move(skip)), settings_(settings), route_lanelets_(route.lanelets) {
+  // The first timed goal's entry along the route: the nearest projected mark of its shapes' centres or lanelets'
+  // centre lines.
+  for (const GoalState& g : problem.goals) {
+    if (!g.time_step) continue;
+    std::vector<Point2> marks;
+    for (const Shape& sh : g.position) marks.push_back(sh.centre());
+    for (ElementId id : g.lanelets)
+      if (const Lanelet* l = scenario.lanelet(id)) marks.insert(marks.end(), l->center.begin(), l->center.end());
+    for (const Point2& m : marks)
+      if (const Projection p = frame.project(m); p.in_range && p.s >= frame.path_begin() && (!goal_s_ || p.s < *goal_s_))
+        goal_s_ = p.s;
+    if (goal_s_) {
+      goal_time_ = g.time_step;
+      break;
+    }
+  }
+  // Stop lines: CommonRoad 2020a places a lanelet's traffic lights at its end.
+  for (ElementId id : route_lanelets_) {
+    const Lanelet* l = scenario.lanelet(id);
+    if (!l || l->traffic_lights.empty() || l->center.empty()) continue;
+    const Projection p = frame.project(l->center.back());
+    if (p.in_range) stop_lines_.push_back({p.s, l->traffic_lights});
+  }
+  std::sort(stop_lines_.begin(), stop_lines_.end(), [](const StopLine& a, const StopLine& b) { return a.s < b.s; });
+}
+
+std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k) const {
+  std::vector<Other> out;
+  for (const Obstacle& o : scenario_->obstacles) {
+    if (o.role != Obstacle::Role::static_obstacle && o.role != Obstacle::Role::dynamic_obstacle) continue;
+    if (std::find(skip_.begin(), skip_.end(), o.id) != skip_.end()) continue;
+    const std::optional<State> st = o.state_at(k);
+    if (!st || !std::isfinite(st->position.x) || !std::isfinite(st->position.y)) continue;
+    const Projection p = frame_->project(st->position);
+    if (!p.in_range || p.ambiguous) continue;
+    // Velocity along the frame: the obstacle's velocity onto the path tangent at its foot point.
+    const double s0 = std::max(frame_->s_min(), p.s - 0.5), s1 = std::min(frame_->s_max(), p.s + 0.5);
+    const Point2 a = frame_->to_cartesian(s0, 0.0), b = frame_->to_cartesian(s1, 0.0);
+    const double len = distance(a, b);
+    const double v = o.role == Obstacle::Role::static_obstacle ? 0.0 : st->velocity;
+    const double v_s = len > 0.0 ? v * (std::cos(st->orientation) * (b.x - a.x) + std::sin(st->orientation) * (b.y - a.y)) / len : 0.0;
+    const auto [hl, hw] = shape_half_extents(o.shape);
+    // Conservative extents along the frame: a vehicle at an angle to the path covers more of it.
+    const double rel = len > 0.0 ? std::atan2(b.y - a.y, b.x - a.x) - st->orientation : 0.0;
+    const double c = std::abs(std::cos(rel)), n = std::abs(std::sin(rel));
+    out.push_back({o.id, p.s, p.d, v_s, c * hl + n * hw, n * hl + c * hw});
+  }
+  return out;
+}
+
+BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, const std::vector<Other>& others,
+                                                          const kernels::FrenetState& x) const {
+  // The lane left of the leader: the left neighbour of a lanelet under it (either direction).
+  const Point2 at = frame_->to_cartesian(leader.s, leader.d);
+  const Lanelet* left = nullptr;
+  for (ElementId id : lanelets_at(*scenario_, at))
+    if (const Lanelet* l = scenario_->lanelet(id); l && l->adjacent_left)
+      if ((left = scenario_->lanelet(l->adjacent_left->id))) break;
+  if (!left || left->center.empty()) return PassingLane::absent;
+  const std::size_t i = nearest_vertex(*left, at);
+  const Projection lane = frame_->project(left->center[i]);
+  if (!lane.in_range) return PassingLane::absent;
+  const double half_lane = 0.5 * distance(left->left[std::min(i, left->left.size() - 1)],
+                                          left->right[std::min(i, left->right.size() - 1)]);
+  // The manoeuvre: from behind the leader to a standstill gap ahead of it, at the cruise speed.
+  const double v_pass = std::max(cruise_, x.s_dot);
+  const double gain = v_pass - std::max(0.0, leader.v_s);
+  if (gain <= 0.1) return PassingLane::busy;
+  const double relative = (leader.s - x.s) + 2.0 * (ego_half_length_ + leader.half_length) + settings_.standstill_gap;
+  const double t_pass = relative / gain;
+  if (t_pass > settings_.overtake_max_time) return PassingLane::busy;
+  const double t_end = t_pass + settings_.overtake_safety_time;
+  for (const Other& o : others) {
+    if (o.id == leader.id || std::abs(o.d - lane.d) >= half_lane + o.half_width) continue;
+    const double margin = ego_half_length_ + o.half_length + 2.0;
+    for (double t = 0.0; t <= t_end + 1e-9; t += 0.25) {
+      const double se = x.s + v_pass * t, so = o.s + o.v_s * t;
+      // Approaching each other (ahead and slower, or behind and faster): keep the safety time at the closing speed.
+      const double closing = (so - se) * (v_pass - o.v_s) > 0.0 ? std::abs(v_pass - o.v_s) : 0.0;
+      if (std::abs(se - so) < margin + settings_.overtake_safety_time * closing) return PassingLane::busy;
+    }
+  }
+  return PassingLane::free;
+}
+
+SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) const {
+  SpeedDecision out;
+  out.target = cruise_;
+  auto lower = [&](double target, SpeedReason why) {
+    if (target < out.target) out.target = std::max(0.0, target), out.reason = why;
+  };
+  if (goal_s_ && goal_time_) {  // arrive within the goal's time window, not before
+    const double to_go = *goal_s_ - x.s;
+    const double t_mid = (0.5 * (goal_time_->lo + goal_time_->hi) - k) * scenario_->dt;
+    if (to_go > 0.0 && t_mid > 0.5) lower(to_go / t_mid, SpeedReason::goal_window);
+  }
+  // The nearest obstacle ahead in the ego's corridor.
+  const std::vector<Other> others = others_at(k);
+  const Other* leader = nullptr;
+  double gap = std::numeric_limits<double>::infinity();
+  for (const Other& o : others) {
+    if (o.v_s < -1.0) continue;  // oncoming: the cost terms and the collision check handle it, not following
+    if (std::abs(o.d - x.d) >= ego_half_width_ + o.half_width + settings_.corridor_margin) continue;
+    const double g = o.s - x.s - ego_half_length_ - o.half_length;
+    if (o.s <= x.s || g > settings_.lookahead || g >= gap) continue;
+    leader = &o, gap = g;
+  }
+  if (leader) {
+    out.leader = leader->id, out.gap = gap;
+    const double v_l = std::max(0.0, leader->v_s);
+    const bool moving = v_l >= 1.0;
+    const bool faster = cruise_ - v_l >= settings_.overtake_min_speed_gain;
+    const PassingLane lane = settings_.overtake && faster ? passing_lane(*leader, others, x) : PassingLane::busy;
+    // Static obstacles with no lane beside them: the sampled offsets may still pass them within the road; the
+    // collision check decides, no stop is forced. Otherwise a vehicle that cannot be passed is followed at the
+    // time gap, and a static one waited behind.
+    if (lane == PassingLane::free || (!moving && lane == PassingLane::absent)) {
+      if (out.reason == SpeedReason::cruise) out.reason = SpeedReason::overtaking;
+    } else {
+      const double wanted = settings_.standstill_gap + settings_.time_gap * v_l;
+      lower(v_l + settings_.gap_gain * (gap - wanted), SpeedReason::following);
+    }
+  }
+  const double a = settings_.comfortable_deceleration;
+  if (settings_.stop_at_route_end)
+    lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);
+  for (const StopLine& line : stop_lines_) {
+    const double dist = line.s - settings_.stop_margin - x.s;
+    if (dist < -settings_.stop_margin) continue;  // already past it
+    bool stop = false;
+    for (ElementId id : line.lights)
+      for (const TrafficLight& tl : scenario_->traffic_lights)
+        if (tl.id == id && tl.active) {
+          const auto c = tl.color_at(k);
+          stop = stop || c == TrafficLight::Color::red || c == TrafficLight::Color::red_yellow || c == TrafficLight::Color::yellow;
+        }
+    // Too close to stop at twice the comfortable deceleration: go through (the light turned while arriving).
+    if (stop && x.s_dot * x.s_dot <= 4.0 * a * std::max(0.0, dist)) lower(std::sqrt(2.0 * a * std::max(0.0, dist)), SpeedReason::red_light);
+    break;  // only the next stop line matters
+  }
+  return out;
+}
+
+}  // namespace fastfrenet::planner

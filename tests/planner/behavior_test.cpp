@@ -1,0 +1,124 @@
+// The behaviour planner's target speed (module M2) on the project's overtaking scenarios: following at a time gap,
+// overtaking when the left lane stays free, waiting for oncoming traffic, stopping at a red light and at the
+// route's end, arriving within the goal's time window.
+
+#include "fastfrenet/planner/behavior.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "fastfrenet/planner/spline_fit.hpp"
+
+namespace ff = fastfrenet;
+using ff::planner::SpeedReason;
+
+namespace {
+
+struct World {
+  ff::planner::Scenario scenario;
+  ff::planner::Route route;
+  std::optional<ff::planner::CurvilinearFrame> frame;
+  explicit World(const std::string& name) {
+    std::ifstream in(std::string(FASTFRENET_SOURCE_DIR) + "/data/scenarios/" + name + ".xml");
+    std::stringstream text;
+    text << in.rdbuf();
+    scenario = ff::planner::read_commonroad(text.str());
+    route = *ff::planner::plan_route(scenario, scenario.planning_problems.front());
+    frame.emplace(ff::planner::fit_reference_path(route.centre_line, {.tolerance = 0.05}).path);
+  }
+  ff::planner::BehaviorPlanner planner(ff::planner::BehaviorSettings settings = {}) const {
+    return {scenario, scenario.planning_problems.front(), route, *frame, 20.0, 4.508, 1.61, {}, settings};
+  }
+};
+
+ff::kernels::FrenetState at(double s, double v, double d = 0.0) {
+  ff::kernels::FrenetState x{};
+  x.s = s, x.s_dot = v, x.d = d;
+  return x;
+}
+
+TEST(Behavior, FollowsASlowerVehicleAtTheTimeGapWhenOvertakingIsOff) {
+  const World w("ZAM_Overtaking-1_1_T-1");
+  ff::planner::BehaviorSettings settings;
+  settings.overtake = false;
+  const auto bp = w.planner(settings);
+  // Step 0: the leader's centre is at x = 45 (s = 45 on the straight road), 13 m/s.
+  const auto d = bp.decide(0, at(15.0, 13.0));
+  ASSERT_TRUE(d.leader.has_value());
+  EXPECT_EQ(*d.leader, 10);
+  const double gap = 45.0 - 15.0 - 0.5 * 4.508 - 0.5 * 4.5;
+  EXPECT_NEAR(d.gap, gap, 0.05);
+  const double expected = 13.0 + settings.gap_gain * (gap - settings.standstill_gap - settings.time_gap * 13.0);
+  EXPECT_EQ(d.reason, SpeedReason::following);
+  EXPECT_NEAR(d.target, expected, 0.05);
+  // Too close: slower than the leader; far beyond the lookahead: cruise.
+  EXPECT_LT(bp.decide(0, at(35.0, 13.0)).target, 13.0);
+  const auto far = bp.decide(0, at(-80.0, 13.0));
+  EXPECT_FALSE(far.leader.has_value());
+  EXPECT_EQ(far.reason, SpeedReason::cruise);
+  // A vehicle in the other lane is no leader.
+  EXPECT_FALSE(bp.decide(0, at(15.0, 13.0, 3.5)).leader.has_value());
+}
+
+TEST(Behavior, OvertakesWhenTheLeftLaneIsFreeAndWaitsForOncomingTraffic) {
+  const World free_road("ZAM_Overtaking-1_1_T-1");
+  const auto d = free_road.planner().decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::overtaking);
+  EXPECT_DOUBLE_EQ(d.target, 20.0);
+  // The oncoming vehicle starts at x = 330 at 13 m/s: passing (about 6 s at +7 m/s) would meet it.
+  const World oncoming("ZAM_OvertakingOncoming-1_1_T-1");
+  const auto bp = oncoming.planner();
+  const auto wait = bp.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(wait.reason, SpeedReason::following);
+  EXPECT_LT(wait.target, 20.0);
+  // Once it has gone by (step 150: it is at x = 135, behind an ego at 200 behind the leader at 240), the lane is free.
+  const auto go = bp.decide(150, at(200.0, 13.0));
+  EXPECT_EQ(go.reason, SpeedReason::overtaking) << ff::planner::speed_reason_name(go.reason);
+}
+
+TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
+  World w("ZAM_Overtaking-1_1_T-1");
+  // A red light at the end of the ego's lanelet (x = 600).
+  ff::planner::TrafficLight light;
+  light.id = 200;
+  light.cycle = {{.duration = 100, .color = ff::planner::TrafficLight::Color::red},
+                 {.duration = 100, .color = ff::planner::TrafficLight::Color::green}};
+  w.scenario.traffic_lights.push_back(light);
+  for (auto& l : w.scenario.lanelets)
+    if (l.id == 1) l.traffic_lights.push_back(200);
+  ff::planner::BehaviorSettings settings;
+  settings.stop_at_route_end = false;
+  const auto bp = w.planner(settings);
+  const double a = settings.comfortable_deceleration;
+  const double end = w.frame->project({600.0, 1.75}).s;
+  auto d = bp.decide(50, at(580.0, 12.0));  // red: brake towards the stop line
+  EXPECT_EQ(d.reason, SpeedReason::red_light);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (end - settings.stop_margin - 580.0)), 1e-6);
+  d = bp.decide(150, at(580.0, 12.0));  // green
+  EXPECT_NE(d.reason, SpeedReason::red_light);
+  d = bp.decide(50, at(595.0, 20.0));  // too close to stop: go through
+  EXPECT_NE(d.reason, SpeedReason::red_light);
+  // The route's end.
+  const World plain("ZAM_Overtaking-1_1_T-1");
+  d = plain.planner().decide(50, at(590.0, 10.0));
+  EXPECT_EQ(d.reason, SpeedReason::route_end);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - 590.0)), 1e-6);
+}
+
+TEST(Behavior, ArrivesInTheMiddleOfTheGoalWindow) {
+  World w("ZAM_Overtaking-1_1_T-1");
+  auto& goal = w.scenario.planning_problems.front().goals.front();
+  goal.time_step = ff::planner::Interval{300, 400};  // enters x = 480 between 30 and 40 s
+  w.scenario.obstacles.clear();
+  const auto bp = w.planner();
+  ASSERT_TRUE(bp.goal_s().has_value());
+  EXPECT_NEAR(*bp.goal_s(), w.frame->project({500.0, 1.75}).s, 1e-6);  // the rectangle's centre
+  const auto d = bp.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::goal_window);
+  EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 35.0, 1e-9);
+}
+
+}  // namespace

@@ -1,0 +1,78 @@
+// Pictures of a planning cycle: what is drawn where, the GIF file, and bad arguments.
+
+#include "fastfrenet/viz/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/viz/gif_writer.hpp"
+#include "planner/scenario_fixture.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+std::uint32_t rgb(std::uint32_t p) { return p & 0xffffff; }
+
+TEST(Render, DrawsTheEgoTheRoadAndTheTrajectoriesOfACycle) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto& problem = s.planning_problems.front();
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  std::vector<ff::viz::SceneFrame> frames;
+  ff::planner::simulate(s, problem, cfg, [&](const ff::planner::CycleView& c) {
+    if (frames.empty()) frames.push_back(ff::viz::scene_from_cycle(c, s, problem, cfg.vehicle));
+  });
+  ASSERT_EQ(frames.size(), 1u);
+  const auto& f = frames[0];
+  EXPECT_EQ(f.samples.size(), 800u);  // every sampled trajectory of level 2
+  EXPECT_EQ(f.chosen.size(), cfg.evaluation.grid.points);
+  EXPECT_FALSE(f.predictions.empty());
+  EXPECT_NEAR(f.chosen.front().x, problem.initial.position.x, 1e-6);  // the chosen trajectory starts at the ego
+  ff::viz::RenderOptions o;
+  o.look_ahead = 0.0;  // the ego in the centre
+  const auto img = ff::viz::render(f, o);
+  ASSERT_EQ(img.pixels.size(), static_cast<std::size_t>(o.width) * o.height);
+  // The ego's box is filled at the picture's centre (a little behind the centre point, off the trajectory line).
+  const double scale = o.width / o.view_width;
+  const int cx = o.width / 2 - static_cast<int>(1.5 * scale), cy = o.height / 2 - static_cast<int>(0.4 * scale);
+  EXPECT_EQ(rgb(img.pixels[static_cast<std::size_t>(cy) * o.width + cx]), 0xd94019u);
+  // Road grey 20 m ahead near the left lane's edge (y = 6.5, beyond every sampled offset), background far outside.
+  const int rx = o.width / 2 + static_cast<int>(20 * scale);
+  EXPECT_EQ(rgb(img.pixels[static_cast<std::size_t>(o.height / 2 - static_cast<int>(4.75 * scale)) * o.width + rx]), 0xccccccu);
+  EXPECT_EQ(rgb(img.pixels[static_cast<std::size_t>(o.height - 60) * o.width + o.width - 10]), 0xf5f5f0u);
+  // Green (cheap) and grey (infeasible) trajectories are somewhere.
+  std::size_t green = 0;
+  for (auto p : img.pixels) green += ((p >> 8) & 0xff) > 150 && ((p >> 16) & 0xff) < 120 && (p & 0xff) < 120;
+  EXPECT_GT(green, 500u);
+  const auto half = ff::viz::downsample(img, 2);
+  EXPECT_EQ(half.width, o.width / 2);
+  EXPECT_EQ(half.height, o.height / 2);
+
+  const auto dir = std::filesystem::temp_directory_path() / "fastfrenet-render-test";
+  std::filesystem::create_directories(dir);
+  ff::viz::write_png(img, (dir / "cycle.png").string());
+  {
+    ff::viz::GifWriter gif((dir / "run.gif").string(), half.width, half.height, 10);
+    gif.add(half);
+    gif.add(half);
+    EXPECT_EQ(gif.frames(), 2);
+    EXPECT_THROW(gif.add(img), ff::InvalidInput);  // wrong size
+    gif.close();
+  }
+  std::ifstream png(dir / "cycle.png", std::ios::binary), gif(dir / "run.gif", std::ios::binary);
+  char head[6] = {};
+  png.read(head, 4);
+  EXPECT_EQ(std::string(head + 1, 3), "PNG");
+  gif.read(head, 6);
+  EXPECT_EQ(std::string(head, 6), "GIF89a");
+  EXPECT_GT(std::filesystem::file_size(dir / "run.gif"), 1000u);
+  EXPECT_THROW(ff::viz::write_png(img, "/nonexistent-dir/x.png"), ff::InvalidInput);
+  EXPECT_THROW(ff::viz::GifWriter("/nonexistent-dir/x.gif", 10, 10), ff::InvalidInput);
+  EXPECT_THROW(ff::viz::render(ff::viz::SceneFrame{}), ff::InvalidInput);
+}
+
+}  // namespace

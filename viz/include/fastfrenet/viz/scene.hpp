@@ -1,0 +1,67 @@
+#pragma once
+/// \file
+/// Pictures of planning cycles as the paper's figures (cairo): lanelets, the goal region, obstacles at the current
+/// step and their predicted paths, the reference path, the sampled trajectories coloured by cost from green
+/// (cheapest) to red, infeasible ones grey, the chosen one black, and the ego. One image per cycle as PNG; a run
+/// as an animated GIF (gif_writer.hpp).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fastfrenet/planner/closed_loop.hpp"
+#include "fastfrenet/planner/scenario.hpp"
+
+namespace fastfrenet::viz {
+
+using planner::Point2;
+
+struct SampledPath {
+  std::vector<Point2> points;
+  double cost = 0.0;      ///< total cost (feasible ones are coloured by their rank)
+  bool feasible = false;
+};
+
+/// Everything one picture shows (world coordinates).
+struct SceneFrame {
+  const planner::Scenario* scenario = nullptr;
+  const planner::PlanningProblem* problem = nullptr;  ///< its goal region is drawn (optional)
+  int step = 0;
+  planner::State ego;
+  double ego_length = 4.508, ego_width = 1.61;
+  std::vector<Point2> reference;                   ///< the reference path
+  std::vector<SampledPath> samples;
+  std::vector<Point2> chosen;                      ///< the chosen trajectory
+  std::vector<std::vector<Point2>> predictions;    ///< predicted centre paths of the other road users
+  std::vector<std::string> caption;                ///< lines of text, top left
+};
+
+struct RenderOptions {
+  int width = 1280, height = 480;  ///< pixels
+  double view_width = 90.0;        ///< metres across the picture
+  double look_ahead = 25.0;        ///< m: the view centre lies this far ahead of the ego along its heading
+  std::size_t max_samples = 1000;  ///< at most this many sampled trajectories are drawn (evenly thinned)
+};
+
+/// An ARGB32 picture (premultiplied, as cairo's image surfaces), row-major, width x height.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint32_t> pixels;
+};
+
+/// Draws `frame`. Throws InvalidInput for a frame without scenario or a non-positive size.
+Image render(const SceneFrame& frame, const RenderOptions& options = {});
+
+/// The image shrunk by an integer factor (box filter over factor x factor pixels; the size rounds down).
+Image downsample(const Image& image, int factor);
+
+/// Writes `image` as PNG (throws InvalidInput naming the path when it cannot be written).
+void write_png(const Image& image, const std::string& path);
+
+/// The picture of one planning cycle from the closed loop's observer: the states of every sampled trajectory (by
+/// the batch kernel, kernels::evaluate_states), their costs and feasibility, the chosen trajectory and the
+/// predictions.
+SceneFrame scene_from_cycle(const planner::CycleView& cycle, const planner::Scenario& scenario,
+                            const planner::PlanningProblem& problem, const planner::VehicleParameters& vehicle, std::size_t max_samples = 1000);
+
+}  // namespace fastfrenet::viz
