@@ -1,5 +1,9 @@
 add_executable(fastfrenet-bench fastfrenet_bench.cpp)
 target_link_libraries(fastfrenet-bench PRIVATE fastfrenet::planner fastfrenet_flags)
+if(FASTFRENET_HAVE_CUDA)
+  target_sources(fastfrenet-bench PRIVATE bench_cuda.cpp)
+  target_link_libraries(fastfrenet-bench PRIVATE fastfrenet::cuda)
+endif()
 install(TARGETS fastfrenet-bench)
 
 find_package(CLI11 REQUIRED)

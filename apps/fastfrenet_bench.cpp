@@ -26,6 +26,10 @@
 namespace ff = fastfrenet;
 using Clock = std::chrono::steady_clock;
 
+#if defined(FASTFRENET_HAVE_CUDA)
+int run_cuda_bench(const std::vector<int>& levels, int repetitions, const std::string& json);  // bench_cuda.cpp
+#endif
+
 namespace {
 
 struct Options {
@@ -36,7 +40,9 @@ struct Options {
   std::string json;
   ff::kernels::Isa isa = ff::kernels::best_isa();
   int obstacles = 0;  ///< the obstacle variant of BENCHMARK.md with K obstacles (0: none)
+  bool cuda = false;  ///< --backend cuda: the GPU table (apps/bench_cuda.cpp) instead of the CPU one
 };
+
 
 struct Result {
   int level;
@@ -55,6 +61,9 @@ struct Result {
   std::cerr << "fastfrenet-bench: " << problem << "\n"
             << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
             << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--obstacles K] [--json FILE]\n"
+            << "                        [--backend cpu|cuda]\n"
+            << "  --backend cuda: the workload on the GPU (kernel, ordering and end-to-end times; float);\n"
+            << "                 needs a build with the CUDA toolkit and a device\n"
             << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
             << "                 adds the obstacle cost stage and the funnel (collision and road checks to the\n"
             << "                 first valid candidate, or the emergency trajectory)\n";
@@ -127,6 +136,13 @@ Options parse(int argc, char** argv) {
       else if (v == "avx512") o.isa = ff::kernels::Isa::avx512;
       else usage("unknown ISA '" + v + "'");
       if (!ff::kernels::isa_supported(o.isa)) usage("ISA '" + v + "' is not supported on this machine");
+    } else if (a == "--backend") {
+      const std::string v = value();
+      if (v != "cpu" && v != "cuda") usage("--backend must be cpu or cuda");
+      o.cuda = v == "cuda";
+#if !defined(FASTFRENET_HAVE_CUDA)
+      if (o.cuda) usage("this build has no CUDA backend (the CUDA toolkit was not found at configure time)");
+#endif
     } else if (a == "--obstacles") {
       o.obstacles = parse_int(value(), "obstacle count");
       if (o.obstacles < 0 || o.obstacles > 1000) usage("--obstacles must be in 0..1000");
@@ -241,6 +257,9 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   try {
+#if defined(FASTFRENET_HAVE_CUDA)
+    if (o.cuda) return run_cuda_bench(o.levels, o.repetitions, o.json);
+#endif
     const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
     std::vector<Result> results;
     std::printf("FastFrenet reference workload (docs/benchmarks.md): ISA %s, %u hardware threads, %d repetitions, "

@@ -44,6 +44,13 @@ else()
   message(STATUS "FCL not found: the FCL cross-check of the collision narrow phase is not built")
 endif()
 
+# The CUDA backend against the scalar reference (skipped at run time without a GPU).
+if(FASTFRENET_HAVE_CUDA)
+  add_executable(fastfrenet_cuda_tests kernels/cuda_test.cpp)
+  target_link_libraries(fastfrenet_cuda_tests PRIVATE fastfrenet::cuda fastfrenet::planner GTest::gtest_main fastfrenet_flags)
+  gtest_discover_tests(fastfrenet_cuda_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # find_package(fastfrenet) from a separate project against a fresh install of this build.
 add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}

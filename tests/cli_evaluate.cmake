@@ -1,18 +1,19 @@
-# Runs `fastfrenet evaluate` on the project's own scenarios and checks summary.json and the per-problem files.
+# Runs `fastfrenet evaluate` on the project's test scenario and checks summary.json and the per-problem files (the
+# overtaking scenarios have their own tests: a run of theirs takes a minute in the sanitizer build).
 file(REMOVE_RECURSE ${OUT})
-execute_process(COMMAND ${CLI} evaluate ${SCENARIOS} --jobs 2 --out ${OUT}
+execute_process(COMMAND ${CLI} evaluate ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --jobs 2 --out ${OUT}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "fastfrenet evaluate failed: ${err}")
 endif()
 file(READ ${OUT}/summary.json json)
 string(JSON n GET ${json} scenarios)
-if(NOT n EQUAL 3)
-  message(FATAL_ERROR "expected 3 planning problems (data/scenarios), got ${n}")
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "expected 1 planning problem, got ${n}")
 endif()
 string(JSON reached GET ${json} by_status goal_reached)
 string(JSON rate GET ${json} success_rate)
-if(NOT reached EQUAL 3 OR NOT rate EQUAL 1)
+if(NOT reached EQUAL 1 OR NOT rate EQUAL 1)
   message(FATAL_ERROR "the test scenario's goal should be reached: ${json}")
 endif()
 string(JSON status GET ${json} results 0 status)

@@ -45,7 +45,13 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
     << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
     << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
     << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)
-    << ", \"order\": " << stats_json(order) << ", \"funnel\": " << stats_json(funnel) << "}}";
+    << ", \"order\": " << stats_json(order) << ", \"funnel\": " << stats_json(funnel) << "}, \"outcomes\": {";
+  // Cycles per funnel outcome: how often the planner fell back to an emergency or least-infeasible trajectory.
+  std::map<std::string, std::size_t> outcomes;
+  for (const auto& c : r.cycles) ++outcomes[std::string(planner::outcome_name(c.outcome))];
+  bool first = true;
+  for (const auto& [k, v] : outcomes) o << (first ? "" : ", ") << json_string(k) << ": " << v, first = false;
+  o << "}}";
   return o.str();
 }
 

@@ -60,39 +60,6 @@ std::string str(double v) {
   return os.str();
 }
 
-void validate_groups(const soa::TrajectoryBatch& b, const ReferencePathView& path, const EvaluationSettings& st) {
-  require(b.group_size() > 0 && b.trajectory_count > 0, "trajectory batch is empty (zero samples)");
-  // The initial state must lie on the path and on the near side of its centre of curvature.
-  const scalar::ReferenceSample ref = scalar::sample_reference(path, b.s0, false);
-  require(std::isfinite(b.s0) && ref.in_range, [&] {
-    return "initial state is off the reference path: s0 = " + str(b.s0) + ", path covers [" + str(path.s_begin) +
-           ", " + str(path.s_begin + path.length) + "]";
-  });
-  for (double c : b.lat_initial) require(std::isfinite(c), "initial lateral state is not finite");
-  const double d0 = b.lat_initial[0];
-  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > kMinOneKrD, [&] {
-    return "initial state is off the reference path: d0 = " + str(d0) +
-           " is beyond the centre of curvature (kappa_r = " + str(ref.kappa) + ")";
-  });
-  const double horizon = st.grid.horizon();
-  for (std::size_t g = 0; g < b.group_size(); ++g) {
-    const double t1 = b.group_t1[g];
-    const auto group = [g] { return "group " + std::to_string(g) + ": "; };
-    require(std::isfinite(t1) && t1 > 0.0 && t1 <= horizon + 1e-9,
-            [&] { return group() + "t1 must be in (0, T = " + str(horizon) + "], got " + str(t1); });
-    for (const auto& c : b.group_lon)
-      require(std::isfinite(c[g]), [&] { return group() + "longitudinal coefficient is not finite"; });
-    require(std::isfinite(b.group_s1[g]) && std::isfinite(b.group_v1[g]) && std::isfinite(b.group_a1[g]) &&
-                std::isfinite(b.group_u1[g]),
-            [&] { return group() + "longitudinal end state is not finite"; });
-    require(b.group_mode[g] <= static_cast<std::uint8_t>(soa::LateralMode::arc_length),
-            [&] { return group() + "unknown lateral mode"; });
-    const std::size_t lb = b.group_lateral_begin[g];
-    require(lb % soa::kLanePadding == 0 && lb + soa::pad_to_lanes(b.group_count[g]) <= b.lateral_size(),
-            [&] { return group() + "lateral slots out of range"; });
-  }
-}
-
 }  // namespace
 
 namespace detail {
@@ -177,6 +144,39 @@ void validate(const ReferencePathView& path, const EvaluationSettings& st) {
   require(std::isfinite(st.weights.desired_velocity), "desired velocity must be finite");
 }
 
+void validate_batch(const soa::TrajectoryBatch& b, const ReferencePathView& path, const EvaluationSettings& st) {
+  require(b.group_size() > 0 && b.trajectory_count > 0, "trajectory batch is empty (zero samples)");
+  // The initial state must lie on the path and on the near side of its centre of curvature.
+  const scalar::ReferenceSample ref = scalar::sample_reference(path, b.s0, false);
+  require(std::isfinite(b.s0) && ref.in_range, [&] {
+    return "initial state is off the reference path: s0 = " + str(b.s0) + ", path covers [" + str(path.s_begin) +
+           ", " + str(path.s_begin + path.length) + "]";
+  });
+  for (double c : b.lat_initial) require(std::isfinite(c), "initial lateral state is not finite");
+  const double d0 = b.lat_initial[0];
+  require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > kMinOneKrD, [&] {
+    return "initial state is off the reference path: d0 = " + str(d0) +
+           " is beyond the centre of curvature (kappa_r = " + str(ref.kappa) + ")";
+  });
+  const double horizon = st.grid.horizon();
+  for (std::size_t g = 0; g < b.group_size(); ++g) {
+    const double t1 = b.group_t1[g];
+    const auto group = [g] { return "group " + std::to_string(g) + ": "; };
+    require(std::isfinite(t1) && t1 > 0.0 && t1 <= horizon + 1e-9,
+            [&] { return group() + "t1 must be in (0, T = " + str(horizon) + "], got " + str(t1); });
+    for (const auto& c : b.group_lon)
+      require(std::isfinite(c[g]), [&] { return group() + "longitudinal coefficient is not finite"; });
+    require(std::isfinite(b.group_s1[g]) && std::isfinite(b.group_v1[g]) && std::isfinite(b.group_a1[g]) &&
+                std::isfinite(b.group_u1[g]),
+            [&] { return group() + "longitudinal end state is not finite"; });
+    require(b.group_mode[g] <= static_cast<std::uint8_t>(soa::LateralMode::arc_length),
+            [&] { return group() + "unknown lateral mode"; });
+    const std::size_t lb = b.group_lateral_begin[g];
+    require(lb % soa::kLanePadding == 0 && lb + soa::pad_to_lanes(b.group_count[g]) <= b.lateral_size(),
+            [&] { return group() + "lateral slots out of range"; });
+  }
+}
+
 BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   BatchPointers p{};
   p.s0 = b.s0;
@@ -189,6 +189,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   p.group_mode = b.group_mode.data();
   p.group_slot_begin = b.group_slot_begin.data(), p.group_count = b.group_count.data();
   p.group_lateral_begin = b.group_lateral_begin.data();
+  p.slot_group = b.slot_group.data();
   p.lat_d1 = b.lat_d1.data(), p.lat_d1_u = b.lat_d1_u.data(), p.lat_d1_uu = b.lat_d1_uu.data();
   for (std::size_t k = 0; k < soa::kNumChecks; ++k) p.first_violation[k] = b.first_violation[k].data();
   p.feasible = b.feasible.data();
@@ -200,7 +201,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
 void evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
               Backend backend, const Executor* executor) {
   validate(path, settings);
-  validate_groups(batch, path, settings);
+  validate_batch(batch, path, settings);
   const GroupKernel kernel = pick_kernel(backend);
   const BatchPointers bp = batch_pointers(batch);
   detail::for_groups(batch.group_size(), executor,
@@ -211,7 +212,7 @@ void evaluate_states(soa::TrajectoryBatch& batch, std::span<const std::uint32_t>
                      const ReferencePathView& path, const EvaluationSettings& settings, Backend backend,
                      soa::PointStates& out, std::span<const soa::PointQuantity> only) {
   validate(path, settings);
-  validate_groups(batch, path, settings);
+  validate_batch(batch, path, settings);
   const GroupKernel kernel = pick_kernel(backend);
   // Requested slots sorted with their rows: memory in proportion to the request, not to the batch.
   std::vector<std::pair<std::uint32_t, std::int32_t>> requested(slots.size());

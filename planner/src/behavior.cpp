@@ -55,9 +55,9 @@ std::pair<double, double> shape_half_extents(const std::vector<Shape>& shape) no
 }
 
 BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
-                                 const CurvilinearFrame& frame, double cruise, double ego_length, double ego_width,
-                                 std::vector<ElementId> skip, BehaviorSettings settings)
-    : scenario_(&scenario), frame_(&frame), cruise_(cruise), ego_half_length_(0.5 * ego_length),
+                                 const CurvilinearFrame& frame, double cruise, double cap, double ego_length,
+                                 double ego_width, std::vector<ElementId> skip, BehaviorSettings settings)
+    : scenario_(&scenario), frame_(&frame), cruise_(cruise), cap_(std::max(cap, cruise)), ego_half_length_(0.5 * ego_length),
       ego_half_width_(0.5 * ego_width), skip_(std::move(skip)), settings_(settings), route_lanelets_(route.lanelets) {
   // The first timed goal's entry along the route: the nearest projected mark of its shapes' centres or lanelets'
   // centre lines.
@@ -153,7 +153,11 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
   if (goal_s_ && goal_time_) {  // arrive within the goal's time window, not before
     const double to_go = *goal_s_ - x.s;
     const double t_mid = (0.5 * (goal_time_->lo + goal_time_->hi) - k) * scenario_->dt;
+    const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
     if (to_go > 0.0 && t_mid > 0.5) lower(to_go / t_mid, SpeedReason::goal_window);
+    // Cruise would arrive after the window: faster, up to the cap.
+    if (to_go > 0.0 && t_end > 0.1 && to_go / t_end > cruise_)
+      out.target = std::min(to_go / t_end, cap_), out.reason = SpeedReason::goal_window;
   }
   // The nearest obstacle ahead in the ego's corridor.
   const std::vector<Other> others = others_at(k);

@@ -118,11 +118,18 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   } catch (const InvalidInput& e) {
     return stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
   }
-  double desired = scenario.speed_limit(route->lanelets).value_or(cfg.default_speed);
-  if (!problem.goals.empty() && problem.goals.front().velocity)  // arrive inside the goal's velocity interval
-    desired = std::clamp(desired, problem.goals.front().velocity->lo, problem.goals.front().velocity->hi);
-  desired = std::min(desired, cfg.vehicle.v_max);
-  const double cruise = desired;
+  // Cruise: the route's speed limit; without one the default speed, or the initial speed where that is higher (the
+  // traffic flow on unsigned highways); inside the first goal's velocity interval. The goal window may ask for more,
+  // up to the limit (or v_max without one).
+  const std::optional<double> speed_limit = scenario.speed_limit(route->lanelets);
+  double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
+  double cap = speed_limit.value_or(cfg.vehicle.v_max);
+  if (!problem.goals.empty() && problem.goals.front().velocity) {
+    cruise = std::clamp(cruise, problem.goals.front().velocity->lo, problem.goals.front().velocity->hi);
+    cap = std::min(cap, problem.goals.front().velocity->hi);
+  }
+  cruise = std::min(cruise, cfg.vehicle.v_max);
+  cap = std::clamp(cap, cruise, cfg.vehicle.v_max);
   const int limit = std::min(!problem.goals.empty() && problem.goals.front().time_step
                                  ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
                                  : problem.initial.time_step + cfg.max_steps,
@@ -135,11 +142,11 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
         std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
       skip.push_back(o.id);
-  const BehaviorPlanner behavior(scenario, problem, *route, *frame, cruise, cfg.vehicle.length, cfg.vehicle.width, skip,
+  const BehaviorPlanner behavior(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
                                  cfg.behavior);
 
   kernels::EvaluationSettings settings = cfg.evaluation;
-  settings.weights.desired_velocity = desired;
+  settings.weights.desired_velocity = cruise;
   FunnelSettings fs = cfg.funnel;
   fs.ego_half_length = 0.5 * cfg.vehicle.length, fs.ego_half_width = 0.5 * cfg.vehicle.width;
   const kernels::ObstacleCostSettings cs{.ego_half_length = fs.ego_half_length, .ego_half_width = fs.ego_half_width};

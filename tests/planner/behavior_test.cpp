@@ -30,7 +30,7 @@ struct World {
     frame.emplace(ff::planner::fit_reference_path(route.centre_line, {.tolerance = 0.05}).path);
   }
   ff::planner::BehaviorPlanner planner(ff::planner::BehaviorSettings settings = {}) const {
-    return {scenario, scenario.planning_problems.front(), route, *frame, 20.0, 4.508, 1.61, {}, settings};
+    return {scenario, scenario.planning_problems.front(), route, *frame, 20.0, 25.0, 4.508, 1.61, {}, settings};
   }
 };
 
@@ -119,6 +119,15 @@ TEST(Behavior, ArrivesInTheMiddleOfTheGoalWindow) {
   const auto d = bp.decide(0, at(15.0, 13.0));
   EXPECT_EQ(d.reason, SpeedReason::goal_window);
   EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 35.0, 1e-9);
+  // Late: cruise (20 m/s) would arrive after the window, so faster (with a tenth of the time left as margin), up to
+  // the cap (25 m/s).
+  auto late = w.scenario.planning_problems.front();
+  late.goals.front().time_step = ff::planner::Interval{150, 250};  // 485 m in 25 s x 0.9: 21.6 m/s
+  const ff::planner::BehaviorPlanner hurry(w.scenario, late, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {});
+  const auto h = hurry.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(h.reason, SpeedReason::goal_window);
+  EXPECT_NEAR(h.target, (*bp.goal_s() - 15.0) / 22.5, 1e-9);
+  EXPECT_DOUBLE_EQ(hurry.decide(100, at(15.0, 13.0)).target, 25.0);  // 15 s left: capped
 }
 
 }  // namespace

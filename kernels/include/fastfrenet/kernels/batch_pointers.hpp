@@ -21,6 +21,7 @@ struct BatchPointers {
   const double *group_s1, *group_v1, *group_a1, *group_u1;
   const std::uint8_t* group_mode;
   const std::uint32_t *group_slot_begin, *group_count, *group_lateral_begin;
+  const std::uint32_t* slot_group;  ///< per slot: its group (padding slots included)
   std::array<const double*, 3> lat;  ///< c3, c4, c5 per lateral slot
   const double *lat_d1, *lat_d1_u, *lat_d1_uu;
   std::array<std::int16_t*, soa::kNumChecks> first_violation;

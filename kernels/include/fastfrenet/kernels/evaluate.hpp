@@ -23,6 +23,9 @@ std::string_view precision_name(Precision p) noexcept;
 /// Checks settings and path (finite values, dt > 0, 2 <= points <= kMaxPoints, non-negative limits and weights,
 /// a path with at least one segment) and throws InvalidInput naming the first problem.
 void validate(const ReferencePathView& path, const EvaluationSettings& settings);
+/// The batch checks of evaluate (non-empty, initial state on the path, finite group parameters, slots in range),
+/// for every backend (the CUDA one included). Throws InvalidInput naming the group and the problem.
+void validate_batch(const soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings);
 
 /// Evaluates every group of `batch`: for each trajectory (slot) writes the first violating point of each check,
 /// the feasibility flag, the kernel's cost terms and the total cost (the weighted sum of the kernel's terms; the

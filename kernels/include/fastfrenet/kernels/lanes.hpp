@@ -9,7 +9,11 @@
 
 #include "fastfrenet/kernels/target.hpp"
 
-#if !defined(__CUDACC__)
+// CUDA device code has scalar lanes only: xsimd is neither included nor named there.
+#if defined(__CUDACC__)
+#define FASTFRENET_SIMD_ONLY(...)
+#else
+#define FASTFRENET_SIMD_ONLY(...) __VA_ARGS__
 #include <xsimd/xsimd.hpp>
 #if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
@@ -81,31 +85,31 @@ FASTFRENET_HD inline L load_from_double(const double* p) {
 template <class L>
 FASTFRENET_HD inline L fmadd(L a, L b, L c) {
   if constexpr (is_scalar_lane<L>) return a * b + c;
-  else return xsimd::fma(a, b, c);
+  FASTFRENET_SIMD_ONLY(else return xsimd::fma(a, b, c);)
 }
 
 template <class L>
 FASTFRENET_HD inline L select(lane_mask_t<L> m, L a, L b) {
   if constexpr (is_scalar_lane<L>) return m ? a : b;
-  else return xsimd::select(m, a, b);
+  FASTFRENET_SIMD_ONLY(else return xsimd::select(m, a, b);)
 }
 
 template <class L>
 FASTFRENET_HD inline L abs(L x) {
   if constexpr (is_scalar_lane<L>) return std::abs(x);
-  else return xsimd::abs(x);
+  FASTFRENET_SIMD_ONLY(else return xsimd::abs(x);)
 }
 
 template <class L>
 FASTFRENET_HD inline L min(L a, L b) {
   if constexpr (is_scalar_lane<L>) return a < b ? a : b;
-  else return xsimd::min(a, b);
+  FASTFRENET_SIMD_ONLY(else return xsimd::min(a, b);)
 }
 
 template <class L>
 FASTFRENET_HD inline L max(L a, L b) {
   if constexpr (is_scalar_lane<L>) return a > b ? a : b;
-  else return xsimd::max(a, b);
+  FASTFRENET_SIMD_ONLY(else return xsimd::max(a, b);)
 }
 
 /// min(a, b) where m is set, a elsewhere: the running first-violation index update. One masked instruction on
@@ -123,32 +127,32 @@ FASTFRENET_HD inline L min_where(lane_mask_t<L> m, L a, L b) {
   }
 #endif
   else {
-    return xsimd::select(m, xsimd::min(a, b), a);
+    FASTFRENET_SIMD_ONLY(return xsimd::select(m, xsimd::min(a, b), a);)
   }
 }
 
 template <class L>
 FASTFRENET_HD inline L atan2(L y, L x) {
   if constexpr (is_scalar_lane<L>) return std::atan2(y, x);
-  else return xsimd::atan2(y, x);
+  FASTFRENET_SIMD_ONLY(else return xsimd::atan2(y, x);)
 }
 
 template <class L>
 FASTFRENET_HD inline L exp_lanes(L x) {
   if constexpr (is_scalar_lane<L>) return std::exp(x);
-  else return xsimd::exp(x);
+  FASTFRENET_SIMD_ONLY(else return xsimd::exp(x);)
 }
 
 template <class L>
 FASTFRENET_HD inline L sqrt_lanes(L x) {
   if constexpr (is_scalar_lane<L>) return std::sqrt(x);
-  else return xsimd::sqrt(x);
+  FASTFRENET_SIMD_ONLY(else return xsimd::sqrt(x);)
 }
 
 template <class L>
 FASTFRENET_HD inline bool any_lane(lane_mask_t<L> m) {
   if constexpr (is_scalar_lane<L>) return m;
-  else return xsimd::any(m);
+  FASTFRENET_SIMD_ONLY(else return xsimd::any(m);)
 }
 
 template <class L>
@@ -167,7 +171,7 @@ FASTFRENET_HD inline lane_value_t<L> reduce_max_lanes(L x) {
 template <class L>
 FASTFRENET_HD inline bool all_lanes(lane_mask_t<L> m) {
   if constexpr (is_scalar_lane<L>) return m;
-  else return xsimd::all(m);
+  FASTFRENET_SIMD_ONLY(else return xsimd::all(m);)
 }
 
 /// One Newton step for 1/sqrt(x): r <- r (3 - x r^2) / 2.
@@ -199,7 +203,7 @@ FASTFRENET_HD inline L rsqrt_full(L x) {
   }
 #endif
   else {
-    return broadcast<L>(T(1)) / xsimd::sqrt(x);
+    FASTFRENET_SIMD_ONLY(return broadcast<L>(T(1)) / xsimd::sqrt(x);)
   }
 }
 

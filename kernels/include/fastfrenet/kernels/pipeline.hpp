@@ -35,7 +35,7 @@ struct LateralBasis {
   alignas(64) T q3[kMaxPoints], q4[kMaxPoints], q5[kMaxPoints];  // 3u^2, 4u^3, 5u^4
   alignas(64) T r3[kMaxPoints], r4[kMaxPoints], r5[kMaxPoints];  // 6u, 12u^2, 20u^3
 
-  void set(std::size_t i, double u, double c0, double c1, double c2) {
+  FASTFRENET_HD void set(std::size_t i, double u, double c0, double c1, double c2) {
     const double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
     base[i] = static_cast<T>(c0 + u * (c1 + u * c2));
     base_u[i] = static_cast<T>(c1 + 2.0 * c2 * u);
@@ -86,16 +86,14 @@ struct GroupShape {
   double lon_jerk;  ///< integral of the squared longitudinal jerk over [0, t1]
 };
 
-template <class T>
-inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
-                                   const EvaluationSettings& st, bool with_pose, const LateralBasis<T>& time_basis,
-                                   GroupTable<T>& tab) {
+/// The group's scalars: where t1 falls on the grid, the checked range, the longitudinal jerk (path_bad = points:
+/// fill_group_point reports the points off the path).
+FASTFRENET_HD inline GroupShape group_shape(const BatchPointers& b, std::size_t g, const EvaluationSettings& st) {
   const std::size_t n = st.grid.points;
   const double dt = st.grid.dt;
   const double t1 = b.group_t1[g];
   Coefficients<double> lon;
   for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
-  const double c0 = b.lat_initial[0], c1 = b.lat_initial[1], c2 = b.lat_initial[2];
   GroupShape shape{};
   shape.arc_mode = b.group_mode[g] == static_cast<std::uint8_t>(soa::LateralMode::arc_length);
   shape.u1 = b.group_u1[g];
@@ -105,50 +103,71 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
   for (std::size_t i = 0; i < n; ++i) {
     if (static_cast<double>(i) * dt >= t1 - kTimeEps) {
       shape.n_poly = i;
-      shape.exact_end = std::abs(static_cast<double>(i) * dt - t1) <= kTimeEps;
+      const double off = static_cast<double>(i) * dt - t1;
+      shape.exact_end = (off < 0.0 ? -off : off) <= kTimeEps;
       break;
     }
   }
   const std::size_t last_on_poly = shape.exact_end ? shape.n_poly : shape.n_poly - 1;
   shape.check_last = st.check_whole_horizon ? n - 1 : (last_on_poly < n ? last_on_poly : n - 1);
   shape.lon_jerk = squared_jerk_integral(lon, t1);
+  return shape;
+}
 
-  tab.lateral = shape.arc_mode ? &tab.arc_basis : &time_basis;
+/// Point i of group g's table: the longitudinal profile (polynomial before t1, exact end state at t1, constant
+/// speed after), the reference path there, the arc-length basis in arc mode. Returns false when s(t_i) is off the
+/// reference path. Points are independent of each other (the CPU fills them in a loop, the GPU one per thread).
+template <class T>
+FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
+                                           const EvaluationSettings& st, bool with_pose, const GroupShape& shape,
+                                           std::size_t i, GroupTable<T>& tab) {
+  const double t = static_cast<double>(i) * st.grid.dt;
+  const double t1 = b.group_t1[g];
   const double s1 = b.group_s1[g], v1 = b.group_v1[g], a1 = b.group_a1[g];
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) * dt;
-    double s, sd, sdd;
-    if (i < shape.n_poly) {
-      const PolyValue<double> p = evaluate_polynomial(lon, t);
-      s = p.p, sd = p.dp, sdd = p.ddp;
-    } else if (i == shape.n_poly && shape.exact_end) {
-      s = s1, sd = v1, sdd = a1;
-    } else {  // extension to the horizon: constant speed along the road
-      s = s1 + v1 * (t - t1), sd = v1, sdd = 0.0;
-    }
-    const ReferenceSample ref = sample_reference(path, s, with_pose);
-    if (!ref.in_range && shape.path_bad == n) shape.path_bad = i;
-    const double inv_sd = sd > kMinSpeedForArcDerivatives ? 1.0 / sd : 0.0;
-    tab.s_dot[i] = static_cast<T>(sd);
-    tab.s_ddot[i] = static_cast<T>(sdd);
-    tab.inv_s_dot[i] = static_cast<T>(inv_sd);
-    tab.inv_s_dot2[i] = static_cast<T>(inv_sd * inv_sd);
-    tab.kappa_r[i] = static_cast<T>(ref.kappa);
-    tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
-    tab.index[i] = static_cast<T>(i);
-    if (shape.arc_mode && i < shape.n_poly) {
-      const double u = s - b.s0;
-      tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), c0, c1, c2);
-    }
-    if (with_pose) {
-      tab.s[i] = s;
-      tab.x_r[i] = ref.x;
-      tab.y_r[i] = ref.y;
-      tab.theta_r[i] = ref.theta;
-      tab.cos_r[i] = ref.cos_theta;
-      tab.sin_r[i] = ref.sin_theta;
-    }
+  double s, sd, sdd;
+  if (i < shape.n_poly) {
+    Coefficients<double> lon;
+    for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
+    const PolyValue<double> p = evaluate_polynomial(lon, t);
+    s = p.p, sd = p.dp, sdd = p.ddp;
+  } else if (i == shape.n_poly && shape.exact_end) {
+    s = s1, sd = v1, sdd = a1;
+  } else {  // extension to the horizon: constant speed along the road
+    s = s1 + v1 * (t - t1), sd = v1, sdd = 0.0;
   }
+  const ReferenceSample ref = sample_reference(path, s, with_pose);
+  const double inv_sd = sd > kMinSpeedForArcDerivatives ? 1.0 / sd : 0.0;
+  tab.s_dot[i] = static_cast<T>(sd);
+  tab.s_ddot[i] = static_cast<T>(sdd);
+  tab.inv_s_dot[i] = static_cast<T>(inv_sd);
+  tab.inv_s_dot2[i] = static_cast<T>(inv_sd * inv_sd);
+  tab.kappa_r[i] = static_cast<T>(ref.kappa);
+  tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
+  tab.index[i] = static_cast<T>(i);
+  if (shape.arc_mode && i < shape.n_poly) {
+    const double u = s - b.s0;
+    tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), b.lat_initial[0], b.lat_initial[1],
+                      b.lat_initial[2]);
+  }
+  if (with_pose) {
+    tab.s[i] = s;
+    tab.x_r[i] = ref.x;
+    tab.y_r[i] = ref.y;
+    tab.theta_r[i] = ref.theta;
+    tab.cos_r[i] = ref.cos_theta;
+    tab.sin_r[i] = ref.sin_theta;
+  }
+  return ref.in_range;
+}
+
+template <class T>
+inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
+                                   const EvaluationSettings& st, bool with_pose, const LateralBasis<T>& time_basis,
+                                   GroupTable<T>& tab) {
+  GroupShape shape = group_shape(b, g, st);
+  tab.lateral = shape.arc_mode ? &tab.arc_basis : &time_basis;
+  for (std::size_t i = 0; i < st.grid.points; ++i)
+    if (!fill_group_point(b, g, path, st, with_pose, shape, i, tab) && shape.path_bad == st.grid.points) shape.path_bad = i;
   return shape;
 }
 
@@ -205,7 +224,7 @@ struct LateralLanes {
 };
 
 template <class L>
-FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchPointers& b, std::size_t lateral) {
+FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchPointers& b, std::size_t lateral) {
   return {load_from_double<L>(b.lat[0] + lateral), load_from_double<L>(b.lat[1] + lateral),
           load_from_double<L>(b.lat[2] + lateral), load_from_double<L>(b.lat_d1 + lateral)};
 }
@@ -215,7 +234,7 @@ FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchPointers& b, st
 /// a grid point), and the extension to the horizon (d held, derivatives 0, parallel = true). Every stage that
 /// walks a trajectory's points goes through here, so they cannot disagree about where it is.
 template <class L, class F>
-FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
+FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
                                            const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
                                            std::size_t lateral, const LateralLanes<L>& lat, F& point) {
   using T = lane_value_t<L>;
@@ -243,7 +262,7 @@ FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupSh
 /// kKeep: write per-point states to the sink instead of the per-slot results. A separate instantiation, so the hot loop has no call in it
 /// (a call would force every accumulator out of the vector registers).
 template <class L, bool kKeep>
-inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const PointSink* sink, std::size_t base,
                            std::size_t lateral) {
   using T = lane_value_t<L>;

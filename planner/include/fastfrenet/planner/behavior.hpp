@@ -3,7 +3,8 @@
 /// Behaviour and velocity planner (paper module M2): per cycle the target speed the velocity-offset cost pulls
 /// towards. It is the minimum of
 ///  - the cruise speed: the speed limit on the route (or a default), clamped to the goal's velocity interval;
-///  - the goal window: reach the first timed goal's entry in the middle of its time interval, not before;
+///  - the goal window: reach the first timed goal's entry in the middle of its time interval, not before (this one
+///    may also raise the speed above cruise, up to a cap, where cruise would arrive late);
 ///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: the
 ///    lane to the left of it exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
 ///  - stopping: at the end of the route and before the stop line of a red (or red-yellow / yellow) traffic light on
@@ -51,9 +52,10 @@ struct SpeedDecision {
 /// The behaviour planner of one planning problem: built once from the route and its frame, asked once per cycle.
 class BehaviorPlanner {
  public:
-  /// `skip`: obstacle ids never considered (the ego listed among the obstacles). `cruise` as described above.
+  /// `skip`: obstacle ids never considered (the ego listed among the obstacles). `cruise` as described above;
+  /// `cap` (>= cruise) the most the goal window may ask for to arrive in time.
   BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
-                  const CurvilinearFrame& frame, double cruise, double ego_length, double ego_width,
+                  const CurvilinearFrame& frame, double cruise, double cap, double ego_length, double ego_width,
                   std::vector<ElementId> skip, BehaviorSettings settings = {});
 
   /// The target speed at time step k for the ego at Frenet state x (its s, s_dot and d are used).
@@ -76,7 +78,7 @@ class BehaviorPlanner {
 
   const Scenario* scenario_;
   const CurvilinearFrame* frame_;
-  double cruise_;
+  double cruise_, cap_;
   double ego_half_length_, ego_half_width_;
   std::vector<ElementId> skip_;
   BehaviorSettings settings_;
