@@ -5,6 +5,7 @@ add_executable(fastfrenet_tests
   kernels/frenet_to_cartesian_test.cpp
   kernels/feasibility_test.cpp
   kernels/backend_equivalence_test.cpp
+  kernels/cuda_block_emulation_test.cpp
   kernels/obstacle_costs_test.cpp
   kernels/ordering_test.cpp
   kernels/validation_test.cpp
@@ -28,7 +29,7 @@ add_executable(fastfrenet_tests
   planner/spline_fit_test.cpp
   planner/tracking_test.cpp
   viz/render_test.cpp)
-target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels/cuda/src)
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}"
   FASTFRENET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner fastfrenet::viz pugixml::pugixml GTest::gtest_main fastfrenet_flags)

@@ -28,6 +28,18 @@ bool reached(ff::planner::AgentStatus s) {
   return s == S::goal_reached || s == S::goal_reached_faster || s == S::goal_reached_out_of_time;
 }
 
+/// One row per planning cycle: what was decided and how long each stage took.
+void write_cycles_csv(const std::string& path, const planner::SimulationResult& r) {
+  std::ofstream f(path);
+  f << "step,outcome,trajectories,feasible,checked,target_speed,speed_reason,leader,total_ms,kernel_ms,obstacles_ms,"
+       "order_ms,funnel_ms\n";
+  for (const auto& c : r.cycles)
+    f << c.step << ',' << planner::outcome_name(c.outcome) << ',' << c.trajectories << ',' << c.feasible << ','
+      << c.checked << ',' << c.target_speed << ',' << planner::speed_reason_name(c.speed_reason) << ','
+      << (c.leader ? std::to_string(*c.leader) : "") << ',' << c.total_ms << ',' << c.kernel_ms << ','
+      << c.obstacles_ms << ',' << c.order_ms << ',' << c.funnel_ms << '\n';
+}
+
 }  // namespace
 
 std::string result_json(const ff::planner::Scenario& s, const std::string& file,
@@ -42,6 +54,7 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
     << ", \"problem\": " << problem.id << ", \"status\": " << json_string(std::string(ff::planner::status_name(r.status)))
     << ", \"message\": " << json_string(r.message) << ", \"final_step\": " << r.final_step
     << ", \"final_time\": " << r.final_step * s.dt << ", \"cycles\": " << r.cycles.size()
+    << ", \"route_replans\": " << r.route_replans
     << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
     << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
     << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)
@@ -102,6 +115,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       json[t] = result_json(s, fs::path(tasks[t].file).filename().string(), problem, r);
       status[t] = std::string(ff::planner::status_name(r.status));
       std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
+      write_cycles_csv((fs::path(out_dir) / (name + ".cycles.csv")).string(), r);
       if (reached(r.status)) {
         ff::planner::SolutionTrajectory traj{problem.id, {}};
         const double wheelbase = cfg.vehicle.wheelbase();

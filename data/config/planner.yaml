@@ -46,6 +46,8 @@ behaviour:
   comfortable_deceleration: 3.0 # m/s^2 for stopping at red lights and the route's end
   stop_margin: 1.0              # m before the stop line / route end
   stop_at_route_end: true
+  goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
+  route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
 funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call

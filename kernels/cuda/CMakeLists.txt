@@ -16,8 +16,9 @@ set_target_properties(fastfrenet_cuda_objects PROPERTIES CUDA_ARCHITECTURES "${F
 target_include_directories(fastfrenet_cuda_objects PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/kernels/include ${PROJECT_SOURCE_DIR}/soa/include)
 # --expt-relaxed-constexpr: the shared math uses constexpr standard functions (std::numeric_limits, std::span) in
-# device code.
-target_compile_options(fastfrenet_cuda_objects PRIVATE --expt-relaxed-constexpr)
+# device code. --fmad=false: no multiply-add contraction, so the device computes exactly the scalar float backend's
+# operations (the CPU's scalar build has no FMA either) and the tests can demand equal verdicts.
+target_compile_options(fastfrenet_cuda_objects PRIVATE --expt-relaxed-constexpr --fmad=false)
 
 add_library(fastfrenet_cuda STATIC $<TARGET_OBJECTS:fastfrenet_cuda_objects>)
 add_library(fastfrenet::cuda ALIAS fastfrenet_cuda)

@@ -27,6 +27,7 @@ std::string_view speed_reason_name(SpeedReason r) noexcept {
     case SpeedReason::overtaking: return "overtaking";
     case SpeedReason::route_end: return "route_end";
     case SpeedReason::red_light: return "red_light";
+    case SpeedReason::goal_velocity: return "goal_velocity";
   }
   return "?";
 }
@@ -59,21 +60,20 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
                                  double ego_width, std::vector<ElementId> skip, BehaviorSettings settings)
     : scenario_(&scenario), frame_(&frame), cruise_(cruise), cap_(std::max(cap, cruise)), ego_half_length_(0.5 * ego_length),
       ego_half_width_(0.5 * ego_width), skip_(std::move(skip)), settings_(settings), route_lanelets_(route.lanelets) {
-  // The first timed goal's entry along the route: the nearest projected mark of its shapes' centres or lanelets'
-  // centre lines.
+  // The goals' entries along the route: the nearest projected mark of their shapes' centres or lanelets' centre
+  // lines. The first goal with one gives the arrival speed (its velocity interval), the first timed one the window.
   for (const GoalState& g : problem.goals) {
-    if (!g.time_step) continue;
     std::vector<Point2> marks;
     for (const Shape& sh : g.position) marks.push_back(sh.centre());
     for (ElementId id : g.lanelets)
       if (const Lanelet* l = scenario.lanelet(id)) marks.insert(marks.end(), l->center.begin(), l->center.end());
+    std::optional<double> entry;
     for (const Point2& m : marks)
-      if (const Projection p = frame.project(m); p.in_range && p.s >= frame.path_begin() && (!goal_s_ || p.s < *goal_s_))
-        goal_s_ = p.s;
-    if (goal_s_) {
-      goal_time_ = g.time_step;
-      break;
-    }
+      if (const Projection p = frame.project(m); p.in_range && p.s >= frame.path_begin() && (!entry || p.s < *entry))
+        entry = p.s;
+    if (!entry) continue;
+    if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
+    if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step;
   }
   // Stop lines: CommonRoad 2020a places a lanelet's traffic lights at its end.
   for (ElementId id : route_lanelets_) {
@@ -111,37 +111,50 @@ std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k) const {
 
 BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, const std::vector<Other>& others,
                                                           const kernels::FrenetState& x) const {
-  // The lane left of the leader: the left neighbour of a lanelet under it (either direction).
+  // The lanes beside the leader: its lanelet's left neighbour (either direction: a rural road's oncoming lane) and,
+  // where traffic passes on both sides, its right neighbour in the same direction. The first free one is used.
   const Point2 at = frame_->to_cartesian(leader.s, leader.d);
-  const Lanelet* left = nullptr;
-  for (ElementId id : lanelets_at(*scenario_, at))
-    if (const Lanelet* l = scenario_->lanelet(id); l && l->adjacent_left)
-      if ((left = scenario_->lanelet(l->adjacent_left->id))) break;
-  if (!left || left->center.empty()) return PassingLane::absent;
-  const std::size_t i = nearest_vertex(*left, at);
-  const Projection lane = frame_->project(left->center[i]);
-  if (!lane.in_range) return PassingLane::absent;
-  const double half_lane = 0.5 * distance(left->left[std::min(i, left->left.size() - 1)],
-                                          left->right[std::min(i, left->right.size() - 1)]);
+  std::vector<const Lanelet*> beside;
+  for (ElementId id : lanelets_at(*scenario_, at)) {
+    const Lanelet* l = scenario_->lanelet(id);
+    if (!l) continue;
+    if (l->adjacent_left)
+      if (const Lanelet* n = scenario_->lanelet(l->adjacent_left->id)) beside.push_back(n);
+    if (l->adjacent_right && l->adjacent_right->same_direction)
+      if (const Lanelet* n = scenario_->lanelet(l->adjacent_right->id)) beside.push_back(n);
+  }
   // The manoeuvre: from behind the leader to a standstill gap ahead of it, at the cruise speed.
   const double v_pass = std::max(cruise_, x.s_dot);
   const double gain = v_pass - std::max(0.0, leader.v_s);
-  if (gain <= 0.1) return PassingLane::busy;
   const double relative = (leader.s - x.s) + 2.0 * (ego_half_length_ + leader.half_length) + settings_.standstill_gap;
-  const double t_pass = relative / gain;
-  if (t_pass > settings_.overtake_max_time) return PassingLane::busy;
-  const double t_end = t_pass + settings_.overtake_safety_time;
-  for (const Other& o : others) {
-    if (o.id == leader.id || std::abs(o.d - lane.d) >= half_lane + o.half_width) continue;
-    const double margin = ego_half_length_ + o.half_length + 2.0;
-    for (double t = 0.0; t <= t_end + 1e-9; t += 0.25) {
-      const double se = x.s + v_pass * t, so = o.s + o.v_s * t;
-      // Approaching each other (ahead and slower, or behind and faster): keep the safety time at the closing speed.
-      const double closing = (so - se) * (v_pass - o.v_s) > 0.0 ? std::abs(v_pass - o.v_s) : 0.0;
-      if (std::abs(se - so) < margin + settings_.overtake_safety_time * closing) return PassingLane::busy;
+  const double t_pass = gain > 0.1 ? relative / gain : INFINITY;
+  PassingLane result = PassingLane::absent;
+  for (const Lanelet* lanelet : beside) {
+    if (lanelet->center.empty() || lanelet->left.empty() || lanelet->right.empty()) continue;
+    const std::size_t i = nearest_vertex(*lanelet, at);
+    const Projection lane = frame_->project(lanelet->center[i]);
+    if (!lane.in_range) continue;
+    result = PassingLane::busy;
+    if (t_pass > settings_.overtake_max_time) continue;
+    const double half_lane = 0.5 * distance(lanelet->left[std::min(i, lanelet->left.size() - 1)],
+                                            lanelet->right[std::min(i, lanelet->right.size() - 1)]);
+    const double t_end = t_pass + settings_.overtake_safety_time;
+    bool free = true;
+    for (const Other& o : others) {
+      if (o.id == leader.id || std::abs(o.d - lane.d) >= half_lane + o.half_width) continue;
+      const double margin = ego_half_length_ + o.half_length + 2.0;
+      for (double t = 0.0; free && t <= t_end + 1e-9; t += 0.25) {
+        const double se = x.s + v_pass * t, so = o.s + o.v_s * t;
+        // Approaching each other (ahead and slower, or behind and faster): keep the safety time at the closing
+        // speed.
+        const double closing = (so - se) * (v_pass - o.v_s) > 0.0 ? std::abs(v_pass - o.v_s) : 0.0;
+        free = std::abs(se - so) >= margin + settings_.overtake_safety_time * closing;
+      }
+      if (!free) break;
     }
+    if (free) return PassingLane::free;
   }
-  return PassingLane::free;
+  return result;
 }
 
 SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) const {
@@ -152,7 +165,10 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
   };
   if (goal_s_ && goal_time_) {  // arrive within the goal's time window, not before
     const double to_go = *goal_s_ - x.s;
-    const double t_mid = (0.5 * (goal_time_->lo + goal_time_->hi) - k) * scenario_->dt;
+    // Aim a little after the window opens (half the window, at most goal_arrival_margin): early enough for the
+    // window's end, late enough not to be early.
+    const double margin = std::min(0.5 * (goal_time_->hi - goal_time_->lo) * scenario_->dt, settings_.goal_arrival_margin);
+    const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin;
     const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
     if (to_go > 0.0 && t_mid > 0.5) lower(to_go / t_mid, SpeedReason::goal_window);
     // Cruise would arrive after the window: faster, up to the cap.
@@ -187,6 +203,11 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
     }
   }
   const double a = settings_.comfortable_deceleration;
+  // Arrive inside the goal's velocity interval: brake towards its upper end on the way in.
+  if (arrival_s_ && arrival_velocity_) {
+    const double hi = std::max(0.0, arrival_velocity_->hi);
+    lower(std::sqrt(hi * hi + 2.0 * a * std::max(0.0, *arrival_s_ - x.s)), SpeedReason::goal_velocity);
+  }
   if (settings_.stop_at_route_end)
     lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);
   for (const StopLine& line : stop_lines_) {

@@ -108,7 +108,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     return stop(AgentStatus::error, "scenario time step " + std::to_string(scenario.dt) +
                                         " s differs from the planner's " + std::to_string(cfg.sampling.dt) + " s");
   // Preprocessing: route, reference path, frame, road.
-  const auto route = plan_route(scenario, problem);
+  std::optional<Route> route = plan_route(scenario, problem);
   if (!route || route->centre_line.size() < 2) return stop(AgentStatus::error, "no route from the initial state to a goal");
   std::optional<CurvilinearFrame> frame;
   std::optional<RoadBoundary> road;
@@ -119,15 +119,13 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     return stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
   }
   // Cruise: the route's speed limit; without one the default speed, or the initial speed where that is higher (the
-  // traffic flow on unsigned highways); inside the first goal's velocity interval. The goal window may ask for more,
-  // up to the limit (or v_max without one).
+  // traffic flow on unsigned highways). The goal window may ask for more, up to the limit (or v_max without one).
   const std::optional<double> speed_limit = scenario.speed_limit(route->lanelets);
   double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
   double cap = speed_limit.value_or(cfg.vehicle.v_max);
-  if (!problem.goals.empty() && problem.goals.front().velocity) {
-    cruise = std::clamp(cruise, problem.goals.front().velocity->lo, problem.goals.front().velocity->hi);
-    cap = std::min(cap, problem.goals.front().velocity->hi);
-  }
+  // A goal faster than the limit raises the cruise speed; a slower one is the behaviour planner's to brake for on the
+  // way in (a parking goal of 0 m/s must not keep the ego standing).
+  if (!problem.goals.empty() && problem.goals.front().velocity) cruise = std::max(cruise, problem.goals.front().velocity->lo);
   cruise = std::min(cruise, cfg.vehicle.v_max);
   cap = std::clamp(cap, cruise, cfg.vehicle.v_max);
   const int limit = std::min(!problem.goals.empty() && problem.goals.front().time_step
@@ -142,8 +140,28 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
         std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
       skip.push_back(o.id);
-  const BehaviorPlanner behavior(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
-                                 cfg.behavior);
+  std::optional<BehaviorPlanner> behavior;
+  behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
+                   cfg.behavior);
+  // Route re-planning: from the lanelet under the ego to the goal, when the ego has left its route (a lane change
+  // the route did not plan) or the frame cannot hold its state any more. The cruise speed stays.
+  auto replan_route = [&](const State& here) {
+    PlanningProblem from_here = problem;
+    from_here.initial = here;
+    std::optional<Route> r = plan_route(scenario, from_here);
+    if (!r || r->centre_line.size() < 2) return false;
+    try {
+      CurvilinearFrame next(fit_reference_path(r->centre_line, cfg.fit).path);
+      frame.emplace(std::move(next));
+    } catch (const InvalidInput&) {
+      return false;  // keep the old route and frame
+    }
+    route = std::move(r);
+    behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
+                     cfg.behavior);
+    ++result.route_replans;
+    return true;
+  };
 
   kernels::EvaluationSettings settings = cfg.evaluation;
   settings.weights.desired_velocity = cruise;
@@ -187,17 +205,42 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     try {
       x0 = s_hint ? frame->to_frenet(ego, *s_hint) : frame->to_frenet(ego);
     } catch (const InvalidInput& e) {
-      return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+      bool recovered = false;
+      if (replan_route(st)) {
+        try {
+          x0 = frame->to_frenet(ego);
+          recovered = true;
+        } catch (const InvalidInput&) {
+        }
+      }
+      if (!recovered) return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+      plan.reset();  // the last plan belongs to the old frame
+    }
+    // Left the route sideways (more than a lane from the reference and on none of the route's lanelets): re-plan
+    // it from here, at planning cycles only.
+    const bool cycle_due = !plan || since_plan >= static_cast<std::size_t>(cfg.replan_interval) || since_plan + 1 >= plan->size();
+    if (cycle_due && std::abs(x0.d) > cfg.route_replan_offset) {
+      const auto under = lanelets_at(scenario, st.position);
+      const bool on_route = std::any_of(under.begin(), under.end(), [&](ElementId id) {
+        return std::find(route->lanelets.begin(), route->lanelets.end(), id) != route->lanelets.end();
+      });
+      if (!under.empty() && !on_route && replan_route(st)) {
+        try {
+          x0 = frame->to_frenet(ego);
+        } catch (const InvalidInput& e) {
+          return stop(AgentStatus::error, "step " + std::to_string(k) + ": after re-planning the route: " + e.what());
+        }
+      }
     }
     if (x0.s > frame->path_end()) return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route");
     s_hint = x0.s;
 
     // A planning cycle every replan_interval steps (and whenever the last plan is used up).
-    if (!plan || since_plan >= static_cast<std::size_t>(cfg.replan_interval) || since_plan + 1 >= plan->size()) {
+    if (cycle_due || !plan) {
       CycleRecord rec;
       rec.step = k;
       const auto t0 = Clock::now();
-      const SpeedDecision speed = behavior.decide(k, x0);
+      const SpeedDecision speed = behavior->decide(k, x0);
       settings.weights.desired_velocity = speed.target;
       rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
       FunnelResult fr;

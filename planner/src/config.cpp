@@ -139,7 +139,9 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"overtake_safety_time", real(b.overtake_safety_time, 0.0, 30.0)},
                               {"comfortable_deceleration", real(b.comfortable_deceleration, 0.0, 20.0, true)},
                               {"stop_margin", real(b.stop_margin, 0.0, 50.0)},
-                              {"stop_at_route_end", boolean(b.stop_at_route_end)}});
+                              {"stop_at_route_end", boolean(b.stop_at_route_end)},
+                              {"goal_arrival_margin", real(b.goal_arrival_margin, 0.0, 600.0)},
+                              {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)}});
   int chunk = static_cast<int>(c.funnel.chunk);
   section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},
                            {"chunk", integer(chunk, 1, 4096)}});

@@ -1,6 +1,8 @@
-// The CUDA backend against the scalar reference on the reference workload (levels 0-3): identical feasibility
-// verdicts and first violations, costs within float tolerance, the same best trajectories up to ties. Skipped, with
-// the reason, where no CUDA device is present (the development and CI machines compile this and skip it).
+// The CUDA backend against the scalar reference on the reference workload (levels 0-3 and the variants of the
+// backend-equivalence test): the device runs the scalar float path of the same math without FMA contraction
+// (--fmad=false), so verdicts, first violations and costs equal the scalar float backend's, and the best k
+// trajectories are its order's first k up to ties. Skipped, with the reason, where no CUDA device is present (the
+// development and CI machines compile this and skip it).
 
 #include "fastfrenet/kernels/cuda/evaluator.hpp"
 
@@ -30,48 +32,74 @@ TEST(Cuda, WithoutADeviceTheEvaluatorSaysWhy) {
   }
 }
 
-TEST(Cuda, MatchesTheScalarReferenceOnTheReferenceWorkload) {
+struct Variant {
+  const char* name;
+  int level;
+  double v0, d0;
+  bool position_sampling;
+};
+
+ff::soa::TrajectoryBatch make_batch(const ff::planner::ReferenceWorkload& w, const Variant& v) {
+  ff::kernels::FrenetState x0 = w.state;
+  x0.s_dot = v.v0;
+  x0.d = v.d0;
+  const auto grid = v.position_sampling ? ff::planner::position_grid(v.level, x0, w.sampling, 5.0)
+                                        : ff::planner::reference_grid(v.level, x0, w.sampling);
+  ff::soa::TrajectoryBatch b;
+  ff::planner::fill_batch(grid, x0, w.sampling, b);
+  return b;
+}
+
+TEST(Cuda, MatchesTheScalarFloatReference) {
   if (!cuda::available()) GTEST_SKIP() << "GPU validation skipped: " << cuda::device_description();
   std::printf("device: %s\n", cuda::device_description().c_str());
   const auto w = ff::planner::reference_workload();
   cuda::Evaluator gpu;
-  for (int level = 0; level <= 3; ++level) {
-    ff::soa::TrajectoryBatch cpu_batch, gpu_batch;
-    const auto grid = ff::planner::reference_grid(level, w.state, w.sampling);
-    ff::planner::fill_batch(grid, w.state, w.sampling, cpu_batch);
-    ff::planner::fill_batch(grid, w.state, w.sampling, gpu_batch);
-    ff::kernels::evaluate(cpu_batch, w.path.view(), w.evaluation, {ff::kernels::Precision::float64, ff::kernels::Isa::scalar});
+  const Variant variants[] = {{"level0", 0, 10.0, 0.2, false},          {"level1", 1, 10.0, 0.2, false},
+                              {"level2", 2, 10.0, 0.2, false},          {"level3", 3, 10.0, 0.2, false},
+                              {"low_velocity_mode", 2, 1.0, 0.2, false}, {"fast_off_centre", 3, 25.0, -1.3, false},
+                              {"position_sampling", 2, 10.0, 0.2, true}};
+  for (const Variant& v : variants) {
+    SCOPED_TRACE(v.name);
+    ff::soa::TrajectoryBatch cpu_batch = make_batch(w, v), gpu_batch = make_batch(w, v);
+    ff::kernels::evaluate(cpu_batch, w.path.view(), w.evaluation, {ff::kernels::Precision::float32, ff::kernels::Isa::scalar});
+    std::vector<std::uint32_t> order;
+    ff::kernels::order_trajectories(cpu_batch, order);
     const std::size_t k = 16;
     // Twice: the second call replays the captured graph.
     for (int call = 0; call < 2; ++call) {
       const cuda::Results r = gpu.evaluate(gpu_batch, w.path.view(), w.evaluation, k, /*write_back=*/true);
-      std::size_t cpu_feasible = 0, verdicts_differ = 0;
+      std::size_t cpu_feasible = 0, verdicts_differ = 0, violations_differ = 0;
       double worst_rel = 0.0;
       for (std::size_t s = 0; s < cpu_batch.slot_size(); ++s) {
         if (cpu_batch.is_padding(s)) continue;
         cpu_feasible += cpu_batch.feasible[s];
         verdicts_differ += cpu_batch.feasible[s] != gpu_batch.feasible[s];
         for (std::size_t c = 0; c < ff::soa::kNumChecks; ++c)
-          EXPECT_EQ(cpu_batch.first_violation[c][s], gpu_batch.first_violation[c][s]) << "level " << level << " slot " << s;
+          violations_differ += cpu_batch.first_violation[c][s] != gpu_batch.first_violation[c][s];
+        if (!cpu_batch.feasible[s]) continue;  // costs of infeasible ones may be wild (v ~ 0.001)
+        for (std::size_t c = 0; c < ff::soa::kNumKernelCostTerms; ++c) {
+          const double a = cpu_batch.cost[c][s], b = gpu_batch.cost[c][s];
+          worst_rel = std::max(worst_rel, std::abs(a - b) / std::max(1.0, std::abs(a)));
+        }
         const double a = cpu_batch.total_cost[s], b = gpu_batch.total_cost[s];
-        if (std::isfinite(a)) worst_rel = std::max(worst_rel, std::abs(a - b) / std::max(1.0, std::abs(a)));
+        worst_rel = std::max(worst_rel, std::abs(a - b) / std::max(1.0, std::abs(a)));
       }
-      std::printf("level %d call %d: %zu trajectories, %zu feasible, verdicts differ %zu, worst relative cost error "
-                  "%.2e, kernel %.4f ms, end to end %.4f ms\n",
-                  level, call, cpu_batch.trajectory_count, cpu_feasible, verdicts_differ, worst_rel,
+      std::printf("%-18s call %d: %5zu trajectories, %5zu feasible, verdicts differ %zu, first violations differ %zu, "
+                  "worst relative cost error %.2e, kernel %.4f ms, end to end %.4f ms\n",
+                  v.name, call, cpu_batch.trajectory_count, cpu_feasible, verdicts_differ, violations_differ, worst_rel,
                   r.timing.kernel_ms, r.timing.total_ms);
       EXPECT_EQ(verdicts_differ, 0u);
+      EXPECT_EQ(violations_differ, 0u);
       EXPECT_EQ(r.feasible, cpu_feasible);
-      EXPECT_LT(worst_rel, 1e-4);
-      // The best k: the CPU order's first k, up to costs that tie within float tolerance.
-      std::vector<std::uint32_t> order;
-      ff::kernels::order_trajectories(cpu_batch, order);
+      EXPECT_LT(worst_rel, 1e-6);  // the same float operations in the same order: rounding-level differences at most
+      // The best k: the CPU order's first k, up to costs that tie.
       ASSERT_EQ(r.top.size(), std::min(k, cpu_feasible));
       for (std::size_t i = 0; i < r.top.size(); ++i) {
         const double cpu_cost = cpu_batch.total_cost[order[i]];
-        EXPECT_NEAR(r.top_cost[i], cpu_cost, 1e-4 * std::max(1.0, cpu_cost)) << "rank " << i;
-        if (r.top[i] != order[i]) {  // a tie: the two costs agree within tolerance
-          EXPECT_NEAR(cpu_batch.total_cost[r.top[i]], cpu_cost, 1e-4 * std::max(1.0, cpu_cost)) << "rank " << i;
+        EXPECT_NEAR(r.top_cost[i], cpu_cost, 1e-6 * std::max(1.0, cpu_cost)) << "rank " << i;
+        if (r.top[i] != order[i]) {  // a tie: the two costs agree
+          EXPECT_NEAR(cpu_batch.total_cost[r.top[i]], cpu_cost, 1e-6 * std::max(1.0, cpu_cost)) << "rank " << i;
         }
       }
     }

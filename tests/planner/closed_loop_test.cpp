@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fastfrenet/kernels/errors.hpp"
@@ -31,6 +32,37 @@ TEST(ClosedLoop, ReachesTheGoalOfTheTestScenario) {
     EXPECT_NEAR(ds, 0.05 * (r.ego[i].velocity + r.ego[i - 1].velocity), 0.05) << "step " << i;
   }
   for (const auto& c : r.cycles) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+}
+
+TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
+  // A car stands in the ego's lane (lanelet 1) and the left lane is free (the parked car there is removed): the ego
+  // passes on lanelet 2, off its route, which is planned anew from there (2, then back to 1 and the goal's 3).
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  std::erase_if(s.obstacles, [](const auto& o) { return o.id == 20 || o.id == 21; });
+  auto blocker = s.obstacles.front();  // reuse a valid obstacle record
+  blocker.id = 90;
+  blocker.role = ff::planner::Obstacle::Role::static_obstacle;
+  blocker.type = "parkedVehicle";
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
+  blocker.shape = {box};
+  blocker.initial = ff::planner::State{};
+  blocker.initial->position = {22.0, 1.75};
+  blocker.prediction = ff::planner::Obstacle::Prediction::none;
+  blocker.trajectory.clear();
+  blocker.occupancies.clear();
+  s.obstacles.push_back(blocker);
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.evaluation.weights[ff::soa::CostTerm::distance_to_reference] = 0.5;  // let it pass instead of stopping
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  double max_y = 0.0;
+  for (const auto& st : r.ego) max_y = std::max(max_y, st.position.y);
+  std::printf("status %s (%s), route re-planned %d times, max y %.2f\n", std::string(ff::planner::status_name(r.status)).c_str(),
+              r.message.c_str(), r.route_replans, max_y);
+  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached || r.status == ff::planner::AgentStatus::goal_reached_faster)
+      << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_GT(max_y, 3.5) << "passed in the left lane";
+  EXPECT_GE(r.route_replans, 1);
 }
 
 TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {

@@ -3,7 +3,7 @@
 // trajectories' costs). The math is the CPU's, instantiated for the device: nothing here re-derives it.
 
 #define FASTFRENET_TARGET cuda_device
-#include "fastfrenet/kernels/pipeline.hpp"
+#include "group_block.hpp"
 
 #include <cub/device/device_radix_sort.cuh>
 #include <cuda_runtime.h>
@@ -26,58 +26,30 @@ void check(cudaError_t e, const char* what) {
   if (e != cudaSuccess) throw InvalidInput(std::string("cuda: ") + what + ": " + cudaGetErrorString(e));
 }
 
-/// Per-block shared memory: the group's table and the time basis (float lanes: about 43 KB at kMaxPoints).
-struct BlockTables {
-  dev::LateralBasis<float> time_basis;
-  dev::GroupTable<float> tab;
-  dev::GroupShape shape;
-  unsigned path_bad;
-};
-
-/// Everything the kernel reads that is not a batch column, in device memory (so a captured graph replays with the
-/// values of the current cycle).
-struct DeviceParams {
-  BatchPointers b;
-  ReferencePathView path;
-  EvaluationSettings settings;
-  std::uint32_t slots;
-};
+using dev::BlockTables;
+using dev::DeviceParams;
 
 __global__ void fused_groups(const DeviceParams* params) {
   __shared__ BlockTables shared;
   const DeviceParams& p = *params;
-  const BatchPointers& b = p.b;
-  const EvaluationSettings& st = p.settings;
   const std::size_t g = blockIdx.x;
-  const std::size_t n = st.grid.points;
-  for (std::size_t i = threadIdx.x; i < n; i += blockDim.x)
-    shared.time_basis.set(i, static_cast<double>(i) * st.grid.dt, b.lat_initial[0], b.lat_initial[1], b.lat_initial[2]);
-  if (threadIdx.x == 0) {
-    shared.shape = dev::group_shape(b, g, st);
-    shared.path_bad = static_cast<unsigned>(n);
-    shared.tab.lateral = shared.shape.arc_mode ? &shared.tab.arc_basis : &shared.time_basis;
-  }
+  const std::size_t n = p.settings.grid.points;
+  if (threadIdx.x == 0) dev::block_begin(p, g, shared);
   __syncthreads();
   for (std::size_t i = threadIdx.x; i < n; i += blockDim.x)
-    if (!dev::fill_group_point(b, g, p.path, st, false, shared.shape, i, shared.tab))
-      atomicMin(&shared.path_bad, static_cast<unsigned>(i));
+    if (!dev::block_point(p, g, i, shared)) atomicMin(&shared.path_bad, static_cast<unsigned>(i));
   __syncthreads();
-  dev::GroupShape shape = shared.shape;
-  shape.path_bad = shared.path_bad;
-  const std::size_t begin = b.group_slot_begin[g], count = b.group_count[g], lateral = b.group_lateral_begin[g];
-  for (std::size_t j = threadIdx.x; j < count; j += blockDim.x)
-    dev::evaluate_lanes<float, false>(b, shape, shared.tab, st, nullptr, begin + j, lateral + j);
+  const std::size_t count = p.b.group_count[g];
+  for (std::size_t j = threadIdx.x; j < count; j += blockDim.x) dev::block_lane(p, g, j, shared);
 }
 
-/// Sort keys: the total cost of feasible trajectories, +inf for infeasible and padding slots; counts the feasible.
+/// Sort keys (total cost of feasible trajectories, +inf otherwise) and values (slots); counts the feasible.
 __global__ void order_keys(const DeviceParams* params, double* keys, std::uint32_t* values, unsigned* feasible) {
   const DeviceParams& p = *params;
   const std::uint32_t s = blockIdx.x * blockDim.x + threadIdx.x;
   if (s >= p.slots) return;
-  const std::uint32_t g = p.b.slot_group[s];
-  const bool real = s - p.b.group_slot_begin[g] < p.b.group_count[g];
-  const bool ok = real && p.b.feasible[s] != 0;
-  keys[s] = ok ? p.b.total_cost[s] : std::numeric_limits<double>::infinity();
+  bool ok = false;
+  keys[s] = dev::order_key(p, s, ok);
   values[s] = s;
   if (ok) atomicAdd(feasible, 1u);
 }
@@ -172,6 +144,8 @@ struct Evaluator::Impl {
   }
 
   /// The work of one call on `stream`: upload, kernel, ordering keys, sort, download.
+  unsigned block_threads = 64;  ///< one thread per trajectory of the largest group, in whole warps
+
   void enqueue(std::size_t groups, std::size_t slots, bool write_back) {
     const Layout& L = layout;
     auto* din = static_cast<char*>(inputs.ptr);
@@ -184,7 +158,7 @@ struct Evaluator::Impl {
     check(cudaMemsetAsync(dres, 0, L.result_bytes, stream), "memset");
     check(cudaEventRecord(uploaded, stream), "event");
     const auto* params = reinterpret_cast<const DeviceParams*>(din + L.params);
-    fused_groups<<<static_cast<unsigned>(groups), 64, 0, stream>>>(params);
+    fused_groups<<<static_cast<unsigned>(groups), block_threads, 0, stream>>>(params);
     check(cudaGetLastError(), "fused kernel launch");
     check(cudaEventRecord(evaluated, stream), "event");
     const unsigned threads = 256, blocks = static_cast<unsigned>((slots + threads - 1) / threads);
@@ -340,8 +314,13 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   std::memcpy(h + L.params, &p, sizeof p);
 
   // Run: replay the captured graph when the shape is the one it was captured for, else (re)capture or run plainly.
+  std::uint32_t widest = 1;
+  for (std::size_t g = 0; g < groups; ++g) widest = std::max(widest, batch.group_count[g]);
+  const unsigned threads = std::min<unsigned>(1024, (widest + 31) / 32 * 32);
+  const bool relaunch = threads != m.block_threads;
+  m.block_threads = threads;
   const std::size_t key[5] = {groups, slots, lateral, segments, reinterpret_cast<std::size_t>(m.inputs.ptr)};
-  const bool same = !moved && m.graph_exec && std::equal(key, key + 5, m.graph_key) && m.graph_write_back == write_back;
+  const bool same = !moved && !relaunch && m.graph_exec && std::equal(key, key + 5, m.graph_key) && m.graph_write_back == write_back;
   if (m.options.use_graphs) {
     if (!same) {
       m.drop_graph();

@@ -3,12 +3,13 @@
 /// Behaviour and velocity planner (paper module M2): per cycle the target speed the velocity-offset cost pulls
 /// towards. It is the minimum of
 ///  - the cruise speed: the speed limit on the route (or a default), clamped to the goal's velocity interval;
-///  - the goal window: reach the first timed goal's entry in the middle of its time interval, not before (this one
-///    may also raise the speed above cruise, up to a cap, where cruise would arrive late);
-///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: the
-///    lane to the left of it exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
+///  - the goal window: reach the first timed goal's entry a little after its time interval opens, not before (this
+///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late);
+///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: a lane
+///    beside it, left or right, exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
 ///  - stopping: at the end of the route and before the stop line of a red (or red-yellow / yellow) traffic light on
-///    the route, where a comfortable deceleration still stops the ego in time.
+///    the route, where a comfortable deceleration still stops the ego in time;
+///  - the goal's velocity: braking on the way in so as to arrive at most at the upper end of its interval.
 /// The decision names its reason and the leading vehicle, so the closed loop can record and show it.
 
 #include <cstdint>
@@ -36,10 +37,11 @@ struct BehaviorSettings {
   double comfortable_deceleration = 3.0;  ///< m/s^2 for stopping at the route's end and at red lights
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
   bool stop_at_route_end = true;
+  double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
 };
 
 /// Why the target speed is what it is.
-enum class SpeedReason : std::uint8_t { cruise, goal_window, following, overtaking, route_end, red_light };
+enum class SpeedReason : std::uint8_t { cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity };
 std::string_view speed_reason_name(SpeedReason r) noexcept;
 
 struct SpeedDecision {
@@ -72,8 +74,9 @@ class BehaviorPlanner {
   };
   std::vector<Other> others_at(int k) const;
   enum class PassingLane : std::uint8_t { absent, busy, free };
-  /// The lane left of `leader`: absent, busy (other traffic, oncoming included, would be met before the ego is past
-  /// the leader at the cruise speed, or passing would take too long) or free.
+  /// The lanes beside `leader` (left, either direction; right, same direction): absent, busy (other traffic,
+  /// oncoming included, would be met before the ego is past the leader at the cruise speed, or passing would take
+  /// too long) or free (one of them).
   PassingLane passing_lane(const Other& leader, const std::vector<Other>& others, const kernels::FrenetState& x) const;
 
   const Scenario* scenario_;
@@ -83,8 +86,10 @@ class BehaviorPlanner {
   std::vector<ElementId> skip_;
   BehaviorSettings settings_;
   std::vector<ElementId> route_lanelets_;
-  std::optional<double> goal_s_;
+  std::optional<double> goal_s_;          ///< entry of the first timed goal
   std::optional<Interval> goal_time_;
+  std::optional<double> arrival_s_;       ///< entry of the first goal with a position on the route
+  std::optional<Interval> arrival_velocity_;
   struct StopLine {
     double s = 0;
     std::vector<ElementId> lights;

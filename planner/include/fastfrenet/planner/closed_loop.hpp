@@ -56,6 +56,9 @@ struct PlannerConfig {
   int max_steps = 1500;
   /// Steps between planning cycles (the peer replans every 3); in between the ego follows the last plan.
   int replan_interval = 1;
+  /// m: beyond this lateral offset from the reference, on none of the route's lanelets, the route is planned anew
+  /// from the lanelet under the ego (also when the frame cannot hold the ego's state).
+  double route_replan_offset = 2.0;
   /// How the ego follows the plan: exactly through its states (perfect), or by the kinematic single-track model
   /// integrating the planned acceleration and the steering angle of the planned curvature (single_track).
   enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::perfect;
@@ -85,6 +88,7 @@ struct SimulationResult {
   std::vector<State> ego;     ///< the ego's states, one per step from the initial one (never empty)
   std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
   std::vector<CycleRecord> cycles;
+  int route_replans = 0;      ///< how often the route was planned anew from the ego's position
 };
 
 class CurvilinearFrame;
