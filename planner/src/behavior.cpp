@@ -28,6 +28,7 @@ std::string_view speed_reason_name(SpeedReason r) noexcept {
     case SpeedReason::route_end: return "route_end";
     case SpeedReason::red_light: return "red_light";
     case SpeedReason::goal_velocity: return "goal_velocity";
+    case SpeedReason::curve: return "curve";
   }
   return "?";
 }
@@ -57,7 +58,8 @@ std::pair<double, double> shape_half_extents(const std::vector<Shape>& shape) no
 
 BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
                                  const CurvilinearFrame& frame, double cruise, double cap, double ego_length,
-                                 double ego_width, std::vector<ElementId> skip, BehaviorSettings settings)
+                                 double ego_width, std::vector<ElementId> skip, BehaviorSettings settings,
+                                 double kappa_dot_max)
     : scenario_(&scenario), frame_(&frame), cruise_(cruise), cap_(std::max(cap, cruise)), ego_half_length_(0.5 * ego_length),
       ego_half_width_(0.5 * ego_width), skip_(std::move(skip)), settings_(settings), route_lanelets_(route.lanelets) {
   // The goals' entries along the route: the nearest projected mark of their shapes' centres or lanelets' centre
@@ -83,6 +85,16 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
     if (p.in_range) stop_lines_.push_back({p.s, l->traffic_lights});
   }
   std::sort(stop_lines_.begin(), stop_lines_.end(), [](const StopLine& a, const StopLine& b) { return a.s < b.s; });
+  // Curve speed per knot of the (extended) path.
+  const ReferencePath& path = frame.path();
+  curve_speed_.assign(path.knots(), INFINITY);
+  if (settings_.lateral_acceleration_max > 0.0)
+    for (std::size_t i = 0; i < path.knots(); ++i) {
+      const double k = std::abs(path.kappa()[i]), dk = std::abs(path.dkappa()[i]);
+      double v = k > 1e-9 ? std::sqrt(settings_.lateral_acceleration_max / k) : INFINITY;
+      if (dk > 1e-9) v = std::min(v, settings_.curve_rate_share * kappa_dot_max / dk);
+      curve_speed_[i] = v;
+    }
 }
 
 std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k) const {
@@ -207,6 +219,17 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
   if (arrival_s_ && arrival_velocity_) {
     const double hi = std::max(0.0, arrival_velocity_->hi);
     lower(std::sqrt(hi * hi + 2.0 * a * std::max(0.0, *arrival_s_ - x.s)), SpeedReason::goal_velocity);
+  }
+  // Curves ahead: every knot within the distance needed to brake from the current target.
+  if (!curve_speed_.empty() && out.target > 0.0) {
+    const ReferencePath& path = frame_->path();
+    const double reach = out.target * out.target / (2.0 * a) + out.target;  // braking distance plus a second
+    const auto first = static_cast<std::size_t>(std::max(0.0, (x.s - path.s_begin()) / path.spacing()));
+    const std::size_t last = std::min(path.knots(), first + static_cast<std::size_t>(reach / path.spacing()) + 2);
+    for (std::size_t i = first; i < last; ++i) {
+      const double ahead = std::max(0.0, path.s_begin() + static_cast<double>(i) * path.spacing() - x.s);
+      lower(std::sqrt(curve_speed_[i] * curve_speed_[i] + 2.0 * a * ahead), SpeedReason::curve);
+    }
   }
   if (settings_.stop_at_route_end)
     lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);

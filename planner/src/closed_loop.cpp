@@ -141,8 +141,9 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
       skip.push_back(o.id);
   std::optional<BehaviorPlanner> behavior;
+  const double kappa_dot_max = kinematic_limits(cfg.vehicle).kappa_dot_max;
   behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
-                   cfg.behavior);
+                   cfg.behavior, kappa_dot_max);
   // Route re-planning: from the lanelet under the ego to the goal, when the ego has left its route (a lane change
   // the route did not plan) or the frame cannot hold its state any more. The cruise speed stays.
   auto replan_route = [&](const State& here) {
@@ -158,7 +159,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     }
     route = std::move(r);
     behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
-                     cfg.behavior);
+                     cfg.behavior, kappa_dot_max);
     ++result.route_replans;
     return true;
   };

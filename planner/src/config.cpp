@@ -141,6 +141,8 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"stop_margin", real(b.stop_margin, 0.0, 50.0)},
                               {"stop_at_route_end", boolean(b.stop_at_route_end)},
                               {"goal_arrival_margin", real(b.goal_arrival_margin, 0.0, 600.0)},
+                              {"lateral_acceleration_max", real(b.lateral_acceleration_max, 0.0, 20.0)},
+                              {"curve_rate_share", real(b.curve_rate_share, 0.0, 10.0, true)},
                               {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)}});
   int chunk = static_cast<int>(c.funnel.chunk);
   section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},

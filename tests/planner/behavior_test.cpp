@@ -108,6 +108,40 @@ TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
   EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - 590.0)), 1e-6);
 }
 
+TEST(Behavior, SlowsDownForCurvesAhead) {
+  // The reference: 100 m straight, then a circle of radius 20 m (about 180 degrees). The curve speed on the circle
+  // is sqrt(a_lat R) = sqrt(4 x 20) = 8.9 m/s (or less where the curvature rate limits); before it the target
+  // brakes towards it at the comfortable deceleration.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  std::vector<ff::planner::Point2> road;
+  for (int i = 0; i <= 200; ++i) road.push_back({0.5 * i, 0.0});
+  for (int i = 1; i <= 60; ++i) {
+    const double phi = i * 3.0 / 60.0;
+    road.push_back({100.0 + 20.0 * std::sin(phi), 20.0 - 20.0 * std::cos(phi)});
+  }
+  w.frame.emplace(ff::planner::fit_reference_path(road, {.tolerance = 0.05}).path);
+  ff::planner::BehaviorSettings settings;
+  settings.stop_at_route_end = false;
+  auto no_goal = w.scenario.planning_problems.front();
+  no_goal.goals.clear();
+  const ff::planner::BehaviorPlanner bp(w.scenario, no_goal, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings,
+                                        0.155);
+  const double a = settings.comfortable_deceleration;
+  const double on_curve = std::sqrt(settings.lateral_acceleration_max * 20.0);
+  const auto far = bp.decide(0, at(0.0, 20.0));  // 100 m before: sqrt(80 + 600) = 26 > 20
+  EXPECT_EQ(far.reason, SpeedReason::cruise);
+  const auto before = bp.decide(0, at(80.0, 20.0));
+  EXPECT_EQ(before.reason, SpeedReason::curve);
+  // The full curvature is reached within a few metres after s = 100 (the fit rounds the junction).
+  EXPECT_LE(before.target, std::sqrt(on_curve * on_curve + 2.0 * a * 26.0));
+  EXPECT_GT(before.target, on_curve);
+  const auto in = bp.decide(0, at(130.0, 9.0));
+  EXPECT_EQ(in.reason, SpeedReason::curve);
+  EXPECT_LE(in.target, on_curve * 1.05);
+  EXPECT_GT(in.target, 0.5 * on_curve);
+}
+
 TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
   World w("ZAM_Overtaking-1_1_T-1");
   auto& goal = w.scenario.planning_problems.front().goals.front();

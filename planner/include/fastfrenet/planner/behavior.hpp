@@ -9,7 +9,9 @@
 ///    beside it, left or right, exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
 ///  - stopping: at the end of the route and before the stop line of a red (or red-yellow / yellow) traffic light on
 ///    the route, where a comfortable deceleration still stops the ego in time;
-///  - the goal's velocity: braking on the way in so as to arrive at most at the upper end of its interval.
+///  - the goal's velocity: braking on the way in so as to arrive at most at the upper end of its interval;
+///  - curves: the speed at which the reference path ahead stays within a lateral acceleration and the curvature-rate
+///    limit of the feasibility checks, braked for in time.
 /// The decision names its reason and the leading vehicle, so the closed loop can record and show it.
 
 #include <cstdint>
@@ -38,10 +40,16 @@ struct BehaviorSettings {
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
   bool stop_at_route_end = true;
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
+  /// Curve speed: at most sqrt(a_lat / |kappa_r|) and curve_rate_share x kappa_dot_max / |dkappa_r/ds| along the
+  /// reference path ahead (so the feasibility checks can still be met there), braked for in time.
+  double lateral_acceleration_max = 4.0;  ///< m/s^2 (0: no curve speed)
+  double curve_rate_share = 0.8;          ///< share of the curvature-rate limit the reference may use
 };
 
 /// Why the target speed is what it is.
-enum class SpeedReason : std::uint8_t { cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity };
+enum class SpeedReason : std::uint8_t {
+  cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity, curve
+};
 std::string_view speed_reason_name(SpeedReason r) noexcept;
 
 struct SpeedDecision {
@@ -55,10 +63,11 @@ struct SpeedDecision {
 class BehaviorPlanner {
  public:
   /// `skip`: obstacle ids never considered (the ego listed among the obstacles). `cruise` as described above;
-  /// `cap` (>= cruise) the most the goal window may ask for to arrive in time.
+  /// `cap` (>= cruise) the most the goal window may ask for to arrive in time; `kappa_dot_max` the feasibility
+  /// checks' curvature-rate limit (for the curve speed).
   BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
                   const CurvilinearFrame& frame, double cruise, double cap, double ego_length, double ego_width,
-                  std::vector<ElementId> skip, BehaviorSettings settings = {});
+                  std::vector<ElementId> skip, BehaviorSettings settings = {}, double kappa_dot_max = 0.155);
 
   /// The target speed at time step k for the ego at Frenet state x (its s, s_dot and d are used).
   SpeedDecision decide(int k, const kernels::FrenetState& x) const;
@@ -95,6 +104,7 @@ class BehaviorPlanner {
     std::vector<ElementId> lights;
   };
   std::vector<StopLine> stop_lines_;  ///< ends of route lanelets with traffic lights, in s order
+  std::vector<double> curve_speed_;   ///< per knot of the frame's path: the curve speed there (m/s)
 };
 
 /// Half extents (along, across the heading) of an obstacle's shape (a group: the union's bounding box about the
