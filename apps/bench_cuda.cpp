@@ -14,6 +14,7 @@
 #include "fastfrenet/kernels/cuda/evaluator.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 
@@ -29,23 +30,29 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
-int run_cuda_bench(const std::vector<int>& levels, int repetitions, const std::string& json) {
+int run_cuda_bench(const std::vector<int>& levels, int repetitions, const std::string& json, int obstacle_count) {
   namespace cuda = ff::kernels::cuda;
   if (!cuda::available()) {
     std::fprintf(stderr, "fastfrenet-bench: --backend cuda: %s\n", cuda::device_description().c_str());
     return 1;
   }
   const auto w = ff::planner::reference_workload();
+  const ff::kernels::ObstacleSteps obstacles = ff::planner::reference_obstacles(w, static_cast<std::size_t>(obstacle_count));
+  const ff::kernels::ObstacleCostSettings obstacle_settings{.ego_half_length = 0.5 * w.vehicle.length,
+                                                            .ego_half_width = 0.5 * w.vehicle.width};
+  const ff::kernels::ObstacleSteps* with = obstacle_count > 0 ? &obstacles : nullptr;
   cuda::Evaluator gpu;
-  std::printf("FastFrenet reference workload on %s (docs/benchmarks.md): float, %d repetitions, medians\n\n",
-              cuda::device_description().c_str(), repetitions);
+  std::printf("FastFrenet reference workload on %s (docs/benchmarks.md): float, %d obstacles (terms in the same pass, "
+              "no collision screen), %d repetitions, medians\n\n",
+              cuda::device_description().c_str(), obstacle_count, repetitions);
   std::printf("| level | trajectories | feasible | sample ms | upload ms | kernel ms | order ms | download ms | "
               "end-to-end ms | ns/traj (end to end) | CPU check |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::ofstream out;
   if (!json.empty()) {
     out.open(json);
     if (!out) throw ff::InvalidInput("cannot write --json file '" + json + "'");
-    out << "{\"backend\": \"cuda\", \"device\": \"" << cuda::device_description() << "\", \"results\": [";
+    out << "{\"backend\": \"cuda\", \"device\": \"" << cuda::device_description() << "\", \"obstacles\": " << obstacle_count
+        << ", \"results\": [";
   }
   bool first = true;
   for (int level : levels) {
@@ -56,13 +63,15 @@ int run_cuda_bench(const std::vector<int>& levels, int repetitions, const std::s
       const auto t0 = std::chrono::steady_clock::now();
       ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
       const double s = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      r = gpu.evaluate(batch, w.path.view(), w.evaluation, 16);
+      r = gpu.evaluate(batch, w.path.view(), w.evaluation, 16, false, with, obstacle_settings);
       if (rep < 5) continue;
       sample.push_back(s), upload.push_back(r.timing.upload_ms), kernel.push_back(r.timing.kernel_ms);
       order.push_back(r.timing.order_ms), download.push_back(r.timing.download_ms), total.push_back(r.timing.total_ms);
     }
     // The CPU's answer for the same batch.
-    ff::kernels::evaluate(batch, w.path.view(), w.evaluation, {ff::kernels::Precision::float32, ff::kernels::best_isa()});
+    const ff::kernels::Backend cpu{ff::kernels::Precision::float32, ff::kernels::best_isa()};
+    ff::kernels::evaluate(batch, w.path.view(), w.evaluation, cpu);
+    if (with) ff::kernels::evaluate_obstacle_costs(batch, w.path.view(), w.evaluation, obstacles, obstacle_settings, cpu);
     std::vector<std::uint32_t> cpu_order;
     ff::kernels::order_trajectories(batch, cpu_order);
     std::size_t cpu_feasible = 0;

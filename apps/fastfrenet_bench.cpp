@@ -27,7 +27,7 @@ namespace ff = fastfrenet;
 using Clock = std::chrono::steady_clock;
 
 #if defined(FASTFRENET_HAVE_CUDA)
-int run_cuda_bench(const std::vector<int>& levels, int repetitions, const std::string& json);  // bench_cuda.cpp
+int run_cuda_bench(const std::vector<int>& levels, int repetitions, const std::string& json, int obstacles);  // bench_cuda.cpp
 #endif
 
 namespace {
@@ -258,7 +258,7 @@ int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   try {
 #if defined(FASTFRENET_HAVE_CUDA)
-    if (o.cuda) return run_cuda_bench(o.levels, o.repetitions, o.json);
+    if (o.cuda) return run_cuda_bench(o.levels, o.repetitions, o.json, o.obstacles);
 #endif
     const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
     std::vector<Result> results;

@@ -47,8 +47,8 @@ behaviour:
   stop_margin: 1.0              # m before the stop line / route end
   stop_at_route_end: true
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
-  lateral_acceleration_max: 4.0 # m/s^2 for the curve speed along the reference (0: no curve speed)
-  curve_rate_share: 0.8         # share of the curvature-rate limit the reference may use at the curve speed
+  lateral_acceleration_max: 6.0 # m/s^2 for the curve speed along the reference (0: no curve speed)
+  curve_rate_share: 1.0         # share of the curvature-rate limit the reference may use at the curve speed
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
 funnel:
   least_infeasible_fallback: true

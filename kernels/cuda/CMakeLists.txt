@@ -18,7 +18,8 @@ target_include_directories(fastfrenet_cuda_objects PRIVATE
 # --expt-relaxed-constexpr: the shared math uses constexpr standard functions (std::numeric_limits, std::span) in
 # device code. --fmad=false: no multiply-add contraction, so the device computes exactly the scalar float backend's
 # operations (the CPU's scalar build has no FMA either) and the tests can demand equal verdicts.
-target_compile_options(fastfrenet_cuda_objects PRIVATE --expt-relaxed-constexpr --fmad=false)
+target_compile_options(fastfrenet_cuda_objects PRIVATE --expt-relaxed-constexpr --fmad=false
+  --Werror cross-execution-space-call)  # a host-only call from device code is an error, not a warning
 
 add_library(fastfrenet_cuda STATIC $<TARGET_OBJECTS:fastfrenet_cuda_objects>)
 add_library(fastfrenet::cuda ALIAS fastfrenet_cuda)

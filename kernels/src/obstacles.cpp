@@ -102,10 +102,9 @@ void ObstacleSteps::prepare() {
   if (n == 0) inv_xx.clear();
 }
 
-void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
-                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
-                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
-                             const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
+ObstaclePointers obstacle_pointers(const soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                                   const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                                   const ObstacleCostSettings& cs, bool with_screen) {
   validate(path, settings);
   require(batch.group_size() > 0, "obstacle stage: the trajectory batch is empty (zero samples)");
   require(batch.feasible.size() == batch.slot_size() && batch.total_cost.size() == batch.slot_size(),
@@ -120,13 +119,6 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   require(std::isfinite(cs.min_distance) && cs.min_distance > 0.0 && std::isfinite(cs.min_mahalanobis) &&
               cs.min_mahalanobis > 0.0,
           "obstacle stage: min_distance and min_mahalanobis must be finite and > 0");
-  require((screen == nullptr) == (verdict == nullptr), "obstacle stage: a screen needs a verdict vector and back");
-  batch.enable_obstacle_terms();
-  ScreenPointers sp{};
-  if (screen != nullptr) sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
-  if (obstacles.obstacles == 0 && screen == nullptr) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
-
-  const BatchPointers bp = batch_pointers(batch);
   ObstaclePointers op{};
   op.obstacles = obstacles.obstacles, op.steps = obstacles.steps;
   op.x = obstacles.x.data(), op.y = obstacles.y.data();
@@ -141,7 +133,22 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   op.weights[1] = settings.weights[CostTerm::distance_to_obstacles];
   op.weights[2] = settings.weights[CostTerm::mahalanobis];
   for (int t = 0; t < 3; ++t) op.terms[t] = cs.all_terms || op.weights[t] > 0.0;
-  op.skip_infeasible = cs.skip_infeasible || screen != nullptr;  // the screen judges feasible vectors only
+  op.skip_infeasible = cs.skip_infeasible || with_screen;  // the screen judges feasible vectors only
+  op.screen = nullptr;
+  return op;
+}
+
+void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
+                             const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
+  require((screen == nullptr) == (verdict == nullptr), "obstacle stage: a screen needs a verdict vector and back");
+  ObstaclePointers op = obstacle_pointers(batch, path, settings, obstacles, cs, screen != nullptr);
+  batch.enable_obstacle_terms();
+  ScreenPointers sp{};
+  if (screen != nullptr) sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
+  if (obstacles.obstacles == 0 && screen == nullptr) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
+  const BatchPointers bp = batch_pointers(batch);
   op.screen = screen != nullptr ? &sp : nullptr;
   const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
   detail::for_groups(batch.group_size(), executor,

@@ -14,6 +14,7 @@
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 
@@ -25,8 +26,20 @@ namespace {
 /// What the device does for one batch, with the blocks and threads as loops (threads of a step in reverse order,
 /// so nothing may depend on their order).
 void emulate(ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
-             const ff::kernels::EvaluationSettings& settings) {
+             const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps* obstacles = nullptr,
+             const ff::kernels::ObstacleCostSettings& cs = {}) {
   dev::DeviceParams p{};
+  std::vector<dev::ObstaclePoint<float>> points;
+  if (obstacles) {  // as the evaluator stages them
+    batch.feasible.assign(batch.slot_size(), 0);
+    batch.total_cost.assign(batch.slot_size(), 0.0);
+    p.ob = ff::kernels::obstacle_pointers(batch, path, settings, *obstacles, cs, false);
+    points.resize(p.ob.obstacles * p.ob.steps);
+    dev::convert_obstacle_points(p.ob, points.data());
+    p.points = points.data();
+    p.with_obstacles = true;
+    batch.enable_obstacle_terms();
+  }
   p.b = ff::kernels::batch_pointers(batch);
   p.path = path;
   p.settings = settings;
@@ -107,6 +120,33 @@ TEST(CudaBlockEmulation, EqualsTheScalarFloatBackendBitForBit) {
     ff::kernels::order_trajectories(ref, order);
     for (std::size_t i = 0; i < feasible; ++i)
       ASSERT_EQ(ref.total_cost[by_key[i]], ref.total_cost[order[i]]) << "rank " << i;  // equal up to exact ties
+  }
+}
+
+TEST(CudaBlockEmulation, ObstacleTermsInTheSamePassEqualTheScalarFloatStage) {
+  auto w = ff::planner::reference_workload();
+  w.evaluation.weights[ff::soa::CostTerm::distance_to_obstacles] = 0.5;  // every obstacle term integrated
+  w.evaluation.weights[ff::soa::CostTerm::mahalanobis] = 0.1;
+  for (std::size_t count : {3u, 12u}) {
+    SCOPED_TRACE(count);
+    const ff::kernels::ObstacleSteps obstacles = ff::planner::reference_obstacles(w, count);
+    const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
+                                               .ego_half_width = 0.5 * w.vehicle.width};
+    const Variant v{"level3", 3, 10.0, 0.2, false};
+    ff::soa::TrajectoryBatch ref = make_batch(w, v), emu = make_batch(w, v);
+    const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
+    ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
+    ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float);
+    emulate(emu, w.path.view(), w.evaluation, &obstacles, cs);
+    std::size_t touched = 0;
+    for (std::size_t s = 0; s < ref.slot_size(); ++s) {
+      if (ref.is_padding(s)) continue;
+      ASSERT_EQ(ref.feasible[s], emu.feasible[s]) << "slot " << s;
+      for (std::size_t c = 0; c < ff::soa::kNumCostTerms; ++c) ASSERT_EQ(ref.cost[c][s], emu.cost[c][s]) << "slot " << s << " term " << c;
+      ASSERT_EQ(ref.total_cost[s], emu.total_cost[s]) << "slot " << s;
+      touched += ref.cost[ff::soa::kNumKernelCostTerms][s] > 0.0f;
+    }
+    EXPECT_GT(touched, 10u) << "the obstacles must add collision probability somewhere";
   }
 }
 

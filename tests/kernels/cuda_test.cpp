@@ -13,6 +13,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 
@@ -103,6 +104,45 @@ TEST(Cuda, MatchesTheScalarFloatReference) {
         }
       }
     }
+  }
+}
+
+TEST(Cuda, ObstacleTermsMatchTheScalarFloatStage) {
+  if (!cuda::available()) GTEST_SKIP() << "GPU validation skipped: " << cuda::device_description();
+  auto w = ff::planner::reference_workload();
+  w.evaluation.weights[ff::soa::CostTerm::distance_to_obstacles] = 0.5;
+  w.evaluation.weights[ff::soa::CostTerm::mahalanobis] = 0.1;
+  cuda::Evaluator gpu;
+  const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
+  for (std::size_t count : {3u, 30u}) {
+    const auto obstacles = ff::planner::reference_obstacles(w, count);
+    const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
+                                               .ego_half_width = 0.5 * w.vehicle.width};
+    const Variant v{"level3", 3, 10.0, 0.2, false};
+    ff::soa::TrajectoryBatch ref = make_batch(w, v), dev_batch = make_batch(w, v);
+    ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
+    ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float);
+    const auto r = gpu.evaluate(dev_batch, w.path.view(), w.evaluation, 16, true, &obstacles, cs);
+    double worst = 0.0;
+    std::size_t differ = 0;
+    for (std::size_t s = 0; s < ref.slot_size(); ++s) {
+      if (ref.is_padding(s)) continue;
+      differ += ref.feasible[s] != dev_batch.feasible[s];
+      if (!ref.feasible[s]) continue;
+      for (std::size_t c = 0; c < ff::soa::kNumCostTerms; ++c)
+        worst = std::max(worst, static_cast<double>(std::abs(ref.cost[c][s] - dev_batch.cost[c][s]) /
+                                                    std::max(1.0f, std::abs(ref.cost[c][s]))));
+      worst = std::max(worst, std::abs(ref.total_cost[s] - dev_batch.total_cost[s]) / std::max(1.0, std::abs(ref.total_cost[s])));
+    }
+    std::printf("%zu obstacles: verdicts differ %zu, worst relative cost error %.2e, kernel %.4f ms, end to end %.4f ms\n",
+                count, differ, worst, r.timing.kernel_ms, r.timing.total_ms);
+    EXPECT_EQ(differ, 0u);
+    // exp and erf on the device may differ from the host's in the last bits: float tolerance for these terms.
+    EXPECT_LT(worst, 1e-5);
+    std::vector<std::uint32_t> order;
+    ff::kernels::order_trajectories(ref, order);
+    ASSERT_FALSE(r.top.empty());
+    EXPECT_NEAR(ref.total_cost[r.top[0]], ref.total_cost[order[0]], 1e-5 * std::max(1.0, ref.total_cost[order[0]]));
   }
 }
 

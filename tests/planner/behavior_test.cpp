@@ -110,7 +110,7 @@ TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
 
 TEST(Behavior, SlowsDownForCurvesAhead) {
   // The reference: 100 m straight, then a circle of radius 20 m (about 180 degrees). The curve speed on the circle
-  // is sqrt(a_lat R) = sqrt(4 x 20) = 8.9 m/s (or less where the curvature rate limits); before it the target
+  // is sqrt(a_lat R) (6 m/s^2 by default: 11 m/s, or less where the curvature rate limits); before it the target
   // brakes towards it at the comfortable deceleration.
   World w("ZAM_Overtaking-1_1_T-1");
   w.scenario.obstacles.clear();
@@ -129,7 +129,7 @@ TEST(Behavior, SlowsDownForCurvesAhead) {
                                         0.155);
   const double a = settings.comfortable_deceleration;
   const double on_curve = std::sqrt(settings.lateral_acceleration_max * 20.0);
-  const auto far = bp.decide(0, at(0.0, 20.0));  // 100 m before: sqrt(80 + 600) = 26 > 20
+  const auto far = bp.decide(0, at(0.0, 20.0));  // 100 m before: sqrt(120 + 600) = 27 > 20
   EXPECT_EQ(far.reason, SpeedReason::cruise);
   const auto before = bp.decide(0, at(80.0, 20.0));
   EXPECT_EQ(before.reason, SpeedReason::curve);

@@ -14,7 +14,9 @@
 #include <limits>
 #include <string>
 
+#include "fastfrenet/kernels/batch_pointers.hpp"
 #include "fastfrenet/kernels/cuda/evaluator.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 
@@ -89,7 +91,7 @@ struct PinnedBuffer {
 struct Layout {
   std::size_t params = 0, segments = 0, group_t1 = 0, group_lon = 0, group_s1 = 0, group_v1 = 0, group_a1 = 0,
               group_u1 = 0, group_mode = 0, slot_begin = 0, count = 0, lateral_begin = 0, slot_group = 0, lat = 0,
-              lat_d1 = 0, lat_d1_u = 0, lat_d1_uu = 0, input_bytes = 0;
+              lat_d1 = 0, lat_d1_u = 0, lat_d1_uu = 0, present = 0, points = 0, input_bytes = 0;
   // Results (device-only columns, downloaded when write_back).
   std::size_t first_violation = 0, feasible = 0, cost = 0, total_cost = 0, result_bytes = 0;
   // Ordering scratch.
@@ -208,10 +210,18 @@ Evaluator::Evaluator(Options options) : impl_(std::make_unique<Impl>()) {
 Evaluator::~Evaluator() = default;
 
 Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path,
-                            const EvaluationSettings& settings, std::size_t k, bool write_back) {
+                            const EvaluationSettings& settings, std::size_t k, bool write_back,
+                            const ObstacleSteps* obstacles, const ObstacleCostSettings& obstacle_settings) {
   const auto t0 = std::chrono::steady_clock::now();
   validate(path, settings);
   validate_batch(batch, path, settings);
+  // The obstacle stage's checks need the batch's result columns sized as evaluate() leaves them.
+  if (batch.feasible.size() != batch.slot_size()) batch.feasible.assign(batch.slot_size(), 0);
+  if (batch.total_cost.size() != batch.slot_size()) batch.total_cost.assign(batch.slot_size(), 0.0);
+  ObstaclePointers ob{};
+  const bool with_obstacles = obstacles != nullptr;
+  if (with_obstacles) ob = obstacle_pointers(batch, path, settings, *obstacles, obstacle_settings, false);
+  const std::size_t obstacle_points = with_obstacles ? ob.obstacles * ob.steps : 0;
   Impl& m = *impl_;
   const std::size_t groups = batch.group_size(), slots = batch.slot_size(), lateral = batch.lateral_size();
   const std::size_t segments = path.segments.size();
@@ -241,11 +251,13 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   L.lat_d1 = put(lateral * sizeof(double));
   L.lat_d1_u = put(lateral * sizeof(double));
   L.lat_d1_uu = put(lateral * sizeof(double));
+  L.present = put(obstacle_points);
+  L.points = put(obstacle_points * sizeof(dev::ObstaclePoint<float>));
   L.input_bytes = at;
   at = 0;
   L.first_violation = put(soa::kNumChecks * align256(slots * sizeof(std::int16_t)));
   L.feasible = put(slots);
-  L.cost = put(soa::kNumKernelCostTerms * align256(slots * sizeof(float)));
+  L.cost = put(soa::kNumCostTerms * align256(slots * sizeof(float)));
   L.total_cost = put(slots * sizeof(double));
   L.result_bytes = at;
   at = 0;
@@ -303,14 +315,21 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   for (std::size_t c = 0; c < soa::kNumChecks; ++c)
     b.first_violation[c] = reinterpret_cast<std::int16_t*>(r + L.first_violation + c * align256(slots * 2));
   b.feasible = reinterpret_cast<std::uint8_t*>(r + L.feasible);
-  for (std::size_t c = 0; c < soa::kNumCostTerms; ++c)
-    b.cost[c] = c < soa::kNumKernelCostTerms ? reinterpret_cast<float*>(r + L.cost + c * align256(slots * 4)) : nullptr;
+  for (std::size_t c = 0; c < soa::kNumCostTerms; ++c) b.cost[c] = reinterpret_cast<float*>(r + L.cost + c * align256(slots * 4));
   b.total_cost = reinterpret_cast<double*>(r + L.total_cost);
   p.path = path;
   p.path.segments = std::span<const PathSegment>(
       static_cast<const PathSegment*>(copy(L.segments, path.segments.data(), segments * sizeof(PathSegment))), segments);
   p.settings = settings;
   p.slots = static_cast<std::uint32_t>(slots);
+  p.with_obstacles = with_obstacles;
+  if (with_obstacles) {
+    p.ob = ob;  // scalars; the device reads only `present` and the float points
+    p.ob.x = p.ob.y = p.ob.cov_xx = p.ob.cov_xy = p.ob.cov_yy = p.ob.inv_xx = p.ob.inv_xy = p.ob.inv_yy = p.ob.reach = nullptr;
+    p.ob.present = static_cast<const std::uint8_t*>(copy(L.present, obstacles->present.data(), obstacle_points));
+    dev::convert_obstacle_points(ob, reinterpret_cast<dev::ObstaclePoint<float>*>(h + L.points));
+    p.points = reinterpret_cast<const dev::ObstaclePoint<float>*>(d + L.points);
+  }
   std::memcpy(h + L.params, &p, sizeof p);
 
   // Run: replay the captured graph when the shape is the one it was captured for, else (re)capture or run plainly.
@@ -319,7 +338,8 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   const unsigned threads = std::min<unsigned>(1024, (widest + 31) / 32 * 32);
   const bool relaunch = threads != m.block_threads;
   m.block_threads = threads;
-  const std::size_t key[5] = {groups, slots, lateral, segments, reinterpret_cast<std::size_t>(m.inputs.ptr)};
+  const std::size_t key[5] = {groups, slots, lateral, segments * 2 + (with_obstacles ? 1 : 0),
+                              obstacle_points ^ reinterpret_cast<std::size_t>(m.inputs.ptr)};
   const bool same = !moved && !relaunch && m.graph_exec && std::equal(key, key + 5, m.graph_key) && m.graph_write_back == write_back;
   if (m.options.use_graphs) {
     if (!same) {
@@ -357,7 +377,8 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
     for (std::size_t c = 0; c < soa::kNumChecks; ++c)
       std::memcpy(batch.first_violation[c].data(), res + L.first_violation + c * align256(slots * 2), slots * 2);
     std::memcpy(batch.feasible.data(), res + L.feasible, slots);
-    for (std::size_t c = 0; c < soa::kNumKernelCostTerms; ++c)
+    if (with_obstacles) batch.enable_obstacle_terms();
+    for (std::size_t c = 0; c < (with_obstacles ? soa::kNumCostTerms : soa::kNumKernelCostTerms); ++c)
       std::memcpy(batch.cost[c].data(), res + L.cost + c * align256(slots * 4), slots * 4);
     std::memcpy(batch.total_cost.data(), res + L.total_cost, slots * sizeof(double));
   }

@@ -7,6 +7,7 @@
 #ifndef FASTFRENET_TARGET
 #define FASTFRENET_TARGET cuda_device
 #endif
+#include "fastfrenet/kernels/obstacle_stage.hpp"
 #include "fastfrenet/kernels/pipeline.hpp"
 
 #include <limits>
@@ -28,6 +29,11 @@ struct DeviceParams {
   ReferencePathView path;
   EvaluationSettings settings;
   std::uint32_t slots;
+  /// The obstacle stage in the same pass (obstacles > 0 or any term requested): its scalars and `present`; the
+  /// per-step values in float (`points`, obstacle-major as ObstacleSteps).
+  bool with_obstacles = false;
+  ObstaclePointers ob{};
+  const ObstaclePoint<float>* points = nullptr;
 };
 
 /// Step 1, one thread: the group's shape; the table's lateral basis (time or arc length).
@@ -42,15 +48,32 @@ FASTFRENET_HD inline void block_begin(const DeviceParams& p, std::size_t g, Bloc
 FASTFRENET_HD inline bool block_point(const DeviceParams& p, std::size_t g, std::size_t i, BlockTables& t) {
   const BatchPointers& b = p.b;
   t.time_basis.set(i, static_cast<double>(i) * p.settings.grid.dt, b.lat_initial[0], b.lat_initial[1], b.lat_initial[2]);
-  return fill_group_point(b, g, p.path, p.settings, false, t.shape, i, t.tab);
+  return fill_group_point(b, g, p.path, p.settings, p.with_obstacles, t.shape, i, t.tab);
 }
 
-/// Step 3, one thread per trajectory j of the group: the fused kernel with float lanes.
+/// Step 3, one thread per trajectory j of the group: the fused kernel with float lanes, then (with obstacles) the
+/// obstacle stage for the same trajectory, which adds its terms to the total cost (skipped for an infeasible one
+/// when skip_infeasible, as the scalar backend skips a vector of one lane).
 FASTFRENET_HD inline void block_lane(const DeviceParams& p, std::size_t g, std::size_t j, const BlockTables& t) {
   GroupShape shape = t.shape;
   shape.path_bad = t.path_bad;
   const std::size_t begin = p.b.group_slot_begin[g], lateral = p.b.group_lateral_begin[g];
-  evaluate_lanes<float, false>(p.b, shape, t.tab, p.settings, nullptr, begin + j, lateral + j);
+  const std::size_t slot = begin + j;
+  evaluate_lanes<float, false>(p.b, shape, t.tab, p.settings, nullptr, slot, lateral + j);
+  if (!p.with_obstacles) return;
+  if (p.ob.skip_infeasible && p.b.feasible[slot] == 0) {
+    for (std::size_t k = 0; k < 3; ++k) p.b.cost[soa::kNumKernelCostTerms + k][slot] = 0.0f;
+    return;
+  }
+  obstacle_lanes<float>(p.b, shape, t.tab, p.settings, p.ob, p.points, slot, lateral + j);
+}
+
+/// The obstacles' per-step values in float, as the CPU's obstacle stage converts them (obstacle_groups).
+inline void convert_obstacle_points(const ObstaclePointers& ob, ObstaclePoint<float>* out) {
+  for (std::size_t k = 0; k < ob.obstacles * ob.steps; ++k)
+    out[k] = {static_cast<float>(ob.x[k]),      static_cast<float>(ob.y[k]),      static_cast<float>(ob.cov_xx[k]),
+              static_cast<float>(ob.cov_xy[k]), static_cast<float>(ob.cov_yy[k]), static_cast<float>(ob.inv_xx[k]),
+              static_cast<float>(ob.inv_xy[k]), static_cast<float>(ob.inv_yy[k]), static_cast<float>(ob.reach[k])};
 }
 
 /// The sort key of slot s for the device ordering: its total cost when it is a feasible trajectory, +inf for

@@ -73,6 +73,15 @@ struct ObstaclePointers {
 };
 
 
+struct ObstacleSteps;
+struct ObstacleCostSettings;
+
+/// The validated plain pointers of an obstacle stage (the checks of evaluate_obstacle_costs, for every backend: the
+/// CUDA one included); `screen` is left null, `with_screen` only sets skip_infeasible as the screen needs.
+ObstaclePointers obstacle_pointers(const soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                                   const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                                   const ObstacleCostSettings& cs, bool with_screen);
+
 /// Signature of one instantiation of the fused kernel over groups [g0, g1).
 using GroupKernel = void (*)(const BatchPointers&, const ReferencePathView&, const EvaluationSettings&,
                              const PointSink*, std::size_t g0, std::size_t g1);

@@ -24,7 +24,7 @@ struct Pose {
 
 /// The ego pose at point i from the lateral state: p = p_r + d n_r, heading theta_r + atan2(d_s, 1 - kappa_r d).
 template <class L>
-FASTFRENET_INLINE inline Pose<L> pose_at(const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+FASTFRENET_HD FASTFRENET_INLINE inline Pose<L> pose_at(const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                                          std::size_t i, L d, L du, bool parallel) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0)), one = broadcast<L>(T(1));
@@ -47,17 +47,17 @@ struct ScreenAccumulator {
   const ScreenPointers sp;  // a copy: small, and the stage may pass an empty one
   L zero = broadcast<L>(T(0)), one = broadcast<L>(T(1)), half = broadcast<L>(T(0.5));
   L inner_r = broadcast<L>(static_cast<T>(sp.half_width));
-  L inner_off = broadcast<L>(static_cast<T>(std::max(0.0, sp.half_length - sp.half_width)));
-  L outer_r = broadcast<L>(static_cast<T>(std::hypot(sp.half_length / 3.0, sp.half_width)));
+  L inner_off = broadcast<L>(static_cast<T>(sp.half_length > sp.half_width ? sp.half_length - sp.half_width : 0.0));
+  L outer_r = broadcast<L>(static_cast<T>(std::sqrt(sp.half_length * sp.half_length / 9.0 + sp.half_width * sp.half_width)));
   L outer_off = broadcast<L>(static_cast<T>(2.0 * sp.half_length / 3.0));
-  L box_r = broadcast<L>(static_cast<T>(std::hypot(sp.half_length, sp.half_width)));
+  L box_r = broadcast<L>(static_cast<T>(std::sqrt(sp.half_length * sp.half_length + sp.half_width * sp.half_width)));
   L hit = zero, near = zero;
   Pose<L> prev{zero, zero, zero, zero};
   bool all_hit = false;  ///< every lane collides: nothing left to learn
 
-  explicit ScreenAccumulator(const ScreenPointers& p) : sp(p) {}
+  FASTFRENET_HD explicit ScreenAccumulator(const ScreenPointers& p) : sp(p) {}
 
-  FASTFRENET_INLINE void add(std::size_t i, const Pose<L>& p) {
+  FASTFRENET_HD FASTFRENET_INLINE void add(std::size_t i, const Pose<L>& p) {
     // Lanes already hit or near need no outer test (they cannot be clear any more).
     const bool outer_needed = !all_lanes<L>((hit > zero) || (near > zero));
     // Certain overlap at step i: the ego's capsule meets an obstacle's inner disk.
@@ -97,7 +97,7 @@ struct ScreenAccumulator {
   }
 
   /// Writes the verdicts of the lanes and returns the mask of lanes that certainly collide.
-  lane_mask_t<L> write(std::size_t base) const {
+  FASTFRENET_HD lane_mask_t<L> write(std::size_t base) const {
     alignas(64) T h[lane_width<L>], nr[lane_width<L>];
     store(hit, h), store(near, nr);
     for (std::size_t j = 0; j < lane_width<L>; ++j) sp.verdict[base + j] = h[j] > T(0) ? 1 : (nr[j] > T(0) ? 2 : 0);
@@ -106,7 +106,7 @@ struct ScreenAccumulator {
 };
 
 template <class L>
-inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const ObstaclePointers& ob,
                            const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral) {
   using T = lane_value_t<L>;
@@ -119,7 +119,7 @@ inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, cons
   const L min_dist = broadcast<L>(static_cast<T>(ob.min_distance));
   const L min_maha = broadcast<L>(static_cast<T>(ob.min_mahalanobis));
   L prob = zero, dist = zero, maha = zero;
-  const double horizon = st.grid.horizon();
+  const double horizon = st.grid.dt * static_cast<double>(n - 1);  // grid.horizon(), which is host-only
   ScreenAccumulator<L> screen(ob.screen != nullptr ? *ob.screen : ScreenPointers{});
   // The screen first (cheap): when every lane certainly collides, the terms are not needed (total_cost = inf).
   bool stopped = false;

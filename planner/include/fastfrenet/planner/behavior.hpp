@@ -42,8 +42,8 @@ struct BehaviorSettings {
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
   /// Curve speed: at most sqrt(a_lat / |kappa_r|) and curve_rate_share x kappa_dot_max / |dkappa_r/ds| along the
   /// reference path ahead (so the feasibility checks can still be met there), braked for in time.
-  double lateral_acceleration_max = 4.0;  ///< m/s^2 (0: no curve speed)
-  double curve_rate_share = 0.8;          ///< share of the curvature-rate limit the reference may use
+  double lateral_acceleration_max = 6.0;  ///< m/s^2 (0: no curve speed)
+  double curve_rate_share = 1.0;          ///< share of the curvature-rate limit the reference may use
 };
 
 /// Why the target speed is what it is.

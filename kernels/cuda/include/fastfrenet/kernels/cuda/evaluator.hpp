@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/soa/trajectory_batch.hpp"
 
@@ -53,13 +54,15 @@ class Evaluator {
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
 
-  /// Evaluates every trajectory of `batch` (its coefficients as fill_batch wrote them) on the device, orders the
-  /// feasible ones by total cost and returns the best `k` (k = 0: all feasible). With `write_back`, the batch's
-  /// per-slot results (feasible, first violations, kernel cost terms, total cost) are downloaded too, exactly as
-  /// kernels::evaluate would have written them (in float precision), for the CPU stages that follow. Throws
-  /// InvalidInput for the problems kernels::evaluate rejects and for CUDA errors (named).
+  /// Evaluates every trajectory of `batch` (its coefficients as fill_batch wrote them) on the device, with
+  /// `obstacles` (prepared, on the time grid) also the obstacle cost terms in the same pass (as
+  /// kernels::evaluate_obstacle_costs without the collision screen), orders the feasible ones by total cost and
+  /// returns the best `k` (k = 0: all feasible). With `write_back`, the batch's per-slot results (feasible, first
+  /// violations, cost terms, total cost) are downloaded too, as the scalar float backend writes them, for the CPU
+  /// stages that follow. Throws InvalidInput for the problems the CPU stages reject and for CUDA errors (named).
   Results evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
-                   std::size_t k, bool write_back = false);
+                   std::size_t k, bool write_back = false, const ObstacleSteps* obstacles = nullptr,
+                   const ObstacleCostSettings& obstacle_settings = {});
 
  private:
   struct Impl;
