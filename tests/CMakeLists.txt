@@ -49,6 +49,7 @@ endif()
 if(FASTFRENET_HAVE_CUDA)
   add_executable(fastfrenet_cuda_tests kernels/cuda_test.cpp)
   target_link_libraries(fastfrenet_cuda_tests PRIVATE fastfrenet::cuda fastfrenet::planner GTest::gtest_main fastfrenet_flags)
+  target_include_directories(fastfrenet_cuda_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(fastfrenet_cuda_tests DISCOVERY_TIMEOUT 60)
 endif()
 

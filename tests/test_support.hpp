@@ -6,6 +6,7 @@
 
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/planner/reference_path.hpp"
+#include "fastfrenet/planner/reference_workload.hpp"
 #include "fastfrenet/planner/sampling.hpp"
 
 namespace fastfrenet::test {
@@ -53,5 +54,27 @@ inline std::vector<kernels::Backend> supported_backends() {
 }
 
 inline constexpr kernels::Backend kReference{kernels::Precision::float64, kernels::Isa::scalar};
+
+/// A variant of the reference workload: sampling level, initial speed and offset, time or s-sampling, and
+/// optionally another start (s0 > 0), e.g. one so late that the horizon leaves the path.
+struct WorkloadVariant {
+  const char* name;
+  int level;
+  double v0, d0;
+  bool position_sampling;
+  double s0 = 0.0;
+};
+
+inline soa::TrajectoryBatch make_variant_batch(const planner::ReferenceWorkload& w, const WorkloadVariant& v) {
+  kernels::FrenetState x0 = w.state;
+  x0.s_dot = v.v0;
+  x0.d = v.d0;
+  if (v.s0 > 0.0) x0.s = v.s0;
+  const auto grid = v.position_sampling ? planner::position_grid(v.level, x0, w.sampling, 5.0)
+                                        : planner::reference_grid(v.level, x0, w.sampling);
+  soa::TrajectoryBatch b;
+  planner::fill_batch(grid, x0, w.sampling, b);
+  return b;
+}
 
 }  // namespace fastfrenet::test

@@ -34,8 +34,8 @@ behaviour:
   max_steps: 1500               # hard cap on one run
   replan_interval: 1            # steps between planning cycles (the peer: 3)
   tracking: perfect             # perfect | single_track (kinematic single-track model integrating the plan)
-  time_gap: 1.5                 # s: following distance per m/s of the leading vehicle
-  standstill_gap: 4.0           # m, bumper to bumper at rest
+  time_gap: 1.0                 # s: following distance per m/s of the leading vehicle
+  standstill_gap: 3.0           # m, bumper to bumper at rest
   gap_gain: 0.3                 # 1/s: target-speed correction per metre of gap error
   lookahead: 100.0              # m: farther obstacles are not followed
   corridor_margin: 0.3          # m of lateral clearance that still counts as in the ego's corridor

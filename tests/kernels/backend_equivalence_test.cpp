@@ -14,23 +14,7 @@ namespace ff = fastfrenet;
 
 namespace {
 
-struct Variant {
-  const char* name;
-  int level;
-  double v0, d0;
-  bool position_sampling;
-};
-
-ff::soa::TrajectoryBatch make_batch(const ff::planner::ReferenceWorkload& w, const Variant& v) {
-  ff::kernels::FrenetState x0 = w.state;
-  x0.s_dot = v.v0;
-  x0.d = v.d0;
-  const auto grid = v.position_sampling ? ff::planner::position_grid(v.level, x0, w.sampling, 5.0)
-                                        : ff::planner::reference_grid(v.level, x0, w.sampling);
-  ff::soa::TrajectoryBatch b;
-  ff::planner::fill_batch(grid, x0, w.sampling, b);
-  return b;
-}
+using Variant = ff::test::WorkloadVariant;
 
 void expect_identical(const ff::soa::TrajectoryBatch& a, const ff::soa::TrajectoryBatch& b) {
   for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k) EXPECT_TRUE(a.first_violation[k] == b.first_violation[k]);
@@ -44,7 +28,7 @@ class BackendEquivalence : public ::testing::TestWithParam<Variant> {};
 TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
   const auto w = ff::planner::reference_workload();
   const Variant v = GetParam();
-  ff::soa::TrajectoryBatch ref = make_batch(w, v);
+  ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v);
   ff::kernels::evaluate(ref, w.path.view(), w.evaluation, ff::test::kReference);
   std::size_t feasible = 0;
   for (std::size_t s = 0; s < ref.slot_size(); ++s) feasible += !ref.is_padding(s) && ref.feasible[s];
@@ -58,7 +42,7 @@ TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
     const bool f32 = backend.precision == ff::kernels::Precision::float32;
     SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
                  std::string(ff::kernels::precision_name(backend.precision)));
-    ff::soa::TrajectoryBatch b = make_batch(w, v);
+    ff::soa::TrajectoryBatch b = ff::test::make_variant_batch(w, v);
     ff::kernels::evaluate(b, w.path.view(), w.evaluation, backend);
     // Costs: relative agreement (double: rounding only; float: measured below 1e-5 on these workloads).
     const double tol = f32 ? 1e-4 : 1e-9;
@@ -95,7 +79,7 @@ TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
       if (f32) break;  // float: the optimal trajectory is as good; deeper positions may swap near-ties
     }
     // Two threads give bit-identical results.
-    ff::soa::TrajectoryBatch t = make_batch(w, v);
+    ff::soa::TrajectoryBatch t = ff::test::make_variant_batch(w, v);
     ff::kernels::evaluate(t, w.path.view(), w.evaluation, backend, &two);
     expect_identical(b, t);
   }
@@ -111,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(Workloads, BackendEquivalence,
 
 TEST(BackendEquivalence, PointStatesOfSimdBackendsMatchTheReference) {
   const auto w = ff::planner::reference_workload();
-  ff::soa::TrajectoryBatch b = make_batch(w, {"", 2, 10.0, 0.2, false});
+  ff::soa::TrajectoryBatch b = ff::test::make_variant_batch(w, {"", 2, 10.0, 0.2, false});
   ff::kernels::evaluate(b, w.path.view(), w.evaluation, ff::test::kReference);
   // Feasible trajectories: on infeasible ones near standstill (v1 = 0.001) float cannot resolve d_ss = d''/s'^2.
   std::vector<std::uint32_t> slots;
@@ -142,7 +126,7 @@ TEST(BackendEquivalence, PointStatesOfSimdBackendsMatchTheReference) {
 TEST(BackendEquivalence, EvaluateStatesAgreesWithEvaluate) {
   // The verdicts and costs that evaluate_states rewrites are those of evaluate, and the kept states reproduce them.
   const auto w = ff::planner::reference_workload();
-  ff::soa::TrajectoryBatch b = make_batch(w, {"", 1, 10.0, 0.2, false});
+  ff::soa::TrajectoryBatch b = ff::test::make_variant_batch(w, {"", 1, 10.0, 0.2, false});
   ff::kernels::evaluate(b, w.path.view(), w.evaluation, ff::test::kReference);
   const ff::soa::TrajectoryBatch before = b;
   std::vector<std::uint32_t> slots{0, 1, 17};

@@ -17,6 +17,7 @@
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
+#include "test_support.hpp"
 
 namespace ff = fastfrenet;
 namespace dev = ff::kernels::cuda_device;
@@ -54,25 +55,7 @@ void emulate(ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathVi
   }
 }
 
-struct Variant {
-  const char* name;
-  int level;
-  double v0, d0;
-  bool position_sampling;
-  double s0 = 0.0;  ///< 0: the workload's; else a start so late that the horizon leaves the path
-};
-
-ff::soa::TrajectoryBatch make_batch(const ff::planner::ReferenceWorkload& w, const Variant& v) {
-  ff::kernels::FrenetState x0 = w.state;
-  x0.s_dot = v.v0;
-  x0.d = v.d0;
-  if (v.s0 > 0.0) x0.s = v.s0;
-  const auto grid = v.position_sampling ? ff::planner::position_grid(v.level, x0, w.sampling, 5.0)
-                                        : ff::planner::reference_grid(v.level, x0, w.sampling);
-  ff::soa::TrajectoryBatch b;
-  ff::planner::fill_batch(grid, x0, w.sampling, b);
-  return b;
-}
+using Variant = ff::test::WorkloadVariant;
 
 TEST(CudaBlockEmulation, EqualsTheScalarFloatBackendBitForBit) {
   const auto w = ff::planner::reference_workload();
@@ -83,7 +66,7 @@ TEST(CudaBlockEmulation, EqualsTheScalarFloatBackendBitForBit) {
                               {"leaves_the_path", 2, 10.0, 0.2, false, near_end}};
   for (const Variant& v : variants) {
     SCOPED_TRACE(v.name);
-    ff::soa::TrajectoryBatch ref = make_batch(w, v), emu = make_batch(w, v);
+    ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), emu = ff::test::make_variant_batch(w, v);
     ff::kernels::evaluate(ref, w.path.view(), w.evaluation, {ff::kernels::Precision::float32, ff::kernels::Isa::scalar});
     emulate(emu, w.path.view(), w.evaluation);
     std::size_t feasible = 0, off_path = 0;
@@ -133,7 +116,7 @@ TEST(CudaBlockEmulation, ObstacleTermsInTheSamePassEqualTheScalarFloatStage) {
     const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
                                                .ego_half_width = 0.5 * w.vehicle.width};
     const Variant v{"level3", 3, 10.0, 0.2, false};
-    ff::soa::TrajectoryBatch ref = make_batch(w, v), emu = make_batch(w, v);
+    ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), emu = ff::test::make_variant_batch(w, v);
     const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
     ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
     ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float);

@@ -16,6 +16,7 @@
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
+#include "test_support.hpp"
 
 namespace ff = fastfrenet;
 namespace cuda = ff::kernels::cuda;
@@ -33,23 +34,7 @@ TEST(Cuda, WithoutADeviceTheEvaluatorSaysWhy) {
   }
 }
 
-struct Variant {
-  const char* name;
-  int level;
-  double v0, d0;
-  bool position_sampling;
-};
-
-ff::soa::TrajectoryBatch make_batch(const ff::planner::ReferenceWorkload& w, const Variant& v) {
-  ff::kernels::FrenetState x0 = w.state;
-  x0.s_dot = v.v0;
-  x0.d = v.d0;
-  const auto grid = v.position_sampling ? ff::planner::position_grid(v.level, x0, w.sampling, 5.0)
-                                        : ff::planner::reference_grid(v.level, x0, w.sampling);
-  ff::soa::TrajectoryBatch b;
-  ff::planner::fill_batch(grid, x0, w.sampling, b);
-  return b;
-}
+using Variant = ff::test::WorkloadVariant;
 
 TEST(Cuda, MatchesTheScalarFloatReference) {
   if (!cuda::available()) GTEST_SKIP() << "GPU validation skipped: " << cuda::device_description();
@@ -62,7 +47,7 @@ TEST(Cuda, MatchesTheScalarFloatReference) {
                               {"position_sampling", 2, 10.0, 0.2, true}};
   for (const Variant& v : variants) {
     SCOPED_TRACE(v.name);
-    ff::soa::TrajectoryBatch cpu_batch = make_batch(w, v), gpu_batch = make_batch(w, v);
+    ff::soa::TrajectoryBatch cpu_batch = ff::test::make_variant_batch(w, v), gpu_batch = ff::test::make_variant_batch(w, v);
     ff::kernels::evaluate(cpu_batch, w.path.view(), w.evaluation, {ff::kernels::Precision::float32, ff::kernels::Isa::scalar});
     std::vector<std::uint32_t> order;
     ff::kernels::order_trajectories(cpu_batch, order);
@@ -119,7 +104,7 @@ TEST(Cuda, ObstacleTermsMatchTheScalarFloatStage) {
     const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
                                                .ego_half_width = 0.5 * w.vehicle.width};
     const Variant v{"level3", 3, 10.0, 0.2, false};
-    ff::soa::TrajectoryBatch ref = make_batch(w, v), dev_batch = make_batch(w, v);
+    ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), dev_batch = ff::test::make_variant_batch(w, v);
     ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
     ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float);
     const auto r = gpu.evaluate(dev_batch, w.path.view(), w.evaluation, 16, true, &obstacles, cs);

@@ -59,7 +59,7 @@ backend: {precision: double, isa: scalar}
   EXPECT_DOUBLE_EQ(c.behavior.time_gap, 2.0);
   EXPECT_FALSE(c.behavior.overtake);
   EXPECT_FALSE(c.behavior.stop_at_route_end);
-  EXPECT_DOUBLE_EQ(c.behavior.standstill_gap, 4.0);  // default kept
+  EXPECT_DOUBLE_EQ(c.behavior.standstill_gap, 3.0);  // default kept
   EXPECT_FALSE(c.funnel.least_infeasible_fallback);
   EXPECT_EQ(c.funnel.chunk, 8u);
   EXPECT_DOUBLE_EQ(c.uncertainty.sigma0, 0.5);

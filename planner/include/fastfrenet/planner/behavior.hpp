@@ -27,8 +27,8 @@
 namespace fastfrenet::planner {
 
 struct BehaviorSettings {
-  double time_gap = 1.5;             ///< s: following distance per m/s of the leader
-  double standstill_gap = 4.0;       ///< m: bumper-to-bumper distance kept at rest
+  double time_gap = 1.0;             ///< s: following distance per m/s of the leader
+  double standstill_gap = 3.0;       ///< m: bumper-to-bumper distance kept at rest
   double gap_gain = 0.3;             ///< 1/s: target-speed correction per metre of gap error
   double lookahead = 100.0;          ///< m: obstacles farther ahead (bumper to bumper) are ignored
   double corridor_margin = 0.3;      ///< m: lateral clearance beyond both half widths that still blocks

@@ -11,7 +11,7 @@
 ///     vehicle:     {length: 4.508, width: 1.61, a: 1.1562, b: 1.4227, a_max: 11.5, v_switch: 7.319, v_max: 50.8,
 ///                   delta_max: 1.066, steering_rate_max: 0.4}
 ///     behaviour:   {default_speed: 13.89, time_limit_factor: 1.7, max_steps: 1500, replan_interval: 1,
-///                   tracking: perfect, time_gap: 1.5, standstill_gap: 4.0, gap_gain: 0.3, lookahead: 100.0,
+///                   tracking: perfect, time_gap: 1.0, standstill_gap: 3.0, gap_gain: 0.3, lookahead: 100.0,
 ///                   corridor_margin: 0.3, overtake: true, overtake_min_speed_gain: 2.0, overtake_max_time: 15.0,
 ///                   overtake_safety_time: 2.0, comfortable_deceleration: 3.0, stop_margin: 1.0,
 ///                   stop_at_route_end: true, goal_arrival_margin: 2.0,
