@@ -38,6 +38,32 @@ bool goal_region_reached(const PlanningProblem& p, const Scenario& s, const Stat
   return found;
 }
 
+/// Cruise: the route's speed limit; without one the default speed, or the initial speed where that is higher (the
+/// traffic flow on unsigned highways). A goal faster than that raises it; a slower one is the behaviour planner's to
+/// brake for on the way in (a parking goal of 0 m/s must not keep the ego standing). The cap is what the goal window
+/// may ask for to arrive in time: the limit, or v_max without one.
+std::pair<double, double> cruise_speeds(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
+                                        const PlannerConfig& cfg) {
+  const std::optional<double> speed_limit = scenario.speed_limit(route.lanelets);
+  double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
+  if (!problem.goals.empty() && problem.goals.front().velocity) cruise = std::max(cruise, problem.goals.front().velocity->lo);
+  cruise = std::min(cruise, cfg.vehicle.v_max);
+  const double cap = std::clamp(speed_limit.value_or(cfg.vehicle.v_max), cruise, cfg.vehicle.v_max);
+  return {cruise, cap};
+}
+
+/// The ego itself may be listed among the dynamic obstacles (same initial time, position and heading): those ids
+/// are left out of every check. Static obstacles are never skipped.
+std::vector<ElementId> ego_duplicates(const Scenario& scenario, const PlanningProblem& problem) {
+  std::vector<ElementId> skip;
+  for (const Obstacle& o : scenario.obstacles)
+    if (o.role == Obstacle::Role::dynamic_obstacle && o.initial && o.initial->time_step == problem.initial.time_step &&
+        std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
+        std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
+      skip.push_back(o.id);
+  return skip;
+}
+
 }  // namespace
 
 std::string_view status_name(AgentStatus s) noexcept {
@@ -118,28 +144,12 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   } catch (const InvalidInput& e) {
     return stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
   }
-  // Cruise: the route's speed limit; without one the default speed, or the initial speed where that is higher (the
-  // traffic flow on unsigned highways). The goal window may ask for more, up to the limit (or v_max without one).
-  const std::optional<double> speed_limit = scenario.speed_limit(route->lanelets);
-  double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
-  double cap = speed_limit.value_or(cfg.vehicle.v_max);
-  // A goal faster than the limit raises the cruise speed; a slower one is the behaviour planner's to brake for on the
-  // way in (a parking goal of 0 m/s must not keep the ego standing).
-  if (!problem.goals.empty() && problem.goals.front().velocity) cruise = std::max(cruise, problem.goals.front().velocity->lo);
-  cruise = std::min(cruise, cfg.vehicle.v_max);
-  cap = std::clamp(cap, cruise, cfg.vehicle.v_max);
+  const auto [cruise, cap] = cruise_speeds(scenario, problem, *route, cfg);
   const int limit = std::min(!problem.goals.empty() && problem.goals.front().time_step
                                  ? static_cast<int>(cfg.time_limit_factor * problem.goals.front().time_step->hi)
                                  : problem.initial.time_step + cfg.max_steps,
                              problem.initial.time_step + cfg.max_steps);
-  // The ego itself may be listed among the dynamic obstacles (same initial time, position and heading): leave it
-  // out of every check. Static obstacles are never skipped.
-  std::vector<ElementId> skip;
-  for (const Obstacle& o : scenario.obstacles)
-    if (o.role == Obstacle::Role::dynamic_obstacle && o.initial && o.initial->time_step == problem.initial.time_step &&
-        std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
-        std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
-      skip.push_back(o.id);
+  const std::vector<ElementId> skip = ego_duplicates(scenario, problem);
   std::optional<BehaviorPlanner> behavior;
   const double kappa_dot_max = kinematic_limits(cfg.vehicle).kappa_dot_max;
   behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
