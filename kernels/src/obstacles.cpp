@@ -27,26 +27,6 @@ void require(bool ok, const std::string& message) {
 /// Smallest covariance eigenvalue accepted (m^2): a 0.1 mm standard deviation; below it the inverse is meaningless.
 constexpr double kMinVariance = 1e-8;
 
-ScreenPointers screen_pointers(const soa::TrajectoryBatch& batch, const EvaluationSettings& settings,
-                               const CollisionScreenDisks& disks, double half_length, double half_width,
-                               std::vector<ScreenVerdict>& verdict) {
-  const std::size_t steps = settings.grid.points, intervals = steps > 1 ? steps - 1 : 1;
-  require(disks.inner_begin.size() == steps + 1 && disks.outer_begin.size() == intervals + 1,
-          "collision screen: the disks do not match the time grid (" + std::to_string(steps) + " points)");
-  require(std::isfinite(half_length) && half_length > 0.0 && std::isfinite(half_width) && half_width > 0.0,
-          "collision screen: ego half length and width must be finite and > 0");
-  verdict.assign(batch.slot_size(), ScreenVerdict::unknown);
-  ScreenPointers sp{};
-  sp.outer_begin = disks.outer_begin.data(), sp.inner_begin = disks.inner_begin.data();
-  sp.outer_x = disks.outer_x.data(), sp.outer_y = disks.outer_y.data(), sp.outer_r = disks.outer_r.data();
-  sp.inner_x = disks.inner_x.data(), sp.inner_y = disks.inner_y.data(), sp.inner_r = disks.inner_r.data();
-  sp.intervals = intervals, sp.steps = steps;
-  // The screen's disks assume the box is longer than wide: swap the names for a wide box (same disks).
-  sp.half_length = std::max(half_length, half_width), sp.half_width = std::min(half_length, half_width);
-  sp.verdict = reinterpret_cast<std::uint8_t*>(verdict.data());
-  return sp;
-}
-
 }  // namespace
 
 void ObstacleSteps::resize(std::size_t obstacle_count, std::size_t step_count) {
@@ -100,6 +80,26 @@ void ObstacleSteps::prepare() {
     }
   }
   if (n == 0) inv_xx.clear();
+}
+
+ScreenPointers screen_pointers(const soa::TrajectoryBatch& batch, const EvaluationSettings& settings,
+                               const CollisionScreenDisks& disks, double half_length, double half_width,
+                               std::vector<ScreenVerdict>& verdict) {
+  const std::size_t steps = settings.grid.points, intervals = steps > 1 ? steps - 1 : 1;
+  require(disks.inner_begin.size() == steps + 1 && disks.outer_begin.size() == intervals + 1,
+          "collision screen: the disks do not match the time grid (" + std::to_string(steps) + " points)");
+  require(std::isfinite(half_length) && half_length > 0.0 && std::isfinite(half_width) && half_width > 0.0,
+          "collision screen: ego half length and width must be finite and > 0");
+  verdict.assign(batch.slot_size(), ScreenVerdict::unknown);
+  ScreenPointers sp{};
+  sp.outer_begin = disks.outer_begin.data(), sp.inner_begin = disks.inner_begin.data();
+  sp.outer_x = disks.outer_x.data(), sp.outer_y = disks.outer_y.data(), sp.outer_r = disks.outer_r.data();
+  sp.inner_x = disks.inner_x.data(), sp.inner_y = disks.inner_y.data(), sp.inner_r = disks.inner_r.data();
+  sp.intervals = intervals, sp.steps = steps;
+  // The screen's disks assume the box is longer than wide: swap the names for a wide box (same disks).
+  sp.half_length = std::max(half_length, half_width), sp.half_width = std::min(half_length, half_width);
+  sp.verdict = reinterpret_cast<std::uint8_t*>(verdict.data());
+  return sp;
 }
 
 ObstaclePointers obstacle_pointers(const soa::TrajectoryBatch& batch, const ReferencePathView& path,

@@ -16,6 +16,7 @@
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/collision.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 #include "test_support.hpp"
 
@@ -28,13 +29,18 @@ namespace {
 /// so nothing may depend on their order).
 void emulate(ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
              const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps* obstacles = nullptr,
-             const ff::kernels::ObstacleCostSettings& cs = {}) {
+             const ff::kernels::ObstacleCostSettings& cs = {}, const ff::kernels::CollisionScreenDisks* screen = nullptr,
+             std::vector<ff::kernels::ScreenVerdict>* verdicts = nullptr) {
   dev::DeviceParams p{};
   std::vector<dev::ObstaclePoint<float>> points;
   if (obstacles) {  // as the evaluator stages them
     batch.feasible.assign(batch.slot_size(), 0);
     batch.total_cost.assign(batch.slot_size(), 0.0);
-    p.ob = ff::kernels::obstacle_pointers(batch, path, settings, *obstacles, cs, false);
+    p.ob = ff::kernels::obstacle_pointers(batch, path, settings, *obstacles, cs, screen != nullptr);
+    if (screen) {
+      p.screen = ff::kernels::screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdicts);
+      p.ob.screen = &p.screen;
+    }
     points.resize(p.ob.obstacles * p.ob.steps);
     dev::convert_obstacle_points(p.ob, points.data());
     p.points = points.data();
@@ -131,6 +137,34 @@ TEST(CudaBlockEmulation, ObstacleTermsInTheSamePassEqualTheScalarFloatStage) {
     }
     EXPECT_GT(touched, 10u) << "the obstacles must add collision probability somewhere";
   }
+}
+
+TEST(CudaBlockEmulation, CollisionScreenInTheObstaclePassEqualsTheScalarFloatStage) {
+  const auto w = ff::planner::reference_workload();
+  const auto predictions = ff::planner::reference_predictions(w, 6);
+  const auto obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
+  const auto checker = ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points);
+  const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
+                                             .ego_half_width = 0.5 * w.vehicle.width};
+  const ff::test::WorkloadVariant v{"level3", 3, 10.0, 0.2, false};
+  ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), emu = ff::test::make_variant_batch(w, v);
+  const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
+  std::vector<ff::kernels::ScreenVerdict> ref_verdicts, emu_verdicts;
+  ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
+  ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float, nullptr,
+                                       &checker.screen_disks(), &ref_verdicts);
+  emulate(emu, w.path.view(), w.evaluation, &obstacles, cs, &checker.screen_disks(), &emu_verdicts);
+  std::size_t hits = 0, clear = 0;
+  for (std::size_t s = 0; s < ref.slot_size(); ++s) {
+    if (ref.is_padding(s)) continue;
+    ASSERT_EQ(ref_verdicts[s], emu_verdicts[s]) << "slot " << s;
+    ASSERT_EQ(ref.total_cost[s], emu.total_cost[s]) << "slot " << s;
+    for (std::size_t c = 0; c < ff::soa::kNumCostTerms; ++c) ASSERT_EQ(ref.cost[c][s], emu.cost[c][s]) << "slot " << s;
+    hits += ref_verdicts[s] == ff::kernels::ScreenVerdict::hit;
+    clear += ref_verdicts[s] == ff::kernels::ScreenVerdict::clear;
+  }
+  EXPECT_GT(hits, 0u) << "the obstacles must be hit by some trajectories";
+  EXPECT_GT(clear, 0u);
 }
 
 }  // namespace

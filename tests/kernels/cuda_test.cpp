@@ -15,6 +15,7 @@
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/planner/collision.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 #include "test_support.hpp"
 
@@ -128,6 +129,32 @@ TEST(Cuda, ObstacleTermsMatchTheScalarFloatStage) {
     ff::kernels::order_trajectories(ref, order);
     ASSERT_FALSE(r.top.empty());
     EXPECT_NEAR(ref.total_cost[r.top[0]], ref.total_cost[order[0]], 1e-5 * std::max(1.0, ref.total_cost[order[0]]));
+  }
+}
+
+TEST(Cuda, CollisionScreenMatchesTheScalarFloatStage) {
+  if (!cuda::available()) GTEST_SKIP() << "GPU validation skipped: " << cuda::device_description();
+  const auto w = ff::planner::reference_workload();
+  const auto predictions = ff::planner::reference_predictions(w, 6);
+  const auto obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
+  const auto checker = ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points);
+  const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
+                                             .ego_half_width = 0.5 * w.vehicle.width};
+  const Variant v{"level3", 3, 10.0, 0.2, false};
+  ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), dev_batch = ff::test::make_variant_batch(w, v);
+  const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
+  std::vector<ff::kernels::ScreenVerdict> ref_verdicts, dev_verdicts;
+  ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
+  ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float, nullptr,
+                                       &checker.screen_disks(), &ref_verdicts);
+  cuda::Evaluator gpu;
+  for (int call = 0; call < 2; ++call) {
+    gpu.evaluate(dev_batch, w.path.view(), w.evaluation, 16, true, &obstacles, cs, &checker.screen_disks(), &dev_verdicts);
+    std::size_t differ = 0;
+    for (std::size_t s = 0; s < ref.slot_size(); ++s)
+      if (!ref.is_padding(s)) differ += ref_verdicts[s] != dev_verdicts[s];
+    std::printf("screen call %d: verdicts differ %zu\n", call, differ);
+    EXPECT_EQ(differ, 0u);
   }
 }
 

@@ -91,9 +91,10 @@ struct PinnedBuffer {
 struct Layout {
   std::size_t params = 0, segments = 0, group_t1 = 0, group_lon = 0, group_s1 = 0, group_v1 = 0, group_a1 = 0,
               group_u1 = 0, group_mode = 0, slot_begin = 0, count = 0, lateral_begin = 0, slot_group = 0, lat = 0,
-              lat_d1 = 0, lat_d1_u = 0, lat_d1_uu = 0, present = 0, points = 0, input_bytes = 0;
+              lat_d1 = 0, lat_d1_u = 0, lat_d1_uu = 0, present = 0, points = 0, inner_begin = 0, outer_begin = 0,
+              disks = 0, input_bytes = 0;
   // Results (device-only columns, downloaded when write_back).
-  std::size_t first_violation = 0, feasible = 0, cost = 0, total_cost = 0, result_bytes = 0;
+  std::size_t first_violation = 0, feasible = 0, cost = 0, total_cost = 0, verdict = 0, result_bytes = 0;
   // Ordering scratch.
   std::size_t keys = 0, values = 0, keys_out = 0, values_out = 0, feasible_count = 0, sort_temp = 0, sort_temp_bytes = 0,
               scratch_bytes = 0;
@@ -211,17 +212,27 @@ Evaluator::~Evaluator() = default;
 
 Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path,
                             const EvaluationSettings& settings, std::size_t k, bool write_back,
-                            const ObstacleSteps* obstacles, const ObstacleCostSettings& obstacle_settings) {
+                            const ObstacleSteps* obstacles, const ObstacleCostSettings& obstacle_settings,
+                            const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdicts) {
   const auto t0 = std::chrono::steady_clock::now();
   validate(path, settings);
   validate_batch(batch, path, settings);
   // The obstacle stage's checks need the batch's result columns sized as evaluate() leaves them.
   if (batch.feasible.size() != batch.slot_size()) batch.feasible.assign(batch.slot_size(), 0);
   if (batch.total_cost.size() != batch.slot_size()) batch.total_cost.assign(batch.slot_size(), 0.0);
+  if ((screen == nullptr) != (verdicts == nullptr)) throw InvalidInput("cuda: a screen needs a verdict vector and back");
+  write_back = write_back || screen != nullptr;  // the verdicts come back with the per-slot results
+  if (screen != nullptr && obstacles == nullptr)
+    throw InvalidInput("cuda: the collision screen runs in the obstacle pass: give obstacles (an empty ObstacleSteps will do)");
   ObstaclePointers ob{};
   const bool with_obstacles = obstacles != nullptr;
-  if (with_obstacles) ob = obstacle_pointers(batch, path, settings, *obstacles, obstacle_settings, false);
+  if (with_obstacles) ob = obstacle_pointers(batch, path, settings, *obstacles, obstacle_settings, screen != nullptr);
   const std::size_t obstacle_points = with_obstacles ? ob.obstacles * ob.steps : 0;
+  ScreenPointers sp{};
+  if (screen != nullptr)
+    sp = screen_pointers(batch, settings, *screen, obstacle_settings.ego_half_length, obstacle_settings.ego_half_width,
+                         *verdicts);
+  const std::size_t inner = screen ? screen->inner_x.size() : 0, outer = screen ? screen->outer_x.size() : 0;
   Impl& m = *impl_;
   const std::size_t groups = batch.group_size(), slots = batch.slot_size(), lateral = batch.lateral_size();
   const std::size_t segments = path.segments.size();
@@ -253,12 +264,16 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   L.lat_d1_uu = put(lateral * sizeof(double));
   L.present = put(obstacle_points);
   L.points = put(obstacle_points * sizeof(dev::ObstaclePoint<float>));
+  L.inner_begin = put(screen ? screen->inner_begin.size() * 4 : 0);
+  L.outer_begin = put(screen ? screen->outer_begin.size() * 4 : 0);
+  L.disks = put(3 * align256(inner * sizeof(double)) + 3 * align256(outer * sizeof(double)));
   L.input_bytes = at;
   at = 0;
   L.first_violation = put(soa::kNumChecks * align256(slots * sizeof(std::int16_t)));
   L.feasible = put(slots);
   L.cost = put(soa::kNumCostTerms * align256(slots * sizeof(float)));
   L.total_cost = put(slots * sizeof(double));
+  L.verdict = put(slots);
   L.result_bytes = at;
   at = 0;
   L.keys = put(slots * sizeof(double));
@@ -330,6 +345,22 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
     dev::convert_obstacle_points(ob, reinterpret_cast<dev::ObstaclePoint<float>*>(h + L.points));
     p.points = reinterpret_cast<const dev::ObstaclePoint<float>*>(d + L.points);
   }
+  if (screen != nullptr) {
+    p.screen = sp;
+    p.screen.inner_begin = static_cast<const std::uint32_t*>(copy(L.inner_begin, screen->inner_begin.data(), screen->inner_begin.size() * 4));
+    p.screen.outer_begin = static_cast<const std::uint32_t*>(copy(L.outer_begin, screen->outer_begin.data(), screen->outer_begin.size() * 4));
+    std::size_t off = L.disks;
+    auto disk = [&](const std::vector<double>& v) {
+      const auto* dp = static_cast<const double*>(copy(off, v.data(), v.size() * sizeof(double)));
+      off += align256(v.size() * sizeof(double));
+      return dp;
+    };
+    p.screen.inner_x = disk(screen->inner_x), p.screen.inner_y = disk(screen->inner_y), p.screen.inner_r = disk(screen->inner_r);
+    p.screen.outer_x = disk(screen->outer_x), p.screen.outer_y = disk(screen->outer_y), p.screen.outer_r = disk(screen->outer_r);
+    p.screen.verdict = reinterpret_cast<std::uint8_t*>(r + L.verdict);
+    // ob.screen: the device address of p.screen inside the uploaded parameters.
+    p.ob.screen = reinterpret_cast<const ScreenPointers*>(d + L.params + offsetof(DeviceParams, screen));
+  }
   std::memcpy(h + L.params, &p, sizeof p);
 
   // Run: replay the captured graph when the shape is the one it was captured for, else (re)capture or run plainly.
@@ -338,8 +369,8 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   const unsigned threads = std::min<unsigned>(1024, (widest + 31) / 32 * 32);
   const bool relaunch = threads != m.block_threads;
   m.block_threads = threads;
-  const std::size_t key[5] = {groups, slots, lateral, segments * 2 + (with_obstacles ? 1 : 0),
-                              obstacle_points ^ reinterpret_cast<std::size_t>(m.inputs.ptr)};
+  const std::size_t key[5] = {groups, slots, lateral, segments * 4 + (with_obstacles ? 1 : 0) + (screen ? 2 : 0),
+                              (obstacle_points * 1000003u + inner * 1009u + outer) ^ reinterpret_cast<std::size_t>(m.inputs.ptr)};
   const bool same = !moved && !relaunch && m.graph_exec && std::equal(key, key + 5, m.graph_key) && m.graph_write_back == write_back;
   if (m.options.use_graphs) {
     if (!same) {
@@ -381,6 +412,10 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
     for (std::size_t c = 0; c < (with_obstacles ? soa::kNumCostTerms : soa::kNumKernelCostTerms); ++c)
       std::memcpy(batch.cost[c].data(), res + L.cost + c * align256(slots * 4), slots * 4);
     std::memcpy(batch.total_cost.data(), res + L.total_cost, slots * sizeof(double));
+  }
+  if (screen != nullptr) {  // the verdicts always come back (the funnel needs them)
+    const char* res = static_cast<const char*>(m.staging_out.ptr) + Impl::result_offset(slots);
+    std::memcpy(verdicts->data(), res + L.verdict, slots);
   }
   out.timing.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;

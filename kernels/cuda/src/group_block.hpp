@@ -34,6 +34,8 @@ struct DeviceParams {
   bool with_obstacles = false;
   ObstaclePointers ob{};
   const ObstaclePoint<float>* points = nullptr;
+  /// The collision screen in the same pass (ob.screen points here when it runs).
+  ScreenPointers screen{};
 };
 
 /// Step 1, one thread: the group's shape; the table's lateral basis (time or arc length).
@@ -52,8 +54,9 @@ FASTFRENET_HD inline bool block_point(const DeviceParams& p, std::size_t g, std:
 }
 
 /// Step 3, one thread per trajectory j of the group: the fused kernel with float lanes, then (with obstacles) the
-/// obstacle stage for the same trajectory, which adds its terms to the total cost (skipped for an infeasible one
-/// when skip_infeasible, as the scalar backend skips a vector of one lane).
+/// obstacle stage and the collision screen for the same trajectory, which add the terms to the total cost (+inf for
+/// a certain collision; skipped for an infeasible one when skip_infeasible, as the scalar backend skips a vector of
+/// one lane).
 FASTFRENET_HD inline void block_lane(const DeviceParams& p, std::size_t g, std::size_t j, const BlockTables& t) {
   GroupShape shape = t.shape;
   shape.path_bad = t.path_bad;
@@ -61,8 +64,9 @@ FASTFRENET_HD inline void block_lane(const DeviceParams& p, std::size_t g, std::
   const std::size_t slot = begin + j;
   evaluate_lanes<float, false>(p.b, shape, t.tab, p.settings, nullptr, slot, lateral + j);
   if (!p.with_obstacles) return;
-  if (p.ob.skip_infeasible && p.b.feasible[slot] == 0) {
+  if (p.ob.skip_infeasible && p.b.feasible[slot] == 0) {  // as obstacle_groups does for a skipped vector
     for (std::size_t k = 0; k < 3; ++k) p.b.cost[soa::kNumKernelCostTerms + k][slot] = 0.0f;
+    if (p.ob.screen != nullptr) p.ob.screen->verdict[slot] = 2;
     return;
   }
   obstacle_lanes<float>(p.b, shape, t.tab, p.settings, p.ob, p.points, slot, lateral + j);

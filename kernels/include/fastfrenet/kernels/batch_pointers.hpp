@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/soa/point_states.hpp"
@@ -75,6 +76,14 @@ struct ObstaclePointers {
 
 struct ObstacleSteps;
 struct ObstacleCostSettings;
+struct CollisionScreenDisks;
+enum class ScreenVerdict : std::uint8_t;
+
+/// The validated plain pointers of a collision screen (disks on the time grid, the ego's half sizes); `verdict` is
+/// sized to the batch's slots, set to unknown, and written through ScreenPointers::verdict.
+ScreenPointers screen_pointers(const soa::TrajectoryBatch& batch, const EvaluationSettings& settings,
+                               const CollisionScreenDisks& disks, double half_length, double half_width,
+                               std::vector<ScreenVerdict>& verdict);
 
 /// The validated plain pointers of an obstacle stage (the checks of evaluate_obstacle_costs, for every backend: the
 /// CUDA one included); `screen` is left null, `with_screen` only sets skip_infeasible as the screen needs.

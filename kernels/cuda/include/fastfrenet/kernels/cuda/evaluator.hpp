@@ -55,14 +55,16 @@ class Evaluator {
   Evaluator& operator=(const Evaluator&) = delete;
 
   /// Evaluates every trajectory of `batch` (its coefficients as fill_batch wrote them) on the device, with
-  /// `obstacles` (prepared, on the time grid) also the obstacle cost terms in the same pass (as
-  /// kernels::evaluate_obstacle_costs without the collision screen), orders the feasible ones by total cost and
-  /// returns the best `k` (k = 0: all feasible). With `write_back`, the batch's per-slot results (feasible, first
-  /// violations, cost terms, total cost) are downloaded too, as the scalar float backend writes them, for the CPU
-  /// stages that follow. Throws InvalidInput for the problems the CPU stages reject and for CUDA errors (named).
+  /// `obstacles` (prepared, on the time grid) also the obstacle cost terms in the same pass and, with `screen`, the
+  /// collision screen (as kernels::evaluate_obstacle_costs; `verdicts` receives one per slot), orders the feasible
+  /// ones by total cost and returns the best `k` (k = 0: all feasible). With `write_back` (implied by a screen), the
+  /// batch's per-slot results (feasible, first violations, cost terms, total cost) are downloaded too, as the
+  /// scalar float backend writes them, for the CPU stages that follow (the funnel). Throws InvalidInput for the
+  /// problems the CPU stages reject and for CUDA errors (named).
   Results evaluate(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
                    std::size_t k, bool write_back = false, const ObstacleSteps* obstacles = nullptr,
-                   const ObstacleCostSettings& obstacle_settings = {});
+                   const ObstacleCostSettings& obstacle_settings = {}, const CollisionScreenDisks* screen = nullptr,
+                   std::vector<ScreenVerdict>* verdicts = nullptr);
 
  private:
   struct Impl;
