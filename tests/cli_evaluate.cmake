@@ -46,6 +46,13 @@ execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml 
 if(rc3 EQUAL 0 OR NOT err3 MATCHES "no-such-option")
   message(FATAL_ERROR "an unknown option must be an error naming it: ${err3}")
 endif()
+# --gpu without a device (or without a CUDA build) is an error that says why, not a crash.
+execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --gpu RESULT_VARIABLE rc4 OUTPUT_QUIET ERROR_VARIABLE err4)
+if(rc4 EQUAL 0)
+  message(STATUS "a CUDA device is present: plan --gpu ran")
+elseif(NOT err4 MATCHES "--gpu: ")
+  message(FATAL_ERROR "plan --gpu without a device must say why: ${err4}")
+endif()
 execute_process(COMMAND ${CLI} evaluate /nonexistent --out ${OUT} RESULT_VARIABLE rc2 OUTPUT_QUIET ERROR_QUIET)
 if(rc2 EQUAL 0)
   message(FATAL_ERROR "a missing input must be an error")

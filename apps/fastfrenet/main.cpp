@@ -1,8 +1,8 @@
 // fastfrenet: the command-line front end (CLI11).
 //   fastfrenet info SCENARIO.xml                  JSON summary of a CommonRoad scenario
-//   fastfrenet plan SCENARIO.xml [--config FILE] [--render DIR [--png-every N]]
+//   fastfrenet plan SCENARIO.xml [--config FILE] [--render DIR [--png-every N]] [--gpu]
 //                                                 closed-loop planning of every planning problem, one JSON line each
-//   fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE]
+//   fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE] [--gpu]
 //                                                 the closed loop over many scenarios in parallel
 //   fastfrenet bench [ARGS...]                    the reference workload table (runs fastfrenet-bench beside it)
 
@@ -17,6 +17,9 @@
 #include "commands.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/planner/config.hpp"
+#if defined(FASTFRENET_HAVE_CUDA)
+#include "fastfrenet/kernels/cuda/evaluator.hpp"
+#endif
 
 namespace ff = fastfrenet;
 
@@ -36,6 +39,24 @@ int bench(const char* self, std::vector<std::string> args) {
   return 1;
 }
 
+/// --gpu: the kernel, the obstacle stage and the collision screen of every cycle on the CUDA backend (one Evaluator
+/// per thread: each has its own stream and buffers). Throws InvalidInput when there is no device or no CUDA build.
+ff::planner::BatchStage gpu_stage() {
+#if defined(FASTFRENET_HAVE_CUDA)
+  namespace cuda = ff::kernels::cuda;
+  if (!cuda::available()) throw ff::InvalidInput("--gpu: " + cuda::device_description());
+  return [](ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
+            const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps& obstacles,
+            const ff::kernels::ObstacleCostSettings& os, const ff::kernels::CollisionScreenDisks& screen,
+            std::vector<ff::kernels::ScreenVerdict>& verdicts) {
+    thread_local cuda::Evaluator gpu;
+    gpu.evaluate(batch, path, settings, 1, true, &obstacles, os, &screen, &verdicts);
+  };
+#else
+  throw ff::InvalidInput("--gpu: this build has no CUDA backend (the CUDA toolkit was not found at configure time)");
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -44,6 +65,7 @@ int main(int argc, char** argv) {
   std::string scenario, config, render, out = "evaluation";
   std::vector<std::string> inputs, bench_args;
   int jobs = 0, png_every = 1;
+  bool gpu = false;
 
   auto* info = app.add_subcommand("info", "JSON summary of a CommonRoad scenario");
   info->add_option("scenario", scenario, "CommonRoad XML file")->required();
@@ -53,12 +75,14 @@ int main(int argc, char** argv) {
   plan->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
   plan->add_option("--render", render, "write a PNG per cycle and an animated GIF of each run into this folder");
   plan->add_option("--png-every", png_every, "with --render: a PNG every N cycles (0: GIF only)")->check(CLI::NonNegativeNumber);
+  plan->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
 
   auto* evaluate = app.add_subcommand("evaluate", "the closed loop over many scenarios in parallel");
   evaluate->add_option("inputs", inputs, "CommonRoad XML files or folders of them")->required();
   evaluate->add_option("--jobs", jobs, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   evaluate->add_option("--out", out, "folder for summary.json, per-problem results and solutions");
   evaluate->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
+  evaluate->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
 
   auto* bench_cmd = app.add_subcommand("bench", "the reference workload table (fastfrenet-bench; --help lists its options)");
   bench_cmd->prefix_command();  // everything after 'bench' goes to fastfrenet-bench
@@ -67,7 +91,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*bench_cmd) return bench(argv[0], bench_cmd->remaining());
-    const auto cfg = config.empty() ? ff::planner::PlannerConfig::defaults() : ff::planner::load_planner_config_file(config);
+    auto cfg = config.empty() ? ff::planner::PlannerConfig::defaults() : ff::planner::load_planner_config_file(config);
+    if (gpu) cfg.batch_stage = gpu_stage();
     if (*info) return ff::app::info(scenario);
     if (*plan) return ff::app::plan(scenario, cfg, render, png_every);
     return ff::app::evaluate(inputs, jobs, out, cfg);

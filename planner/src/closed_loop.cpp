@@ -259,17 +259,28 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       try {
         fill_batch(reference_grid(cfg.level, x0, cfg.sampling), x0, cfg.sampling, batch);
         settings.limits = kinematic_limits(cfg.vehicle, ego.curvature);
-        kernels::evaluate(batch, frame->view(), settings, cfg.backend, &executor);
-        rec.kernel_ms = ms_since(t0);
+        // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
+        const double sample_ms = ms_since(t0);
         const auto t1 = Clock::now();
         const auto predictions = predict_from_scenario(scenario, k, points, cfg.uncertainty);
         for (const auto& p : predictions)
           if (std::find(skip.begin(), skip.end(), p.id) == skip.end()) others.push_back(p);
         const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
         const CollisionChecker checker = CollisionChecker::from_scenario(scenario, k, points, skip);
-        kernels::evaluate_obstacle_costs(batch, frame->view(), settings, table, cs, cfg.backend, &executor,
-                                         &checker.screen_disks(), &verdicts);
-        rec.obstacles_ms = ms_since(t1);
+        const double predict_ms = ms_since(t1);
+        const auto t_eval = Clock::now();
+        if (cfg.batch_stage) {
+          cfg.batch_stage(batch, frame->view(), settings, table, cs, checker.screen_disks(), verdicts);
+          rec.kernel_ms = sample_ms + ms_since(t_eval);
+          rec.obstacles_ms = predict_ms;
+        } else {
+          kernels::evaluate(batch, frame->view(), settings, cfg.backend, &executor);
+          rec.kernel_ms = sample_ms + ms_since(t_eval);
+          const auto t_obst = Clock::now();
+          kernels::evaluate_obstacle_costs(batch, frame->view(), settings, table, cs, cfg.backend, &executor,
+                                           &checker.screen_disks(), &verdicts);
+          rec.obstacles_ms = predict_ms + ms_since(t_obst);
+        }
         const auto t2 = Clock::now();
         kernels::order_trajectories(batch, order, &executor, &ws);
         rec.order_ms = ms_since(t2);

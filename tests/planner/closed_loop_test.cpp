@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
 #include "planner/scenario_fixture.hpp"
 
 namespace ff = fastfrenet;
@@ -63,6 +64,43 @@ TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
       << ff::planner::status_name(r.status) << ": " << r.message;
   EXPECT_GT(max_y, 3.5) << "passed in the left lane";
   EXPECT_GE(r.route_replans, 1);
+}
+
+TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
+  // A stage that does what the planner does by default (as the CUDA one must) gives the same run, state by state;
+  // one that breaks the contract (no screen verdicts) is an error with a message, not a crash.
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.backend = {ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
+  const auto plain = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  int calls = 0;
+  auto staged = cfg;
+  staged.batch_stage = [&](ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
+                           const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps& obstacles,
+                           const ff::kernels::ObstacleCostSettings& os, const ff::kernels::CollisionScreenDisks& screen,
+                           std::vector<ff::kernels::ScreenVerdict>& verdicts) {
+    ++calls;
+    ff::kernels::evaluate(batch, path, settings, cfg.backend);
+    ff::kernels::evaluate_obstacle_costs(batch, path, settings, obstacles, os, cfg.backend, nullptr, &screen, &verdicts);
+  };
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), staged);
+  EXPECT_EQ(r.status, plain.status);
+  EXPECT_EQ(calls, static_cast<int>(r.cycles.size()));
+  ASSERT_EQ(r.ego.size(), plain.ego.size());
+  for (std::size_t i = 0; i < r.ego.size(); ++i) {
+    EXPECT_EQ(r.ego[i].position.x, plain.ego[i].position.x) << i;
+    EXPECT_EQ(r.ego[i].position.y, plain.ego[i].position.y) << i;
+  }
+  auto broken = cfg;
+  broken.batch_stage = [&](ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
+                           const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps&,
+                           const ff::kernels::ObstacleCostSettings&, const ff::kernels::CollisionScreenDisks&,
+                           std::vector<ff::kernels::ScreenVerdict>& verdicts) {
+    ff::kernels::evaluate(batch, path, settings, cfg.backend);
+    verdicts.clear();  // the funnel then finds verdicts that do not cover the batch
+  };
+  const auto b = ff::planner::simulate(s, s.planning_problems.front(), broken);
+  EXPECT_EQ(b.status, ff::planner::AgentStatus::error) << b.message;
 }
 
 TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {

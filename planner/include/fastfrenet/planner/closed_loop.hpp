@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/planner/behavior.hpp"
 #include "fastfrenet/planner/funnel.hpp"
@@ -39,6 +40,16 @@ enum class AgentStatus : std::uint8_t {
 };
 std::string_view status_name(AgentStatus s) noexcept;
 
+/// The kernel and the obstacle stage as one call: sampled batch in, the batch's results (feasibility, cost terms,
+/// obstacle terms, total cost) and the collision screen's verdicts out, exactly as kernels::evaluate followed by
+/// kernels::evaluate_obstacle_costs (with the screen) leave them. The planner runs those two by default; another
+/// backend plugs in here (the fastfrenet app's --gpu: the CUDA backend, which this library does not link).
+using BatchStage = std::function<void(soa::TrajectoryBatch& batch, const kernels::ReferencePathView& path,
+                                      const kernels::EvaluationSettings& settings, const kernels::ObstacleSteps& obstacles,
+                                      const kernels::ObstacleCostSettings& obstacle_settings,
+                                      const kernels::CollisionScreenDisks& screen,
+                                      std::vector<kernels::ScreenVerdict>& verdicts)>;
+
 struct PlannerConfig {
   int level = 2;                          ///< sampling level (2: 800 trajectories, the peer's setting)
   SamplingSettings sampling;
@@ -62,6 +73,8 @@ struct PlannerConfig {
   /// How the ego follows the plan: exactly through its states (perfect), or by the kinematic single-track model
   /// integrating the planned acceleration and the steering angle of the planned curvature (single_track).
   enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::perfect;
+  /// Empty: the CPU backend `backend`; else this stage evaluates each cycle's batch (see BatchStage).
+  BatchStage batch_stage;
   /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine, and the
   /// least-infeasible fallback on (the cycle records when it was used). A scenario with another time step gets a
   /// grid of that step over the same horizon.
@@ -74,8 +87,9 @@ struct CycleRecord {
   FunnelOutcome outcome = FunnelOutcome::no_solution;
   std::size_t trajectories = 0, feasible = 0, checked = 0;
   double total_ms = 0.0;   ///< the whole cycle
-  double kernel_ms = 0.0;  ///< sampling + evaluate
-  double obstacles_ms = 0.0, order_ms = 0.0, funnel_ms = 0.0;
+  double kernel_ms = 0.0;     ///< behaviour, sampling and the fused kernel (with a batch stage: its whole call)
+  double obstacles_ms = 0.0;  ///< predictions, the checker and the obstacle stage (with a batch stage: without it)
+  double order_ms = 0.0, funnel_ms = 0.0;
   double target_speed = 0.0;  ///< the behaviour planner's decision
   SpeedReason speed_reason = SpeedReason::cruise;
   std::optional<ElementId> leader;
