@@ -132,6 +132,7 @@ struct Evaluator::Impl {
   cudaGraphExec_t graph_exec = nullptr;
   std::size_t graph_key[5] = {0, 0, 0, 0, 0};
   bool graph_write_back = false;
+  std::size_t graph_take = 0;
 
   ~Impl() {
     if (graph_exec) cudaGraphExecDestroy(graph_exec);
@@ -149,7 +150,7 @@ struct Evaluator::Impl {
   /// The work of one call on `stream`: upload, kernel, ordering keys, sort, download.
   unsigned block_threads = 64;  ///< one thread per trajectory of the largest group, in whole warps
 
-  void enqueue(std::size_t groups, std::size_t slots, bool write_back) {
+  void enqueue(std::size_t groups, std::size_t slots, std::size_t take, bool write_back) {
     const Layout& L = layout;
     auto* din = static_cast<char*>(inputs.ptr);
     auto* dres = static_cast<char*>(results.ptr);
@@ -177,10 +178,11 @@ struct Evaluator::Impl {
                                           static_cast<int>(slots), 0, 64, stream),
           "radix sort");
     check(cudaEventRecord(ordered, stream), "event");
-    // Results: sorted keys and slots (the caller takes the first k), the feasible count, optionally the columns.
+    // Results: the first `take` sorted keys and slots (only the best k come back), the feasible count, optionally
+    // the per-slot columns.
     auto* out = static_cast<char*>(staging_out.ptr);
-    check(cudaMemcpyAsync(out, dscr + L.keys_out, slots * sizeof(double), cudaMemcpyDeviceToHost, stream), "download");
-    check(cudaMemcpyAsync(out + align256(slots * sizeof(double)), dscr + L.values_out, slots * sizeof(std::uint32_t),
+    check(cudaMemcpyAsync(out, dscr + L.keys_out, take * sizeof(double), cudaMemcpyDeviceToHost, stream), "download");
+    check(cudaMemcpyAsync(out + align256(slots * sizeof(double)), dscr + L.values_out, take * sizeof(std::uint32_t),
                           cudaMemcpyDeviceToHost, stream),
           "download");
     check(cudaMemcpyAsync(out + align256(slots * sizeof(double)) + align256(slots * sizeof(std::uint32_t)),
@@ -371,20 +373,30 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   m.block_threads = threads;
   const std::size_t key[5] = {groups, slots, lateral, segments * 4 + (with_obstacles ? 1 : 0) + (screen ? 2 : 0),
                               (obstacle_points * 1000003u + inner * 1009u + outer) ^ reinterpret_cast<std::size_t>(m.inputs.ptr)};
-  const bool same = !moved && !relaunch && m.graph_exec && std::equal(key, key + 5, m.graph_key) && m.graph_write_back == write_back;
+  const std::size_t take = k == 0 ? slots : std::min(k, slots);  // sorted entries that come back
+  const bool same = !moved && !relaunch && m.graph_exec && std::equal(key, key + 5, m.graph_key) &&
+                    m.graph_write_back == write_back && m.graph_take == take;
   if (m.options.use_graphs) {
     if (!same) {
       m.drop_graph();
       check(cudaStreamBeginCapture(m.stream, cudaStreamCaptureModeThreadLocal), "graph capture");
-      m.enqueue(groups, slots, write_back);
+      try {
+        m.enqueue(groups, slots, take, write_back);
+      } catch (...) {  // leave the stream usable: end the capture and drop what it recorded
+        cudaGraph_t partial = nullptr;
+        cudaStreamEndCapture(m.stream, &partial);
+        if (partial) cudaGraphDestroy(partial);
+        throw;
+      }
       check(cudaStreamEndCapture(m.stream, &m.graph), "graph capture");
       check(cudaGraphInstantiate(&m.graph_exec, m.graph, 0), "graph instantiation");
       std::copy(key, key + 5, m.graph_key);
       m.graph_write_back = write_back;
+      m.graph_take = take;
     }
     check(cudaGraphLaunch(m.graph_exec, m.stream), "graph launch");
   } else {
-    m.enqueue(groups, slots, write_back);
+    m.enqueue(groups, slots, take, write_back);
   }
   check(cudaStreamSynchronize(m.stream), "kernel execution");
 
@@ -400,9 +412,9 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   unsigned feasible = 0;
   std::memcpy(&feasible, o + align256(slots * sizeof(double)) + align256(slots * sizeof(std::uint32_t)), sizeof feasible);
   out.feasible = feasible;
-  const std::size_t take = std::min<std::size_t>(k == 0 ? feasible : k, feasible);
-  out.top.assign(values, values + take);
-  out.top_cost.assign(keys, keys + take);
+  const std::size_t best = std::min<std::size_t>(take, feasible);  // the infeasible sort after every feasible one
+  out.top.assign(values, values + best);
+  out.top_cost.assign(keys, keys + best);
   if (write_back) {
     const char* res = o + Impl::result_offset(slots);
     for (std::size_t c = 0; c < soa::kNumChecks; ++c)
