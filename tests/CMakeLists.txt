@@ -72,6 +72,13 @@ endif()
 add_test(NAME cli_evaluate
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-evaluate -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate.cmake)
+# Results independent of the thread count (the overtaking scenarios take minutes in the sanitizer build: Release
+# builds only).
+if(NOT FASTFRENET_SANITIZE)
+  add_test(NAME cli_evaluate_deterministic
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-deterministic -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_deterministic.cmake)
+endif()
 
 # Optional cross-check against the public Frenetix core: FASTFRENET_PEER_PYTHON names a Python with
 # `frenetix==0.4.0` installed; without it the test reports itself skipped.
