@@ -46,6 +46,12 @@ execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml 
 if(rc3 EQUAL 0 OR NOT err3 MATCHES "no-such-option")
   message(FATAL_ERROR "an unknown option must be an error naming it: ${err3}")
 endif()
+# An output folder that cannot be created is an error with a message.
+execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --render /proc/no-such-place
+                RESULT_VARIABLE rc5 OUTPUT_QUIET ERROR_VARIABLE err5)
+if(NOT rc5 EQUAL 1 OR NOT err5 MATCHES "cannot create")
+  message(FATAL_ERROR "--render into an impossible folder must fail with a message: rc ${rc5}: ${err5}")
+endif()
 # --gpu without a device (or without a CUDA build) is an error that says why, not a crash.
 execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --gpu RESULT_VARIABLE rc4 OUTPUT_QUIET ERROR_VARIABLE err4)
 if(rc4 EQUAL 0)

@@ -84,7 +84,9 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw ff::InvalidInput("evaluate: no .xml scenario files given");
-  fs::create_directories(out_dir);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw ff::InvalidInput("evaluate: cannot create the output folder " + out_dir + ": " + ec.message());
   struct Task {
     std::string file;
     std::size_t problem;  // index in the scenario (SIZE_MAX: the file could not be read)

@@ -99,5 +99,8 @@ int main(int argc, char** argv) {
   } catch (const ff::InvalidInput& e) {
     std::cerr << "fastfrenet: " << e.what() << "\n";
     return 1;
+  } catch (const std::exception& e) {  // file system and the like: still a message, not a crash
+    std::cerr << "fastfrenet: " << e.what() << "\n";
+    return 1;
   }
 }

@@ -25,7 +25,9 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
     const viz::RenderOptions options;
     std::size_t cycle = 0;
     if (!render_dir.empty()) {
-      fs::create_directories(fs::path(render_dir) / name);
+      std::error_code ec;
+      fs::create_directories(fs::path(render_dir) / name, ec);
+      if (ec) throw InvalidInput("--render: cannot create " + (fs::path(render_dir) / name).string() + ": " + ec.message());
       // The GIF at half size, every other cycle, shown in real time: a run of minutes stays a few megabytes.
       gif.emplace((fs::path(render_dir) / (name + ".gif")).string(), options.width / 2, options.height / 2,
                   static_cast<int>(std::lround(200.0 * s.dt)));
