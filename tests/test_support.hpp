@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
+#include "fastfrenet/planner/collision.hpp"
 #include "fastfrenet/planner/reference_path.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 #include "fastfrenet/planner/sampling.hpp"
@@ -76,5 +78,31 @@ inline soa::TrajectoryBatch make_variant_batch(const planner::ReferenceWorkload&
   planner::fill_batch(grid, x0, w.sampling, b);
   return b;
 }
+
+/// The reference workload's level-3 batch against `count` predicted obstacles with the collision screen, evaluated
+/// by the scalar float backend (kernel, obstacle stage, screen): what the GPU path and its host emulation are
+/// compared with. `fresh()` is an unevaluated copy of the same batch.
+struct ScreenedReference {
+  planner::ReferenceWorkload w = planner::reference_workload();
+  WorkloadVariant variant{"level3", 3, 10.0, 0.2, false};
+  std::vector<planner::PredictedObstacle> predictions;
+  kernels::ObstacleSteps obstacles;
+  planner::CollisionChecker checker;
+  kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length, .ego_half_width = 0.5 * w.vehicle.width};
+  soa::TrajectoryBatch batch;
+  std::vector<kernels::ScreenVerdict> verdicts;
+
+  explicit ScreenedReference(std::size_t count)
+      : predictions(planner::reference_predictions(w, count)),
+        obstacles(planner::to_obstacle_steps(predictions, w.evaluation.grid.points)),
+        checker(planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points)),
+        batch(make_variant_batch(w, variant)) {
+    const kernels::Backend scalar_float{kernels::Precision::float32, kernels::Isa::scalar};
+    kernels::evaluate(batch, w.path.view(), w.evaluation, scalar_float);
+    kernels::evaluate_obstacle_costs(batch, w.path.view(), w.evaluation, obstacles, cs, scalar_float, nullptr,
+                                     &checker.screen_disks(), &verdicts);
+  }
+  soa::TrajectoryBatch fresh() const { return make_variant_batch(w, variant); }
+};
 
 }  // namespace fastfrenet::test

@@ -140,20 +140,13 @@ TEST(CudaBlockEmulation, ObstacleTermsInTheSamePassEqualTheScalarFloatStage) {
 }
 
 TEST(CudaBlockEmulation, CollisionScreenInTheObstaclePassEqualsTheScalarFloatStage) {
-  const auto w = ff::planner::reference_workload();
-  const auto predictions = ff::planner::reference_predictions(w, 6);
-  const auto obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
-  const auto checker = ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points);
-  const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
-                                             .ego_half_width = 0.5 * w.vehicle.width};
-  const ff::test::WorkloadVariant v{"level3", 3, 10.0, 0.2, false};
-  ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), emu = ff::test::make_variant_batch(w, v);
-  const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
-  std::vector<ff::kernels::ScreenVerdict> ref_verdicts, emu_verdicts;
-  ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
-  ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float, nullptr,
-                                       &checker.screen_disks(), &ref_verdicts);
-  emulate(emu, w.path.view(), w.evaluation, &obstacles, cs, &checker.screen_disks(), &emu_verdicts);
+  const ff::test::ScreenedReference reference(6);
+  const auto& ref = reference.batch;
+  const auto& ref_verdicts = reference.verdicts;
+  ff::soa::TrajectoryBatch emu = reference.fresh();
+  std::vector<ff::kernels::ScreenVerdict> emu_verdicts;
+  emulate(emu, reference.w.path.view(), reference.w.evaluation, &reference.obstacles, reference.cs,
+          &reference.checker.screen_disks(), &emu_verdicts);
   std::size_t hits = 0, clear = 0;
   for (std::size_t s = 0; s < ref.slot_size(); ++s) {
     if (ref.is_padding(s)) continue;

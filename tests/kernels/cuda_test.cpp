@@ -134,25 +134,16 @@ TEST(Cuda, ObstacleTermsMatchTheScalarFloatStage) {
 
 TEST(Cuda, CollisionScreenMatchesTheScalarFloatStage) {
   if (!cuda::available()) GTEST_SKIP() << "GPU validation skipped: " << cuda::device_description();
-  const auto w = ff::planner::reference_workload();
-  const auto predictions = ff::planner::reference_predictions(w, 6);
-  const auto obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
-  const auto checker = ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points);
-  const ff::kernels::ObstacleCostSettings cs{.ego_half_length = 0.5 * w.vehicle.length,
-                                             .ego_half_width = 0.5 * w.vehicle.width};
-  const Variant v{"level3", 3, 10.0, 0.2, false};
-  ff::soa::TrajectoryBatch ref = ff::test::make_variant_batch(w, v), dev_batch = ff::test::make_variant_batch(w, v);
-  const ff::kernels::Backend scalar_float{ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
-  std::vector<ff::kernels::ScreenVerdict> ref_verdicts, dev_verdicts;
-  ff::kernels::evaluate(ref, w.path.view(), w.evaluation, scalar_float);
-  ff::kernels::evaluate_obstacle_costs(ref, w.path.view(), w.evaluation, obstacles, cs, scalar_float, nullptr,
-                                       &checker.screen_disks(), &ref_verdicts);
+  const ff::test::ScreenedReference reference(6);
+  ff::soa::TrajectoryBatch dev_batch = reference.fresh();
+  std::vector<ff::kernels::ScreenVerdict> dev_verdicts;
   cuda::Evaluator gpu;
   for (int call = 0; call < 2; ++call) {
-    gpu.evaluate(dev_batch, w.path.view(), w.evaluation, 16, true, &obstacles, cs, &checker.screen_disks(), &dev_verdicts);
+    gpu.evaluate(dev_batch, reference.w.path.view(), reference.w.evaluation, 16, true, &reference.obstacles,
+                 reference.cs, &reference.checker.screen_disks(), &dev_verdicts);
     std::size_t differ = 0;
-    for (std::size_t s = 0; s < ref.slot_size(); ++s)
-      if (!ref.is_padding(s)) differ += ref_verdicts[s] != dev_verdicts[s];
+    for (std::size_t s = 0; s < reference.batch.slot_size(); ++s)
+      if (!reference.batch.is_padding(s)) differ += reference.verdicts[s] != dev_verdicts[s];
     std::printf("screen call %d: verdicts differ %zu\n", call, differ);
     EXPECT_EQ(differ, 0u);
   }

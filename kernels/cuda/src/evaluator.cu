@@ -30,6 +30,8 @@ void check(cudaError_t e, const char* what) {
 
 using dev::BlockTables;
 using dev::DeviceParams;
+// Static shared memory is limited to 48 KB per block (44,160 bytes at kMaxPoints in float).
+static_assert(sizeof(BlockTables) <= 48 * 1024, "the block's tables must fit the static shared-memory limit");
 
 __global__ void fused_groups(const DeviceParams* params) {
   __shared__ BlockTables shared;
@@ -56,36 +58,27 @@ __global__ void order_keys(const DeviceParams* params, double* keys, std::uint32
   if (ok) atomicAdd(feasible, 1u);
 }
 
-/// One device allocation that grows (never shrinks) and is reused.
-struct DeviceBuffer {
+/// One allocation (device memory or pinned host memory) that grows, never shrinks, and is reused.
+template <cudaError_t (*Allocate)(void**, std::size_t), cudaError_t (*Release)(void*)>
+struct GrowingBuffer {
   void* ptr = nullptr;
   std::size_t bytes = 0;
   bool reserve(std::size_t n) {  // true when it had to reallocate
     if (n <= bytes) return false;
-    if (ptr) cudaFree(ptr);
-    check(cudaMalloc(&ptr, n), "device allocation");
+    if (ptr) Release(ptr);
+    ptr = nullptr, bytes = 0;
+    check(Allocate(&ptr, n), "allocation");
     bytes = n;
     return true;
   }
-  ~DeviceBuffer() {
-    if (ptr) cudaFree(ptr);
+  ~GrowingBuffer() {
+    if (ptr) Release(ptr);
   }
 };
-
-struct PinnedBuffer {
-  void* ptr = nullptr;
-  std::size_t bytes = 0;
-  bool reserve(std::size_t n) {
-    if (n <= bytes) return false;
-    if (ptr) cudaFreeHost(ptr);
-    check(cudaMallocHost(&ptr, n), "pinned host allocation");
-    bytes = n;
-    return true;
-  }
-  ~PinnedBuffer() {
-    if (ptr) cudaFreeHost(ptr);
-  }
-};
+cudaError_t device_alloc(void** p, std::size_t n) { return cudaMalloc(p, n); }
+cudaError_t pinned_alloc(void** p, std::size_t n) { return cudaMallocHost(p, n); }
+using DeviceBuffer = GrowingBuffer<device_alloc, cudaFree>;
+using PinnedBuffer = GrowingBuffer<pinned_alloc, cudaFreeHost>;
 
 /// Byte layout of the uploaded inputs and the downloaded results in one staging buffer each.
 struct Layout {
