@@ -49,6 +49,8 @@ behaviour:
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
   lateral_acceleration_max: 6.0 # m/s^2 for the curve speed along the reference (0: no curve speed)
   curve_rate_share: 1.0         # share of the curvature-rate limit the reference may use at the curve speed
+  goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at
+  goal_approach_min_distance: 20.0 # m: at least this far ahead
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
 funnel:
   least_infeasible_fallback: true

@@ -142,6 +142,7 @@ void validate(const ReferencePathView& path, const EvaluationSettings& st) {
                                               "' must be finite and >= 0, got " + str(w); });
   }
   require(std::isfinite(st.weights.desired_velocity), "desired velocity must be finite");
+  require(std::isfinite(st.weights.desired_offset), "desired lateral offset must be finite");
 }
 
 void validate_batch(const soa::TrajectoryBatch& b, const ReferencePathView& path, const EvaluationSettings& st) {

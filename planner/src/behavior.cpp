@@ -29,6 +29,7 @@ std::string_view speed_reason_name(SpeedReason r) noexcept {
     case SpeedReason::red_light: return "red_light";
     case SpeedReason::goal_velocity: return "goal_velocity";
     case SpeedReason::curve: return "curve";
+    case SpeedReason::goal_approach: return "goal_approach";
   }
   return "?";
 }
@@ -76,6 +77,7 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
     if (!entry) continue;
     if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
     if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step;
+    if (!approach_s_ && !g.position.empty()) goal_extent(g.position);
   }
   // Stop lines: CommonRoad 2020a places a lanelet's traffic lights at its end.
   for (ElementId id : route_lanelets_) {
@@ -95,6 +97,34 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
       if (dk > 1e-9) v = std::min(v, settings_.curve_rate_share * kappa_dot_max / dk);
       curve_speed_[i] = v;
     }
+}
+
+void BehaviorPlanner::goal_extent(const std::vector<Shape>& shapes) {
+  // The shapes' outlines (rectangle corners, circle's bounding square, polygon vertices) in frame coordinates.
+  std::vector<Point2> outline;
+  for (const Shape& sh : shapes) {
+    if (sh.kind == Shape::Kind::polygon) {
+      outline.insert(outline.end(), sh.vertices.begin(), sh.vertices.end());
+      continue;
+    }
+    const double hl = sh.kind == Shape::Kind::circle ? sh.radius : 0.5 * sh.length;
+    const double hw = sh.kind == Shape::Kind::circle ? sh.radius : 0.5 * sh.width;
+    const double c = std::cos(sh.orientation), n = std::sin(sh.orientation);
+    for (const double u : {-hl, hl})
+      for (const double w : {-hw, hw}) outline.push_back({sh.center.x + c * u - n * w, sh.center.y + n * u + c * w});
+  }
+  Interval s{INFINITY, -INFINITY}, d{INFINITY, -INFINITY};
+  for (const Point2& q : outline) {
+    const Projection p = frame_->project(q);
+    if (!p.in_range || p.ambiguous) return;  // not cleanly beside the route: no approach
+    s.lo = std::min(s.lo, p.s), s.hi = std::max(s.hi, p.s), d.lo = std::min(d.lo, p.d), d.hi = std::max(d.hi, p.d);
+  }
+  if (outline.empty()) return;
+  approach_s_ = s;
+  // Aim at the centre where the reference passes outside the region or within a quarter of its width of an edge
+  // (at most 0.3 m).
+  const double margin = std::min(0.3, 0.25 * (d.hi - d.lo));
+  if (d.lo + margin > 0.0 || d.hi - margin < 0.0) approach_d_ = 0.5 * (d.lo + d.hi);
 }
 
 std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k) const {
@@ -231,7 +261,23 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
       lower(std::sqrt(curve_speed_[i] * curve_speed_[i] + 2.0 * a * ahead), SpeedReason::curve);
     }
   }
-  if (settings_.stop_at_route_end)
+  // Approaching the goal region: its velocity interval (where only following at the time gap or the window's pace
+  // hold the ego back) and its lateral position.
+  const double reach = std::max(settings_.goal_approach_min_distance, settings_.goal_approach_time * x.s_dot);
+  if (approach_s_ && settings_.goal_approach_time > 0.0 && x.s >= approach_s_->lo - reach && x.s <= approach_s_->hi) {
+    out.lateral_target = approach_d_;
+    const bool held_back = out.reason == SpeedReason::following || out.reason == SpeedReason::goal_window ||
+                           out.reason == SpeedReason::cruise;
+    if (arrival_velocity_ && held_back && (!leader || gap > settings_.standstill_gap)) {
+      const Interval v = *arrival_velocity_;
+      const double wanted = std::min(v.lo + std::min(1.0, 0.25 * (v.hi - v.lo)), v.hi);
+      if (wanted > out.target) out.target = wanted, out.reason = SpeedReason::goal_approach;
+    }
+  }
+  // The route's end is stopped at once no goal lies ahead before it: a goal reached ends the run, and recorded maps
+  // often end a few metres after a goal that must be passed at speed.
+  const bool goal_ahead = arrival_s_ && x.s < (approach_s_ ? approach_s_->hi : *arrival_s_);
+  if (settings_.stop_at_route_end && !goal_ahead)
     lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);
   for (const StopLine& line : stop_lines_) {
     const double dist = line.s - settings_.stop_margin - x.s;

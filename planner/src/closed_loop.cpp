@@ -52,6 +52,14 @@ std::pair<double, double> cruise_speeds(const Scenario& scenario, const Planning
   return {cruise, cap};
 }
 
+/// The behaviour planner's lateral target as one more end offset (within the sampled range, unless one is
+/// already within 5 cm of it).
+void add_lateral_sample(SamplingGrid& grid, double d, const SamplingSettings& st) {
+  d = std::clamp(d, st.d_min, st.d_max);
+  if (std::none_of(grid.d1.begin(), grid.d1.end(), [&](double q) { return std::abs(q - d) < 0.05; }))
+    grid.d1.insert(std::upper_bound(grid.d1.begin(), grid.d1.end(), d), d);
+}
+
 /// The ego itself may be listed among the dynamic obstacles (same initial time, position and heading): those ids
 /// are left out of every check. Static obstacles are never skipped.
 std::vector<ElementId> ego_duplicates(const Scenario& scenario, const PlanningProblem& problem) {
@@ -253,11 +261,15 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       const auto t0 = Clock::now();
       const SpeedDecision speed = behavior->decide(k, x0);
       settings.weights.desired_velocity = speed.target;
+      settings.weights.desired_offset = speed.lateral_target.value_or(0.0);
       rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
+      rec.lateral_target = speed.lateral_target;
       FunnelResult fr;
       std::vector<PredictedObstacle> others;
       try {
-        fill_batch(reference_grid(cfg.level, x0, cfg.sampling), x0, cfg.sampling, batch);
+        SamplingGrid grid = reference_grid(cfg.level, x0, cfg.sampling);
+        if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg.sampling);
+        fill_batch(grid, x0, cfg.sampling, batch);
         settings.limits = kinematic_limits(cfg.vehicle, ego.curvature);
         // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
         const double sample_ms = ms_since(t0);

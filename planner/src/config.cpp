@@ -143,6 +143,8 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"goal_arrival_margin", real(b.goal_arrival_margin, 0.0, 600.0)},
                               {"lateral_acceleration_max", real(b.lateral_acceleration_max, 0.0, 20.0)},
                               {"curve_rate_share", real(b.curve_rate_share, 0.0, 10.0, true)},
+                              {"goal_approach_time", real(b.goal_approach_time, 0.0, 60.0)},
+                              {"goal_approach_min_distance", real(b.goal_approach_min_distance, 0.0, 1000.0)},
                               {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)}});
   int chunk = static_cast<int>(c.funnel.chunk);
   section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},

@@ -146,4 +146,34 @@ TEST(BackendEquivalence, EvaluateStatesAgreesWithEvaluate) {
   }
 }
 
+TEST(BackendEquivalence, DistanceTermMeasuresFromTheDesiredOffset) {
+  // With desired_offset c the distance-to-reference term is the trapezoid integral of (d - c)^2 of the kept states,
+  // on every backend; nothing else changes.
+  const auto w = ff::planner::reference_workload();
+  auto settings = w.evaluation;
+  settings.weights.desired_offset = 0.7;
+  const std::vector<std::uint32_t> slots{0, 1, 3, 17};
+  const auto term = static_cast<std::size_t>(ff::soa::CostTerm::distance_to_reference);
+  for (const ff::kernels::Backend backend : ff::test::supported_backends()) {
+    ff::soa::TrajectoryBatch plain = ff::test::make_variant_batch(w, {"", 1, 10.0, 0.2, false});
+    ff::soa::TrajectoryBatch shifted = plain;
+    ff::kernels::evaluate(plain, w.path.view(), w.evaluation, backend);
+    ff::kernels::evaluate(shifted, w.path.view(), settings, backend);
+    ff::soa::PointStates ps;
+    ff::kernels::evaluate_states(shifted, slots, w.path.view(), settings, backend, ps);
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      double integral = 0.0;
+      const double dt = settings.grid.dt;
+      for (std::size_t i = 0; i < ps.points(); ++i) {
+        const double e = ps.value(ff::soa::PointQuantity::d, k, i) - 0.7;
+        integral += (i == 0 || i + 1 == ps.points() ? 0.5 : 1.0) * dt * e * e;
+      }
+      EXPECT_NEAR(shifted.cost[term][slots[k]], integral, 2e-5 * std::max(1.0, integral))
+          << ff::kernels::isa_name(backend.isa) << " " << ff::kernels::precision_name(backend.precision);
+      EXPECT_NE(shifted.cost[term][slots[k]], plain.cost[term][slots[k]]);
+      for (std::size_t c = 0; c < ff::soa::kNumChecks; ++c) EXPECT_EQ(shifted.first_violation[c][slots[k]], plain.first_violation[c][slots[k]]);
+    }
+  }
+}
+
 }  // namespace

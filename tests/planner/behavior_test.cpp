@@ -164,4 +164,56 @@ TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
   EXPECT_DOUBLE_EQ(hurry.decide(100, at(15.0, 13.0)).target, 25.0);  // 15 s left: capped
 }
 
+TEST(Behavior, ApproachesASmallGoalBoxBesideTheReference) {
+  // A recorded-highway goal: a car-sized box whose centre lies 1.15 m right of the lane's centre line, entered at
+  // 15..18 m/s.
+  World w("ZAM_Overtaking-1_1_T-1");
+  auto& goal = w.scenario.planning_problems.front().goals.front();
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle;
+  box.length = 2.0, box.width = 1.8, box.center = {100.0, 1.75 - 1.15};
+  goal.position = {box};
+  goal.time_step.reset();
+  goal.velocity = ff::planner::Interval{15.0, 18.0};
+  ff::planner::BehaviorSettings settings;
+  settings.overtake = false;
+  const auto bp = w.planner(settings);
+  // Far ahead (more than 5 s at the current speed and 20 m): nothing to aim at yet.
+  EXPECT_FALSE(bp.decide(0, at(20.0, 13.0)).lateral_target.has_value());
+  // Within reach: the box's centre across the path, and the goal's speed instead of the leader's pace (step 20:
+  // the leader, 13 m/s, is at x = 71, 11.5 m ahead bumper to bumper; following alone would ask for 11.65 m/s).
+  const auto near = bp.decide(20, at(55.0, 13.0));
+  ASSERT_TRUE(near.lateral_target.has_value());
+  EXPECT_NEAR(*near.lateral_target, -1.15, 0.02);
+  ASSERT_TRUE(near.leader.has_value());
+  EXPECT_EQ(near.reason, SpeedReason::goal_approach);
+  EXPECT_NEAR(near.target, 15.75, 1e-9);  // lo + min(1, a quarter of the interval)
+  // Closer to the leader than the standstill gap: following wins.
+  const auto close = bp.decide(20, at(64.0, 13.0));
+  EXPECT_EQ(close.reason, SpeedReason::following);
+  EXPECT_LT(close.target, 13.0);
+  // Past the box: no target any more.
+  EXPECT_FALSE(bp.decide(20, at(102.0, 13.0)).lateral_target.has_value());
+  // A box the reference runs through: no lateral target, only the speed.
+  box.center = {100.0, 1.75 - 0.2};
+  goal.position = {box};
+  const auto centred = w.planner(settings).decide(20, at(55.0, 13.0));
+  EXPECT_FALSE(centred.lateral_target.has_value());
+  EXPECT_EQ(centred.reason, SpeedReason::goal_approach);
+}
+
+TEST(Behavior, DoesNotStopForTheRouteEndBeforeTheGoal) {
+  // The map ends 4 m after the goal (recorded highways): the goal is passed at speed, the route's end is stopped
+  // for only once the goal lies behind.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  auto& goal = w.scenario.planning_problems.front().goals.front();
+  goal.position.front().center = {595.0, 1.75};
+  goal.position.front().length = 2.0;
+  goal.time_step.reset();
+  const auto bp = w.planner();
+  EXPECT_EQ(bp.decide(0, at(560.0, 15.0)).reason, SpeedReason::cruise);
+  EXPECT_EQ(bp.decide(0, at(597.0, 15.0)).reason, SpeedReason::route_end);
+}
+
 }  // namespace

@@ -16,7 +16,7 @@ struct SampledCosts {
   L jerk;             ///< int_0^T (da/dt)^2 dt, backward differences
   L lateral_jerk_fd;  ///< int_0^T (d d_ddot/dt)^2 dt, backward differences (used in low-velocity mode)
   L velocity_offset;  ///< int_0^T |v - v_des| dt + (v(T) - v_des)^2
-  L distance;         ///< int_0^T d^2 dt
+  L distance;         ///< int_0^T (d - d_des)^2 dt
 };
 
 /// Per-lane accumulators. Sums run with unit weights; finish() applies the trapezoid end weights (1/2 at the
@@ -24,17 +24,18 @@ struct SampledCosts {
 template <class L>
 struct CostAccumulator {
   using T = lane_value_t<L>;
-  L v_des;
+  L v_des, d_des;
   L acc, jerk, lat, vel, dist;
 
-  FASTFRENET_HD explicit CostAccumulator(double desired_velocity)
-      : v_des(broadcast<L>(static_cast<T>(desired_velocity))),
+  FASTFRENET_HD CostAccumulator(double desired_velocity, double desired_offset)
+      : v_des(broadcast<L>(static_cast<T>(desired_velocity))), d_des(broadcast<L>(static_cast<T>(desired_offset))),
         acc(broadcast<L>(T(0))), jerk(acc), lat(acc), vel(acc), dist(acc) {}
 
   /// Adds one point; da = a_i - a_{i-1} (0 at the first point).
   FASTFRENET_HD void add(L d, L v, L a, L da) {
     acc = fmadd(a, a, acc);
-    dist = fmadd(d, d, dist);
+    const L e = d - d_des;  // exact for d_des = 0: the plain d^2 integral
+    dist = fmadd(e, e, dist);
     vel += abs(v - v_des);
     jerk = fmadd(da, da, jerk);
   }
@@ -48,7 +49,8 @@ struct CostAccumulator {
     const L dtl = broadcast<L>(static_cast<T>(dt));
     const L inv_dt = broadcast<L>(static_cast<T>(1.0 / dt));
     const L a_int = (acc - h * fmadd(first_a, first_a, last_a * last_a)) * dtl;
-    const L d_int = (dist - h * fmadd(first_d, first_d, last_d * last_d)) * dtl;
+    const L e0 = first_d - d_des, e1 = last_d - d_des;
+    const L d_int = (dist - h * fmadd(e0, e0, e1 * e1)) * dtl;
     const L v_int = (vel - h * (abs(first_v - v_des) + abs(last_v - v_des))) * dtl;
     const L dv_end = last_v - v_des;
     return {a_int, jerk * inv_dt, lat * inv_dt, fmadd(dv_end, dv_end, v_int), d_int};

@@ -282,7 +282,7 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
   if constexpr (kKeep)
     for (std::size_t j = 0; j < W; ++j) rows[j] = sink->row(base + j);
   KinematicChecker<L> checks(st.limits, dt, n);
-  CostAccumulator<L> costs(st.weights.desired_velocity);
+  CostAccumulator<L> costs(st.weights.desired_velocity, st.weights.desired_offset);
   L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
   L first_d = zero, first_v = zero, first_a = zero, last_d = zero, last_v = zero;
 

@@ -47,10 +47,14 @@ struct KinematicLimits {
   double kappa_dot_max = 0.4;     ///< 1/(m s)
 };
 
-/// Weights of the cost terms (index = soa::CostTerm) and the desired velocity of the velocity-offset term.
+/// Weights of the cost terms (index = soa::CostTerm), the desired velocity of the velocity-offset term and the
+/// lateral offset the distance-to-reference term measures from.
 struct CostWeights {
   std::array<double, soa::kNumCostTerms> weight{};
   double desired_velocity = 0.0;
+  /// m: distance_to_reference integrates (d - desired_offset)^2; 0 keeps the reference path itself. The closed
+  /// loop sets it to steer into a goal region beside the reference.
+  double desired_offset = 0.0;
   double& operator[](soa::CostTerm t) noexcept { return weight[static_cast<std::size_t>(t)]; }
   double operator[](soa::CostTerm t) const noexcept { return weight[static_cast<std::size_t>(t)]; }
 };

@@ -7,11 +7,16 @@
 ///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late);
 ///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: a lane
 ///    beside it, left or right, exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
-///  - stopping: at the end of the route and before the stop line of a red (or red-yellow / yellow) traffic light on
-///    the route, where a comfortable deceleration still stops the ego in time;
+///  - stopping: at the end of the route (once no goal lies ahead before it) and before the stop line of a red (or
+///    red-yellow / yellow) traffic light on the route, where a comfortable deceleration still stops the ego in time;
 ///  - the goal's velocity: braking on the way in so as to arrive at most at the upper end of its interval;
 ///  - curves: the speed at which the reference path ahead stays within a lateral acceleration and the curvature-rate
 ///    limit of the feasibility checks, braked for in time.
+/// Approaching a goal region (goal_approach_time ahead of it and while inside it) two things change: the target
+/// is raised to the goal's velocity interval where only following or the window's pace keep it below (arriving in
+/// the region too slow is missing it; a leader closer than the standstill gap still wins), and where the goal
+/// region lies beside the reference (recorded highway goals: a car-sized box off the lane's centre) the decision
+/// carries a lateral target, the offset of the region's centre, for the distance-to-reference cost.
 /// The decision names its reason and the leading vehicle, so the closed loop can record and show it.
 
 #include <cstdint>
@@ -38,17 +43,22 @@ struct BehaviorSettings {
   double overtake_safety_time = 2.0; ///< s: extra time the passing lane must stay free (each end)
   double comfortable_deceleration = 3.0;  ///< m/s^2 for stopping at the route's end and at red lights
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
-  bool stop_at_route_end = true;
+  bool stop_at_route_end = true;    ///< once the goal is behind (or there is no goal with a position)
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
   /// Curve speed: at most sqrt(a_lat / |kappa_r|) and curve_rate_share x kappa_dot_max / |dkappa_r/ds| along the
   /// reference path ahead (so the feasibility checks can still be met there), braked for in time.
   double lateral_acceleration_max = 6.0;  ///< m/s^2 (0: no curve speed)
   double curve_rate_share = 1.0;          ///< share of the curvature-rate limit the reference may use
+  /// s: how far ahead of a goal region (at the current speed, at least goal_approach_min_distance) its velocity
+  /// interval and lateral position are aimed at (0: never).
+  double goal_approach_time = 5.0;
+  double goal_approach_min_distance = 20.0;  ///< m
 };
 
 /// Why the target speed is what it is.
 enum class SpeedReason : std::uint8_t {
-  cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity, curve
+  cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity, curve,
+  goal_approach,  ///< raised to the goal's velocity interval while approaching the goal region
 };
 std::string_view speed_reason_name(SpeedReason r) noexcept;
 
@@ -57,6 +67,8 @@ struct SpeedDecision {
   SpeedReason reason = SpeedReason::cruise;
   std::optional<ElementId> leader;     ///< the vehicle followed or overtaken
   double gap = 0.0;                    ///< m, bumper to bumper to the leader (when there is one)
+  /// m: the lateral offset to aim at instead of the reference (the centre of a goal region beside it), if any.
+  std::optional<double> lateral_target;
 };
 
 /// The behaviour planner of one planning problem: built once from the route and its frame, asked once per cycle.
@@ -87,6 +99,8 @@ class BehaviorPlanner {
   /// oncoming included, would be met before the ego is past the leader at the cruise speed, or passing would take
   /// too long) or free (one of them).
   PassingLane passing_lane(const Other& leader, const std::vector<Other>& others, const kernels::FrenetState& x) const;
+  /// Sets approach_s_ / approach_d_ from a goal's shapes (nothing where an outline point is not cleanly on the frame).
+  void goal_extent(const std::vector<Shape>& shapes);
 
   const Scenario* scenario_;
   const CurvilinearFrame* frame_;
@@ -99,6 +113,10 @@ class BehaviorPlanner {
   std::optional<Interval> goal_time_;
   std::optional<double> arrival_s_;       ///< entry of the first goal with a position on the route
   std::optional<Interval> arrival_velocity_;
+  /// The first goal with a shape on the route: its extent along the frame and, where the reference misses it, the
+  /// offset of its centre.
+  std::optional<Interval> approach_s_;
+  std::optional<double> approach_d_;
   struct StopLine {
     double s = 0;
     std::vector<ElementId> lights;

@@ -93,6 +93,7 @@ struct CycleRecord {
   double target_speed = 0.0;  ///< the behaviour planner's decision
   SpeedReason speed_reason = SpeedReason::cruise;
   std::optional<ElementId> leader;
+  std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
 };
 
 struct SimulationResult {

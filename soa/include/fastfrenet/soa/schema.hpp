@@ -35,7 +35,7 @@ enum class CostTerm : std::uint8_t {
   lateral_jerk,           ///< int_0^t1 (d''')^2 dt, closed form (time mode); finite differences in low-velocity mode.
   longitudinal_jerk,      ///< int_0^t1 (s''')^2 dt, closed form.
   velocity_offset,        ///< int_0^T |v - v_des| dt + (v(T) - v_des)^2.
-  distance_to_reference,  ///< int_0^T d^2 dt.
+  distance_to_reference,  ///< int_0^T (d - d_des)^2 dt (d_des: CostWeights::desired_offset, default 0).
   collision_probability,  ///< obstacle term (evaluation funnel).
   distance_to_obstacles,  ///< obstacle term (evaluation funnel).
   mahalanobis,            ///< obstacle term (evaluation funnel).
