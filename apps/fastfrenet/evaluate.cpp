@@ -54,7 +54,7 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
     << ", \"problem\": " << problem.id << ", \"status\": " << json_string(std::string(ff::planner::status_name(r.status)))
     << ", \"message\": " << json_string(r.message) << ", \"final_step\": " << r.final_step
     << ", \"final_time\": " << r.final_step * s.dt << ", \"cycles\": " << r.cycles.size()
-    << ", \"route_replans\": " << r.route_replans
+    << ", \"route_replans\": " << r.route_replans << ", \"scenario_side\": " << (r.scenario_side ? "true" : "false")
     << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
     << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
     << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)
@@ -103,6 +103,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     }
   }
   std::vector<std::string> json(tasks.size()), status(tasks.size());
+  std::vector<char> scenario_side(tasks.size(), 0);
   std::atomic<std::size_t> done{0}, next{0};
   const ff::kernels::Executor executor(jobs);
   // One block per thread, each taking the next task from a shared counter: planning problems differ in length by
@@ -116,6 +117,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       const std::string name = fs::path(tasks[t].file).stem().string() + "-" + std::to_string(problem.id);
       json[t] = result_json(s, fs::path(tasks[t].file).filename().string(), problem, r);
       status[t] = std::string(ff::planner::status_name(r.status));
+      scenario_side[t] = r.scenario_side;
       std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
       write_cycles_csv((fs::path(out_dir) / (name + ".cycles.csv")).string(), r);
       if (reached(r.status)) {
@@ -136,8 +138,11 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   });
   std::fprintf(stderr, "\n");
   std::map<std::string, std::size_t> by_status;
-  std::size_t successes = 0;
-  for (const auto& st : status) ++by_status[st], successes += st.rfind("goal_reached", 0) == 0;
+  std::size_t successes = 0, unreachable = 0;
+  for (std::size_t t = 0; t < status.size(); ++t)
+    ++by_status[status[t]], successes += status[t].rfind("goal_reached", 0) == 0, unreachable += scenario_side[t];
+  const std::size_t reachable = tasks.size() - unreachable;
+  const double rate_reachable = reachable ? static_cast<double>(successes) / static_cast<double>(reachable) : 0.0;
   std::ostringstream o;
   o << "{\"scenarios\": " << tasks.size() << ", \"unreadable\": [";
   bool first = true;
@@ -149,6 +154,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   first = true;
   for (const auto& [k, v] : by_status) o << (first ? "" : ", ") << json_string(k) << ": " << v, first = false;
   o << "}, \"success_rate\": " << (tasks.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(tasks.size()))
+    << ", \"unreachable\": " << unreachable << ", \"success_rate_reachable\": " << rate_reachable
     << ", \"results\": [\n";
   for (std::size_t t = 0; t < json.size(); ++t) o << "  " << json[t] << (t + 1 < json.size() ? ",\n" : "\n");
   o << "]}\n";
@@ -158,6 +164,8 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     std::printf("| %s | %zu | %.1f %% |\n", k.c_str(), v, 100.0 * static_cast<double>(v) / static_cast<double>(tasks.size()));
   std::printf("success (goal region reached): %zu of %zu = %.1f %%\n", successes, tasks.size(),
               100.0 * static_cast<double>(successes) / static_cast<double>(tasks.size()));
+  std::printf("of the %zu whose goal is reachable (%zu end for a scenario-side reason): %.1f %%\n", reachable,
+              unreachable, 100.0 * rate_reachable);
   return 0;
 }
 

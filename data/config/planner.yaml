@@ -52,6 +52,10 @@ behaviour:
   goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at
   goal_approach_min_distance: 20.0 # m: at least this far ahead
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
+reference:                      # the route's centre line as a smoothing spline (planner/spline_fit.hpp)
+  fit_tolerance: 0.2            # m: the largest distance of the reference from the centre line's points
+  knot_spacing: 1.0             # m between spline knots (refined where the tolerance needs it)
+  spacing: 0.5                  # m between the reference path's samples
 funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call

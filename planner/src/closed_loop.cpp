@@ -128,9 +128,10 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   }
   const std::size_t points = cfg.evaluation.grid.points;
   SimulationResult result;
-  auto stop = [&](AgentStatus status, std::string message) {
+  auto stop = [&](AgentStatus status, std::string message, bool scenario_side = false) {
     result.status = status;
     result.message = std::move(message);
+    result.scenario_side = scenario_side;
     if (result.ego.empty()) {  // ended before the first cycle: the initial state is the whole run
       result.ego.push_back(problem.initial);
       result.ego_curvature.push_back(0.0);
@@ -142,8 +143,11 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     return stop(AgentStatus::error, "scenario time step " + std::to_string(scenario.dt) +
                                         " s differs from the planner's " + std::to_string(cfg.sampling.dt) + " s");
   // Preprocessing: route, reference path, frame, road.
+  if (!goal_on_road(problem, scenario))
+    return stop(AgentStatus::error, "the goal region lies outside the lanelet network (reaching it leaves the road)", true);
   std::optional<Route> route = plan_route(scenario, problem);
-  if (!route || route->centre_line.size() < 2) return stop(AgentStatus::error, "no route from the initial state to a goal");
+  if (!route || route->centre_line.size() < 2)
+    return stop(AgentStatus::error, "no route from the initial state to a goal", true);
   std::optional<CurvilinearFrame> frame;
   std::optional<RoadBoundary> road;
   try {
@@ -164,13 +168,15 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                    cfg.behavior, kappa_dot_max);
   // Route re-planning: from the lanelet under the ego to the goal, when the ego has left its route (a lane change
   // the route did not plan) or the frame cannot hold its state any more. The cruise speed stays.
-  auto replan_route = [&](const State& here) {
+  // A new route whose frame cannot hold the ego's state (it heads away from it) is not taken.
+  auto replan_route = [&](const State& here, const CartesianState& pose) {
     PlanningProblem from_here = problem;
     from_here.initial = here;
     std::optional<Route> r = plan_route(scenario, from_here);
     if (!r || r->centre_line.size() < 2) return false;
     try {
       CurvilinearFrame next(fit_reference_path(r->centre_line, cfg.fit).path);
+      (void)next.to_frenet(pose);
       frame.emplace(std::move(next));
     } catch (const InvalidInput&) {
       return false;  // keep the old route and frame
@@ -207,12 +213,15 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     result.ego.push_back(st);
     result.ego_curvature.push_back(ego.curvature);
     result.final_step = k;
+    const bool at_start = k == problem.initial.time_step;  // what fails here is the scenario's initial state
     // Judge the state reached (the initial one included).
     const std::vector<double> px{ego.x}, py{ego.y}, ph{ego.heading};
     const PoseSequence pose{px, py, ph, fs.ego_half_length, fs.ego_half_width};
     if (const auto hit = CollisionChecker::from_scenario(scenario, k, 1, skip).first_collision(pose))
-      return stop(AgentStatus::collision, "step " + std::to_string(k) + ": collision with obstacle " + std::to_string(hit->obstacle));
-    if (road->first_violation(pose)) return stop(AgentStatus::off_road, "step " + std::to_string(k) + ": off the road");
+      return stop(AgentStatus::collision, "step " + std::to_string(k) + ": collision with obstacle " + std::to_string(hit->obstacle) +
+                                              (at_start ? " (the initial state overlaps it)" : ""), at_start);
+    if (road->first_violation(pose))
+      return stop(AgentStatus::off_road, "step " + std::to_string(k) + ": off the road" + (at_start ? " (the initial state is)" : ""), at_start);
     int when = 0;  // the initial state is not judged against the goal (T-1 scenarios often start inside it)
     if (k > problem.initial.time_step && goal_region_reached(problem, scenario, st, when))
       return stop(when == 0 ? AgentStatus::goal_reached
@@ -225,14 +234,15 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       x0 = s_hint ? frame->to_frenet(ego, *s_hint) : frame->to_frenet(ego);
     } catch (const InvalidInput& e) {
       bool recovered = false;
-      if (replan_route(st)) {
+      if (replan_route(st, ego)) {
         try {
           x0 = frame->to_frenet(ego);
           recovered = true;
         } catch (const InvalidInput&) {
         }
       }
-      if (!recovered) return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
+      if (!recovered)
+        return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what() + (at_start ? " (the initial state)" : ""), at_start);
       plan.reset();  // the last plan belongs to the old frame
     }
     // Left the route sideways (more than a lane from the reference and on none of the route's lanelets): re-plan
@@ -243,7 +253,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       const bool on_route = std::any_of(under.begin(), under.end(), [&](ElementId id) {
         return std::find(route->lanelets.begin(), route->lanelets.end(), id) != route->lanelets.end();
       });
-      if (!under.empty() && !on_route && replan_route(st)) {
+      if (!under.empty() && !on_route && replan_route(st, ego)) {
         try {
           x0 = frame->to_frenet(ego);
         } catch (const InvalidInput& e) {
@@ -251,7 +261,8 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         }
       }
     }
-    if (x0.s > frame->path_end()) return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route");
+    if (x0.s > frame->path_end())
+      return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route" + (at_start ? " (the initial state is)" : ""), at_start);
     s_hint = x0.s;
 
     // A planning cycle every replan_interval steps (and whenever the last plan is used up).

@@ -88,13 +88,15 @@ PlannerConfig load_planner_config(std::string_view text) {
   PlannerConfig c = PlannerConfig::defaults();
   if (root.IsNull()) return c;
   if (!root.IsMap()) fail("the document must be a map of sections");
-  static const char* kSections[] = {"sampling", "weights", "vehicle", "behaviour", "funnel", "uncertainty", "backend"};
+  static const char* kSections[] = {"sampling", "weights", "vehicle", "behaviour", "reference", "funnel",
+                                    "uncertainty", "backend"};
   for (const auto& kv : root) {
     const std::string name = kv.first.as<std::string>();
     bool known = false;
     for (const char* s : kSections) known = known || name == s;
     if (!known)
-      fail("unknown section '" + name + "' (known: sampling, weights, vehicle, behaviour, funnel, uncertainty, backend)");
+      fail("unknown section '" + name +
+           "' (known: sampling, weights, vehicle, behaviour, reference, funnel, uncertainty, backend)");
   }
   section(root, "sampling", {{"level", integer(c.level, 0, 7)},
                              {"dt", real(c.sampling.dt, 0.0, 1.0, true)},
@@ -146,6 +148,9 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"goal_approach_time", real(b.goal_approach_time, 0.0, 60.0)},
                               {"goal_approach_min_distance", real(b.goal_approach_min_distance, 0.0, 1000.0)},
                               {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)}});
+  section(root, "reference", {{"fit_tolerance", real(c.fit.tolerance, 0.0, 10.0, true)},
+                              {"knot_spacing", real(c.fit.knot_spacing, 0.0, 100.0, true)},
+                              {"spacing", real(c.fit.spacing, 0.0, 10.0, true)}});
   int chunk = static_cast<int>(c.funnel.chunk);
   section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},
                            {"chunk", integer(chunk, 1, 4096)}});

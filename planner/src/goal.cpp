@@ -82,4 +82,63 @@ bool goal_reached(const PlanningProblem& p, const Scenario& scenario, const Stat
   return false;
 }
 
+namespace {
+
+/// Points of a shape to test against the lanelets: centre first, then outline, then an interior grid.
+std::vector<Point2> shape_samples(const Shape& sh) {
+  std::vector<Point2> pts{sh.centre()};
+  auto grid = [&](double hl, double hw, double orientation, Point2 c) {
+    const double co = std::cos(orientation), si = std::sin(orientation);
+    const int nu = static_cast<int>(std::ceil(2.0 * hl / 0.5)), nw = static_cast<int>(std::ceil(2.0 * hw / 0.5));
+    for (int i = 0; i <= nu; ++i)
+      for (int j = 0; j <= nw; ++j) {
+        const double u = -hl + 2.0 * hl * i / std::max(nu, 1), w = -hw + 2.0 * hw * j / std::max(nw, 1);
+        pts.push_back({c.x + co * u - si * w, c.y + si * u + co * w});
+      }
+  };
+  switch (sh.kind) {
+    case Shape::Kind::rectangle: grid(0.5 * sh.length, 0.5 * sh.width, sh.orientation, sh.center); break;
+    case Shape::Kind::circle: {
+      grid(sh.radius, sh.radius, 0.0, sh.center);
+      std::erase_if(pts, [&](Point2 p) { return std::hypot(p.x - sh.center.x, p.y - sh.center.y) > sh.radius; });
+      pts.insert(pts.begin(), sh.center);
+      for (int i = 0; i < 16; ++i) {  // the outline
+        const double a = std::numbers::pi * i / 8.0;
+        pts.push_back({sh.center.x + sh.radius * std::cos(a), sh.center.y + sh.radius * std::sin(a)});
+      }
+      break;
+    }
+    case Shape::Kind::polygon: {
+      if (sh.vertices.empty()) break;
+      pts.insert(pts.end(), sh.vertices.begin(), sh.vertices.end());
+      double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+      for (const Point2& v : sh.vertices) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x), y0 = std::min(y0, v.y), y1 = std::max(y1, v.y);
+      std::vector<Point2> box;
+      std::swap(box, pts);
+      grid(0.5 * (x1 - x0), 0.5 * (y1 - y0), 0.0, {0.5 * (x0 + x1), 0.5 * (y0 + y1)});
+      std::erase_if(pts, [&](Point2 p) { return !polygon_contains(sh.vertices, p); });
+      box.insert(box.end(), pts.begin(), pts.end());
+      pts = std::move(box);
+      break;
+    }
+  }
+  return pts;
+}
+
+}  // namespace
+
+bool goal_on_road(const PlanningProblem& p, const Scenario& scenario) {
+  if (p.goals.empty()) return true;
+  std::vector<std::vector<Point2>> polygons;
+  for (const Lanelet& l : scenario.lanelets) polygons.push_back(lanelet_polygon(l));
+  for (const GoalState& g : p.goals) {
+    if ((g.position.empty() && g.lanelets.empty()) || !g.lanelets.empty()) return true;
+    for (const Shape& sh : g.position)
+      for (const Point2& q : shape_samples(sh))
+        for (const auto& poly : polygons)
+          if (polygon_contains(poly, q)) return true;
+  }
+  return false;
+}
+
 }  // namespace fastfrenet::planner

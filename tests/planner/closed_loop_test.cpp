@@ -113,20 +113,37 @@ TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {
   unreachable.goals[0].position.clear();
   auto r = ff::planner::simulate(s, unreachable, cfg);
   EXPECT_EQ(r.status, ff::planner::AgentStatus::error) << r.message;
+  EXPECT_TRUE(r.scenario_side);
   ASSERT_EQ(r.ego.size(), 1u);
   EXPECT_EQ(r.ego[0].time_step, unreachable.initial.time_step);
+  // A goal region beside the lanes (a parking strip 10 m off the road): named at once, not driven to.
+  auto bay = s.planning_problems.front();
+  bay.goals.resize(1);
+  bay.goals[0].lanelets.clear();
+  ff::planner::Shape strip;
+  strip.kind = ff::planner::Shape::Kind::rectangle;
+  strip.length = 13.0, strip.width = 0.15, strip.center = {60.0, -10.0};
+  bay.goals[0].position = {strip};
+  r = ff::planner::simulate(s, bay, cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::error);
+  EXPECT_TRUE(r.scenario_side);
+  EXPECT_NE(r.message.find("outside the lanelet network"), std::string::npos) << r.message;
   // A scenario time step the grid cannot hold (the planner follows other time steps: 3 s at 0.001 s would need
   // 3001 points).
   auto other_dt = s;
   other_dt.dt = 0.001;
   r = ff::planner::simulate(other_dt, s.planning_problems.front(), cfg);
   EXPECT_EQ(r.status, ff::planner::AgentStatus::error);
+  EXPECT_FALSE(r.scenario_side);  // the planner's limit, not the scenario's
   EXPECT_NE(r.message.find("time step"), std::string::npos) << r.message;
   // Starting on an obstacle: collision at the initial step.
   auto on_car = s.planning_problems.front();
   on_car.initial.position = {30.0, 5.25};  // the parked car
   r = ff::planner::simulate(s, on_car, cfg);
   EXPECT_EQ(r.status, ff::planner::AgentStatus::collision) << r.message;
+  EXPECT_TRUE(r.scenario_side);
+  // The normal run is not scenario-side.
+  EXPECT_FALSE(ff::planner::simulate(s, s.planning_problems.front(), cfg).scenario_side);
   // A bad configuration is the caller's error.
   auto bad = cfg;
   bad.level = 12;

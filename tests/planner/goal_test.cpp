@@ -103,4 +103,37 @@ TEST(Goal, PlanningProblemIsAnOrOverGoalStates) {
   EXPECT_FALSE(goal_reached(PlanningProblem{}, s, at(10, 1, 15)));
 }
 
+TEST(Goal, GoalOnRoadNeedsSomeLaneletToOverlapTheRegion) {
+  const Scenario s = two_lanelets();
+  PlanningProblem p;
+  GoalState g;
+  Shape bay;  // a thin parking strip beside lanelet 1 (y < 0): not reachable without leaving the road
+  bay.kind = Shape::Kind::rectangle;
+  bay.length = 13.0, bay.width = 0.15, bay.center = {20.0, -3.0};
+  g.position = {bay};
+  p.goals = {g};
+  EXPECT_FALSE(goal_on_road(p, s));
+  // The same strip overlapping the lanelet only at its far corner (the centre stays off the road).
+  p.goals[0].position[0].center = {20.0, -0.05}, p.goals[0].position[0].width = 0.15;
+  EXPECT_TRUE(goal_on_road(p, s));
+  // A circle off the road, then touching it; a polygon off the road.
+  Shape c;
+  c.kind = Shape::Kind::circle, c.radius = 1.0, c.center = {20.0, -1.5};
+  p.goals[0].position = {c};
+  EXPECT_FALSE(goal_on_road(p, s));
+  p.goals[0].position[0].radius = 1.6;
+  EXPECT_TRUE(goal_on_road(p, s));
+  Shape poly;
+  poly.kind = Shape::Kind::polygon, poly.vertices = {{0, -10}, {10, -10}, {10, -5}, {0, -5}};
+  p.goals[0].position = {poly};
+  EXPECT_FALSE(goal_on_road(p, s));
+  // Any other goal state on the road, a lanelet goal, or no position at all: reachable.
+  GoalState on_lanelet;
+  on_lanelet.lanelets = {2};
+  p.goals.push_back(on_lanelet);
+  EXPECT_TRUE(goal_on_road(p, s));
+  p.goals = {GoalState{}};
+  EXPECT_TRUE(goal_on_road(p, s));
+}
+
 }  // namespace

@@ -58,7 +58,9 @@ struct PlannerConfig {
   FunnelSettings funnel;                  ///< its ego half sizes are set from the vehicle
   UncertaintyModel uncertainty;
   BehaviorSettings behavior;
-  SplineFitOptions fit{.tolerance = 0.05};
+  /// The reference path's fit: 0.2 m from the lanes' centre lines smooths the corners of polygonal centre lines
+  /// (their curvature rate otherwise breaks the feasibility checks' limit at turns; docs/evaluation.md measures it).
+  SplineFitOptions fit{.tolerance = 0.2};
   kernels::Backend backend{kernels::Precision::float32, kernels::Isa::scalar};  ///< set to best_isa() by default()
   double default_speed = 13.89;           ///< m/s where no speed limit applies
   double time_limit_factor = 1.7;         ///< the peer's time limit
@@ -104,6 +106,11 @@ struct SimulationResult {
   std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
   std::vector<CycleRecord> cycles;
   int route_replans = 0;      ///< how often the route was planned anew from the ego's position
+  /// The run ended for a reason in the scenario itself, before any planning could matter: no route reaches the
+  /// goal, the goal region lies outside the lanelet network, or the initial state overlaps an obstacle, lies off
+  /// the road, beyond its route's end or heads against its route. Evaluations leave these out of the success rate
+  /// of reachable goals.
+  bool scenario_side = false;
 };
 
 class CurvilinearFrame;

@@ -30,4 +30,10 @@ bool goal_state_reached(const GoalState& goal, const Scenario& scenario, const S
 /// OR over the planning problem's goal states (false when it has none).
 bool goal_reached(const PlanningProblem& problem, const Scenario& scenario, const State& state);
 
+/// Whether the ego could be inside some goal state's position while on the road: a goal state without a position
+/// or with lanelets qualifies, a shape where some lanelet contains one of its points (its centre, its corners or
+/// vertices, and interior points at most 0.5 m apart). False means every goal region lies outside the lanelet
+/// network (a parking bay drawn beside the lanes): under CommonRoad's road compliance it cannot be reached.
+bool goal_on_road(const PlanningProblem& problem, const Scenario& scenario);
+
 }  // namespace fastfrenet::planner
