@@ -51,6 +51,7 @@ behaviour:
   curve_rate_share: 1.0         # share of the curvature-rate limit the reference may use at the curve speed
   goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at
   goal_approach_min_distance: 20.0 # m: at least this far ahead
+  goal_velocity_preview: 1.5    # s at the current speed that the braking towards the goal's velocity looks ahead
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
 reference:                      # the route's centre line as a smoothing spline (planner/spline_fit.hpp)
   fit_tolerance: 0.2            # m: the largest distance of the reference from the centre line's points

@@ -245,10 +245,16 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
     }
   }
   const double a = settings_.comfortable_deceleration;
-  // Arrive inside the goal's velocity interval: brake towards its upper end on the way in.
+  // Arrive inside the goal's velocity interval: brake on the way in towards its upper end (less the margin the
+  // approach keeps from the lower one), reached where the goal region begins.
   if (arrival_s_ && arrival_velocity_) {
-    const double hi = std::max(0.0, arrival_velocity_->hi);
-    lower(std::sqrt(hi * hi + 2.0 * a * std::max(0.0, *arrival_s_ - x.s)), SpeedReason::goal_velocity);
+    const Interval v = *arrival_velocity_;
+    const double hi = std::max(0.0, v.hi - std::min(1.0, 0.25 * (v.hi - v.lo)));
+    // Previewed by goal_velocity_preview at the current speed: the velocity-offset cost averages over the horizon,
+    // so a target taken at the ego's own position is followed late.
+    const double entry = approach_s_ ? approach_s_->lo : *arrival_s_;
+    const double dist = std::max(0.0, entry - x.s - settings_.goal_velocity_preview * x.s_dot);
+    lower(std::sqrt(hi * hi + 2.0 * a * dist), SpeedReason::goal_velocity);
   }
   // Curves ahead: every knot within the distance needed to brake from the current target.
   if (!curve_speed_.empty() && out.target > 0.0) {

@@ -147,6 +147,7 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"curve_rate_share", real(b.curve_rate_share, 0.0, 10.0, true)},
                               {"goal_approach_time", real(b.goal_approach_time, 0.0, 60.0)},
                               {"goal_approach_min_distance", real(b.goal_approach_min_distance, 0.0, 1000.0)},
+                              {"goal_velocity_preview", real(b.goal_velocity_preview, 0.0, 30.0)},
                               {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)}});
   section(root, "reference", {{"fit_tolerance", real(c.fit.tolerance, 0.0, 10.0, true)},
                               {"knot_spacing", real(c.fit.knot_spacing, 0.0, 100.0, true)},

@@ -228,14 +228,39 @@ std::optional<Path> dijkstra(const LaneletGraph& g, std::uint32_t start, const s
   return std::nullopt;
 }
 
-/// Lanelets a planning problem's goals name or cover; `positionless` is set when some goal has no position.
+/// Direction of a lanelet's centre line at its segment nearest to p.
+double lanelet_heading_at(const Lanelet& l, Point2 p) {
+  double best = std::numeric_limits<double>::infinity(), heading = 0.0;
+  for (std::size_t i = 0; i + 1 < l.center.size(); ++i) {
+    const Point2 a = l.center[i], b = l.center[i + 1];
+    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    if (len2 <= 0.0) continue;
+    const double t = std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0);
+    const double d = std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y);
+    if (d < best) best = d, heading = std::atan2(dy, dx);
+  }
+  return heading;
+}
+
+/// Lanelets a planning problem's goals name or cover; `positionless` is set when some goal has no position. Where
+/// a goal's shape lies on several lanelets (a junction: the straight lane and the turn overlap), those running in
+/// the goal's orientation interval (within kGoalHeadingTolerance) are taken, all of them where none does.
 std::vector<ElementId> goal_lanelets(const Scenario& s, const PlanningProblem& p, bool& positionless) {
+  constexpr double kGoalHeadingTolerance = 0.35;  // rad: recorded goals are often taken mid-lane-change
   std::vector<ElementId> goals;
   positionless = p.goals.empty();
   for (const GoalState& g : p.goals) {
     goals.insert(goals.end(), g.lanelets.begin(), g.lanelets.end());
     for (const Shape& sh : g.position) {
-      const auto under = lanelets_at(s, sh.centre());
+      const Point2 c = sh.centre();
+      std::vector<ElementId> under = lanelets_at(s, c);
+      if (g.orientation && under.size() > 1) {
+        const Interval wide{g.orientation->lo - kGoalHeadingTolerance, g.orientation->hi + kGoalHeadingTolerance};
+        std::vector<ElementId> aligned;
+        for (ElementId id : under)
+          if (angle_interval_contains(wide, lanelet_heading_at(*s.lanelet(id), c))) aligned.push_back(id);
+        if (!aligned.empty()) under = std::move(aligned);
+      }
       goals.insert(goals.end(), under.begin(), under.end());
     }
     positionless |= g.position.empty() && g.lanelets.empty();

@@ -53,6 +53,9 @@ struct BehaviorSettings {
   /// interval and lateral position are aimed at (0: never).
   double goal_approach_time = 5.0;
   double goal_approach_min_distance = 20.0;  ///< m
+  /// s: the braking towards the goal's velocity looks this far ahead at the current speed (half the horizon: the
+  /// velocity-offset cost averages over it, so a target taken at the ego's position is followed late).
+  double goal_velocity_preview = 1.5;
 };
 
 /// Why the target speed is what it is.

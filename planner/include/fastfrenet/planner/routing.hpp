@@ -40,7 +40,8 @@ std::vector<Route> shortest_routes(const Scenario& scenario, ElementId start, st
                                    std::size_t k, const RouteOptions& options = {});
 
 /// The route of a planning problem: from the lanelet under its initial state to the lanelets of its goal states
-/// (their lanelet references, or the lanelets under the centres of their shapes). Where several lanelets overlap
+/// (their lanelet references, or the lanelets under the centres of their shapes; where several overlap there, those
+/// running in the goal's orientation interval, within 0.35 rad). Where several lanelets overlap
 /// the start (junctions), they are tried by how closely their heading matches the initial orientation (within 90
 /// degrees), and the first from which a goal is reachable is used. For goals without a position, the longest
 /// drivable chain of successors of the best-heading start lanelet. nullopt when the start is off the road
