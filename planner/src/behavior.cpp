@@ -30,6 +30,7 @@ std::string_view speed_reason_name(SpeedReason r) noexcept {
     case SpeedReason::goal_velocity: return "goal_velocity";
     case SpeedReason::curve: return "curve";
     case SpeedReason::goal_approach: return "goal_approach";
+    case SpeedReason::speed_limit: return "speed_limit";
   }
   return "?";
 }
@@ -78,6 +79,15 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
     if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
     if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step;
     if (!approach_s_ && !g.position.empty()) goal_extent(g.position);
+  }
+  // Speed limits per route lanelet, where they lie along the frame.
+  for (ElementId id : route_lanelets_) {
+    const Lanelet* l = scenario.lanelet(id);
+    const std::optional<double> limit = scenario.speed_limit(std::span(&id, 1));
+    if (!l || !limit || l->center.size() < 2) continue;
+    const Projection a = frame.project(l->center.front()), b = frame.project(l->center.back());
+    if (a.in_range || b.in_range)
+      limits_.push_back({a.in_range ? a.s : frame.s_min(), b.in_range ? b.s : frame.s_max(), *limit});
   }
   // Stop lines: CommonRoad 2020a places a lanelet's traffic lights at its end.
   for (ElementId id : route_lanelets_) {
@@ -216,6 +226,12 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
     // Cruise would arrive after the window: faster, up to the cap.
     if (to_go > 0.0 && t_end > 0.1 && to_go / t_end > cruise_)
       out.target = std::min(to_go / t_end, cap_), out.reason = SpeedReason::goal_window;
+  }
+  // Speed limits: the one here, and lower ones ahead braked for.
+  for (const LimitZone& z : limits_) {
+    if (x.s > z.s_end) continue;
+    const double ahead = std::max(0.0, z.s_begin - x.s);
+    lower(std::sqrt(z.limit * z.limit + 2.0 * settings_.comfortable_deceleration * ahead), SpeedReason::speed_limit);
   }
   // The nearest obstacle ahead in the ego's corridor.
   const std::vector<Other> others = others_at(k);

@@ -38,13 +38,16 @@ bool goal_region_reached(const PlanningProblem& p, const Scenario& s, const Stat
   return found;
 }
 
-/// Cruise: the route's speed limit; without one the default speed, or the initial speed where that is higher (the
+/// Cruise: the route's (highest) speed limit; without one the default speed, or the initial speed where that is higher (the
 /// traffic flow on unsigned highways). A goal faster than that raises it; a slower one is the behaviour planner's to
 /// brake for on the way in (a parking goal of 0 m/s must not keep the ego standing). The cap is what the goal window
 /// may ask for to arrive in time: the limit, or v_max without one.
 std::pair<double, double> cruise_speeds(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
                                         const PlannerConfig& cfg) {
-  const std::optional<double> speed_limit = scenario.speed_limit(route.lanelets);
+  // The highest limit on the route: the behaviour planner keeps each lanelet's own limit where it applies.
+  std::optional<double> speed_limit;
+  for (ElementId id : route.lanelets)
+    if (const auto l = scenario.speed_limit(std::span(&id, 1))) speed_limit = std::max(speed_limit.value_or(0.0), *l);
   double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
   if (!problem.goals.empty() && problem.goals.front().velocity) cruise = std::max(cruise, problem.goals.front().velocity->lo);
   cruise = std::min(cruise, cfg.vehicle.v_max);

@@ -155,6 +155,7 @@ TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
   EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 32.0, 1e-9);
   // Late: cruise (20 m/s) would arrive after the window, so faster (with a tenth of the time left as margin), up to
   // the cap (25 m/s).
+  w.scenario.traffic_signs.clear();  // no limit on the lanelet: the cap bounds the hurry
   auto late = w.scenario.planning_problems.front();
   late.goals.front().time_step = ff::planner::Interval{150, 250};  // 485 m in 25 s x 0.9: 21.6 m/s
   const ff::planner::BehaviorPlanner hurry(w.scenario, late, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {});
@@ -214,6 +215,17 @@ TEST(Behavior, DoesNotStopForTheRouteEndBeforeTheGoal) {
   const auto bp = w.planner();
   EXPECT_EQ(bp.decide(0, at(560.0, 15.0)).reason, SpeedReason::cruise);
   EXPECT_EQ(bp.decide(0, at(597.0, 15.0)).reason, SpeedReason::route_end);
+}
+
+TEST(Behavior, KeepsTheSpeedLimitOfTheLaneletItIsOn) {
+  // The cruise speed is the route's highest limit; a lanelet with a lower one is driven at that one.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  for (auto& l : w.scenario.lanelets)
+    if (l.id == 1) l.speed_limit = 8.0;
+  const auto d = w.planner().decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::speed_limit);
+  EXPECT_DOUBLE_EQ(d.target, 8.0);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 /// \file
 /// Behaviour and velocity planner (paper module M2): per cycle the target speed the velocity-offset cost pulls
 /// towards. It is the minimum of
-///  - the cruise speed: the speed limit on the route (or a default), clamped to the goal's velocity interval;
+///  - the cruise speed: the highest speed limit on the route (or a default), raised to the goal's velocity;
+///  - each route lanelet's own speed limit where the ego is on it, and lower ones ahead braked for in time;
 ///  - the goal window: reach the first timed goal's entry a little after its time interval opens, not before (this
 ///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late);
 ///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: a lane
@@ -62,6 +63,7 @@ struct BehaviorSettings {
 enum class SpeedReason : std::uint8_t {
   cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity, curve,
   goal_approach,  ///< raised to the goal's velocity interval while approaching the goal region
+  speed_limit,    ///< the limit of the route lanelet here, or a lower one ahead braked for
 };
 std::string_view speed_reason_name(SpeedReason r) noexcept;
 
@@ -125,6 +127,10 @@ class BehaviorPlanner {
     std::vector<ElementId> lights;
   };
   std::vector<StopLine> stop_lines_;  ///< ends of route lanelets with traffic lights, in s order
+  struct LimitZone {
+    double s_begin = 0, s_end = 0, limit = 0;
+  };
+  std::vector<LimitZone> limits_;     ///< route lanelets with a speed limit, along the frame
   std::vector<double> curve_speed_;   ///< per knot of the frame's path: the curve speed there (m/s)
 };
 
