@@ -104,7 +104,8 @@ PlannerConfig load_planner_config(std::string_view text) {
                              {"t_min", real(c.sampling.t_min, 0.0, 25.0, true)},
                              {"d_min", real(c.sampling.d_min, -20.0, 20.0)},
                              {"d_max", real(c.sampling.d_max, -20.0, 20.0)},
-                             {"low_velocity_threshold", real(c.sampling.low_velocity_threshold, 0.0, 20.0)}});
+                             {"low_velocity_threshold", real(c.sampling.low_velocity_threshold, 0.0, 20.0)},
+                             {"low_velocity_min_arc_length", real(c.sampling.low_velocity_min_arc_length, 0.0, 100.0)}});
   std::map<std::string, Setter> weights;
   for (std::size_t k = 0; k < soa::kNumCostTerms; ++k)
     weights[std::string(soa::cost_term_name(static_cast<soa::CostTerm>(k)))] = real(c.evaluation.weights.weight[k], 0.0, 1e6);

@@ -97,6 +97,8 @@ void validate_settings(const SamplingSettings& st) {
   require(std::isfinite(st.d_min) && std::isfinite(st.d_max) && st.d_min <= st.d_max, "d_min must be <= d_max");
   require(std::isfinite(st.low_velocity_threshold) && st.low_velocity_threshold >= 0.0,
           "low_velocity_threshold must be >= 0");
+  require(std::isfinite(st.low_velocity_min_arc_length) && st.low_velocity_min_arc_length >= 0.0,
+          "low_velocity_min_arc_length must be >= 0");
 }
 
 /// Longitudinal motion of one group.
@@ -121,12 +123,13 @@ Longitudinal longitudinal(const kernels::FrenetState& x0, LongitudinalMode mode,
 }
 
 void set_group(soa::TrajectoryBatch& b, std::size_t g, const Longitudinal& lon, double t1, bool arc_mode,
-               double s0) {
+               double s0, double min_arc) {
   b.group_t1[g] = t1;
   for (int k = 0; k < 6; ++k) b.group_lon[k][g] = lon.c[k];
   b.group_s1[g] = lon.s1, b.group_v1[g] = lon.v1, b.group_a1[g] = lon.a1;
   b.group_mode[g] = static_cast<std::uint8_t>(arc_mode ? soa::LateralMode::arc_length : soa::LateralMode::time);
-  b.group_u1[g] = arc_mode ? lon.s1 - s0 : t1;
+  // Arc-length mode: the lateral move spans at least min_arc metres, even where the trajectory covers less.
+  b.group_u1[g] = arc_mode ? std::max(lon.s1 - s0, min_arc) : t1;
 }
 
 /// Writes lateral slot l (c3..c5 and the end state; c0..c2 are the batch's lat_initial).
@@ -229,7 +232,7 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
                                    ? longitudinal(x0, grid.mode, t1, 0.0, grid.lon[il], 0.0)
                                    : longitudinal(x0, grid.mode, t1, grid.lon[il], grid.end_velocity, 0.0);
       const std::size_t g = it * grid.lon.size() + il;
-      set_group(b, g, lon, t1, arc_mode, x0.s);
+      set_group(b, g, lon, t1, arc_mode, x0.s, st.low_velocity_min_arc_length);
       b.group_time_index[g] = static_cast<std::uint32_t>(it);
       b.group_lon_index[g] = static_cast<std::uint32_t>(il);
       const std::size_t begin = b.group_slot_begin[g];
@@ -281,7 +284,7 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
     const auto& m = members[g];
     const EndState& e0 = ends[m.front()];
     const Longitudinal lon = longitudinal(x0, e0.mode, e0.t1, e0.s1, e0.v1, e0.a1);
-    set_group(b, g, lon, e0.t1, arc_mode, x0.s);
+    set_group(b, g, lon, e0.t1, arc_mode, x0.s, st.low_velocity_min_arc_length);
     b.group_time_index[g] = b.group_lon_index[g] = static_cast<std::uint32_t>(g);
     const std::size_t begin = b.group_slot_begin[g];
     b.group_lateral_begin[g] = static_cast<std::uint32_t>(begin);

@@ -144,7 +144,7 @@ FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g
   tab.kappa_r[i] = static_cast<T>(ref.kappa);
   tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
   tab.index[i] = static_cast<T>(i);
-  if (shape.arc_mode && i < shape.n_poly) {
+  if (shape.arc_mode) {  // every point: d(u) is a function of arc length, held at u1 (d1, 0, 0) beyond it
     const double u = s - b.s0;
     tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), b.lat_initial[0], b.lat_initial[1],
                       b.lat_initial[2]);
@@ -231,7 +231,9 @@ FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchP
 
 /// Calls point(i, d, du, duu, parallel) for the points 0..n-1 of one vector of lanes: the lateral polynomial
 /// d(u) = base(u) + c3 u^3 + c4 u^4 + c5 u^5 and its u-derivatives before t1, the exact end state at t1 (when t1 is
-/// a grid point), and the extension to the horizon (d held, derivatives 0, parallel = true). Every stage that
+/// a grid point), and the extension to the horizon (d held, derivatives 0, parallel = true). In arc-length mode the
+/// polynomial covers every point (u clamped to [0, u1], where it equals the end state): u1 may exceed the arc
+/// length the trajectory covers (a lateral move from standstill spread over a minimum distance). Every stage that
 /// walks a trajectory's points goes through here, so they cannot disagree about where it is.
 template <class L, class F>
 FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
@@ -240,7 +242,8 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b,
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0));
   const L c3 = lat.c3, c4 = lat.c4, c5 = lat.c5, end_d = lat.end_d;
-  for (std::size_t i = 0; i < shape.n_poly; ++i) {
+  const std::size_t n_lat = shape.arc_mode ? n : shape.n_poly;
+  for (std::size_t i = 0; i < n_lat; ++i) {
     const L d = fmadd(c5, broadcast<L>(lb.p5[i]),
                       fmadd(c4, broadcast<L>(lb.p4[i]), fmadd(c3, broadcast<L>(lb.p3[i]), broadcast<L>(lb.base[i]))));
     const L du = fmadd(c5, broadcast<L>(lb.q5[i]),
@@ -249,8 +252,8 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b,
                         fmadd(c4, broadcast<L>(lb.r4[i]), fmadd(c3, broadcast<L>(lb.r3[i]), broadcast<L>(lb.base_uu[i]))));
     point(i, d, du, duu, false);
   }
-  std::size_t i = shape.n_poly;
-  if (shape.exact_end && i < n) {  // the exact end state at t1
+  std::size_t i = n_lat;
+  if (!shape.arc_mode && shape.exact_end && i < n) {  // the exact end state at t1
     point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
     ++i;
   }

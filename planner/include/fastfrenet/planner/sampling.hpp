@@ -28,6 +28,10 @@ struct SamplingSettings {
   double v_max = 50.8;        ///< vehicle maximum speed
   double v_cap = 36.0;        ///< absolute cap of sampled speeds (peer)
   double low_velocity_threshold = 2.0;  ///< below this s_dot the lateral polynomial is in arc length
+  /// m: in arc-length mode the lateral polynomial spans at least this arc length, even where the trajectory covers
+  /// less (the peer: 0, the covered length; a standstill start at an angle to its lane then needs an impossible
+  /// curvature within centimetres). PlannerConfig::defaults() sets 5 m.
+  double low_velocity_min_arc_length = 0.0;
 };
 
 /// A sampling grid: every (t1, lon, d1) combination is one trajectory.
