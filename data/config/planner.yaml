@@ -9,6 +9,7 @@ sampling:
   d_max: 3.0
   low_velocity_threshold: 2.0   # m/s; below it the lateral polynomial is in arc length
   low_velocity_min_arc_length: 5.0 # m the arc-length lateral polynomial spans at least
+  low_velocity_end_in_arc_length: true # trajectories that end below the threshold use arc length too
 weights:                        # cost terms (docs/math.md)
   acceleration: 0.0
   jerk: 0.0
@@ -44,6 +45,7 @@ behaviour:
   overtake_min_speed_gain: 2.0  # m/s
   overtake_max_time: 15.0       # s: longer manoeuvres are not started
   overtake_safety_time: 2.0     # s the passing lane must stay free beyond the manoeuvre
+  overtake_acceleration: 2.0    # m/s^2 the passing check assumes for speeding up to cruise (0: at once)
   comfortable_deceleration: 3.0 # m/s^2 for stopping at red lights and the route's end
   stop_margin: 1.0              # m before the stop line / route end
   stop_at_route_end: true

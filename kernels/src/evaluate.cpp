@@ -154,6 +154,7 @@ void validate_batch(const soa::TrajectoryBatch& b, const ReferencePathView& path
            ", " + str(path.s_begin + path.length) + "]";
   });
   for (double c : b.lat_initial) require(std::isfinite(c), "initial lateral state is not finite");
+  for (double c : b.lat_initial_arc) require(std::isfinite(c), "initial lateral state (arc length) is not finite");
   const double d0 = b.lat_initial[0];
   require(std::isfinite(d0) && 1.0 - ref.kappa * d0 > kMinOneKrD, [&] {
     return "initial state is off the reference path: d0 = " + str(d0) +
@@ -172,6 +173,8 @@ void validate_batch(const soa::TrajectoryBatch& b, const ReferencePathView& path
             [&] { return group() + "longitudinal end state is not finite"; });
     require(b.group_mode[g] <= static_cast<std::uint8_t>(soa::LateralMode::arc_length),
             [&] { return group() + "unknown lateral mode"; });
+    require(b.group_mode[g] != static_cast<std::uint8_t>(soa::LateralMode::arc_length) || b.lat_initial_arc[0] == d0,
+            [&] { return group() + "arc-length mode, but lat_initial_arc[0] is not the initial offset lat_initial[0]"; });
     const std::size_t lb = b.group_lateral_begin[g];
     require(lb % soa::kLanePadding == 0 && lb + soa::pad_to_lanes(b.group_count[g]) <= b.lateral_size(),
             [&] { return group() + "lateral slots out of range"; });
@@ -183,6 +186,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   p.s0 = b.s0;
   p.group_t1 = b.group_t1.data();
   p.lat_initial = b.lat_initial;
+  p.lat_initial_arc = b.lat_initial_arc;
   for (int k = 0; k < 6; ++k) p.group_lon[k] = b.group_lon[k].data();
   for (int k = 0; k < 3; ++k) p.lat[k] = b.lat[k].data();
   p.group_s1 = b.group_s1.data(), p.group_v1 = b.group_v1.data(), p.group_a1 = b.group_a1.data();

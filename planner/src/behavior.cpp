@@ -175,11 +175,22 @@ BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, 
     if (l->adjacent_right && l->adjacent_right->same_direction)
       if (const Lanelet* n = scenario_->lanelet(l->adjacent_right->id)) beside.push_back(n);
   }
-  // The manoeuvre: from behind the leader to a standstill gap ahead of it, at the cruise speed.
+  // The manoeuvre: from behind the leader to a standstill gap ahead of it, speeding up to the cruise speed at
+  // overtake_acceleration (the ego is where that motion puts it, not at the cruise speed from the start).
   const double v_pass = std::max(cruise_, x.s_dot);
-  const double gain = v_pass - std::max(0.0, leader.v_s);
+  const double acc = settings_.overtake_acceleration;
+  const double t_ramp = acc > 0.0 ? (v_pass - x.s_dot) / acc : 0.0;
+  auto ego_s = [&](double t) {  // arc length travelled after t seconds
+    const double tr = std::min(t, t_ramp);
+    return x.s_dot * tr + 0.5 * acc * tr * tr + v_pass * (t - tr);
+  };
   const double relative = (leader.s - x.s) + 2.0 * (ego_half_length_ + leader.half_length) + settings_.standstill_gap;
-  const double t_pass = gain > 0.1 ? relative / gain : INFINITY;
+  double t_pass = INFINITY;  // when the ego has gained `relative` on the leader
+  for (double t = 0.0; t <= settings_.overtake_max_time + 1e-9; t += 0.25)
+    if (ego_s(t) - std::max(0.0, leader.v_s) * t >= relative) {
+      t_pass = t;
+      break;
+    }
   PassingLane result = PassingLane::absent;
   for (const Lanelet* lanelet : beside) {
     if (lanelet->center.empty() || lanelet->left.empty() || lanelet->right.empty()) continue;
@@ -196,10 +207,11 @@ BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, 
       if (o.id == leader.id || std::abs(o.d - lane.d) >= half_lane + o.half_width) continue;
       const double margin = ego_half_length_ + o.half_length + 2.0;
       for (double t = 0.0; free && t <= t_end + 1e-9; t += 0.25) {
-        const double se = x.s + v_pass * t, so = o.s + o.v_s * t;
+        const double se = x.s + ego_s(t), so = o.s + o.v_s * t;
+        const double ve = std::min(v_pass, x.s_dot + acc * t);
         // Approaching each other (ahead and slower, or behind and faster): keep the safety time at the closing
         // speed.
-        const double closing = (so - se) * (v_pass - o.v_s) > 0.0 ? std::abs(v_pass - o.v_s) : 0.0;
+        const double closing = (so - se) * (ve - o.v_s) > 0.0 ? std::abs(ve - o.v_s) : 0.0;
         free = std::abs(se - so) >= margin + settings_.overtake_safety_time * closing;
       }
       if (!free) break;

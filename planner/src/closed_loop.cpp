@@ -97,6 +97,7 @@ PlannerConfig PlannerConfig::defaults() {
   c.funnel.least_infeasible_fallback = true;  // users of the peer ask for it; the cycle records the outcome
   c.backend = {kernels::Precision::float32, kernels::best_isa()};
   c.sampling.low_velocity_min_arc_length = 5.0;  // a lateral move from standstill spreads over 5 m at least
+  c.sampling.low_velocity_end_in_arc_length = true;  // stopping trajectories: no curvature singularity at the stop
   c.sampling.a_max = c.vehicle.a_max;
   c.sampling.v_max = c.vehicle.v_max;
   c.evaluation.grid.dt = c.sampling.dt;

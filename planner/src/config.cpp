@@ -105,7 +105,8 @@ PlannerConfig load_planner_config(std::string_view text) {
                              {"d_min", real(c.sampling.d_min, -20.0, 20.0)},
                              {"d_max", real(c.sampling.d_max, -20.0, 20.0)},
                              {"low_velocity_threshold", real(c.sampling.low_velocity_threshold, 0.0, 20.0)},
-                             {"low_velocity_min_arc_length", real(c.sampling.low_velocity_min_arc_length, 0.0, 100.0)}});
+                             {"low_velocity_min_arc_length", real(c.sampling.low_velocity_min_arc_length, 0.0, 100.0)},
+                             {"low_velocity_end_in_arc_length", boolean(c.sampling.low_velocity_end_in_arc_length)}});
   std::map<std::string, Setter> weights;
   for (std::size_t k = 0; k < soa::kNumCostTerms; ++k)
     weights[std::string(soa::cost_term_name(static_cast<soa::CostTerm>(k)))] = real(c.evaluation.weights.weight[k], 0.0, 1e6);
@@ -140,6 +141,7 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"overtake_min_speed_gain", real(b.overtake_min_speed_gain, 0.0, 50.0)},
                               {"overtake_max_time", real(b.overtake_max_time, 0.0, 120.0)},
                               {"overtake_safety_time", real(b.overtake_safety_time, 0.0, 30.0)},
+                              {"overtake_acceleration", real(b.overtake_acceleration, 0.0, 20.0)},
                               {"comfortable_deceleration", real(b.comfortable_deceleration, 0.0, 20.0, true)},
                               {"stop_margin", real(b.stop_margin, 0.0, 50.0)},
                               {"stop_at_route_end", boolean(b.stop_at_route_end)},

@@ -153,6 +153,13 @@ std::array<double, 3> lateral_initial(const kernels::FrenetState& x0, bool arc_m
                   : std::array<double, 3>{x0.d, x0.d_dot, 0.5 * x0.d_ddot};
 }
 
+/// Whether a group's lateral polynomial is in arc length: the ego is slow (below low_velocity_threshold), or the
+/// group ends slow and low_velocity_end_in_arc_length is set (in time, a lateral move that ends where the ego
+/// stops has a path curvature that grows without bound there: d_ss = (d_tt - d_s s_ddot) / s_dot^2).
+bool arc_length_mode(const kernels::FrenetState& x0, double v1, const SamplingSettings& st) {
+  return x0.s_dot < st.low_velocity_threshold || (st.low_velocity_end_in_arc_length && v1 < st.low_velocity_threshold);
+}
+
 /// Padding lateral slots of a run of `count` lanes from `begin` copy its first lane, so the kernel evaluates
 /// harmless, finite values there.
 void pad_lateral(soa::TrajectoryBatch& b, std::size_t begin, std::size_t count) {
@@ -209,39 +216,51 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
   if (grid.mode == LongitudinalMode::velocity)
     for (double v : grid.lon) require(v >= 0.0, [&] { return "end velocity must be >= 0, got " + str(v); });
 
-  const bool arc_mode = x0.s_dot < st.low_velocity_threshold;
   const std::size_t nd = grid.d1.size();
   b.s0 = x0.s;
-  b.lat_initial = lateral_initial(x0, arc_mode);
+  b.lat_initial = lateral_initial(x0, false);
+  b.lat_initial_arc = lateral_initial(x0, true);
   const std::vector<std::uint32_t> layout(grid.t1.size() * grid.lon.size(), static_cast<std::uint32_t>(nd));
   b.assign_layout(layout);
+  std::vector<Longitudinal> lons(layout.size());
+  std::vector<char> arc(layout.size());
+  std::size_t arc_groups = 0;
+  for (std::size_t it = 0; it < grid.t1.size(); ++it)
+    for (std::size_t il = 0; il < grid.lon.size(); ++il) {
+      const std::size_t g = it * grid.lon.size() + il;
+      lons[g] = grid.mode == LongitudinalMode::velocity
+                    ? longitudinal(x0, grid.mode, grid.t1[it], 0.0, grid.lon[il], 0.0)
+                    : longitudinal(x0, grid.mode, grid.t1[it], grid.lon[il], grid.end_velocity, 0.0);
+      arc[g] = arc_length_mode(x0, lons[g].v1, st);
+      arc_groups += arc[g];
+    }
   // Time mode: a lateral polynomial depends on (t1, d1) only, so the groups of one t1 share one run of lateral
-  // slots. Arc-length mode: it depends on s(t1), so each group has its own.
+  // slots (first in the table). Arc-length mode: it depends on s(t1), so each group has its own (after them).
   const std::size_t run = soa::pad_to_lanes(nd);
-  b.assign_lateral(run * (arc_mode ? layout.size() : grid.t1.size()));
+  const std::size_t time_runs = arc_groups < layout.size() ? grid.t1.size() : 0;
+  b.assign_lateral(run * (time_runs + arc_groups));
   std::uint32_t k = 0;
+  std::size_t next_arc_run = time_runs;
   for (std::size_t it = 0; it < grid.t1.size(); ++it) {
     const double t1 = grid.t1[it];
-    if (!arc_mode) {
+    if (time_runs) {
       for (std::size_t id = 0; id < nd; ++id)
         set_lateral(b, it * run + id, lateral(x0, false, t1, grid.d1[id], 0.0, 0.0), grid.d1[id], 0.0, 0.0);
       pad_lateral(b, it * run, nd);
     }
     for (std::size_t il = 0; il < grid.lon.size(); ++il) {
-      const Longitudinal lon = grid.mode == LongitudinalMode::velocity
-                                   ? longitudinal(x0, grid.mode, t1, 0.0, grid.lon[il], 0.0)
-                                   : longitudinal(x0, grid.mode, t1, grid.lon[il], grid.end_velocity, 0.0);
       const std::size_t g = it * grid.lon.size() + il;
-      set_group(b, g, lon, t1, arc_mode, x0.s, st.low_velocity_min_arc_length);
+      set_group(b, g, lons[g], t1, arc[g], x0.s, st.low_velocity_min_arc_length);
       b.group_time_index[g] = static_cast<std::uint32_t>(it);
       b.group_lon_index[g] = static_cast<std::uint32_t>(il);
       const std::size_t begin = b.group_slot_begin[g];
-      b.group_lateral_begin[g] = static_cast<std::uint32_t>(arc_mode ? g * run : it * run);
-      if (arc_mode) {
+      const std::size_t lateral_begin = arc[g] ? run * next_arc_run++ : it * run;
+      b.group_lateral_begin[g] = static_cast<std::uint32_t>(lateral_begin);
+      if (arc[g]) {
         for (std::size_t id = 0; id < nd; ++id)
-          set_lateral(b, g * run + id, lateral(x0, true, b.group_u1[g], grid.d1[id], 0.0, 0.0), grid.d1[id], 0.0,
-                      0.0);
-        pad_lateral(b, g * run, nd);
+          set_lateral(b, lateral_begin + id, lateral(x0, true, b.group_u1[g], grid.d1[id], 0.0, 0.0), grid.d1[id],
+                      0.0, 0.0);
+        pad_lateral(b, lateral_begin, nd);
       }
       for (std::size_t id = 0; id < nd; ++id) {
         b.slot_lat_index[begin + id] = static_cast<std::uint32_t>(id);
@@ -273,9 +292,9 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
     if (inserted) members.emplace_back();
     members[it->second].push_back(static_cast<std::uint32_t>(i));
   }
-  const bool arc_mode = x0.s_dot < st.low_velocity_threshold;
   b.s0 = x0.s;
-  b.lat_initial = lateral_initial(x0, arc_mode);
+  b.lat_initial = lateral_initial(x0, false);
+  b.lat_initial_arc = lateral_initial(x0, true);
   std::vector<std::uint32_t> layout;
   for (const auto& m : members) layout.push_back(static_cast<std::uint32_t>(m.size()));
   b.assign_layout(layout);
@@ -284,6 +303,7 @@ void fill_batch(std::span<const EndState> ends, const kernels::FrenetState& x0, 
     const auto& m = members[g];
     const EndState& e0 = ends[m.front()];
     const Longitudinal lon = longitudinal(x0, e0.mode, e0.t1, e0.s1, e0.v1, e0.a1);
+    const bool arc_mode = arc_length_mode(x0, lon.v1, st);
     set_group(b, g, lon, e0.t1, arc_mode, x0.s, st.low_velocity_min_arc_length);
     b.group_time_index[g] = b.group_lon_index[g] = static_cast<std::uint32_t>(g);
     const std::size_t begin = b.group_slot_begin[g];

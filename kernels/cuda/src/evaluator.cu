@@ -303,6 +303,7 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   BatchPointers& b = p.b;
   b.s0 = batch.s0;
   b.lat_initial = batch.lat_initial;
+  b.lat_initial_arc = batch.lat_initial_arc;
   b.group_t1 = static_cast<const double*>(copy(L.group_t1, batch.group_t1.data(), groups * sizeof(double)));
   for (int c = 0; c < 6; ++c)
     b.group_lon[c] = static_cast<const double*>(

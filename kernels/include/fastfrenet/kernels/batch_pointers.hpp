@@ -16,7 +16,8 @@ namespace fastfrenet::kernels {
 
 struct BatchPointers {
   double s0;
-  std::array<double, 3> lat_initial;  ///< c0, c1, c2 shared by all lateral polynomials
+  std::array<double, 3> lat_initial;      ///< c0, c1, c2 shared by the time-mode lateral polynomials
+  std::array<double, 3> lat_initial_arc;  ///< ... and by the arc-length-mode ones
   const double* group_t1;
   std::array<const double*, 6> group_lon;
   const double *group_s1, *group_v1, *group_a1, *group_u1;

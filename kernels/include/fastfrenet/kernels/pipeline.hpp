@@ -146,8 +146,8 @@ FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g
   tab.index[i] = static_cast<T>(i);
   if (shape.arc_mode) {  // every point: d(u) is a function of arc length, held at u1 (d1, 0, 0) beyond it
     const double u = s - b.s0;
-    tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), b.lat_initial[0], b.lat_initial[1],
-                      b.lat_initial[2]);
+    tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), b.lat_initial_arc[0], b.lat_initial_arc[1],
+                      b.lat_initial_arc[2]);
   }
   if (with_pose) {
     tab.s[i] = s;

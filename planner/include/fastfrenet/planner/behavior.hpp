@@ -42,6 +42,7 @@ struct BehaviorSettings {
   double overtake_min_speed_gain = 2.0;  ///< m/s: overtake only vehicles at least this much slower than cruise
   double overtake_max_time = 15.0;   ///< s: longer manoeuvres are not started
   double overtake_safety_time = 2.0; ///< s: extra time the passing lane must stay free (each end)
+  double overtake_acceleration = 2.0;  ///< m/s^2 the passing check assumes for speeding up to cruise (0: at once)
   double comfortable_deceleration = 3.0;  ///< m/s^2 for stopping at the route's end and at red lights
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
   bool stop_at_route_end = true;    ///< once the goal is behind (or there is no goal with a position)

@@ -32,6 +32,9 @@ struct SamplingSettings {
   /// less (the peer: 0, the covered length; a standstill start at an angle to its lane then needs an impossible
   /// curvature within centimetres). PlannerConfig::defaults() sets 5 m.
   double low_velocity_min_arc_length = 0.0;
+  /// Groups that end below low_velocity_threshold (stopping) use the arc-length lateral mode as well, whatever the
+  /// initial speed (the peer: false, one mode per batch from the initial speed). PlannerConfig::defaults() sets it.
+  bool low_velocity_end_in_arc_length = false;
 };
 
 /// A sampling grid: every (t1, lon, d1) combination is one trajectory.

@@ -36,9 +36,12 @@ enum class LateralMode : std::uint8_t {
 struct TrajectoryBatch {
   // ---- batch-wide
   double s0 = 0.0;                 ///< Initial arc length (origin of sigma in arc-length mode).
-  /// c0, c1, c2 of every lateral polynomial: they are fixed by the initial lateral state (d, d' and d''/2 in the
-  /// lateral variable), which all trajectories of a batch share.
+  /// c0, c1, c2 of the time-mode lateral polynomials: they are fixed by the initial lateral state (d, d' and d''/2
+  /// in the lateral variable), which all trajectories of a batch share.
   std::array<double, 3> lat_initial{};
+  /// c0, c1, c2 of the arc-length-mode groups' lateral polynomials: d0, d0_s, d0_ss / 2 (lat_initial holds the
+  /// time-mode ones: d0, d0_dot, d0_ddot / 2).
+  std::array<double, 3> lat_initial_arc{};
   std::size_t trajectory_count = 0;  ///< Number of real (non-padding) trajectories.
 
   // ---- per group
@@ -84,7 +87,9 @@ struct TrajectoryBatch {
   /// All six lateral coefficients of a slot.
   std::array<double, 6> lateral_coefficients(std::size_t slot) const noexcept {
     const std::size_t l = lateral_slot(slot);
-    return {lat_initial[0], lat_initial[1], lat_initial[2], lat[0][l], lat[1][l], lat[2][l]};
+    const auto& c = group_mode[slot_group[slot]] == static_cast<std::uint8_t>(LateralMode::arc_length) ? lat_initial_arc
+                                                                                                         : lat_initial;
+    return {c[0], c[1], c[2], lat[0][l], lat[1][l], lat[2][l]};
   }
   /// The lateral end state (d, d_u, d_uu at u1) of a slot.
   std::array<double, 3> lateral_end(std::size_t slot) const noexcept {
