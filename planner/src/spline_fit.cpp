@@ -318,6 +318,22 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
     pts.pop_back();  // the loop's closing point is implied
   require(pts.size() >= (o.closed ? 3u : 2u), "needs at least " + std::string(o.closed ? "3" : "2") +
                                                   " distinct points, got " + std::to_string(pts.size()));
+  // The tolerance holds for the polyline, not only its vertices: segments longer than a knot spacing get evenly
+  // spaced interior points (a map's straight lanelet of 3 points over 70 m otherwise leaves the fit free to bulge
+  // between them).
+  {
+    std::vector<Point2> dense{pts.front()};
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const double len = std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y);
+      const auto pieces = static_cast<std::size_t>(std::min(std::ceil(len / o.knot_spacing), 1e5));
+      for (std::size_t k = 1; k < pieces; ++k) {
+        const double f = static_cast<double>(k) / static_cast<double>(pieces);
+        dense.push_back({pts[i - 1].x + f * (pts[i].x - pts[i - 1].x), pts[i - 1].y + f * (pts[i].y - pts[i - 1].y)});
+      }
+      dense.push_back(pts[i]);
+    }
+    pts = std::move(dense);
+  }
   Data data;
   double t = 0.0;
   for (std::size_t i = 0; i < pts.size(); ++i) {

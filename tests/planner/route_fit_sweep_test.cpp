@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "fastfrenet/planner/closed_loop.hpp"
 #include "fastfrenet/planner/curvilinear_frame.hpp"
 #include "fastfrenet/planner/routing.hpp"
 #include "fastfrenet/planner/spline_fit.hpp"
@@ -26,7 +27,7 @@ TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
       if (!route || route->centre_line.size() < 2) continue;
       ++routes;
       SCOPED_TRACE(name + " problem " + std::to_string(p.id));
-      const auto fit = ff::planner::fit_reference_path(route->centre_line, {.tolerance = 0.05});
+      const auto fit = ff::planner::fit_reference_path(route->centre_line, ff::planner::PlannerConfig::defaults().fit);
       ++fitted;
       within += fit.within_tolerance;
       double kmax = 0.0;
@@ -42,14 +43,14 @@ TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
       const auto mid = route->centre_line[route->centre_line.size() / 2];
       const auto pr = frame.project(mid);
       EXPECT_TRUE(pr.in_range);
-      EXPECT_LE(std::abs(pr.d), fit.max_deviation + 1e-6);
+      EXPECT_LE(std::abs(pr.d), fit.max_deviation + 1e-4);  // the frame's tables vs the spline: ~1e-5 m
     }
   });
-  std::printf("route centre lines: %zu routes, %zu fitted, %zu within 5 cm, %zu with |kappa| <= 1/m, largest %.3f\n",
+  std::printf("route centre lines: %zu routes, %zu fitted, %zu within tolerance, %zu with |kappa| <= 1/m, largest %.3f\n",
               routes, fitted, within, bounded, worst_kappa);
   EXPECT_GT(routes, 280u);
-  EXPECT_GE(within, routes - routes / 100);    // measured: 296 of 296
-  EXPECT_GE(bounded, routes - routes / 100);   // measured: 294 of 296 (ITA_Foggia-7_2 10.1, ESP_SantBoi-19_1 1.15)
+  EXPECT_GE(within, routes - routes / 100);
+  EXPECT_GE(bounded, routes - routes / 100);
 }
 
 }  // namespace

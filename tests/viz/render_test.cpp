@@ -23,12 +23,16 @@ TEST(Render, DrawsTheEgoTheRoadAndTheTrajectoriesOfACycle) {
   const auto& problem = s.planning_problems.front();
   const auto cfg = ff::planner::PlannerConfig::defaults();
   std::vector<ff::viz::SceneFrame> frames;
+  std::size_t sampled = 0;
   ff::planner::simulate(s, problem, cfg, [&](const ff::planner::CycleView& c) {
-    if (frames.empty()) frames.push_back(ff::viz::scene_from_cycle(c, s, problem, cfg.vehicle));
+    if (frames.empty()) frames.push_back(ff::viz::scene_from_cycle(c, s, problem, cfg.vehicle)), sampled = c.record.trajectories;
   });
   ASSERT_EQ(frames.size(), 1u);
   const auto& f = frames[0];
-  EXPECT_EQ(f.samples.size(), 800u);  // every sampled trajectory of level 2
+  // Every sampled trajectory of level 2: 8 end times x 10 speeds x 9 or 10 offsets (the ego's own offset is one
+  // more unless it is on the grid).
+  EXPECT_TRUE(sampled == 800u || sampled == 720u) << sampled;
+  EXPECT_EQ(f.samples.size(), sampled);
   EXPECT_EQ(f.chosen.size(), cfg.evaluation.grid.points);
   EXPECT_FALSE(f.predictions.empty());
   EXPECT_NEAR(f.chosen.front().x, problem.initial.position.x, 1e-6);  // the chosen trajectory starts at the ego

@@ -11,7 +11,8 @@ namespace fastfrenet::planner {
 
 struct SplineFitOptions {
   double spacing = 0.5;        ///< knot spacing of the resulting ReferencePath (m, uniform in arc length)
-  double tolerance = 0.01;     ///< largest allowed distance of the fitted curve from any input point (m)
+  double tolerance = 0.01;     ///< largest allowed distance of the fitted curve from the input polyline (m): its
+                               ///< vertices and points at most knot_spacing apart along its segments
   double knot_spacing = 1.0;   ///< spline knot spacing along the chord-length parameter (m); refined if needed
   bool closed = false;         ///< the polyline is a loop (race track): the first point follows the last
 };
