@@ -8,7 +8,7 @@ sampling:
   d_min: -3.0                   # m, lateral end offsets
   d_max: 3.0
   low_velocity_threshold: 2.0   # m/s; below it the lateral polynomial is in arc length
-  low_velocity_min_arc_length: 5.0 # m the arc-length lateral polynomial spans at least
+  low_velocity_min_arc_length: 10.0 # m the arc-length lateral polynomial spans at least
   low_velocity_end_in_arc_length: true # trajectories that end below the threshold use arc length too
 weights:                        # cost terms (docs/math.md)
   acceleration: 0.0

@@ -96,7 +96,10 @@ PlannerConfig PlannerConfig::defaults() {
   PlannerConfig c;
   c.funnel.least_infeasible_fallback = true;  // users of the peer ask for it; the cycle records the outcome
   c.backend = {kernels::Precision::float32, kernels::best_isa()};
-  c.sampling.low_velocity_min_arc_length = 5.0;  // a lateral move from standstill spreads over 5 m at least
+  // A lateral move below the low-velocity threshold spreads over 10 m at least: the quintic that takes a heading
+  // offset of 0.15 rad back to the lane has d_sss ~ 36 * 0.15 / u1^2, and v d_sss stays within the curvature-rate
+  // limit (0.155 1/(m s), vehicle type 2) up to 2 m/s only from u1 ~ 8.3 m on.
+  c.sampling.low_velocity_min_arc_length = 10.0;
   c.sampling.low_velocity_end_in_arc_length = true;  // stopping trajectories: no curvature singularity at the stop
   c.sampling.a_max = c.vehicle.a_max;
   c.sampling.v_max = c.vehicle.v_max;

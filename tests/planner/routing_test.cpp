@@ -193,6 +193,34 @@ TEST(Routing, InAJunctionTheStartIsTheBestHeadingLaneletThatLeadsToTheGoal) {
   EXPECT_FALSE(ff::planner::plan_route(s, p));
 }
 
+TEST(Routing, AtAJunctionTheGoalLaneletRunsInTheGoalsOrientation) {
+  // From lanelet 1, straight on (2, heading 0) and a left turn (3, heading ~0.5) both cover the goal box at (3, 2.5):
+  // the goal's orientation interval picks the lanelet (within 0.35 rad); with none or an unmatched one, both stay
+  // goals and the shortest route wins.
+  ff::planner::Scenario s;
+  ff::planner::Lanelet a, straight, turn;
+  a.id = 1, a.right = {{-20, 0}, {0, 0}}, a.left = {{-20, 3.5}, {0, 3.5}}, a.center = {{-20, 1.75}, {0, 1.75}};
+  a.successors = {2, 3};
+  straight.id = 2, straight.right = {{0, 0}, {40, 0}}, straight.left = {{0, 3.5}, {40, 3.5}};
+  straight.center = {{0, 1.75}, {40, 1.75}}, straight.predecessors = {1};
+  turn.id = 3, turn.right = {{0, 0}, {35, 19}}, turn.left = {{0, 3.5}, {33, 22}};
+  turn.center = {{0, 1.75}, {34, 20.5}}, turn.predecessors = {1};
+  s.lanelets = {a, straight, turn};
+  ff::planner::PlanningProblem p;
+  p.initial.position = {-15, 1.75};
+  p.goals.resize(1);
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 2.0, box.width = 1.0, box.center = {3, 2.5};
+  p.goals[0].position = {box};
+  ASSERT_EQ(ff::planner::lanelets_at(s, box.center), (std::vector<ElementId>{2, 3}));
+  p.goals[0].orientation = ff::planner::Interval{0.4, 0.6};
+  EXPECT_EQ(ff::planner::plan_route(s, p)->lanelets, (std::vector<ElementId>{1, 3}));
+  p.goals[0].orientation = ff::planner::Interval{-0.1, 0.1};
+  EXPECT_EQ(ff::planner::plan_route(s, p)->lanelets, (std::vector<ElementId>{1, 2}));
+  p.goals[0].orientation = ff::planner::Interval{2.0, 2.2};  // neither: both remain goals
+  EXPECT_EQ(ff::planner::candidate_routes(s, p, 3).size(), 2u);
+}
+
 TEST(Routing, LaneChangeOnAbsurdlyLongLaneletsStaysBounded) {
   // Found by the fuzzer: the crossover sampled about one point per metre, so a 1e12 m pair never finished.
   ff::planner::Scenario s;

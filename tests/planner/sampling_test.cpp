@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/polynomial.hpp"
 #include "fastfrenet/planner/reference_workload.hpp"
 
@@ -87,6 +88,65 @@ TEST(Sampling, FilledBatchMeetsBoundaryConditionsInBothModes) {
     for (auto m : b.group_mode) EXPECT_EQ(m, static_cast<std::uint8_t>(mode));
     expect_boundary_conditions(b, w.state, &grid);
   }
+}
+
+TEST(Sampling, StoppingGroupsUseArcLengthAndSpanTheMinimumArc) {
+  // From 10 m/s, groups that end below the low-velocity threshold are in arc length (low_velocity_end_in_arc_length),
+  // the others in time; arc-length polynomials span at least low_velocity_min_arc_length and start from the arc
+  // derivatives (lat_initial_arc), time ones from the time derivatives.
+  auto w = ff::planner::reference_workload();
+  w.state.s_dot = 10.0;
+  w.state.d_dot = 0.3, w.state.d_s = 0.03;
+  w.sampling.low_velocity_end_in_arc_length = true;
+  w.sampling.low_velocity_min_arc_length = 10.0;
+  const auto grid = ff::planner::reference_grid(2, w.state, w.sampling);
+  ff::soa::TrajectoryBatch b;
+  ff::planner::fill_batch(grid, w.state, w.sampling, b);
+  std::size_t arc_groups = 0;
+  for (std::size_t g = 0; g < b.group_size(); ++g) {
+    const bool arc = b.group_mode[g] == static_cast<std::uint8_t>(ff::soa::LateralMode::arc_length);
+    EXPECT_EQ(arc, b.group_v1[g] < w.sampling.low_velocity_threshold) << "group " << g;
+    if (arc) EXPECT_GE(b.group_u1[g], 10.0 - 1e-12);
+    arc_groups += arc;
+  }
+  EXPECT_EQ(arc_groups, 2 * grid.t1.size());  // two end speeds of the ten (0.001, 1.97 m/s) are below 2 m/s
+  EXPECT_EQ(b.lat_initial_arc[1], w.state.d_s);
+  EXPECT_EQ(b.lat_initial[1], w.state.d_dot);
+  expect_boundary_conditions(b, w.state, &grid);
+  // The peer's setting keeps one mode per batch.
+  w.sampling.low_velocity_end_in_arc_length = false;
+  ff::planner::fill_batch(grid, w.state, w.sampling, b);
+  for (auto m : b.group_mode) EXPECT_EQ(m, static_cast<std::uint8_t>(ff::soa::LateralMode::time));
+}
+
+TEST(Sampling, AStopWithALateralMoveHasBoundedCurvatureOnlyInArcLength) {
+  // From 15 m/s to a stop at t1 = 3 s while moving 0.5 m sideways. In time, d_ss = (d_tt - d_s s_ddot) / s_dot^2
+  // grows without bound as s_dot -> 0: the path's curvature explodes at the stop and the curvature-rate check
+  // fails. In arc length the same move is a smooth d(s).
+  auto w = ff::planner::reference_workload();
+  w.state.s_dot = 15.0, w.state.d = 0.5, w.state.d_dot = 0.0, w.state.d_s = 0.0, w.state.d_ddot = 0.0, w.state.d_ss = 0.0;
+  const ff::planner::EndState stop{.t1 = 3.0, .v1 = 0.001, .d1 = 0.0};
+  double peak[2] = {0.0, 0.0};
+  bool feasible[2] = {};
+  for (int arc = 0; arc < 2; ++arc) {
+    w.sampling.low_velocity_end_in_arc_length = arc == 1;
+    ff::soa::TrajectoryBatch b;
+    ff::planner::fill_batch(std::span(&stop, 1), w.state, w.sampling, b);
+    ASSERT_EQ(b.group_mode[0], static_cast<std::uint8_t>(arc ? ff::soa::LateralMode::arc_length : ff::soa::LateralMode::time));
+    ff::kernels::evaluate(b, w.path.view(), w.evaluation, {ff::kernels::Precision::float64, ff::kernels::Isa::scalar});
+    feasible[arc] = b.feasible[0] != 0;
+    ff::soa::PointStates ps;
+    const std::uint32_t slot = 0;
+    ff::kernels::evaluate_states(b, std::span(&slot, 1), w.path.view(), w.evaluation,
+                                 {ff::kernels::Precision::float64, ff::kernels::Isa::scalar}, ps);
+    for (std::size_t i = 0; i + 1 < ps.points(); ++i)  // the reference's own curvature is below 0.02 1/m
+      peak[arc] = std::max(peak[arc], std::abs(ps.value(ff::soa::PointQuantity::curvature, 0, i)));
+  }
+  EXPECT_FALSE(feasible[0]);
+  EXPECT_GT(peak[0], 0.1) << "time mode";  // measured 0.21 1/m a step before the stop
+  EXPECT_GT(peak[0], 4.0 * peak[1]);
+  EXPECT_TRUE(feasible[1]);
+  EXPECT_LT(peak[1], 0.05) << "arc-length mode";
 }
 
 TEST(Sampling, PositionSamplingEndsAtTheSampledPosition) {

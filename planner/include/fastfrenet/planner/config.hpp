@@ -6,7 +6,7 @@
 /// default.
 ///
 ///     sampling:    {level: 2, dt: 0.1, horizon: 3.0, t_min: 1.1, d_min: -3.0, d_max: 3.0, low_velocity_threshold: 2.0,
-///                   low_velocity_min_arc_length: 5.0, low_velocity_end_in_arc_length: true}
+///                   low_velocity_min_arc_length: 10.0, low_velocity_end_in_arc_length: true}
 ///     weights:     {acceleration: 0, jerk: 0, lateral_jerk: 0.2, longitudinal_jerk: 0.2, velocity_offset: 1.0,
 ///                   distance_to_reference: 5.0, collision_probability: 0.2, distance_to_obstacles: 0, mahalanobis: 0}
 ///     vehicle:     {length: 4.508, width: 1.61, a: 1.1562, b: 1.4227, a_max: 11.5, v_switch: 7.319, v_max: 50.8,

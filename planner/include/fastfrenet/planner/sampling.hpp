@@ -30,7 +30,7 @@ struct SamplingSettings {
   double low_velocity_threshold = 2.0;  ///< below this s_dot the lateral polynomial is in arc length
   /// m: in arc-length mode the lateral polynomial spans at least this arc length, even where the trajectory covers
   /// less (the peer: 0, the covered length; a standstill start at an angle to its lane then needs an impossible
-  /// curvature within centimetres). PlannerConfig::defaults() sets 5 m.
+  /// curvature within centimetres). PlannerConfig::defaults() sets 10 m.
   double low_velocity_min_arc_length = 0.0;
   /// Groups that end below low_velocity_threshold (stopping) use the arc-length lateral mode as well, whatever the
   /// initial speed (the peer: false, one mode per batch from the initial speed). PlannerConfig::defaults() sets it.
