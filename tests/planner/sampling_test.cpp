@@ -139,7 +139,7 @@ TEST(Sampling, AStopWithALateralMoveHasBoundedCurvatureOnlyInArcLength) {
     const std::uint32_t slot = 0;
     ff::kernels::evaluate_states(b, std::span(&slot, 1), w.path.view(), w.evaluation,
                                  {ff::kernels::Precision::float64, ff::kernels::Isa::scalar}, ps);
-    for (std::size_t i = 0; i + 1 < ps.points(); ++i)  // the reference's own curvature is below 0.02 1/m
+    for (std::size_t i = 0; i + 1 < ps.points(); ++i)  // the reference's own curvature is at most 0.01 1/m
       peak[arc] = std::max(peak[arc], std::abs(ps.value(ff::soa::PointQuantity::curvature, 0, i)));
   }
   EXPECT_FALSE(feasible[0]);
