@@ -54,7 +54,8 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
     << ", \"problem\": " << problem.id << ", \"status\": " << json_string(std::string(ff::planner::status_name(r.status)))
     << ", \"message\": " << json_string(r.message) << ", \"final_step\": " << r.final_step
     << ", \"final_time\": " << r.final_step * s.dt << ", \"cycles\": " << r.cycles.size()
-    << ", \"route_replans\": " << r.route_replans << ", \"scenario_side\": " << (r.scenario_side ? "true" : "false")
+    << ", \"route_replans\": " << r.route_replans << ", \"route_switches\": " << r.route_switches
+    << ", \"scenario_side\": " << (r.scenario_side ? "true" : "false")
     << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
     << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
     << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)

@@ -55,6 +55,8 @@ behaviour:
   goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at
   goal_approach_min_distance: 20.0 # m: at least this far ahead
   goal_velocity_preview: 1.5    # s at the current speed that the braking towards the goal's velocity looks ahead
+  route_candidates: 3           # candidate routes the lane choice compares behind a slower leader (1: none)
+  route_choice_hold: 3.0        # s a chosen route is kept
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
 reference:                      # the route's centre line as a smoothing spline (planner/spline_fit.hpp)
   fit_tolerance: 0.2            # m: the largest distance of the reference from the centre line's points

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <optional>
 
@@ -174,6 +175,20 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   const double kappa_dot_max = kinematic_limits(cfg.vehicle).kappa_dot_max;
   behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
                    cfg.behavior, kappa_dot_max);
+  // Lane choice among candidate routes: while a slower leader holds the ego back on its route, the other candidate
+  // routes from the ego's position (they differ in where they change lanes) are asked for their decision; one whose
+  // lane lets the ego go at least overtake_min_speed_gain faster, without following, becomes the route. Checked at
+  // most once a second, and a choice is kept for route_choice_hold.
+  struct Alternative {
+    Route route;
+    std::unique_ptr<CurvilinearFrame> frame;
+    std::unique_ptr<BehaviorPlanner> behavior;
+  };
+  std::vector<Alternative> alternatives;
+  bool alternatives_known = false;
+  int next_choice_step = problem.initial.time_step;
+  const int choice_every = std::max(1, static_cast<int>(std::lround(1.0 / scenario.dt)));
+  const int hold_steps = static_cast<int>(std::lround(cfg.route_choice_hold / scenario.dt));
   // Route re-planning: from the lanelet under the ego to the goal, when the ego has left its route (a lane change
   // the route did not plan) or the frame cannot hold its state any more. The cruise speed stays.
   // A new route whose frame cannot hold the ego's state (it heads away from it) is not taken.
@@ -193,8 +208,11 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
                      cfg.behavior, kappa_dot_max);
     ++result.route_replans;
+    alternatives.clear();
+    alternatives_known = false;
     return true;
   };
+
 
   kernels::EvaluationSettings settings = cfg.evaluation;
   settings.weights.desired_velocity = cruise;
@@ -212,6 +230,56 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                      problem.initial.velocity > 0.1 ? problem.initial.yaw_rate / problem.initial.velocity : 0.0};
   std::optional<double> s_hint;
   std::optional<std::vector<CartesianState>> plan;  // the last chosen trajectory, one state per point
+  auto choose_route = [&](int k, const State& here, const CartesianState& pose, kernels::FrenetState& x0,
+                          SpeedDecision& speed) {
+    if (cfg.route_candidates < 2 || speed.reason != SpeedReason::following || k < next_choice_step) return;
+    next_choice_step = k + choice_every;
+    if (!alternatives_known) {
+      PlanningProblem from_here = problem;
+      from_here.initial = here;
+      for (Route& r : candidate_routes(scenario, from_here, static_cast<std::size_t>(cfg.route_candidates))) {
+        if (r.centre_line.size() < 2 || r.lanelets == route->lanelets ||
+            (r.lanelets.size() <= route->lanelets.size() &&
+             std::equal(r.lanelets.rbegin(), r.lanelets.rend(), route->lanelets.rbegin())))
+          continue;  // the current route, or what is left of it
+        try {
+          Alternative a{std::move(r), nullptr, nullptr};
+          a.frame = std::make_unique<CurvilinearFrame>(fit_reference_path(a.route.centre_line, cfg.fit).path);
+          a.behavior = std::make_unique<BehaviorPlanner>(scenario, problem, a.route, *a.frame, cruise, cap, cfg.vehicle.length,
+                                                         cfg.vehicle.width, skip, cfg.behavior, kappa_dot_max);
+          alternatives.push_back(std::move(a));
+        } catch (const InvalidInput&) {
+        }
+      }
+      alternatives_known = true;
+    }
+    Alternative* best = nullptr;
+    kernels::FrenetState best_x{};
+    SpeedDecision best_speed = speed;
+    for (Alternative& a : alternatives) {
+      kernels::FrenetState xa;
+      try {
+        xa = a.frame->to_frenet(pose);
+      } catch (const InvalidInput&) {
+        continue;
+      }
+      if (std::abs(xa.d) > cfg.route_replan_offset || xa.s > a.frame->path_end()) continue;  // not from here
+      const SpeedDecision da = a.behavior->decide(k, xa);
+      if (da.reason != SpeedReason::following && da.target >= best_speed.target + cfg.behavior.overtake_min_speed_gain)
+        best = &a, best_x = xa, best_speed = da;
+    }
+    if (!best) return;
+    route = std::move(best->route);
+    frame.emplace(std::move(*best->frame));
+    behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
+                     cfg.behavior, kappa_dot_max);
+    alternatives.clear();
+    alternatives_known = false;
+    x0 = best_x, speed = behavior->decide(k, x0);
+    s_hint = x0.s;
+    next_choice_step = k + std::max(hold_steps, choice_every);
+    ++result.route_switches;
+  };
   std::size_t since_plan = 0;                       // steps followed since it was planned
   double steering = std::atan(cfg.vehicle.wheelbase() * ego.curvature);
   for (int k = problem.initial.time_step;; ++k) {
@@ -278,7 +346,8 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       CycleRecord rec;
       rec.step = k;
       const auto t0 = Clock::now();
-      const SpeedDecision speed = behavior->decide(k, x0);
+      SpeedDecision speed = behavior->decide(k, x0);
+      choose_route(k, st, ego, x0, speed);
       settings.weights.desired_velocity = speed.target;
       settings.weights.desired_offset = speed.lateral_target.value_or(0.0);
       rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;

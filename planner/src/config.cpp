@@ -151,7 +151,9 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"goal_approach_time", real(b.goal_approach_time, 0.0, 60.0)},
                               {"goal_approach_min_distance", real(b.goal_approach_min_distance, 0.0, 1000.0)},
                               {"goal_velocity_preview", real(b.goal_velocity_preview, 0.0, 30.0)},
-                              {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)}});
+                              {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)},
+                              {"route_candidates", integer(c.route_candidates, 1, 10)},
+                              {"route_choice_hold", real(c.route_choice_hold, 0.0, 600.0)}});
   section(root, "reference", {{"fit_tolerance", real(c.fit.tolerance, 0.0, 10.0, true)},
                               {"knot_spacing", real(c.fit.knot_spacing, 0.0, 100.0, true)},
                               {"spacing", real(c.fit.spacing, 0.0, 10.0, true)}});

@@ -66,6 +66,70 @@ TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
   EXPECT_GE(r.route_replans, 1);
 }
 
+/// A two-lane road of three 30 m + 30 m + 90 m sections (lanes A: 1, 2, 3 at y = 1.75; B: 11, 12, 13 at y = 5.25,
+/// same direction), a car at 5 m/s in lane A 30 m ahead of the ego (10 m/s), the goal: the last section of either
+/// lane.
+ff::planner::Scenario two_lane_road() {
+  ff::planner::Scenario s;
+  s.dt = 0.1;
+  const double x[] = {0.0, 30.0, 60.0, 150.0};
+  for (int lane = 0; lane < 2; ++lane)
+    for (int i = 0; i < 3; ++i) {
+      ff::planner::Lanelet l;
+      l.id = 10 * lane + i + 1;
+      const double y0 = 3.5 * lane;
+      l.right = {{x[i], y0}, {x[i + 1], y0}};
+      l.left = {{x[i], y0 + 3.5}, {x[i + 1], y0 + 3.5}};
+      l.center = {{x[i], y0 + 1.75}, {x[i + 1], y0 + 1.75}};
+      if (i < 2) l.successors = {l.id + 1};
+      if (i > 0) l.predecessors = {l.id - 1};
+      if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{l.id + 10, true};
+      else l.adjacent_right = ff::planner::Lanelet::Neighbour{l.id - 10, true};
+      s.lanelets.push_back(l);
+    }
+  ff::planner::Obstacle car;
+  car.id = 50, car.role = ff::planner::Obstacle::Role::dynamic_obstacle, car.type = "car";
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
+  car.shape = {box};
+  car.prediction = ff::planner::Obstacle::Prediction::trajectory;
+  for (int k = 0; k <= 300; ++k) {
+    ff::planner::State st;
+    st.time_step = k, st.position = {35.0 + 0.5 * k, 1.75}, st.velocity = 5.0;
+    if (k == 0) car.initial = st;
+    else car.trajectory.push_back(st);
+  }
+  s.obstacles = {car};
+  ff::planner::PlanningProblem p;
+  p.id = 1;
+  p.initial.position = {5.0, 1.75}, p.initial.velocity = 10.0;
+  p.goals.resize(1);
+  p.goals[0].lanelets = {3, 13};
+  p.goals[0].time_step = ff::planner::Interval{0, 200};
+  s.planning_problems = {p};
+  return s;
+}
+
+TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
+  // Without the behaviour planner's overtaking (so the slower car is followed), the lane choice takes the
+  // candidate route that changes to lane B (1, 11, 12, 13) and passes; with one candidate the ego stays behind.
+  const auto s = two_lane_road();
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.behavior.overtake = false;
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_GE(r.route_switches, 1);
+  EXPECT_GT(r.ego.back().position.y, 3.5);  // in lane B
+  auto single = cfg;
+  single.route_candidates = 1;
+  const auto behind = ff::planner::simulate(s, s.planning_problems.front(), single);
+  EXPECT_EQ(behind.route_switches, 0);
+  EXPECT_LT(behind.ego.back().position.y, 3.5);  // stayed in lane A, behind the car
+  EXPECT_GT(behind.final_step, r.final_step + 20) << "passing arrives earlier";
+  std::printf("lane choice: %d switch(es), goal at step %d in lane B; one candidate: step %d (%s) behind the car\n",
+              r.route_switches, r.final_step, behind.final_step, std::string(ff::planner::status_name(behind.status)).c_str());
+}
+
 TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
   // A stage that does what the planner does by default (as the CUDA one must) gives the same run, state by state;
   // one that breaks the contract (no screen verdicts) is an error with a message, not a crash.

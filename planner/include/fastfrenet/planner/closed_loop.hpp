@@ -72,6 +72,11 @@ struct PlannerConfig {
   /// m: beyond this lateral offset from the reference, on none of the route's lanelets, the route is planned anew
   /// from the lanelet under the ego (also when the frame cannot hold the ego's state).
   double route_replan_offset = 2.0;
+  /// Lane choice: while a slower leader holds the ego back, up to this many candidate routes from the ego's
+  /// position (planner::candidate_routes: they differ in where they change lanes) are asked for their behaviour
+  /// decision, and one that lets the ego go faster without following becomes the route (1: the planned route only).
+  int route_candidates = 3;
+  double route_choice_hold = 3.0;  ///< s a chosen route is kept before the next choice
   /// How the ego follows the plan: exactly through its states (perfect), or by the kinematic single-track model
   /// integrating the planned acceleration and the steering angle of the planned curvature (single_track).
   enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::perfect;
@@ -106,6 +111,7 @@ struct SimulationResult {
   std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
   std::vector<CycleRecord> cycles;
   int route_replans = 0;      ///< how often the route was planned anew from the ego's position
+  int route_switches = 0;     ///< how often the lane choice took another candidate route
   /// The run ended for a reason in the scenario itself, before any planning could matter: no route reaches the
   /// goal, the goal region lies outside the lanelet network, or the initial state overlaps an obstacle, lies off
   /// the road, beyond its route's end or heads against its route. Evaluations leave these out of the success rate

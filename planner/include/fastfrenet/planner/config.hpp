@@ -18,7 +18,8 @@
 ///                   stop_margin: 1.0,
 ///                   stop_at_route_end: true, goal_arrival_margin: 2.0,
 ///                   lateral_acceleration_max: 6.0, curve_rate_share: 1.0, goal_approach_time: 5.0,
-///                   goal_approach_min_distance: 20.0, goal_velocity_preview: 1.5, route_replan_offset: 2.0}
+///                   goal_approach_min_distance: 20.0, goal_velocity_preview: 1.5, route_candidates: 3,
+///                   route_choice_hold: 3.0, route_replan_offset: 2.0}
 ///     reference:   {fit_tolerance: 0.2, knot_spacing: 1.0, spacing: 0.5}
 ///     funnel:      {least_infeasible_fallback: true, chunk: 16}
 ///     uncertainty: {sigma0: 0.3, growth: 0.5, lateral_ratio: 0.5}
