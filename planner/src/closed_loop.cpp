@@ -16,6 +16,7 @@
 #include "fastfrenet/planner/goal.hpp"
 #include "fastfrenet/planner/road_boundary.hpp"
 #include "fastfrenet/planner/routing.hpp"
+#include "route_keeper.hpp"
 
 namespace fastfrenet::planner {
 namespace {
@@ -137,10 +138,12 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   }
   const std::size_t points = cfg.evaluation.grid.points;
   SimulationResult result;
+  std::optional<RouteKeeper> keeper;  // the route followed, its frame and behaviour planner
   auto stop = [&](AgentStatus status, std::string message, bool scenario_side = false) {
     result.status = status;
     result.message = std::move(message);
     result.scenario_side = scenario_side;
+    if (keeper) result.route_replans = keeper->replans(), result.route_switches = keeper->switches();
     if (result.ego.empty()) {  // ended before the first cycle: the initial state is the whole run
       result.ego.push_back(problem.initial);
       result.ego_curvature.push_back(0.0);
@@ -157,10 +160,8 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   std::optional<Route> route = plan_route(scenario, problem);
   if (!route || route->centre_line.size() < 2)
     return stop(AgentStatus::error, "no route from the initial state to a goal", true);
-  std::optional<CurvilinearFrame> frame;
   std::optional<RoadBoundary> road;
   try {
-    frame.emplace(fit_reference_path(route->centre_line, cfg.fit).path);
     road.emplace(RoadBoundary::from_scenario(scenario));
   } catch (const InvalidInput& e) {
     return stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
@@ -171,48 +172,13 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                                  : problem.initial.time_step + cfg.max_steps,
                              problem.initial.time_step + cfg.max_steps);
   const std::vector<ElementId> skip = ego_duplicates(scenario, problem);
-  std::optional<BehaviorPlanner> behavior;
-  const double kappa_dot_max = kinematic_limits(cfg.vehicle).kappa_dot_max;
-  behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
-                   cfg.behavior, kappa_dot_max);
-  // Lane choice among candidate routes: while a slower leader holds the ego back on its route, the other candidate
-  // routes from the ego's position (they differ in where they change lanes) are asked for their decision; one whose
-  // lane lets the ego go at least overtake_min_speed_gain faster, without following, becomes the route. Checked at
-  // most once a second, and a choice is kept for route_choice_hold.
-  struct Alternative {
-    Route route;
-    std::unique_ptr<CurvilinearFrame> frame;
-    std::unique_ptr<BehaviorPlanner> behavior;
-  };
-  std::vector<Alternative> alternatives;
-  bool alternatives_known = false;
-  int next_choice_step = problem.initial.time_step;
-  const int choice_every = std::max(1, static_cast<int>(std::lround(1.0 / scenario.dt)));
-  const int hold_steps = static_cast<int>(std::lround(cfg.route_choice_hold / scenario.dt));
-  // Route re-planning: from the lanelet under the ego to the goal, when the ego has left its route (a lane change
-  // the route did not plan) or the frame cannot hold its state any more. The cruise speed stays.
-  // A new route whose frame cannot hold the ego's state (it heads away from it) is not taken.
-  auto replan_route = [&](const State& here, const CartesianState& pose) {
-    PlanningProblem from_here = problem;
-    from_here.initial = here;
-    std::optional<Route> r = plan_route(scenario, from_here);
-    if (!r || r->centre_line.size() < 2) return false;
-    try {
-      CurvilinearFrame next(fit_reference_path(r->centre_line, cfg.fit).path);
-      (void)next.to_frenet(pose);
-      frame.emplace(std::move(next));
-    } catch (const InvalidInput&) {
-      return false;  // keep the old route and frame
-    }
-    route = std::move(r);
-    behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
-                     cfg.behavior, kappa_dot_max);
-    ++result.route_replans;
-    alternatives.clear();
-    alternatives_known = false;
-    return true;
-  };
-
+  // The route's frame and behaviour planner; re-planning when the ego leaves the route (a lane change the route did
+  // not plan) or the frame cannot hold its state, and the lane choice, keep the cruise speed.
+  try {
+    keeper.emplace(scenario, problem, cfg, std::move(*route), cruise, cap, skip);
+  } catch (const InvalidInput& e) {
+    return stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
+  }
 
   kernels::EvaluationSettings settings = cfg.evaluation;
   settings.weights.desired_velocity = cruise;
@@ -230,56 +196,6 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                      problem.initial.velocity > 0.1 ? problem.initial.yaw_rate / problem.initial.velocity : 0.0};
   std::optional<double> s_hint;
   std::optional<std::vector<CartesianState>> plan;  // the last chosen trajectory, one state per point
-  auto choose_route = [&](int k, const State& here, const CartesianState& pose, kernels::FrenetState& x0,
-                          SpeedDecision& speed) {
-    if (cfg.route_candidates < 2 || speed.reason != SpeedReason::following || k < next_choice_step) return;
-    next_choice_step = k + choice_every;
-    if (!alternatives_known) {
-      PlanningProblem from_here = problem;
-      from_here.initial = here;
-      for (Route& r : candidate_routes(scenario, from_here, static_cast<std::size_t>(cfg.route_candidates))) {
-        if (r.centre_line.size() < 2 || r.lanelets == route->lanelets ||
-            (r.lanelets.size() <= route->lanelets.size() &&
-             std::equal(r.lanelets.rbegin(), r.lanelets.rend(), route->lanelets.rbegin())))
-          continue;  // the current route, or what is left of it
-        try {
-          Alternative a{std::move(r), nullptr, nullptr};
-          a.frame = std::make_unique<CurvilinearFrame>(fit_reference_path(a.route.centre_line, cfg.fit).path);
-          a.behavior = std::make_unique<BehaviorPlanner>(scenario, problem, a.route, *a.frame, cruise, cap, cfg.vehicle.length,
-                                                         cfg.vehicle.width, skip, cfg.behavior, kappa_dot_max);
-          alternatives.push_back(std::move(a));
-        } catch (const InvalidInput&) {
-        }
-      }
-      alternatives_known = true;
-    }
-    Alternative* best = nullptr;
-    kernels::FrenetState best_x{};
-    SpeedDecision best_speed = speed;
-    for (Alternative& a : alternatives) {
-      kernels::FrenetState xa;
-      try {
-        xa = a.frame->to_frenet(pose);
-      } catch (const InvalidInput&) {
-        continue;
-      }
-      if (std::abs(xa.d) > cfg.route_replan_offset || xa.s > a.frame->path_end()) continue;  // not from here
-      const SpeedDecision da = a.behavior->decide(k, xa);
-      if (da.reason != SpeedReason::following && da.target >= best_speed.target + cfg.behavior.overtake_min_speed_gain)
-        best = &a, best_x = xa, best_speed = da;
-    }
-    if (!best) return;
-    route = std::move(best->route);
-    frame.emplace(std::move(*best->frame));
-    behavior.emplace(scenario, problem, *route, *frame, cruise, cap, cfg.vehicle.length, cfg.vehicle.width, skip,
-                     cfg.behavior, kappa_dot_max);
-    alternatives.clear();
-    alternatives_known = false;
-    x0 = best_x, speed = behavior->decide(k, x0);
-    s_hint = x0.s;
-    next_choice_step = k + std::max(hold_steps, choice_every);
-    ++result.route_switches;
-  };
   std::size_t since_plan = 0;                       // steps followed since it was planned
   double steering = std::atan(cfg.vehicle.wheelbase() * ego.curvature);
   for (int k = problem.initial.time_step;; ++k) {
@@ -307,12 +223,12 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
 
     kernels::FrenetState x0;
     try {
-      x0 = s_hint ? frame->to_frenet(ego, *s_hint) : frame->to_frenet(ego);
+      x0 = s_hint ? keeper->frame().to_frenet(ego, *s_hint) : keeper->frame().to_frenet(ego);
     } catch (const InvalidInput& e) {
       bool recovered = false;
-      if (replan_route(st, ego)) {
+      if (keeper->replan(st, ego)) {
         try {
-          x0 = frame->to_frenet(ego);
+          x0 = keeper->frame().to_frenet(ego);
           recovered = true;
         } catch (const InvalidInput&) {
         }
@@ -327,17 +243,17 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     if (cycle_due && std::abs(x0.d) > cfg.route_replan_offset) {
       const auto under = lanelets_at(scenario, st.position);
       const bool on_route = std::any_of(under.begin(), under.end(), [&](ElementId id) {
-        return std::find(route->lanelets.begin(), route->lanelets.end(), id) != route->lanelets.end();
+        return std::find(keeper->route().lanelets.begin(), keeper->route().lanelets.end(), id) != keeper->route().lanelets.end();
       });
-      if (!under.empty() && !on_route && replan_route(st, ego)) {
+      if (!under.empty() && !on_route && keeper->replan(st, ego)) {
         try {
-          x0 = frame->to_frenet(ego);
+          x0 = keeper->frame().to_frenet(ego);
         } catch (const InvalidInput& e) {
           return stop(AgentStatus::error, "step " + std::to_string(k) + ": after re-planning the route: " + e.what());
         }
       }
     }
-    if (x0.s > frame->path_end())
+    if (x0.s > keeper->frame().path_end())
       return stop(AgentStatus::missed_target, "step " + std::to_string(k) + ": past the end of the route" + (at_start ? " (the initial state is)" : ""), at_start);
     s_hint = x0.s;
 
@@ -346,8 +262,8 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       CycleRecord rec;
       rec.step = k;
       const auto t0 = Clock::now();
-      SpeedDecision speed = behavior->decide(k, x0);
-      choose_route(k, st, ego, x0, speed);
+      SpeedDecision speed = keeper->behavior().decide(k, x0);
+      if (keeper->choose(k, st, ego, x0, speed)) s_hint = x0.s;
       settings.weights.desired_velocity = speed.target;
       settings.weights.desired_offset = speed.lateral_target.value_or(0.0);
       rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
@@ -370,14 +286,14 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         const double predict_ms = ms_since(t1);
         const auto t_eval = Clock::now();
         if (cfg.batch_stage) {
-          cfg.batch_stage(batch, frame->view(), settings, table, cs, checker.screen_disks(), verdicts);
+          cfg.batch_stage(batch, keeper->frame().view(), settings, table, cs, checker.screen_disks(), verdicts);
           rec.kernel_ms = sample_ms + ms_since(t_eval);
           rec.obstacles_ms = predict_ms;
         } else {
-          kernels::evaluate(batch, frame->view(), settings, cfg.backend, &executor);
+          kernels::evaluate(batch, keeper->frame().view(), settings, cfg.backend, &executor);
           rec.kernel_ms = sample_ms + ms_since(t_eval);
           const auto t_obst = Clock::now();
-          kernels::evaluate_obstacle_costs(batch, frame->view(), settings, table, cs, cfg.backend, &executor,
+          kernels::evaluate_obstacle_costs(batch, keeper->frame().view(), settings, table, cs, cfg.backend, &executor,
                                            &checker.screen_disks(), &verdicts);
           rec.obstacles_ms = predict_ms + ms_since(t_obst);
         }
@@ -385,7 +301,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
         kernels::order_trajectories(batch, order, &executor, &ws);
         rec.order_ms = ms_since(t2);
         const FunnelWorld world{&checker, &*road, &table, &others, &verdicts};
-        fr = run_funnel(batch, order, frame->view(), settings, cfg.backend, world, fs);
+        fr = run_funnel(batch, order, keeper->frame().view(), settings, cfg.backend, world, fs);
         rec.funnel_ms = fr.stats.total_ms;
       } catch (const InvalidInput& e) {
         return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
@@ -404,7 +320,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                       fr.states.value(Q::velocity, 0, j), fr.states.value(Q::acceleration, 0, j),
                       fr.states.value(Q::curvature, 0, j)};
       since_plan = 0;
-      if (on_cycle) on_cycle(CycleView{rec, st, batch, order, fr, *frame, settings, cfg.backend, others});
+      if (on_cycle) on_cycle(CycleView{rec, st, batch, order, fr, keeper->frame(), settings, cfg.backend, others});
       result.cycles.push_back(rec);
     }
     // Follow the plan for one step.
