@@ -7,6 +7,7 @@ sampling:
   t_min: 1.1                    # s, shortest end time of the polynomials
   d_min: -3.0                   # m, lateral end offsets
   d_max: 3.0
+  fallback_level: 3             # sampled again when nothing of `level` passes the funnel (-1: never)
   low_velocity_threshold: 2.0   # m/s; below it the lateral polynomial is in arc length
   low_velocity_min_arc_length: 10.0 # m the arc-length lateral polynomial spans at least
   low_velocity_end_in_arc_length: true # trajectories that end below the threshold use arc length too

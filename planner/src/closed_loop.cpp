@@ -122,6 +122,8 @@ PlannerConfig PlannerConfig::defaults() {
 SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& given,
                           const CycleObserver& on_cycle) {
   if (given.level < 0 || given.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
+  if (given.fallback_level < -1 || given.fallback_level > 7)
+    throw InvalidInput("planner: fallback sampling level must be in 0..7, or -1 for none");
   if (given.replan_interval < 1) throw InvalidInput("planner: replan_interval must be >= 1 step");
   if (std::abs(given.evaluation.grid.dt - given.sampling.dt) > 1e-12 ||
       given.evaluation.grid.points != static_cast<std::size_t>(std::lround(given.sampling.horizon / given.sampling.dt)) + 1)
@@ -186,10 +188,16 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
   fs.ego_half_length = 0.5 * cfg.vehicle.length, fs.ego_half_width = 0.5 * cfg.vehicle.width;
   const kernels::ObstacleCostSettings cs{.ego_half_length = fs.ego_half_length, .ego_half_width = fs.ego_half_width};
   kernels::Executor executor(1);
-  soa::TrajectoryBatch batch;
   kernels::OrderingWorkspace ws;
-  std::vector<std::uint32_t> order;
-  std::vector<kernels::ScreenVerdict> verdicts;
+  // A cycle's evaluated batch: the sampled level's, and the finer fallback level's when that one runs (both kept
+  // across cycles, so neither allocates once warm).
+  struct Evaluated {
+    soa::TrajectoryBatch batch;
+    std::vector<std::uint32_t> order;
+    std::vector<kernels::ScreenVerdict> verdicts;
+    FunnelResult funnel;
+  };
+  Evaluated primary, finer;
 
   CartesianState ego{problem.initial.position.x, problem.initial.position.y, problem.initial.orientation,
                      std::max(0.0, problem.initial.velocity), problem.initial.acceleration,
@@ -268,44 +276,58 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
       settings.weights.desired_offset = speed.lateral_target.value_or(0.0);
       rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
       rec.lateral_target = speed.lateral_target;
-      FunnelResult fr;
       std::vector<PredictedObstacle> others;
+      Evaluated* chosen = &primary;
       try {
-        SamplingGrid grid = reference_grid(cfg.level, x0, cfg.sampling);
-        if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg.sampling);
-        fill_batch(grid, x0, cfg.sampling, batch);
         settings.limits = kinematic_limits(cfg.vehicle, ego.curvature);
         // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
-        const double sample_ms = ms_since(t0);
         const auto t1 = Clock::now();
         const auto predictions = predict_from_scenario(scenario, k, points, cfg.uncertainty);
         for (const auto& p : predictions)
           if (std::find(skip.begin(), skip.end(), p.id) == skip.end()) others.push_back(p);
         const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
         const CollisionChecker checker = CollisionChecker::from_scenario(scenario, k, points, skip);
-        const double predict_ms = ms_since(t1);
-        const auto t_eval = Clock::now();
-        if (cfg.batch_stage) {
-          cfg.batch_stage(batch, keeper->frame().view(), settings, table, cs, checker.screen_disks(), verdicts);
-          rec.kernel_ms = sample_ms + ms_since(t_eval);
-          rec.obstacles_ms = predict_ms;
-        } else {
-          kernels::evaluate(batch, keeper->frame().view(), settings, cfg.backend, &executor);
-          rec.kernel_ms = sample_ms + ms_since(t_eval);
-          const auto t_obst = Clock::now();
-          kernels::evaluate_obstacle_costs(batch, keeper->frame().view(), settings, table, cs, cfg.backend, &executor,
-                                           &checker.screen_disks(), &verdicts);
-          rec.obstacles_ms = predict_ms + ms_since(t_obst);
+        rec.obstacles_ms = ms_since(t1);
+        rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
+        // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.
+        auto run_level = [&](int level, Evaluated& e) {
+          const auto t_sample = Clock::now();
+          SamplingGrid grid = reference_grid(level, x0, cfg.sampling);
+          if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg.sampling);
+          fill_batch(grid, x0, cfg.sampling, e.batch);
+          const auto t_eval = Clock::now();
+          if (cfg.batch_stage) {
+            cfg.batch_stage(e.batch, keeper->frame().view(), settings, table, cs, checker.screen_disks(), e.verdicts);
+            rec.kernel_ms += ms_since(t_sample);
+          } else {
+            kernels::evaluate(e.batch, keeper->frame().view(), settings, cfg.backend, &executor);
+            rec.kernel_ms += ms_since(t_sample);
+            const auto t_obst = Clock::now();
+            kernels::evaluate_obstacle_costs(e.batch, keeper->frame().view(), settings, table, cs, cfg.backend,
+                                             &executor, &checker.screen_disks(), &e.verdicts);
+            rec.obstacles_ms += ms_since(t_obst);
+          }
+          (void)t_eval;
+          const auto t2 = Clock::now();
+          kernels::order_trajectories(e.batch, e.order, &executor, &ws);
+          rec.order_ms += ms_since(t2);
+          const FunnelWorld world{&checker, &*road, &table, &others, &e.verdicts};
+          e.funnel = run_funnel(e.batch, e.order, keeper->frame().view(), settings, cfg.backend, world, fs);
+          rec.funnel_ms += e.funnel.stats.total_ms;
+        };
+        run_level(cfg.level, primary);
+        // Nothing passed the funnel: look again with the finer grid, and keep what it finds if that is better
+        // (an optimal trajectory where the coarse grid had only an emergency one, or a feasible one for none).
+        if (primary.funnel.outcome != FunnelOutcome::optimal && cfg.fallback_level > cfg.level) {
+          run_level(cfg.fallback_level, finer);
+          rec.finer_sampling = true;
+          if (static_cast<int>(finer.funnel.outcome) < static_cast<int>(primary.funnel.outcome)) chosen = &finer;
         }
-        const auto t2 = Clock::now();
-        kernels::order_trajectories(batch, order, &executor, &ws);
-        rec.order_ms = ms_since(t2);
-        const FunnelWorld world{&checker, &*road, &table, &others, &verdicts};
-        fr = run_funnel(batch, order, keeper->frame().view(), settings, cfg.backend, world, fs);
-        rec.funnel_ms = fr.stats.total_ms;
       } catch (const InvalidInput& e) {
         return stop(AgentStatus::error, "step " + std::to_string(k) + ": " + e.what());
       }
+      const FunnelResult& fr = chosen->funnel;
+      const soa::TrajectoryBatch& batch = chosen->batch;
       rec.outcome = fr.outcome;
       rec.trajectories = batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
       rec.total_ms = ms_since(t0);
@@ -320,7 +342,7 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                       fr.states.value(Q::velocity, 0, j), fr.states.value(Q::acceleration, 0, j),
                       fr.states.value(Q::curvature, 0, j)};
       since_plan = 0;
-      if (on_cycle) on_cycle(CycleView{rec, st, batch, order, fr, keeper->frame(), settings, cfg.backend, others});
+      if (on_cycle) on_cycle(CycleView{rec, st, chosen->batch, chosen->order, fr, keeper->frame(), settings, cfg.backend, others});
       result.cycles.push_back(rec);
     }
     // Follow the plan for one step.

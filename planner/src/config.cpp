@@ -99,6 +99,7 @@ PlannerConfig load_planner_config(std::string_view text) {
            "' (known: sampling, weights, vehicle, behaviour, reference, funnel, uncertainty, backend)");
   }
   section(root, "sampling", {{"level", integer(c.level, 0, 7)},
+                             {"fallback_level", integer(c.fallback_level, -1, 7)},
                              {"dt", real(c.sampling.dt, 0.0, 1.0, true)},
                              {"horizon", real(c.sampling.horizon, 0.0, 25.0, true)},
                              {"t_min", real(c.sampling.t_min, 0.0, 25.0, true)},

@@ -130,6 +130,37 @@ TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
               r.route_switches, r.final_step, behind.final_step, std::string(ff::planner::status_name(behind.status)).c_str());
 }
 
+TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
+  // The two-lane road with a car standing 12 m ahead of the ego (10 m/s) in its lane and another driving beside
+  // it: the first cycles find no collision-free trajectory at level 2, sample level 3 as well, and keep its
+  // result where that is better. Every cycle that did not look again found an optimal trajectory.
+  auto s = two_lane_road();
+  auto blocker = s.obstacles.front();
+  blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
+  blocker.prediction = ff::planner::Obstacle::Prediction::none, blocker.trajectory.clear();
+  blocker.initial->position = {21.0, 1.75}, blocker.initial->velocity = 0.0;
+  auto beside = s.obstacles.front();
+  beside.id = 52;
+  for (auto* st : {&*beside.initial}) st->position = {5.0, 5.25}, st->velocity = 10.0;
+  for (auto& st : beside.trajectory) st.position = {5.0 + 1.0 * st.time_step, 5.25}, st.velocity = 10.0;
+  s.obstacles = {blocker, beside};
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  ASSERT_EQ(cfg.fallback_level, 3);
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  std::size_t finer = 0;
+  for (const auto& c : r.cycles) {
+    if (!c.finer_sampling) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+    finer += c.finer_sampling;
+    if (c.finer_sampling && c.outcome == ff::planner::FunnelOutcome::optimal) EXPECT_EQ(c.trajectories, 3564u);
+  }
+  EXPECT_GT(finer, 0u);
+  cfg.fallback_level = -1;
+  for (const auto& c : ff::planner::simulate(s, s.planning_problems.front(), cfg).cycles) EXPECT_FALSE(c.finer_sampling);
+  cfg.fallback_level = 9;
+  EXPECT_THROW(ff::planner::simulate(s, s.planning_problems.front(), cfg), ff::InvalidInput);
+  std::printf("finer sampling in %zu of %zu cycles: %s (%s)\n", finer, r.cycles.size(), std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+}
+
 TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
   // A stage that does what the planner does by default (as the CUDA one must) gives the same run, state by state;
   // one that breaks the contract (no screen verdicts) is an error with a message, not a crash.

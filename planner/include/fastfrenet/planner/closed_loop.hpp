@@ -52,6 +52,9 @@ using BatchStage = std::function<void(soa::TrajectoryBatch& batch, const kernels
 
 struct PlannerConfig {
   int level = 2;                          ///< sampling level (2: 800 trajectories, the peer's setting)
+  /// When no candidate of `level` passes the funnel (only an emergency or least-infeasible trajectory), the cycle
+  /// samples again at this finer level and keeps its result if that is better (-1 or <= level: never).
+  int fallback_level = 3;
   SamplingSettings sampling;
   kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
   VehicleParameters vehicle;
@@ -101,6 +104,7 @@ struct CycleRecord {
   SpeedReason speed_reason = SpeedReason::cruise;
   std::optional<ElementId> leader;
   std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
+  bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
 };
 
 struct SimulationResult {

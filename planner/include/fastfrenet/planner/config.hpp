@@ -5,7 +5,7 @@
 /// names the key (and, for unknown keys, the keys allowed there). docs/configuration.md lists every key with its
 /// default.
 ///
-///     sampling:    {level: 2, dt: 0.1, horizon: 3.0, t_min: 1.1, d_min: -3.0, d_max: 3.0, low_velocity_threshold: 2.0,
+///     sampling:    {level: 2, fallback_level: 3, dt: 0.1, horizon: 3.0, t_min: 1.1, d_min: -3.0, d_max: 3.0, low_velocity_threshold: 2.0,
 ///                   low_velocity_min_arc_length: 10.0, low_velocity_end_in_arc_length: true}
 ///     weights:     {acceleration: 0, jerk: 0, lateral_jerk: 0.2, longitudinal_jerk: 0.2, velocity_offset: 1.0,
 ///                   distance_to_reference: 5.0, collision_probability: 0.2, distance_to_obstacles: 0, mahalanobis: 0}
