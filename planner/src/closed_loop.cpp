@@ -295,7 +295,6 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
           SamplingGrid grid = reference_grid(level, x0, cfg.sampling);
           if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg.sampling);
           fill_batch(grid, x0, cfg.sampling, e.batch);
-          const auto t_eval = Clock::now();
           if (cfg.batch_stage) {
             cfg.batch_stage(e.batch, keeper->frame().view(), settings, table, cs, checker.screen_disks(), e.verdicts);
             rec.kernel_ms += ms_since(t_sample);
@@ -307,7 +306,6 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
                                              &executor, &checker.screen_disks(), &e.verdicts);
             rec.obstacles_ms += ms_since(t_obst);
           }
-          (void)t_eval;
           const auto t2 = Clock::now();
           kernels::order_trajectories(e.batch, e.order, &executor, &ws);
           rec.order_ms += ms_since(t2);
