@@ -9,6 +9,9 @@ namespace {
 
 double distance(Point2 a, Point2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
+/// How far inside the goal's velocity interval the targets aim from either end: a quarter of it, at most 1 m/s.
+double velocity_margin(const Interval& v) { return std::min(1.0, 0.25 * (v.hi - v.lo)); }
+
 /// Index of the centre-line vertex of `l` nearest to p.
 std::size_t nearest_vertex(const Lanelet& l, Point2 p) {
   std::size_t best = 0;
@@ -277,7 +280,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
   // approach keeps from the lower one), reached where the goal region begins.
   if (arrival_s_ && arrival_velocity_) {
     const Interval v = *arrival_velocity_;
-    const double hi = std::max(0.0, v.hi - std::min(1.0, 0.25 * (v.hi - v.lo)));
+    const double hi = std::max(0.0, v.hi - velocity_margin(v));
     // Previewed by goal_velocity_preview at the current speed: the velocity-offset cost averages over the horizon,
     // so a target taken at the ego's own position is followed late.
     const double entry = approach_s_ ? approach_s_->lo : *arrival_s_;
@@ -304,7 +307,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
                            out.reason == SpeedReason::cruise;
     if (arrival_velocity_ && held_back && (!leader || gap > settings_.standstill_gap)) {
       const Interval v = *arrival_velocity_;
-      const double wanted = std::min(v.lo + std::min(1.0, 0.25 * (v.hi - v.lo)), v.hi);
+      const double wanted = std::min(v.lo + velocity_margin(v), v.hi);
       if (wanted > out.target) out.target = wanted, out.reason = SpeedReason::goal_approach;
     }
   }

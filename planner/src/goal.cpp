@@ -132,7 +132,7 @@ bool goal_on_road(const PlanningProblem& p, const Scenario& scenario) {
   std::vector<std::vector<Point2>> polygons;
   for (const Lanelet& l : scenario.lanelets) polygons.push_back(lanelet_polygon(l));
   for (const GoalState& g : p.goals) {
-    if ((g.position.empty() && g.lanelets.empty()) || !g.lanelets.empty()) return true;
+    if (g.position.empty() || !g.lanelets.empty()) return true;  // no position, or lanelets (on the road)
     for (const Shape& sh : g.position)
       for (const Point2& q : shape_samples(sh))
         for (const auto& poly : polygons)
