@@ -200,12 +200,12 @@ BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, 
     const std::size_t i = nearest_vertex(*lanelet, at);
     const Projection lane = frame_->project(lanelet->center[i]);
     if (!lane.in_range) continue;
-    result = PassingLane::busy;
+    if (result == PassingLane::absent) result = PassingLane::busy;
     if (t_pass > settings_.overtake_max_time) continue;
     const double half_lane = 0.5 * distance(lanelet->left[std::min(i, lanelet->left.size() - 1)],
                                             lanelet->right[std::min(i, lanelet->right.size() - 1)]);
     const double t_end = t_pass + settings_.overtake_safety_time;
-    bool free = true;
+    bool free = true, moving_traffic = false;
     for (const Other& o : others) {
       if (o.id == leader.id || std::abs(o.d - lane.d) >= half_lane + o.half_width) continue;
       const double margin = ego_half_length_ + o.half_length + 2.0;
@@ -217,9 +217,14 @@ BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, 
         const double closing = (so - se) * (ve - o.v_s) > 0.0 ? std::abs(ve - o.v_s) : 0.0;
         free = std::abs(se - so) >= margin + settings_.overtake_safety_time * closing;
       }
-      if (!free) break;
+      if (!free) {
+        moving_traffic = std::abs(o.v_s) >= 0.5;
+        break;
+      }
     }
     if (free) return PassingLane::free;
+    if (!moving_traffic && result != PassingLane::busy_moving) result = PassingLane::busy_standing;
+    if (moving_traffic) result = PassingLane::busy_moving;
   }
   return result;
 }
@@ -268,7 +273,9 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
     // Static obstacles with no lane beside them: the sampled offsets may still pass them within the road; the
     // collision check decides, no stop is forced. Otherwise a vehicle that cannot be passed is followed at the
     // time gap, and a static one waited behind.
-    if (lane == PassingLane::free || (!moving && lane == PassingLane::absent)) {
+    // A standing obstacle beside a standing leader (vehicles parked on both sides) does not force a stop either:
+    // the gap between them is the collision check's to judge.
+    if (lane == PassingLane::free || (!moving && (lane == PassingLane::absent || lane == PassingLane::busy_standing))) {
       if (out.reason == SpeedReason::cruise) out.reason = SpeedReason::overtaking;
     } else {
       const double wanted = settings_.standstill_gap + settings_.time_gap * v_l;

@@ -228,4 +228,37 @@ TEST(Behavior, KeepsTheSpeedLimitOfTheLaneletItIsOn) {
   EXPECT_DOUBLE_EQ(d.target, 8.0);
 }
 
+TEST(Behavior, DoesNotWaitForeverBetweenStandingObstacles) {
+  // A car stands in the ego's lane and another one beside it in the left lane: no traffic will clear the passing
+  // lane, so no stop is forced (the collision check judges the gap between them); a moving car there is waited for.
+  World w("ZAM_Overtaking-1_1_T-1");
+  ff::planner::Obstacle parked;
+  parked.role = ff::planner::Obstacle::Role::static_obstacle, parked.type = "parkedVehicle";
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
+  parked.shape = {box};
+  ff::planner::State at_rest;
+  at_rest.position = {60.0, 1.75 - 0.6};
+  parked.initial = at_rest, parked.id = 201;
+  ff::planner::Obstacle beside = parked;
+  beside.id = 202, beside.initial->position = {60.0, 5.25 + 0.6};
+  w.scenario.obstacles = {parked, beside};
+  const auto d = w.planner().decide(0, at(30.0, 10.0));
+  ASSERT_TRUE(d.leader.has_value());
+  EXPECT_EQ(*d.leader, 201);
+  EXPECT_EQ(d.reason, SpeedReason::overtaking) << ff::planner::speed_reason_name(d.reason);
+  // The one beside it moving towards the ego (an oncoming car in the left lane): wait.
+  auto& moving = w.scenario.obstacles[1];
+  moving.role = ff::planner::Obstacle::Role::dynamic_obstacle, moving.type = "car";
+  moving.prediction = ff::planner::Obstacle::Prediction::trajectory;
+  moving.initial->velocity = 10.0, moving.initial->orientation = 3.14159;
+  for (int k = 1; k <= 100; ++k) {
+    ff::planner::State st = *moving.initial;
+    st.time_step = k, st.position.x = 60.0 - 1.0 * k;
+    moving.trajectory.push_back(st);
+  }
+  const auto wait = w.planner().decide(0, at(30.0, 10.0));
+  EXPECT_EQ(wait.reason, SpeedReason::following) << ff::planner::speed_reason_name(wait.reason);
+}
+
 }  // namespace

@@ -7,7 +7,8 @@
 ///  - the goal window: reach the first timed goal's entry a little after its time interval opens, not before (this
 ///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late);
 ///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: a lane
-///    beside it, left or right, exists and stays free of other traffic, oncoming included, for the whole manoeuvre);
+///    beside it, left or right, exists and stays free of other traffic, oncoming included, for the whole manoeuvre;
+///    a standing obstacle is waited behind only while moving traffic blocks its passing lane);
 ///  - stopping: at the end of the route (once no goal lies ahead before it) and before the stop line of a red (or
 ///    red-yellow / yellow) traffic light on the route, where a comfortable deceleration still stops the ego in time;
 ///  - the goal's velocity: braking on the way in so as to arrive at most at the upper end of its interval;
@@ -100,10 +101,10 @@ class BehaviorPlanner {
     double s = 0, d = 0, v_s = 0, half_length = 0, half_width = 0;
   };
   std::vector<Other> others_at(int k) const;
-  enum class PassingLane : std::uint8_t { absent, busy, free };
-  /// The lanes beside `leader` (left, either direction; right, same direction): absent, busy (other traffic,
-  /// oncoming included, would be met before the ego is past the leader at the cruise speed, or passing would take
-  /// too long) or free (one of them).
+  enum class PassingLane : std::uint8_t { absent, busy, busy_standing, busy_moving, free };
+  /// The lanes beside `leader` (left, either direction; right, same direction): absent; busy (passing would take
+  /// too long), busy_standing (only standing obstacles are in the way) or busy_moving (other traffic, oncoming
+  /// included, would be met before the ego is past the leader); or free (one of them).
   PassingLane passing_lane(const Other& leader, const std::vector<Other>& others, const kernels::FrenetState& x) const;
   /// Sets approach_s_ / approach_d_ from a goal's shapes (nothing where an outline point is not cleanly on the frame).
   void goal_extent(const std::vector<Shape>& shapes);
