@@ -250,8 +250,9 @@ SimulationResult simulate(const Scenario& scenario, const PlanningProblem& probl
     const bool cycle_due = !plan || since_plan >= static_cast<std::size_t>(cfg.replan_interval) || since_plan + 1 >= plan->size();
     if (cycle_due && std::abs(x0.d) > cfg.route_replan_offset) {
       const auto under = lanelets_at(scenario, st.position);
+      const auto& lanelets = keeper->route().lanelets;
       const bool on_route = std::any_of(under.begin(), under.end(), [&](ElementId id) {
-        return std::find(keeper->route().lanelets.begin(), keeper->route().lanelets.end(), id) != keeper->route().lanelets.end();
+        return std::find(lanelets.begin(), lanelets.end(), id) != lanelets.end();
       });
       if (!under.empty() && !on_route && keeper->replan(st, ego)) {
         try {

@@ -222,18 +222,12 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
   b.lat_initial_arc = lateral_initial(x0, true);
   const std::vector<std::uint32_t> layout(grid.t1.size() * grid.lon.size(), static_cast<std::uint32_t>(nd));
   b.assign_layout(layout);
-  std::vector<Longitudinal> lons(layout.size());
-  std::vector<char> arc(layout.size());
-  std::size_t arc_groups = 0;
-  for (std::size_t it = 0; it < grid.t1.size(); ++it)
-    for (std::size_t il = 0; il < grid.lon.size(); ++il) {
-      const std::size_t g = it * grid.lon.size() + il;
-      lons[g] = grid.mode == LongitudinalMode::velocity
-                    ? longitudinal(x0, grid.mode, grid.t1[it], 0.0, grid.lon[il], 0.0)
-                    : longitudinal(x0, grid.mode, grid.t1[it], grid.lon[il], grid.end_velocity, 0.0);
-      arc[g] = arc_length_mode(x0, lons[g].v1, st);
-      arc_groups += arc[g];
-    }
+  // A group's lateral mode follows from its end speed, which the grid gives: the sampled one (velocity mode) or
+  // the common one (position mode).
+  auto end_speed = [&](std::size_t il) { return grid.mode == LongitudinalMode::velocity ? grid.lon[il] : grid.end_velocity; };
+  std::size_t arc_lon = 0;  // longitudinal samples whose groups are in arc length (at every t1)
+  for (std::size_t il = 0; il < grid.lon.size(); ++il) arc_lon += arc_length_mode(x0, end_speed(il), st);
+  const std::size_t arc_groups = arc_lon * grid.t1.size();
   // Time mode: a lateral polynomial depends on (t1, d1) only, so the groups of one t1 share one run of lateral
   // slots (first in the table). Arc-length mode: it depends on s(t1), so each group has its own (after them).
   const std::size_t run = soa::pad_to_lanes(nd);
@@ -250,13 +244,17 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
     }
     for (std::size_t il = 0; il < grid.lon.size(); ++il) {
       const std::size_t g = it * grid.lon.size() + il;
-      set_group(b, g, lons[g], t1, arc[g], x0.s, st.low_velocity_min_arc_length);
+      const Longitudinal lon = grid.mode == LongitudinalMode::velocity
+                                   ? longitudinal(x0, grid.mode, t1, 0.0, grid.lon[il], 0.0)
+                                   : longitudinal(x0, grid.mode, t1, grid.lon[il], grid.end_velocity, 0.0);
+      const bool arc = arc_length_mode(x0, end_speed(il), st);
+      set_group(b, g, lon, t1, arc, x0.s, st.low_velocity_min_arc_length);
       b.group_time_index[g] = static_cast<std::uint32_t>(it);
       b.group_lon_index[g] = static_cast<std::uint32_t>(il);
       const std::size_t begin = b.group_slot_begin[g];
-      const std::size_t lateral_begin = arc[g] ? run * next_arc_run++ : it * run;
+      const std::size_t lateral_begin = arc ? run * next_arc_run++ : it * run;
       b.group_lateral_begin[g] = static_cast<std::uint32_t>(lateral_begin);
-      if (arc[g]) {
+      if (arc) {
         for (std::size_t id = 0; id < nd; ++id)
           set_lateral(b, lateral_begin + id, lateral(x0, true, b.group_u1[g], grid.d1[id], 0.0, 0.0), grid.d1[id],
                       0.0, 0.0);

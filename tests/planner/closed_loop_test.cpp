@@ -149,9 +149,13 @@ TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
   std::size_t finer = 0;
   for (const auto& c : r.cycles) {
-    if (!c.finer_sampling) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+    if (!c.finer_sampling) {
+      EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+    }
     finer += c.finer_sampling;
-    if (c.finer_sampling && c.outcome == ff::planner::FunnelOutcome::optimal) EXPECT_EQ(c.trajectories, 3564u);
+    if (c.finer_sampling && c.outcome == ff::planner::FunnelOutcome::optimal) {
+      EXPECT_EQ(c.trajectories, 3564u);
+    }
   }
   EXPECT_GT(finer, 0u);
   cfg.fallback_level = -1;

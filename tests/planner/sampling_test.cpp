@@ -106,7 +106,9 @@ TEST(Sampling, StoppingGroupsUseArcLengthAndSpanTheMinimumArc) {
   for (std::size_t g = 0; g < b.group_size(); ++g) {
     const bool arc = b.group_mode[g] == static_cast<std::uint8_t>(ff::soa::LateralMode::arc_length);
     EXPECT_EQ(arc, b.group_v1[g] < w.sampling.low_velocity_threshold) << "group " << g;
-    if (arc) EXPECT_GE(b.group_u1[g], 10.0 - 1e-12);
+    if (arc) {
+      EXPECT_GE(b.group_u1[g], 10.0 - 1e-12);
+    }
     arc_groups += arc;
   }
   EXPECT_EQ(arc_groups, 2 * grid.t1.size());  // two end speeds of the ten (0.001, 1.97 m/s) are below 2 m/s
