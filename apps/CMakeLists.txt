@@ -7,7 +7,8 @@ endif()
 install(TARGETS fastfrenet-bench)
 
 find_package(CLI11 REQUIRED)
-add_executable(fastfrenet fastfrenet/main.cpp fastfrenet/info.cpp fastfrenet/plan.cpp fastfrenet/evaluate.cpp)
+add_executable(fastfrenet fastfrenet/main.cpp fastfrenet/info.cpp fastfrenet/plan.cpp fastfrenet/evaluate.cpp
+  fastfrenet/agents.cpp)
 target_link_libraries(fastfrenet PRIVATE fastfrenet::planner fastfrenet::viz CLI11::CLI11 fastfrenet_flags)
 if(FASTFRENET_HAVE_CUDA)
   target_link_libraries(fastfrenet PRIVATE fastfrenet::cuda)

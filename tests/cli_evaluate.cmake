@@ -41,6 +41,24 @@ file(READ ${OUT}-render/ZAM_FastFrenetTest-1_1_T-1-30.gif gif_head LIMIT 6)
 if(NOT gif_head MATCHES "^GIF89a")
   message(FATAL_ERROR "not a GIF89a file: ${gif_head}")
 endif()
+# agents: the multi-agent simulation (the test scenario has one planning problem and no recorded drive that can
+# be an agent); an obstacle that cannot be an agent is an error naming it.
+execute_process(COMMAND ${CLI} agents ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --jobs 2
+                RESULT_VARIABLE rc6 OUTPUT_VARIABLE agents_out ERROR_VARIABLE err6)
+string(REGEX MATCH "{\"scenario\"[^\n]*" totals "${agents_out}")
+if(NOT rc6 EQUAL 0 OR totals STREQUAL "")
+  message(FATAL_ERROR "fastfrenet agents failed: ${agents_out} ${err6}")
+endif()
+string(JSON n_agents GET ${totals} agents)
+string(JSON n_reached GET ${totals} reached)
+if(NOT n_agents EQUAL 1 OR NOT n_reached EQUAL 1)
+  message(FATAL_ERROR "agents: expected the ego as the one agent, reaching its goal: ${totals}")
+endif()
+execute_process(COMMAND ${CLI} agents ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --obstacles 22
+                RESULT_VARIABLE rc7 OUTPUT_QUIET ERROR_VARIABLE err7)
+if(NOT rc7 EQUAL 1 OR NOT err7 MATCHES "obstacle 22")
+  message(FATAL_ERROR "agents --obstacles with a pedestrian must fail naming it: rc ${rc7}: ${err7}")
+endif()
 # Bad command lines are errors with a message.
 execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --no-such-option RESULT_VARIABLE rc3 OUTPUT_QUIET ERROR_VARIABLE err3)
 if(rc3 EQUAL 0 OR NOT err3 MATCHES "no-such-option")

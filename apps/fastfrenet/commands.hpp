@@ -22,6 +22,12 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
 int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string& out_dir,
              const planner::PlannerConfig& cfg);
 
+/// The multi-agent simulation of one scenario: its planning problems (with_ego) and the recorded vehicles named in
+/// `obstacles` (empty: every one that can be an agent) as agents, `jobs` threads; a JSON line per agent and one of
+/// totals.
+int agents(const std::string& path, const std::vector<planner::ElementId>& obstacles, bool with_ego, int jobs,
+           const planner::PlannerConfig& cfg);
+
 /// One JSON object of a planning problem's result (status, steps, per-stage cycle times).
 std::string result_json(const planner::Scenario& s, const std::string& file, const planner::PlanningProblem& problem,
                         const planner::SimulationResult& r);

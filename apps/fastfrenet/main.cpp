@@ -4,6 +4,8 @@
 //                                                 closed-loop planning of every planning problem, one JSON line each
 //   fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE] [--gpu]
 //                                                 the closed loop over many scenarios in parallel
+//   fastfrenet agents SCENARIO.xml [--obstacles ID...] [--no-ego] [--jobs N] [--config FILE]
+//                                                 multi-agent simulation: recorded vehicles replaced by planning agents
 //   fastfrenet bench [ARGS...]                    the reference workload table (runs fastfrenet-bench beside it)
 
 #include <CLI/CLI.hpp>
@@ -84,6 +86,15 @@ int main(int argc, char** argv) {
   evaluate->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
   evaluate->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
 
+  std::vector<ff::planner::ElementId> agent_ids;
+  bool no_ego = false;
+  auto* agents = app.add_subcommand("agents", "multi-agent simulation: the recorded vehicles drive as planning agents");
+  agents->add_option("scenario", scenario, "CommonRoad XML file")->required();
+  agents->add_option("--obstacles", agent_ids, "ids of the dynamic obstacles that become agents (default: every one that can)");
+  agents->add_flag("--no-ego", no_ego, "leave the planning problems out (only recorded vehicles drive as agents)");
+  agents->add_option("--jobs", jobs, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  agents->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
+
   auto* bench_cmd = app.add_subcommand("bench", "the reference workload table (fastfrenet-bench; --help lists its options)");
   bench_cmd->prefix_command();  // everything after 'bench' goes to fastfrenet-bench
   bench_cmd->set_help_flag();
@@ -95,6 +106,7 @@ int main(int argc, char** argv) {
     if (gpu) cfg.batch_stage = gpu_stage();
     if (*info) return ff::app::info(scenario);
     if (*plan) return ff::app::plan(scenario, cfg, render, png_every);
+    if (*agents) return ff::app::agents(scenario, agent_ids, !no_ego, jobs, cfg);
     return ff::app::evaluate(inputs, jobs, out, cfg);
   } catch (const ff::InvalidInput& e) {
     std::cerr << "fastfrenet: " << e.what() << "\n";

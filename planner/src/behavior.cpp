@@ -140,27 +140,31 @@ void BehaviorPlanner::goal_extent(const std::vector<Shape>& shapes) {
   if (d.lo + margin > 0.0 || d.hi - margin < 0.0) approach_d_ = 0.5 * (d.lo + d.hi);
 }
 
-std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k) const {
+std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k, std::span<const Peer> peers) const {
   std::vector<Other> out;
+  // One participant in frame coordinates: its centre projected, its velocity onto the path tangent at the foot
+  // point, and conservative extents along the frame (a vehicle at an angle to the path covers more of it).
+  auto add = [&](ElementId id, const State& st, double v, double hl, double hw) {
+    if (!std::isfinite(st.position.x) || !std::isfinite(st.position.y)) return;
+    const Projection p = frame_->project(st.position);
+    if (!p.in_range || p.ambiguous) return;
+    const double s0 = std::max(frame_->s_min(), p.s - 0.5), s1 = std::min(frame_->s_max(), p.s + 0.5);
+    const Point2 a = frame_->to_cartesian(s0, 0.0), b = frame_->to_cartesian(s1, 0.0);
+    const double len = distance(a, b);
+    const double v_s = len > 0.0 ? v * (std::cos(st.orientation) * (b.x - a.x) + std::sin(st.orientation) * (b.y - a.y)) / len : 0.0;
+    const double rel = len > 0.0 ? std::atan2(b.y - a.y, b.x - a.x) - st.orientation : 0.0;
+    const double c = std::abs(std::cos(rel)), n = std::abs(std::sin(rel));
+    out.push_back({id, p.s, p.d, v_s, c * hl + n * hw, n * hl + c * hw});
+  };
   for (const Obstacle& o : scenario_->obstacles) {
     if (o.role != Obstacle::Role::static_obstacle && o.role != Obstacle::Role::dynamic_obstacle) continue;
     if (std::find(skip_.begin(), skip_.end(), o.id) != skip_.end()) continue;
     const std::optional<State> st = o.state_at(k);
-    if (!st || !std::isfinite(st->position.x) || !std::isfinite(st->position.y)) continue;
-    const Projection p = frame_->project(st->position);
-    if (!p.in_range || p.ambiguous) continue;
-    // Velocity along the frame: the obstacle's velocity onto the path tangent at its foot point.
-    const double s0 = std::max(frame_->s_min(), p.s - 0.5), s1 = std::min(frame_->s_max(), p.s + 0.5);
-    const Point2 a = frame_->to_cartesian(s0, 0.0), b = frame_->to_cartesian(s1, 0.0);
-    const double len = distance(a, b);
-    const double v = o.role == Obstacle::Role::static_obstacle ? 0.0 : st->velocity;
-    const double v_s = len > 0.0 ? v * (std::cos(st->orientation) * (b.x - a.x) + std::sin(st->orientation) * (b.y - a.y)) / len : 0.0;
+    if (!st) continue;
     const auto [hl, hw] = shape_half_extents(o.shape);
-    // Conservative extents along the frame: a vehicle at an angle to the path covers more of it.
-    const double rel = len > 0.0 ? std::atan2(b.y - a.y, b.x - a.x) - st->orientation : 0.0;
-    const double c = std::abs(std::cos(rel)), n = std::abs(std::sin(rel));
-    out.push_back({o.id, p.s, p.d, v_s, c * hl + n * hw, n * hl + c * hw});
+    add(o.id, *st, o.role == Obstacle::Role::static_obstacle ? 0.0 : st->velocity, hl, hw);
   }
+  for (const Peer& p : peers) add(p.prediction.id, p.now, p.now.velocity, 0.5 * p.prediction.length, 0.5 * p.prediction.width);
   return out;
 }
 
@@ -229,7 +233,7 @@ BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, 
   return result;
 }
 
-SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) const {
+SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std::span<const Peer> peers) const {
   SpeedDecision out;
   out.target = cruise_;
   auto lower = [&](double target, SpeedReason why) {
@@ -254,7 +258,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x) cons
     lower(std::sqrt(z.limit * z.limit + 2.0 * settings_.comfortable_deceleration * ahead), SpeedReason::speed_limit);
   }
   // The nearest obstacle ahead in the ego's corridor.
-  const std::vector<Other> others = others_at(k);
+  const std::vector<Other> others = others_at(k, peers);
   const Other* leader = nullptr;
   double gap = std::numeric_limits<double>::infinity();
   for (const Other& o : others) {

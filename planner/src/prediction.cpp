@@ -67,6 +67,28 @@ std::vector<std::optional<PredictedState>> constant_turn_rate(const State& s, in
   return out;
 }
 
+std::vector<std::optional<PredictedState>> predict_along_plan(std::span<const CartesianState> plan, std::size_t first,
+                                                              std::size_t steps, double dt, const UncertaintyModel& u) {
+  if (plan.empty() || first >= plan.size()) throw InvalidInput("prediction: the plan has no state at the current step");
+  std::vector<std::optional<PredictedState>> out(steps);
+  const CartesianState& last = plan.back();
+  for (std::size_t i = 0; i < steps; ++i) {
+    PredictedState p;
+    if (first + i < plan.size()) {
+      const CartesianState& c = plan[first + i];
+      p.position = {c.x, c.y}, p.orientation = c.heading;
+    } else {  // beyond the plan: on at its last velocity
+      const double tau = static_cast<double>(first + i - (plan.size() - 1)) * dt, v = std::max(0.0, last.velocity);
+      p.position = {last.x + v * tau * std::cos(last.heading), last.y + v * tau * std::sin(last.heading)};
+      p.orientation = last.heading;
+    }
+    const double sl = u.sigma0 + u.growth * static_cast<double>(i) * dt;
+    oriented_covariance(p.orientation, sl, u.lateral_ratio * sl, p);
+    out[i] = p;
+  }
+  return out;
+}
+
 std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, int step, std::size_t steps,
                                                      const UncertaintyModel& u) {
   if (!(std::isfinite(u.sigma0) && u.sigma0 > 0.0 && std::isfinite(u.growth) && u.growth >= 0.0 &&

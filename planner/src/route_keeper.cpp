@@ -43,7 +43,7 @@ bool RouteKeeper::replan(const State& here, const CartesianState& pose) {
 }
 
 bool RouteKeeper::choose(int k, const State& here, const CartesianState& pose, kernels::FrenetState& x0,
-                         SpeedDecision& speed) {
+                         SpeedDecision& speed, std::span<const Peer> peers) {
   const PlannerConfig& cfg = *config_;
   if (cfg.route_candidates < 2 || speed.reason != SpeedReason::following || k < next_choice_step_) return false;
   const int every = std::max(1, static_cast<int>(std::lround(1.0 / scenario_->dt)));
@@ -74,7 +74,7 @@ bool RouteKeeper::choose(int k, const State& here, const CartesianState& pose, k
       continue;
     }
     if (std::abs(xa.d) > cfg.route_replan_offset || xa.s > a.frame->path_end()) continue;  // not from here
-    const SpeedDecision da = a.behavior->decide(k, xa);
+    const SpeedDecision da = a.behavior->decide(k, xa, peers);
     if (da.reason != SpeedReason::following && da.target >= best_speed.target + cfg.behavior.overtake_min_speed_gain)
       best = &a, best_x = xa, best_speed = da;
   }

@@ -35,7 +35,9 @@ class RouteKeeper {
   /// `here` (computed once per route, at most once a second) are asked for their decision; the first that lets the
   /// ego go at least overtake_min_speed_gain faster without following becomes the route, and is kept for
   /// route_choice_hold. Returns whether it switched; then x0 and speed are those of the new route.
-  bool choose(int k, const State& here, const CartesianState& pose, kernels::FrenetState& x0, SpeedDecision& speed);
+  /// `peers`: the other agents of a multi-agent run, seen by the candidates' behaviour decisions.
+  bool choose(int k, const State& here, const CartesianState& pose, kernels::FrenetState& x0, SpeedDecision& speed,
+              std::span<const Peer> peers = {});
 
  private:
   struct Active {

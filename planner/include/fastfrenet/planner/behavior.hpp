@@ -23,11 +23,13 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/planner/curvilinear_frame.hpp"
+#include "fastfrenet/planner/prediction.hpp"
 #include "fastfrenet/planner/routing.hpp"
 #include "fastfrenet/planner/scenario.hpp"
 
@@ -88,8 +90,9 @@ class BehaviorPlanner {
                   const CurvilinearFrame& frame, double cruise, double cap, double ego_length, double ego_width,
                   std::vector<ElementId> skip, BehaviorSettings settings = {}, double kappa_dot_max = 0.155);
 
-  /// The target speed at time step k for the ego at Frenet state x (its s, s_dot and d are used).
-  SpeedDecision decide(int k, const kernels::FrenetState& x) const;
+  /// The target speed at time step k for the ego at Frenet state x (its s, s_dot and d are used). `peers`: other
+  /// participants at step k that are not among the scenario's obstacles (the other agents of a multi-agent run).
+  SpeedDecision decide(int k, const kernels::FrenetState& x, std::span<const Peer> peers = {}) const;
 
   double cruise() const noexcept { return cruise_; }
   /// Where the first timed goal begins along the frame (nullopt: no timed goal with a position on the route).
@@ -100,7 +103,7 @@ class BehaviorPlanner {
     ElementId id = 0;
     double s = 0, d = 0, v_s = 0, half_length = 0, half_width = 0;
   };
-  std::vector<Other> others_at(int k) const;
+  std::vector<Other> others_at(int k, std::span<const Peer> peers) const;
   enum class PassingLane : std::uint8_t { absent, busy, busy_standing, busy_moving, free };
   /// The lanes beside `leader` (left, either direction; right, same direction): absent; busy (passing would take
   /// too long), busy_standing (only standing obstacles are in the way) or busy_moving (other traffic, oncoming

@@ -9,10 +9,12 @@
 
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "fastfrenet/kernels/obstacles.hpp"
+#include "fastfrenet/planner/curvilinear_frame.hpp"
 #include "fastfrenet/planner/scenario.hpp"
 
 namespace fastfrenet::planner {
@@ -55,6 +57,21 @@ std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, i
 /// Constant velocity and turn rate from a state (used by predict_from_scenario where no future is given).
 std::vector<std::optional<PredictedState>> constant_turn_rate(const State& s, int step, std::size_t steps,
                                                               double dt, const UncertaintyModel& u);
+
+/// A plan as a prediction over `steps` steps of dt: step i is plan[first + i] (position and heading) while the plan
+/// lasts, then the plan's last state moved on at its velocity along its heading; the covariance grows by `u` from
+/// the first step as for the scenario's future (a plan is an intention, not a certainty).
+std::vector<std::optional<PredictedState>> predict_along_plan(std::span<const CartesianState> plan, std::size_t first,
+                                                              std::size_t steps, double dt, const UncertaintyModel& u);
+
+/// A traffic participant that is not among the scenario's obstacles: another planning agent of a multi-agent
+/// simulation (multi_agent.hpp), as the others see it at one time step. `now` is its state at that step (the
+/// collision and road judging use it), `prediction` what it is expected to do over the horizon from that step
+/// (states[0] is `now`): the planners add it to their predictions, collision checks and behaviour decisions.
+struct Peer {
+  State now;
+  PredictedObstacle prediction;
+};
 
 /// Mass and vulnerability of a CommonRoad obstacle type (car 1500 kg, truck/bus 10-20 t, pedestrian 75 kg, ...).
 void type_properties(const std::string& type, double& mass, bool& vulnerable);

@@ -1,0 +1,72 @@
+// fastfrenet agents SCENARIO.xml: the multi-agent simulation (planner/multi_agent.hpp). The scenario's recorded
+// vehicles (all that can be agents, or those named) and its planning problems drive as FastFrenet agents; one JSON
+// line per agent, then one line of totals.
+
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "fastfrenet/planner/behavior.hpp"
+#include "fastfrenet/planner/collision.hpp"
+#include "fastfrenet/planner/multi_agent.hpp"
+#include "fastfrenet/planner/road_boundary.hpp"
+#include "json.hpp"
+
+namespace fastfrenet::app {
+namespace {
+
+/// The first step at which a recorded drive itself leaves the road (its box across the road edge), if any: an agent
+/// that goes off road where its recording did is a finding about the data more than about the planner.
+std::optional<int> recording_off_road(const planner::Obstacle& o, const planner::RoadBoundary& road) {
+  const auto [hl, hw] = planner::shape_half_extents(o.shape);
+  auto off = [&](const planner::State& st) {
+    const std::vector<double> x{st.position.x}, y{st.position.y}, h{st.orientation};
+    return road.first_violation(planner::PoseSequence{x, y, h, hl, hw}).has_value();
+  };
+  if (o.initial && off(*o.initial)) return o.initial->time_step;
+  for (const planner::State& st : o.trajectory)
+    if (off(st)) return st.time_step;
+  return std::nullopt;
+}
+
+}  // namespace
+
+int agents(const std::string& path, const std::vector<planner::ElementId>& obstacles, bool with_ego, int jobs,
+           const planner::PlannerConfig& cfg) {
+  namespace fs = std::filesystem;
+  using S = planner::AgentStatus;
+  const planner::Scenario s = planner::read_commonroad_file(path);
+  const std::vector<planner::AgentSpec> specs = planner::scenario_agents(s, cfg, with_ego, obstacles);
+  const planner::MultiAgentResult r = planner::simulate_agents(s, specs, jobs);
+  const std::string file = fs::path(path).filename().string();
+  const planner::RoadBoundary road = planner::RoadBoundary::from_scenario(s);
+  std::size_t reached = 0, between = 0, scenario_side = 0;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const planner::SimulationResult& a = r.results[i];
+    std::string line = result_json(s, file, specs[i].problem, a);
+    std::optional<int> recording_off;
+    if (specs[i].obstacle)
+      for (const planner::Obstacle& o : s.obstacles)
+        if (o.id == *specs[i].obstacle) recording_off = recording_off_road(o, road);
+    line.insert(1, "\"agent\": " + std::to_string(specs[i].id) + ", \"replaces\": " +
+                       (specs[i].obstacle ? std::to_string(*specs[i].obstacle) : "null") + ", \"recording_off_road\": " +
+                       (recording_off ? std::to_string(*recording_off) : "null") + ", ");
+    std::cout << line << "\n";
+    reached += a.status == S::goal_reached || a.status == S::goal_reached_faster || a.status == S::goal_reached_out_of_time;
+    between += a.status == S::collision && a.message.find("with agent") != std::string::npos;
+    scenario_side += a.scenario_side;
+  }
+  std::ostringstream o;
+  o << "{\"scenario\": " << json_string(s.benchmark_id) << ", \"agents\": " << specs.size()
+    << ", \"reached\": " << reached << ", \"scenario_side\": " << scenario_side
+    << ", \"collisions_between_agents\": " << between << ", \"first_step\": " << r.first_step
+    << ", \"last_step\": " << r.last_step << ", \"cycles\": " << r.cycles << ", \"wall_ms\": " << r.wall_ms << "}";
+  std::cout << o.str() << std::endl;
+  return 0;
+}
+
+}  // namespace fastfrenet::app
