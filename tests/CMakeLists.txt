@@ -17,6 +17,7 @@ add_executable(fastfrenet_tests
   planner/curvilinear_frame_test.cpp
   planner/funnel_test.cpp
   planner/multi_agent_test.cpp
+  planner/occlusion_test.cpp
   planner/goal_test.cpp
   planner/reference_path_test.cpp
   planner/road_boundary_test.cpp

@@ -70,6 +70,22 @@ uncertainty:                    # predictions from the scenario: sigma = sigma0 
   sigma0: 0.3
   growth: 0.5
   lateral_ratio: 0.5
+occlusion:                      # occlusion-aware planning (module M3): phantom road users where the view is blocked
+  enabled: false
+  sensor_range: 60              # m
+  rays: 720                     # over the full circle
+  lookahead: 50                 # m along the reference path
+  spacing: 1                    # m between candidate points
+  pedestrians: true             # the nearest hidden point beside the lane, each side, walking across
+  pedestrian_min_offset: 2      # m from the reference
+  pedestrian_max_offset: 6      # m
+  pedestrian_speed: 1.5         # m/s
+  vehicles: true                # hidden approaches of lanes that cross or merge into the route ahead
+  vehicle_lookback: 40          # m upstream of the conflict
+  vehicle_speed: 8.33           # m/s where the lane has no speed limit
+  speed_cap: true               # keep a speed that stops before a phantom's conflict point in time
+  deceleration: 3               # m/s^2
+  margin: 1                     # m before the conflict point; s of time margin
 backend:
   precision: float              # float | double
   isa: best                     # best | scalar | avx2 | avx512

@@ -34,6 +34,7 @@ std::string_view speed_reason_name(SpeedReason r) noexcept {
     case SpeedReason::curve: return "curve";
     case SpeedReason::goal_approach: return "goal_approach";
     case SpeedReason::speed_limit: return "speed_limit";
+    case SpeedReason::occlusion: return "occlusion";
   }
   return "?";
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "fastfrenet/kernels/errors.hpp"
@@ -98,6 +99,7 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
   if (given.fallback_level < -1 || given.fallback_level > 7)
     throw InvalidInput("planner: fallback sampling level must be in 0..7, or -1 for none");
   if (given.replan_interval < 1) throw InvalidInput("planner: replan_interval must be >= 1 step");
+  if (given.occlusion.enabled) validate(given.occlusion);
   if (std::abs(given.evaluation.grid.dt - given.sampling.dt) > 1e-12 ||
       given.evaluation.grid.points != static_cast<std::size_t>(std::lround(given.sampling.horizon / given.sampling.dt)) + 1)
     throw InvalidInput("planner: the evaluation grid must match the sampling (dt, horizon / dt + 1 points)");
@@ -271,6 +273,25 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   const auto t0 = Clock::now();
   SpeedDecision speed = keeper_->behavior().decide(k, x0, peers);
   if (keeper_->choose(k, st, ego_, x0, speed, peers)) s_hint_ = x0.s;
+  // Occlusions: phantom road users where the view is blocked, and a speed that can still stop for them.
+  std::vector<Phantom> phantoms;
+  if (cfg_.occlusion.enabled) {
+    try {
+      const auto blockers = view_blockers(*scenario_, k, skip_, peers);
+      const VisibleArea seen({ego_.x, ego_.y}, blockers, cfg_.occlusion.sensor_range, cfg_.occlusion.rays);
+      phantoms = phantom_road_users(*scenario_, keeper_->frame(), keeper_->route().lanelets, x0, seen, cfg_.occlusion,
+                                    points, cfg_.sampling.dt, cfg_.uncertainty);
+    } catch (const InvalidInput& e) {
+      stop(AgentStatus::error, at_step(k) + ": occlusion: " + e.what());
+      return false;
+    }
+    const double cap = cfg_.occlusion.speed_cap
+                           ? occlusion_speed_cap(phantoms, x0.s, ego_.velocity, funnel_settings_.ego_half_length,
+                                                 funnel_settings_.ego_half_width, cfg_.occlusion)
+                           : std::numeric_limits<double>::infinity();
+    if (cap < speed.target) speed.target = cap, speed.reason = SpeedReason::occlusion;
+    rec.phantoms = phantoms.size();
+  }
   settings_.weights.desired_velocity = speed.target;
   settings_.weights.desired_offset = speed.lateral_target.value_or(0.0);
   rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
@@ -288,6 +309,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       others.push_back(p.prediction);
       others.back().states.resize(points);  // a longer horizon than this planner's: cut
     }
+    for (Phantom& p : phantoms) others.push_back(std::move(p.prediction));  // costs and risk, not the hard check
     const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
     CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_);
     add_peer_boxes(checker, peers, points);

@@ -89,14 +89,14 @@ PlannerConfig load_planner_config(std::string_view text) {
   if (root.IsNull()) return c;
   if (!root.IsMap()) fail("the document must be a map of sections");
   static const char* kSections[] = {"sampling", "weights", "vehicle", "behaviour", "reference", "funnel",
-                                    "uncertainty", "backend"};
+                                    "uncertainty", "occlusion", "backend"};
   for (const auto& kv : root) {
     const std::string name = kv.first.as<std::string>();
     bool known = false;
     for (const char* s : kSections) known = known || name == s;
     if (!known)
       fail("unknown section '" + name +
-           "' (known: sampling, weights, vehicle, behaviour, reference, funnel, uncertainty, backend)");
+           "' (known: sampling, weights, vehicle, behaviour, reference, funnel, uncertainty, occlusion, backend)");
   }
   section(root, "sampling", {{"level", integer(c.level, 0, 7)},
                              {"fallback_level", integer(c.fallback_level, -1, 7)},
@@ -165,6 +165,22 @@ PlannerConfig load_planner_config(std::string_view text) {
   section(root, "uncertainty", {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},
                                 {"growth", real(c.uncertainty.growth, 0.0, 100.0)},
                                 {"lateral_ratio", real(c.uncertainty.lateral_ratio, 0.0, 100.0, true)}});
+  OcclusionSettings& o = c.occlusion;
+  section(root, "occlusion", {{"enabled", boolean(o.enabled)},
+                              {"sensor_range", real(o.sensor_range, 0.0, 500.0, true)},
+                              {"rays", integer(o.rays, 8, 100000)},
+                              {"lookahead", real(o.lookahead, 0.0, 500.0, true)},
+                              {"spacing", real(o.spacing, 0.05, 10.0, true)},
+                              {"pedestrians", boolean(o.pedestrians)},
+                              {"pedestrian_min_offset", real(o.pedestrian_min_offset, 0.0, 50.0)},
+                              {"pedestrian_max_offset", real(o.pedestrian_max_offset, 0.0, 50.0)},
+                              {"pedestrian_speed", real(o.pedestrian_speed, 0.0, 20.0, true)},
+                              {"vehicles", boolean(o.vehicles)},
+                              {"vehicle_lookback", real(o.vehicle_lookback, 0.0, 500.0, true)},
+                              {"vehicle_speed", real(o.vehicle_speed, 0.0, 100.0, true)},
+                              {"speed_cap", boolean(o.speed_cap)},
+                              {"deceleration", real(o.deceleration, 0.0, 20.0, true)},
+                              {"margin", real(o.margin, 0.0, 20.0)}});
   section(root, "backend",
           {{"precision",
             [&](const YAML::Node& n, const std::string& key) {
@@ -185,6 +201,8 @@ PlannerConfig load_planner_config(std::string_view text) {
   // Consistency, and what derives from the values read.
   if (c.sampling.d_min > c.sampling.d_max) fail("sampling.d_min must not exceed sampling.d_max");
   if (c.sampling.t_min > c.sampling.horizon) fail("sampling.t_min must not exceed sampling.horizon");
+  if (o.pedestrian_min_offset > o.pedestrian_max_offset)
+    fail("occlusion.pedestrian_min_offset must not exceed occlusion.pedestrian_max_offset");
   const auto points = static_cast<std::size_t>(std::lround(c.sampling.horizon / c.sampling.dt)) + 1;
   if (points > kernels::kMaxPoints) fail("sampling.horizon / sampling.dt gives more than 255 steps");
   c.sampling.a_max = c.vehicle.a_max, c.sampling.v_max = c.vehicle.v_max;

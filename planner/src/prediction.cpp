@@ -32,6 +32,11 @@ void shape_extent(const std::vector<Shape>& shapes, double& length, double& widt
 
 }  // namespace
 
+void grown_covariance(PredictedState& p, double tau, const UncertaintyModel& u) {
+  const double sl = u.sigma0 + u.growth * tau;
+  oriented_covariance(p.orientation, sl, u.lateral_ratio * sl, p);
+}
+
 void type_properties(const std::string& type, double& mass, bool& vulnerable) {
   vulnerable = type == "pedestrian" || type == "bicycle" || type == "motorcycle";
   if (type == "pedestrian") mass = 75.0;
@@ -60,8 +65,7 @@ std::vector<std::optional<PredictedState>> constant_turn_rate(const State& s, in
                     s.position.y + v / w * (std::cos(th) - std::cos(th + w * tau))};
     }
     p.orientation = th + w * tau;
-    const double sl = u.sigma0 + u.growth * tau;
-    oriented_covariance(p.orientation, sl, u.lateral_ratio * sl, p);
+    grown_covariance(p, tau, u);
     out[i] = p;
   }
   return out;
@@ -82,8 +86,7 @@ std::vector<std::optional<PredictedState>> predict_along_plan(std::span<const Ca
       p.position = {last.x + v * tau * std::cos(last.heading), last.y + v * tau * std::sin(last.heading)};
       p.orientation = last.heading;
     }
-    const double sl = u.sigma0 + u.growth * static_cast<double>(i) * dt;
-    oriented_covariance(p.orientation, sl, u.lateral_ratio * sl, p);
+    grown_covariance(p, static_cast<double>(i) * dt, u);
     out[i] = p;
   }
   return out;

@@ -172,6 +172,7 @@ TEST(MultiAgent, ResultsDoNotDependOnTheThreadCount) {
                                             lane_agent(9, 70.0, 8.0, 8.0)};
   agents.push_back(*ff::planner::agent_from_obstacle(s, s.obstacles[0], ff::planner::PlannerConfig::defaults()));
   agents.back().problem.initial.position.x = 100.0;  // start it ahead of the others
+  for (auto& a : agents) a.config.max_steps = 60;    // 6 s of interaction (the sanitizer build runs this too)
   const auto one = ff::planner::simulate_agents(s, agents, 1);
   const auto two = ff::planner::simulate_agents(s, agents, 2);
   ASSERT_EQ(one.results.size(), two.results.size());

@@ -68,6 +68,7 @@ enum class SpeedReason : std::uint8_t {
   cruise, goal_window, following, overtaking, route_end, red_light, goal_velocity, curve,
   goal_approach,  ///< raised to the goal's velocity interval while approaching the goal region
   speed_limit,    ///< the limit of the route lanelet here, or a lower one ahead braked for
+  occlusion,      ///< able to stop before a phantom road user's conflict point (occlusion.hpp; set by the loop)
 };
 std::string_view speed_reason_name(SpeedReason r) noexcept;
 

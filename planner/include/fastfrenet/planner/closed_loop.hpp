@@ -18,6 +18,7 @@
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/planner/behavior.hpp"
 #include "fastfrenet/planner/funnel.hpp"
+#include "fastfrenet/planner/occlusion.hpp"
 #include "fastfrenet/planner/prediction.hpp"
 #include "fastfrenet/planner/sampling.hpp"
 #include "fastfrenet/planner/scenario.hpp"
@@ -61,6 +62,8 @@ struct PlannerConfig {
   FunnelSettings funnel;                  ///< its ego half sizes are set from the vehicle
   UncertaintyModel uncertainty;
   BehaviorSettings behavior;
+  /// Occlusion-aware planning (module M3, off by default): phantom road users where the sensor's view is blocked.
+  OcclusionSettings occlusion;
   /// The reference path's fit: 0.2 m from the lanes' centre lines smooths the corners of polygonal centre lines
   /// (their curvature rate otherwise breaks the feasibility checks' limit at turns; docs/evaluation.md measures it).
   SplineFitOptions fit{.tolerance = 0.2};
@@ -105,6 +108,7 @@ struct CycleRecord {
   std::optional<ElementId> leader;
   std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
   bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
+  std::size_t phantoms = 0;     ///< phantom road users added to the predictions (occlusion-aware planning)
 };
 
 struct SimulationResult {

@@ -54,6 +54,9 @@ using Predictor = std::function<std::vector<PredictedObstacle>(const Scenario&, 
 std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, int step, std::size_t steps,
                                                      const UncertaintyModel& u = {});
 
+/// Sets p's covariance to the model's at tau seconds ahead, oriented along p.orientation.
+void grown_covariance(PredictedState& p, double tau, const UncertaintyModel& u);
+
 /// Constant velocity and turn rate from a state (used by predict_from_scenario where no future is given).
 std::vector<std::optional<PredictedState>> constant_turn_rate(const State& s, int step, std::size_t steps,
                                                               double dt, const UncertaintyModel& u);
