@@ -66,8 +66,8 @@ void validate_poses(const PoseSequence& p) {
   require(std::isfinite(p.half_length) && p.half_length > 0.0 && std::isfinite(p.half_width) && p.half_width > 0.0,
           "ego half length and width must be finite and > 0");
   for (std::size_t i = 0; i < p.size(); ++i)
-    require(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.heading[i]),
-            "ego pose " + std::to_string(i) + " is not finite");
+    if (!(std::isfinite(p.x[i]) && std::isfinite(p.y[i]) && std::isfinite(p.heading[i])))
+      throw InvalidInput("collision checker: ego pose " + std::to_string(i) + " is not finite");
 }
 
 std::vector<RoundedConvex> ego_boxes(const PoseSequence& p) {
