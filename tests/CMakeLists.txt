@@ -18,6 +18,7 @@ add_executable(fastfrenet_tests
   planner/funnel_test.cpp
   planner/multi_agent_test.cpp
   planner/occlusion_test.cpp
+  planner/weight_adaptation_test.cpp
   planner/goal_test.cpp
   planner/reference_path_test.cpp
   planner/road_boundary_test.cpp

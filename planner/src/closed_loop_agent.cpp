@@ -60,6 +60,38 @@ void add_lateral_sample(SamplingGrid& grid, double d, const SamplingSettings& st
     grid.d1.insert(std::upper_bound(grid.d1.begin(), grid.d1.end(), d), d);
 }
 
+/// The situation features of one cycle (weight_adaptation.hpp), from the ego, the behaviour decision and the
+/// predictions of the other road users (phantoms only counted).
+SituationFeatures situation(const CartesianState& ego, const kernels::FrenetState& x0, const SpeedDecision& speed,
+                            const std::vector<PredictedObstacle>& others, std::size_t phantoms, bool last_optimal,
+                            const VehicleParameters& vehicle, double dt) {
+  using F = SituationFeatures;
+  SituationFeatures f;
+  auto set = [&](F::Index i, double v) { f.values[i] = std::clamp(v, -1.0, 1.0); };
+  set(F::ego_speed, ego.velocity / vehicle.v_max);
+  set(F::target_speed, speed.target / vehicle.v_max);
+  set(F::ego_acceleration, ego.acceleration / vehicle.a_max);
+  set(F::lateral_offset, x0.d / 3.5);
+  set(F::leader_gap, speed.leader ? speed.gap / 50.0 : 1.0);
+  double nearest = std::numeric_limits<double>::infinity(), near = 0.0;
+  for (const PredictedObstacle& o : others) {
+    if (o.states.empty() || !o.states[0]) continue;
+    const double dist = std::hypot(o.states[0]->position.x - ego.x, o.states[0]->position.y - ego.y);
+    nearest = std::min(nearest, dist);
+    near += dist < 30.0 ? 1.0 : 0.0;
+    if (speed.leader && o.id == *speed.leader && o.states.size() > 1 && o.states[1]) {
+      const double v = std::hypot(o.states[1]->position.x - o.states[0]->position.x,
+                                  o.states[1]->position.y - o.states[0]->position.y) / dt;
+      set(F::closing_speed, (ego.velocity - v) / 10.0);
+    }
+  }
+  set(F::nearest_obstacle, std::isfinite(nearest) ? nearest / 50.0 : 1.0);
+  set(F::obstacles_near, near / 10.0);
+  set(F::phantoms, static_cast<double>(phantoms) / 5.0);
+  set(F::last_optimal, last_optimal ? 1.0 : 0.0);
+  return f;
+}
+
 /// The peers as the collision check sees them at their current step (one step each).
 void add_peer_boxes(CollisionChecker& checker, std::span<const Peer> peers, std::size_t steps) {
   if (peers.empty()) return;
@@ -309,6 +341,19 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       others.push_back(p.prediction);
       others.back().states.resize(points);  // a longer horizon than this planner's: cut
     }
+    // Weight adaptation: the configured weights, changed for this cycle by the adapter if there is one.
+    settings_.weights.weight = cfg_.evaluation.weights.weight;
+    if (cfg_.weight_adapter) {
+      const bool last_optimal = result_.cycles.empty() || result_.cycles.back().outcome == FunnelOutcome::optimal;
+      cfg_.weight_adapter(situation(ego_, x0, speed, others, phantoms.size(), last_optimal, cfg_.vehicle, cfg_.sampling.dt),
+                          settings_.weights);
+      for (std::size_t t = 0; t < soa::kNumCostTerms; ++t)
+        if (!(std::isfinite(settings_.weights.weight[t]) && settings_.weights.weight[t] >= 0.0))
+          throw InvalidInput("the weight adapter set " +
+                             std::string(soa::cost_term_name(static_cast<soa::CostTerm>(t))) + " to " +
+                             std::to_string(settings_.weights.weight[t]) + " (weights must be finite and >= 0)");
+    }
+    rec.weights = settings_.weights.weight;
     for (Phantom& p : phantoms) others.push_back(std::move(p.prediction));  // costs and risk, not the hard check
     const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
     CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_);

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/planner/weight_adaptation.hpp"
 
 namespace fastfrenet::planner {
 namespace {
@@ -78,7 +80,7 @@ Setter integer(int& target, int lo, int hi) {
 
 }  // namespace
 
-PlannerConfig load_planner_config(std::string_view text) {
+PlannerConfig load_planner_config(std::string_view text, const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
@@ -89,14 +91,15 @@ PlannerConfig load_planner_config(std::string_view text) {
   if (root.IsNull()) return c;
   if (!root.IsMap()) fail("the document must be a map of sections");
   static const char* kSections[] = {"sampling", "weights", "vehicle", "behaviour", "reference", "funnel",
-                                    "uncertainty", "occlusion", "backend"};
+                                    "uncertainty", "occlusion", "adaptation", "backend"};
   for (const auto& kv : root) {
     const std::string name = kv.first.as<std::string>();
     bool known = false;
     for (const char* s : kSections) known = known || name == s;
     if (!known)
       fail("unknown section '" + name +
-           "' (known: sampling, weights, vehicle, behaviour, reference, funnel, uncertainty, occlusion, backend)");
+           "' (known: sampling, weights, vehicle, behaviour, reference, funnel, uncertainty, occlusion, adaptation, "
+           "backend)");
   }
   section(root, "sampling", {{"level", integer(c.level, 0, 7)},
                              {"fallback_level", integer(c.fallback_level, -1, 7)},
@@ -181,6 +184,13 @@ PlannerConfig load_planner_config(std::string_view text) {
                               {"speed_cap", boolean(o.speed_cap)},
                               {"deceleration", real(o.deceleration, 0.0, 20.0, true)},
                               {"margin", real(o.margin, 0.0, 20.0)}});
+  section(root, "adaptation", {{"policy", [&](const YAML::Node& n, const std::string& key) {
+                                 if (!n.IsScalar() || n.Scalar().empty()) fail("'" + key + "' must be a file name");
+                                 std::filesystem::path file(n.Scalar());
+                                 if (file.is_relative() && !base_dir.empty()) file = std::filesystem::path(base_dir) / file;
+                                 c.weight_adapter =
+                                     policy_adapter(std::make_shared<const WeightPolicy>(WeightPolicy::from_file(file.string())));
+                               }}});
   section(root, "backend",
           {{"precision",
             [&](const YAML::Node& n, const std::string& key) {
@@ -219,7 +229,7 @@ PlannerConfig load_planner_config_file(const std::string& path) {
   std::stringstream text;
   text << f.rdbuf();
   try {
-    return load_planner_config(text.str());
+    return load_planner_config(text.str(), std::filesystem::path(path).parent_path().string());
   } catch (const InvalidInput& e) {
     throw InvalidInput(path + ": " + e.what());
   }

@@ -6,6 +6,7 @@
 /// trajectory for one step (perfect tracking), and is judged against the scenario's real obstacles, the road and
 /// the goal with CommonRoad's semantics.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -24,6 +25,7 @@
 #include "fastfrenet/planner/scenario.hpp"
 #include "fastfrenet/planner/spline_fit.hpp"
 #include "fastfrenet/planner/vehicle.hpp"
+#include "fastfrenet/planner/weight_adaptation.hpp"
 
 namespace fastfrenet::planner {
 
@@ -64,6 +66,9 @@ struct PlannerConfig {
   BehaviorSettings behavior;
   /// Occlusion-aware planning (module M3, off by default): phantom road users where the sensor's view is blocked.
   OcclusionSettings occlusion;
+  /// Weight adaptation (module M6, none by default): per cycle, before sampling, it sees the situation's features
+  /// and may change that cycle's cost weights (weight_adaptation.hpp; YAML: adaptation.policy).
+  WeightAdapter weight_adapter;
   /// The reference path's fit: 0.2 m from the lanes' centre lines smooths the corners of polygonal centre lines
   /// (their curvature rate otherwise breaks the feasibility checks' limit at turns; docs/evaluation.md measures it).
   SplineFitOptions fit{.tolerance = 0.2};
@@ -109,6 +114,7 @@ struct CycleRecord {
   std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
   bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
   std::size_t phantoms = 0;     ///< phantom road users added to the predictions (occlusion-aware planning)
+  std::array<double, soa::kNumCostTerms> weights{};  ///< the cost weights this cycle used (after any adaptation)
 };
 
 struct SimulationResult {

@@ -24,6 +24,7 @@
 ///     funnel:      {least_infeasible_fallback: true, chunk: 16}
 ///     uncertainty: {sigma0: 0.3, growth: 0.5, lateral_ratio: 0.5}
 ///     backend:     {precision: float, isa: best}
+///     adaptation:  {policy: weights-policy.yaml}   # module M6 (weight_adaptation.hpp), none by default
 
 #include <string>
 #include <string_view>
@@ -32,9 +33,11 @@
 
 namespace fastfrenet::planner {
 
-/// Parses a YAML document into a configuration (defaults for what it leaves out).
-PlannerConfig load_planner_config(std::string_view yaml);
-/// The same from a file (InvalidInput naming the file when it cannot be read).
+/// Parses a YAML document into a configuration (defaults for what it leaves out). A relative `adaptation.policy`
+/// path is read relative to `base_dir` (empty: the working directory).
+PlannerConfig load_planner_config(std::string_view yaml, const std::string& base_dir = {});
+/// The same from a file (InvalidInput naming the file when it cannot be read); relative paths in it are relative to
+/// its folder.
 PlannerConfig load_planner_config_file(const std::string& path);
 
 }  // namespace fastfrenet::planner
