@@ -92,26 +92,6 @@ SituationFeatures situation(const CartesianState& ego, const kernels::FrenetStat
   return f;
 }
 
-/// The peers as the collision check sees them at their current step (one step each).
-void add_peer_boxes(CollisionChecker& checker, std::span<const Peer> peers, std::size_t steps) {
-  if (peers.empty()) return;
-  std::vector<std::vector<RoundedConvex>> per_step(steps);
-  for (const Peer& p : peers) {
-    const PredictedObstacle& o = p.prediction;
-    if (o.states.size() < steps)
-      throw InvalidInput("peer " + std::to_string(o.id) + ": prediction has " + std::to_string(o.states.size()) +
-                         " steps, the planner needs " + std::to_string(steps));
-    for (std::size_t i = 0; i < steps; ++i) {
-      per_step[i].clear();
-      if (const auto& s = o.states[i])
-        per_step[i].push_back(oriented_box(s->position, std::cos(s->orientation), std::sin(s->orientation),
-                                           0.5 * o.length, 0.5 * o.width));
-    }
-    checker.add_obstacle(o.id, per_step);
-  }
-  checker.finalize();
-}
-
 }  // namespace
 
 std::vector<ElementId> ego_duplicates(const Scenario& scenario, const PlanningProblem& problem) {
@@ -225,7 +205,10 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
   const std::vector<double> px{ego_.x}, py{ego_.y}, ph{ego_.heading};
   const PoseSequence pose{px, py, ph, funnel_settings_.ego_half_length, funnel_settings_.ego_half_width};
   CollisionChecker now = CollisionChecker::from_scenario(scenario, k, 1, skip_);
-  add_peer_boxes(now, peers, 1);
+  if (!peers.empty()) {  // the peers as they are now
+    for (const Peer& p : peers) now.add_prediction(p.prediction);
+    now.finalize();
+  }
   if (const auto hit = now.first_collision(pose)) {
     const bool peer = std::any_of(peers.begin(), peers.end(), [&](const Peer& p) { return p.prediction.id == hit->obstacle; });
     return stop(AgentStatus::collision, at_step(k) + ": collision with " + (peer ? "agent " : "obstacle ") +
@@ -357,7 +340,10 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     for (Phantom& p : phantoms) others.push_back(std::move(p.prediction));  // costs and risk, not the hard check
     const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
     CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_);
-    add_peer_boxes(checker, peers, points);
+    if (!peers.empty()) {  // what the other agents plan
+      for (const Peer& p : peers) checker.add_prediction(p.prediction);
+      checker.finalize();
+    }
     rec.obstacles_ms = ms_since(t1);
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
     // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.

@@ -107,22 +107,26 @@ CollisionChecker CollisionChecker::from_scenario(const Scenario& scenario, int f
 CollisionChecker CollisionChecker::from_predictions(const std::vector<PredictedObstacle>& obstacles,
                                                     std::size_t steps) {
   CollisionChecker c(steps);
-  std::vector<std::vector<RoundedConvex>> per_step(steps);
   for (const PredictedObstacle& o : obstacles) {
     require(o.states.size() == steps, "prediction of obstacle " + std::to_string(o.id) + " has " +
                                           std::to_string(o.states.size()) + " steps, the checker " + std::to_string(steps));
-    require(std::isfinite(o.length) && o.length > 0.0 && std::isfinite(o.width) && o.width > 0.0,
-            "obstacle " + std::to_string(o.id) + " needs a length and width > 0");
-    for (std::size_t i = 0; i < steps; ++i) {
-      per_step[i].clear();
-      if (const auto& st = o.states[i])
-        per_step[i].push_back(oriented_box(st->position, std::cos(st->orientation), std::sin(st->orientation),
-                                           0.5 * o.length, 0.5 * o.width));
-    }
-    c.add_obstacle(o.id, per_step);
+    c.add_prediction(o);
   }
   c.finalize();
   return c;
+}
+
+void CollisionChecker::add_prediction(const PredictedObstacle& o) {
+  require(o.states.size() >= steps_, "prediction of obstacle " + std::to_string(o.id) + " has " +
+                                         std::to_string(o.states.size()) + " steps, the checker " + std::to_string(steps_));
+  require(std::isfinite(o.length) && o.length > 0.0 && std::isfinite(o.width) && o.width > 0.0,
+          "obstacle " + std::to_string(o.id) + " needs a length and width > 0");
+  std::vector<std::vector<RoundedConvex>> per_step(steps_);
+  for (std::size_t i = 0; i < steps_; ++i)
+    if (const auto& st = o.states[i])
+      per_step[i].push_back(oriented_box(st->position, std::cos(st->orientation), std::sin(st->orientation),
+                                         0.5 * o.length, 0.5 * o.width));
+  add_obstacle(o.id, per_step);
 }
 
 void CollisionChecker::add_obstacle(ElementId id, const std::vector<std::vector<RoundedConvex>>& per_step) {

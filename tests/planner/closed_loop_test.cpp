@@ -9,6 +9,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "planner/road_fixture.hpp"
 #include "planner/scenario_fixture.hpp"
 
 namespace ff = fastfrenet;
@@ -72,34 +73,14 @@ TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
 ff::planner::Scenario two_lane_road() {
   ff::planner::Scenario s;
   s.dt = 0.1;
-  const double x[] = {0.0, 30.0, 60.0, 150.0};
+  const std::vector<double> x{0.0, 30.0, 60.0, 150.0};
   for (int lane = 0; lane < 2; ++lane)
-    for (int i = 0; i < 3; ++i) {
-      ff::planner::Lanelet l;
-      l.id = 10 * lane + i + 1;
-      const double y0 = 3.5 * lane;
-      l.right = {{x[i], y0}, {x[i + 1], y0}};
-      l.left = {{x[i], y0 + 3.5}, {x[i + 1], y0 + 3.5}};
-      l.center = {{x[i], y0 + 1.75}, {x[i + 1], y0 + 1.75}};
-      if (i < 2) l.successors = {l.id + 1};
-      if (i > 0) l.predecessors = {l.id - 1};
+    for (ff::planner::Lanelet& l : ff::test::straight_lane(10 * lane + 1, x, 3.5 * lane)) {
       if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{l.id + 10, true};
       else l.adjacent_right = ff::planner::Lanelet::Neighbour{l.id - 10, true};
       s.lanelets.push_back(l);
     }
-  ff::planner::Obstacle car;
-  car.id = 50, car.role = ff::planner::Obstacle::Role::dynamic_obstacle, car.type = "car";
-  ff::planner::Shape box;
-  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
-  car.shape = {box};
-  car.prediction = ff::planner::Obstacle::Prediction::trajectory;
-  for (int k = 0; k <= 300; ++k) {
-    ff::planner::State st;
-    st.time_step = k, st.position = {35.0 + 0.5 * k, 1.75}, st.velocity = 5.0;
-    if (k == 0) car.initial = st;
-    else car.trajectory.push_back(st);
-  }
-  s.obstacles = {car};
+  s.obstacles = {ff::test::recorded_car(50, 35.0, 1.75, 5.0, 300)};
   ff::planner::PlanningProblem p;
   p.id = 1;
   p.initial.position = {5.0, 1.75}, p.initial.velocity = 10.0;

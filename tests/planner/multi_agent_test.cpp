@@ -11,6 +11,7 @@
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/planner/goal.hpp"
 #include "fastfrenet/planner/prediction.hpp"
+#include "planner/road_fixture.hpp"
 #include "planner/scenario_fixture.hpp"
 
 namespace ff = fastfrenet;
@@ -27,28 +28,8 @@ bool reached(AgentStatus s) {
 ff::planner::Scenario single_lane() {
   ff::planner::Scenario s;
   s.dt = 0.1;
-  for (int i = 0; i < 6; ++i) {
-    ff::planner::Lanelet l;
-    l.id = i + 1;
-    const double x0 = 50.0 * i, x1 = x0 + 50.0;
-    l.right = {{x0, 0.0}, {x1, 0.0}}, l.left = {{x0, 3.5}, {x1, 3.5}}, l.center = {{x0, 1.75}, {x1, 1.75}};
-    if (i < 5) l.successors = {l.id + 1};
-    if (i > 0) l.predecessors = {l.id - 1};
-    s.lanelets.push_back(l);
-  }
-  ff::planner::Obstacle car;
-  car.id = 50, car.role = ff::planner::Obstacle::Role::dynamic_obstacle, car.type = "car";
-  ff::planner::Shape box;
-  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
-  car.shape = {box};
-  car.prediction = ff::planner::Obstacle::Prediction::trajectory;
-  for (int k = 0; k <= 200; ++k) {
-    ff::planner::State st;
-    st.time_step = k, st.position = {20.0 + 0.8 * k, 1.75}, st.velocity = 8.0;
-    if (k == 0) car.initial = st;
-    else car.trajectory.push_back(st);
-  }
-  s.obstacles = {car};
+  s.lanelets = ff::test::straight_lane(1, {0, 50, 100, 150, 200, 250, 300}, 0.0);
+  s.obstacles = {ff::test::recorded_car(50, 20.0, 1.75, 8.0, 200)};
   return s;
 }
 

@@ -11,6 +11,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/planner/closed_loop.hpp"
+#include "planner/road_fixture.hpp"
 
 namespace ff = fastfrenet;
 using ff::planner::Point2;
@@ -174,15 +175,7 @@ TEST(Occlusion, BadSettingsAreNamed) {
 ff::planner::Scenario parked_car_street() {
   ff::planner::Scenario s;
   s.dt = 0.1;
-  for (int i = 0; i < 6; ++i) {
-    ff::planner::Lanelet l;
-    l.id = i + 1;
-    const double x0 = 50.0 * i, x1 = x0 + 50.0;
-    l.right = {{x0, 0.0}, {x1, 0.0}}, l.left = {{x0, 3.5}, {x1, 3.5}}, l.center = {{x0, 1.75}, {x1, 1.75}};
-    if (i < 5) l.successors = {l.id + 1};
-    if (i > 0) l.predecessors = {l.id - 1};
-    s.lanelets.push_back(l);
-  }
+  s.lanelets = ff::test::straight_lane(1, {0, 50, 100, 150, 200, 250, 300}, 0.0);
   ff::planner::Obstacle car;
   car.id = 20, car.role = ff::planner::Obstacle::Role::static_obstacle, car.type = "parkedVehicle";
   ff::planner::Shape shape;

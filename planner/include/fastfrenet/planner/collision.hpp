@@ -49,6 +49,9 @@ class CollisionChecker {
   /// Adds an obstacle given per step as convex pieces (an empty step: absent). `per_step.size()` must equal steps().
   /// Call finalize() after the last one.
   void add_obstacle(ElementId id, const std::vector<std::vector<RoundedConvex>>& per_step);
+  /// Adds a predicted obstacle as its box (length x width) at its first steps() predicted poses (it needs at least
+  /// that many; steps without a prediction are absent). Call finalize() after the last one.
+  void add_prediction(const PredictedObstacle& obstacle);
   /// Lays the swept pieces out for queries (from_scenario calls it).
   void finalize();
 
