@@ -43,8 +43,12 @@ if(NOT gif_head MATCHES "^GIF89a")
 endif()
 # agents: the multi-agent simulation (the test scenario has one planning problem and no recorded drive that can
 # be an agent); an obstacle that cannot be an agent is an error naming it.
-execute_process(COMMAND ${CLI} agents ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --jobs 2
+file(REMOVE_RECURSE ${OUT}-agents)
+execute_process(COMMAND ${CLI} agents ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --jobs 2 --render ${OUT}-agents
                 RESULT_VARIABLE rc6 OUTPUT_VARIABLE agents_out ERROR_VARIABLE err6)
+if(NOT EXISTS ${OUT}-agents/ZAM_FastFrenetTest-1_1_T-1-agents.gif)
+  message(FATAL_ERROR "agents --render wrote no GIF")
+endif()
 string(REGEX MATCH "{\"scenario\"[^\n]*" totals "${agents_out}")
 if(NOT rc6 EQUAL 0 OR totals STREQUAL "")
   message(FATAL_ERROR "fastfrenet agents failed: ${agents_out} ${err6}")

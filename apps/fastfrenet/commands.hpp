@@ -24,9 +24,9 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
 
 /// The multi-agent simulation of one scenario: its planning problems (with_ego) and the recorded vehicles named in
 /// `obstacles` (empty: every one that can be an agent) as agents, `jobs` threads; a JSON line per agent and one of
-/// totals.
+/// totals. With `render_dir`, an animated GIF of the run: render_dir/SCENARIO-agents.gif.
 int agents(const std::string& path, const std::vector<planner::ElementId>& obstacles, bool with_ego, int jobs,
-           const planner::PlannerConfig& cfg);
+           const planner::PlannerConfig& cfg, const std::string& render_dir);
 
 /// One JSON object of a planning problem's result (status, steps, per-stage cycle times).
 std::string result_json(const planner::Scenario& s, const std::string& file, const planner::PlanningProblem& problem,

@@ -4,7 +4,7 @@
 //                                                 closed-loop planning of every planning problem, one JSON line each
 //   fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE] [--gpu]
 //                                                 the closed loop over many scenarios in parallel
-//   fastfrenet agents SCENARIO.xml [--obstacles ID...] [--no-ego] [--jobs N] [--config FILE]
+//   fastfrenet agents SCENARIO.xml [--obstacles ID...] [--no-ego] [--jobs N] [--config FILE] [--render DIR]
 //                                                 multi-agent simulation: recorded vehicles replaced by planning agents
 //   fastfrenet bench [ARGS...]                    the reference workload table (runs fastfrenet-bench beside it)
 
@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
   agents->add_flag("--no-ego", no_ego, "leave the planning problems out (only recorded vehicles drive as agents)");
   agents->add_option("--jobs", jobs, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   agents->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
+  agents->add_option("--render", render, "write an animated GIF of the run into this folder");
 
   auto* bench_cmd = app.add_subcommand("bench", "the reference workload table (fastfrenet-bench; --help lists its options)");
   bench_cmd->prefix_command();  // everything after 'bench' goes to fastfrenet-bench
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
     if (gpu) cfg.batch_stage = gpu_stage();
     if (*info) return ff::app::info(scenario);
     if (*plan) return ff::app::plan(scenario, cfg, render, png_every);
-    if (*agents) return ff::app::agents(scenario, agent_ids, !no_ego, jobs, cfg);
+    if (*agents) return ff::app::agents(scenario, agent_ids, !no_ego, jobs, cfg, render);
     return ff::app::evaluate(inputs, jobs, out, cfg);
   } catch (const ff::InvalidInput& e) {
     std::cerr << "fastfrenet: " << e.what() << "\n";

@@ -117,7 +117,8 @@ std::vector<AgentSpec> scenario_agents(const Scenario& scenario, const PlannerCo
   return out;
 }
 
-MultiAgentResult simulate_agents(const Scenario& scenario, std::span<const AgentSpec> specs, int threads) {
+MultiAgentResult simulate_agents(const Scenario& scenario, std::span<const AgentSpec> specs, int threads,
+                                 const AgentsObserver& on_step) {
   const auto t0 = std::chrono::steady_clock::now();
   MultiAgentResult out;
   std::vector<ElementId> replaced;  // recorded drives the agents stand in for (left out of every agent's checks)
@@ -156,6 +157,7 @@ MultiAgentResult simulate_agents(const Scenario& scenario, std::span<const Agent
     }
     if (active.empty() && !pending) break;
     out.last_step = k;
+    if (on_step && !seen.empty()) on_step(AgentsStepView{k, seen, replaced});
     executor.for_blocks(active.size(), 1, [&](std::size_t b, std::size_t e) {
       std::vector<Peer> others;
       for (std::size_t n = b; n < e; ++n) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,41 @@ namespace ff = fastfrenet;
 namespace {
 
 std::uint32_t rgb(std::uint32_t p) { return p & 0xffffff; }
+
+TEST(Render, DrawsTheAgentsOfAMultiAgentStepAndHidesTheDrivesTheyReplace) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  ff::planner::Peer agent;
+  agent.now.position = {40.0, 1.75};
+  agent.prediction.id = 7, agent.prediction.length = 4.5, agent.prediction.width = 1.8;
+  for (int i = 0; i < 5; ++i) {
+    ff::planner::PredictedState st;
+    st.position = {40.0 + 5.0 * i, 1.75};
+    agent.prediction.states.push_back(st);
+  }
+  const std::vector<ff::planner::Peer> agents{agent};
+  const std::vector<ff::planner::ElementId> replaced{20};  // the parked car at (30, 5.25)
+  const ff::planner::AgentsStepView step{0, agents, replaced};
+  const ff::planner::Point2 centre{35.0, 3.0};
+  auto f = ff::viz::scene_from_agents(step, s, centre);
+  EXPECT_FALSE(f.draw_ego);
+  ASSERT_EQ(f.agents.size(), 1u);
+  EXPECT_EQ(f.agents[0].plan.size(), 5u);
+  const ff::viz::RenderOptions o;
+  const double scale = o.width / o.view_width;
+  auto pixel = [&](const ff::viz::Image& img, double x, double y) {
+    const int px = o.width / 2 + static_cast<int>(std::lround((x - centre.x) * scale));
+    const int py = o.height / 2 - static_cast<int>(std::lround((y - centre.y) * scale));
+    return rgb(img.pixels[static_cast<std::size_t>(py) * o.width + px]);
+  };
+  const auto img = ff::viz::render(f, o);
+  const std::uint32_t a = pixel(img, 39.0, 2.2);  // inside the agent's box, off its plan line
+  EXPECT_GT((a >> 8) & 0xff, 130u);
+  EXPECT_LT((a >> 16) & 0xff, 60u);
+  EXPECT_EQ(pixel(img, 30.0, 5.25), 0xccccccu) << "the replaced parked car is not drawn: road";
+  f.hidden.clear();
+  const std::uint32_t parked = pixel(ff::viz::render(f, o), 30.0, 5.25);
+  EXPECT_GT(parked & 0xff, 150u) << "drawn (blue) when not replaced";
+}
 
 TEST(Render, DrawsTheEgoTheRoadAndTheTrajectoriesOfACycle) {
   const auto s = ff::planner::read_commonroad(ff::test::kScenario);

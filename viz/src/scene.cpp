@@ -20,7 +20,7 @@ struct Rgb {
 };
 constexpr Rgb kBackground{0.96, 0.96, 0.94}, kRoad{0.80, 0.80, 0.80}, kBound{1.0, 1.0, 1.0}, kGoal{1.0, 0.65, 0.1},
     kObstacle{0.16, 0.35, 0.75}, kPrediction{0.45, 0.62, 0.95}, kInfeasible{0.62, 0.62, 0.62}, kEgo{0.85, 0.25, 0.1},
-    kReference{0.35, 0.35, 0.35};
+    kReference{0.35, 0.35, 0.35}, kAgent{0.1, 0.6, 0.45};
 
 void set(cairo_t* cr, Rgb c, double alpha = 1.0) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
 
@@ -83,8 +83,8 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
 
   // World -> pixels: the view centre ahead of the ego, y up, view_width metres across.
   const double scale = o.width / o.view_width;
-  const Point2 centre{f.ego.position.x + o.look_ahead * std::cos(f.ego.orientation),
-                      f.ego.position.y + o.look_ahead * std::sin(f.ego.orientation)};
+  const Point2 centre = f.view_centre.value_or(Point2{f.ego.position.x + o.look_ahead * std::cos(f.ego.orientation),
+                                                      f.ego.position.y + o.look_ahead * std::sin(f.ego.orientation)});
   cairo_save(cr);
   cairo_translate(cr, 0.5 * o.width, 0.5 * o.height);
   cairo_scale(cr, scale, -scale);
@@ -149,23 +149,40 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
     polyline(cr, p);
     cairo_stroke(cr);
   }
-  for (const auto& obstacle : f.scenario->obstacles)
+  for (const auto& obstacle : f.scenario->obstacles) {
+    if (std::find(f.hidden.begin(), f.hidden.end(), obstacle.id) != f.hidden.end()) continue;
     for (const auto& s : obstacle.occupancy_at(f.step)) {
       shape_path(cr, s);
       set(cr, kObstacle, 0.85);
       cairo_fill(cr);
     }
+  }
+  // Agents with their plans.
+  for (const auto& a : f.agents) {
+    cairo_set_line_width(cr, 2.0 * px);
+    set(cr, kAgent, 0.9);
+    polyline(cr, a.plan);
+    cairo_stroke(cr);
+    box(cr, a.state.position, a.state.orientation, a.length, a.width);
+    set(cr, kAgent);
+    cairo_fill_preserve(cr);
+    set(cr, {0, 0, 0});
+    cairo_set_line_width(cr, 1.0 * px);
+    cairo_stroke(cr);
+  }
   // The chosen trajectory and the ego.
-  cairo_set_line_width(cr, 3.0 * px);
-  set(cr, {0, 0, 0});
-  polyline(cr, f.chosen);
-  cairo_stroke(cr);
-  box(cr, f.ego.position, f.ego.orientation, f.ego_length, f.ego_width);
-  set(cr, kEgo);
-  cairo_fill_preserve(cr);
-  set(cr, {0, 0, 0});
-  cairo_set_line_width(cr, 1.5 * px);
-  cairo_stroke(cr);
+  if (f.draw_ego) {
+    cairo_set_line_width(cr, 3.0 * px);
+    set(cr, {0, 0, 0});
+    polyline(cr, f.chosen);
+    cairo_stroke(cr);
+    box(cr, f.ego.position, f.ego.orientation, f.ego_length, f.ego_width);
+    set(cr, kEgo);
+    cairo_fill_preserve(cr);
+    set(cr, {0, 0, 0});
+    cairo_set_line_width(cr, 1.5 * px);
+    cairo_stroke(cr);
+  }
   cairo_restore(cr);
 
   // Caption and a scale bar.
@@ -265,6 +282,24 @@ SceneFrame scene_from_cycle(const planner::CycleView& cycle, const planner::Scen
                 std::string(planner::outcome_name(cycle.record.outcome)).c_str(), cycle.record.target_speed,
                 std::string(planner::speed_reason_name(cycle.record.speed_reason)).c_str(), cycle.record.feasible,
                 cycle.record.trajectories);
+  f.caption.emplace_back(text);
+  return f;
+}
+
+SceneFrame scene_from_agents(const planner::AgentsStepView& step, const planner::Scenario& scenario, Point2 centre) {
+  SceneFrame f;
+  f.scenario = &scenario, f.step = step.step, f.draw_ego = false, f.view_centre = centre;
+  f.hidden.assign(step.replaced.begin(), step.replaced.end());
+  for (const planner::Peer& p : step.agents) {
+    AgentMark a;
+    a.state = p.now, a.length = p.prediction.length, a.width = p.prediction.width;
+    for (const auto& s : p.prediction.states)
+      if (s) a.plan.push_back(s->position);
+    f.agents.push_back(std::move(a));
+  }
+  char text[160];
+  std::snprintf(text, sizeof text, "%s  step %d  t = %.1f s  %zu agents", scenario.benchmark_id.c_str(), f.step,
+                f.step * scenario.dt, step.agents.size());
   f.caption.emplace_back(text);
   return f;
 }

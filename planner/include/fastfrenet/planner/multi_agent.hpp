@@ -15,6 +15,7 @@
 /// state; agents enter at their initial time step. The agents of one step plan in parallel from the same snapshot,
 /// so the result does not depend on the thread count.
 
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -71,9 +72,18 @@ struct MultiAgentResult {
   double wall_ms = 0.0;
 };
 
-/// Runs the agents until every one has ended. `threads` (0: every core) plan the agents of a step in parallel.
-/// Throws InvalidInput for a bad configuration (as simulate), duplicate agent ids, or agents whose planners use
-/// different time steps.
-MultiAgentResult simulate_agents(const Scenario& scenario, std::span<const AgentSpec> agents, int threads = 0);
+/// One step of a multi-agent run as observers see it (visualisation, logging); valid only during the call.
+struct AgentsStepView {
+  int step = 0;
+  std::span<const Peer> agents;          ///< every agent present at the step: its state and its plan ahead
+  std::span<const ElementId> replaced;   ///< the recorded obstacles the agents stand in for (not there)
+};
+using AgentsObserver = std::function<void(const AgentsStepView&)>;
+
+/// Runs the agents until every one has ended. `threads` (0: every core) plan the agents of a step in parallel;
+/// `on_step` (optional) sees every step before the agents plan it. Throws InvalidInput for a bad configuration
+/// (as simulate), duplicate agent ids, or agents whose planners use different time steps.
+MultiAgentResult simulate_agents(const Scenario& scenario, std::span<const AgentSpec> agents, int threads = 0,
+                                 const AgentsObserver& on_step = {});
 
 }  // namespace fastfrenet::planner

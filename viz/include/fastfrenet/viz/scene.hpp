@@ -6,10 +6,12 @@
 /// as an animated GIF (gif_writer.hpp).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fastfrenet/planner/closed_loop.hpp"
+#include "fastfrenet/planner/multi_agent.hpp"
 #include "fastfrenet/planner/scenario.hpp"
 
 namespace fastfrenet::viz {
@@ -20,6 +22,13 @@ struct SampledPath {
   std::vector<Point2> points;
   double cost = 0.0;      ///< total cost (feasible ones are coloured by their rank)
   bool feasible = false;
+};
+
+/// Another planning agent of a multi-agent run: its box and its plan.
+struct AgentMark {
+  planner::State state;
+  double length = 4.5, width = 1.8;
+  std::vector<Point2> plan;
 };
 
 /// Everything one picture shows (world coordinates).
@@ -34,6 +43,10 @@ struct SceneFrame {
   std::vector<Point2> chosen;                      ///< the chosen trajectory
   std::vector<std::vector<Point2>> predictions;    ///< predicted centre paths of the other road users
   std::vector<std::string> caption;                ///< lines of text, top left
+  bool draw_ego = true;                            ///< false: no ego, no chosen trajectory (an overview)
+  std::optional<Point2> view_centre;               ///< instead of look_ahead metres ahead of the ego
+  std::vector<AgentMark> agents;                   ///< planning agents (multi-agent runs), drawn with their plans
+  std::vector<planner::ElementId> hidden;          ///< scenario obstacles not drawn (the drives agents replace)
 };
 
 struct RenderOptions {
@@ -63,5 +76,9 @@ void write_png(const Image& image, const std::string& path);
 /// predictions.
 SceneFrame scene_from_cycle(const planner::CycleView& cycle, const planner::Scenario& scenario,
                             const planner::PlanningProblem& problem, const planner::VehicleParameters& vehicle, std::size_t max_samples = 1000);
+
+/// The overview of one multi-agent step around `centre`: every agent with its plan, the recorded obstacles that
+/// play back (not the replaced ones).
+SceneFrame scene_from_agents(const planner::AgentsStepView& step, const planner::Scenario& scenario, Point2 centre);
 
 }  // namespace fastfrenet::viz
