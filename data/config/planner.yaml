@@ -66,6 +66,7 @@ reference:                      # the route's centre line as a smoothing spline 
 funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call
+  max_risk: inf                 # risk validity check (collision probability x harm, 0..2): inf = off
 uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
   sigma0: 0.3
   growth: 0.5

@@ -384,7 +384,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     return false;
   }
   const FunnelResult& fr = chosen->funnel;
-  rec.outcome = fr.outcome;
+  rec.outcome = fr.outcome, rec.risk = fr.risk;
   rec.trajectories = chosen->batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
   rec.total_ms = ms_since(t0);
   if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {

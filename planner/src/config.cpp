@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -163,7 +164,13 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
                               {"spacing", real(c.fit.spacing, 0.0, 10.0, true)}});
   int chunk = static_cast<int>(c.funnel.chunk);
   section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},
-                           {"chunk", integer(chunk, 1, 4096)}});
+                           {"chunk", integer(chunk, 1, 4096)},
+                           {"max_risk", [&](const YAML::Node& n, const std::string& key) {
+                              if (n.IsScalar() && (n.Scalar() == "inf" || n.Scalar() == ".inf"))
+                                c.funnel.max_risk = std::numeric_limits<double>::infinity();
+                              else
+                                real(c.funnel.max_risk, 0.0, 2.0)(n, key);  // harm is at most 2
+                            }}});
   c.funnel.chunk = static_cast<std::size_t>(chunk);
   section(root, "uncertainty", {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},
                                 {"growth", real(c.uncertainty.growth, 0.0, 100.0)},

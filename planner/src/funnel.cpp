@@ -130,6 +130,8 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
     for (; accounted < position; ++accounted)
       if (screened_hit(feasible[accounted])) ++r.stats.checked, ++r.stats.rejected_collision, ++r.stats.screened_hits;
   };
+  const bool with_risk = world.predictions && world.obstacles && world.predictions->obstacles > 0;
+  if (!(o.max_risk >= 0.0)) throw InvalidInput("funnel: max_risk must be >= 0 (or +inf: off)");
   std::vector<std::uint32_t> pending;
   std::vector<std::size_t> pending_position;
   for (std::size_t next = 0; next < feasible.size();) {
@@ -161,6 +163,13 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
         r.stats.road_ms += ms_since(t0);
         if (off) {
           ++r.stats.rejected_road;
+          continue;
+        }
+      }
+      if (with_risk) {
+        r.risk = trajectory_risk(ps, k, *world.predictions, *world.obstacles, settings.grid.dt, o);
+        if (r.risk > o.max_risk) {
+          ++r.stats.rejected_risk;
           continue;
         }
       }

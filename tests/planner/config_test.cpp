@@ -97,6 +97,7 @@ TEST(Config, TheShippedFileIsTheDefaults) {
   EXPECT_DOUBLE_EQ(c.vehicle.length, d.vehicle.length);
   EXPECT_DOUBLE_EQ(c.uncertainty.growth, d.uncertainty.growth);
   EXPECT_EQ(c.max_steps, d.max_steps);
+  EXPECT_EQ(c.funnel.max_risk, d.funnel.max_risk);
   EXPECT_EQ(c.occlusion.enabled, d.occlusion.enabled);
   EXPECT_EQ(c.occlusion.rays, d.occlusion.rays);
   EXPECT_DOUBLE_EQ(c.occlusion.sensor_range, d.occlusion.sensor_range);

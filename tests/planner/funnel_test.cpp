@@ -103,6 +103,35 @@ TEST(Funnel, PicksTheCheapestCandidateThatPasses) {
   EXPECT_GT(r.states.value(Q::velocity, 0, 10), 0.0);
 }
 
+TEST(Funnel, ARiskLimitRejectsTheRiskierCandidates) {
+  FunnelScene s(3, ff::test::kReference);
+  const auto checker = ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points);
+  const auto road = ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(s.w));
+  const ff::planner::FunnelWorld world{&checker, &road, &s.obstacles, &s.predictions};
+  const auto free = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
+                                            world, s.fs);
+  ASSERT_EQ(free.outcome, ff::planner::FunnelOutcome::optimal);
+  ASSERT_GT(free.risk, 0.0) << "the cheapest collision-free candidate passes close to an obstacle";
+  EXPECT_EQ(free.stats.rejected_risk, 0u);
+  auto limited = s.fs;
+  limited.max_risk = 0.5 * free.risk;
+  const auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
+                                         world, limited);
+  std::printf("risk %.3g unlimited; with max_risk %.3g: %s, risk %.3g, %zu rejected for risk\n", free.risk,
+              limited.max_risk, std::string(ff::planner::outcome_name(r.outcome)).c_str(), r.risk, r.stats.rejected_risk);
+  EXPECT_GE(r.stats.rejected_risk, 1u);
+  EXPECT_EQ(r.stats.rejected_collision + r.stats.rejected_road + r.stats.rejected_risk + 1, r.stats.checked);
+  if (r.outcome == ff::planner::FunnelOutcome::optimal) {
+    EXPECT_NE(r.slot, free.slot);
+    EXPECT_LE(r.risk, limited.max_risk);
+    EXPECT_GE(s.batch.total_cost[r.slot], s.batch.total_cost[free.slot]) << "a costlier, safer candidate";
+  }
+  limited.max_risk = -1.0;
+  EXPECT_THROW(ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference, world,
+                                       limited),
+               ff::InvalidInput);
+}
+
 /// Every candidate collides (a wall of parked cars across the road 6 m ahead: even the hardest braking reaches it): with predictions the least-risk
 /// trajectory, without them the hardest braking at the current lateral offset.
 TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {

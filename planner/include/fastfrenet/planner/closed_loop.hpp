@@ -114,6 +114,7 @@ struct CycleRecord {
   std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
   bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
   std::size_t phantoms = 0;     ///< phantom road users added to the predictions (occlusion-aware planning)
+  double risk = 0.0;            ///< the chosen trajectory's risk (collision probability x harm, module M5)
   std::array<double, soa::kNumCostTerms> weights{};  ///< the cost weights this cycle used (after any adaptation)
 };
 

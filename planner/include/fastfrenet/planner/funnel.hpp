@@ -2,11 +2,13 @@
 /// \file
 /// The evaluation funnel after the batch kernels (paper, "Evaluation"): the ordered candidates go lazily, in cost
 /// order, through the continuous collision check and the road-boundary check; the first that passes both is the
-/// optimal trajectory. When none passes: the minimum-risk emergency trajectory (risk = max over time of collision
+/// optimal trajectory (with `max_risk` set, also within that risk: the paper's risk validity check). When none
+/// passes: the minimum-risk emergency trajectory (risk = max over time of collision
 /// probability x harm, module M5) where predictions exist, else the emergency stopping trajectory; optionally the
 /// least-infeasible trajectory when no candidate is kinematically feasible. Statistics say what was rejected why.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -48,6 +50,9 @@ struct FunnelSettings {
   std::size_t chunk = 16;               ///< candidates whose states one kernel call computes
   std::size_t max_risk_candidates = 0;  ///< feasible candidates the risk search looks at, in cost order (0 = all)
   bool least_infeasible_fallback = false;
+  /// Risk validity check (module M5): with predictions, a candidate whose risk (max over time of collision
+  /// probability x harm) exceeds this is rejected like a collision (+inf: off).
+  double max_risk = std::numeric_limits<double>::infinity();
   HarmModel harm;
 };
 
@@ -56,6 +61,7 @@ struct FunnelStatistics {
   std::size_t checked = 0;             ///< candidates that went through the collision check
   std::size_t rejected_collision = 0;
   std::size_t rejected_road = 0;
+  std::size_t rejected_risk = 0;       ///< over max_risk
   std::size_t screened_hits = 0;       ///< collisions decided by the screen alone (no states, no exact check)
   std::size_t screened_clear = 0;      ///< candidates the screen cleared of collisions (exact check skipped)
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0, emergency_ms = 0, total_ms = 0;
@@ -64,7 +70,7 @@ struct FunnelStatistics {
 struct FunnelResult {
   FunnelOutcome outcome = FunnelOutcome::no_solution;
   std::uint32_t slot = soa::TrajectoryBatch::kPaddingSlot;  ///< the chosen trajectory's slot
-  double risk = 0.0;                ///< emergency_risk: the chosen trajectory's risk
+  double risk = 0.0;                ///< the chosen trajectory's risk (0 without predictions)
   soa::PointStates states;          ///< row 0: the chosen trajectory's per-point states (empty without one)
   FunnelStatistics stats;
 };
