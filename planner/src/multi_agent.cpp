@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <numbers>
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/executor.hpp"
