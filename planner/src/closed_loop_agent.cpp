@@ -347,15 +347,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
         1.1 * (ego_.velocity * horizon + 0.5 * settings_.limits.a_max * horizon * horizon) +
             std::hypot(funnel_settings_.ego_half_length, funnel_settings_.ego_half_width) + 2.0};
     CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_, &reach);
-    if (!peers.empty()) {  // what the other agents plan, where it comes within reach
-      auto within = [&](const PredictedObstacle& o) {
-        const double r = reach.radius + std::hypot(0.5 * o.length, 0.5 * o.width);
-        for (std::size_t i = 0; i < points && i < o.states.size(); ++i)
-          if (o.states[i] && std::hypot(o.states[i]->position.x - ego_.x, o.states[i]->position.y - ego_.y) <= r) return true;
-        return false;
-      };
-      for (const Peer& p : peers)
-        if (within(p.prediction)) checker.add_prediction(p.prediction);
+    if (!peers.empty()) {  // what the other agents plan
+      for (const Peer& p : peers) checker.add_prediction(p.prediction);
       checker.finalize();
     }
     rec.obstacles_ms = ms_since(t1);
