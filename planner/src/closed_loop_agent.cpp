@@ -339,14 +339,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     rec.weights = settings_.weights.weight;
     for (Phantom& p : phantoms) others.push_back(std::move(p.prediction));  // costs and risk, not the hard check
     const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
-    // Where a feasible trajectory can take the ego: |a| <= a_max over the horizon, plus its box and a margin for
-    // the points between checks; obstacles that stay outside cannot meet any candidate the funnel checks.
-    const double horizon = static_cast<double>(points - 1) * cfg_.sampling.dt;
-    const CollisionChecker::Reach reach{
-        {ego_.x, ego_.y},
-        1.1 * (ego_.velocity * horizon + 0.5 * settings_.limits.a_max * horizon * horizon) +
-            std::hypot(funnel_settings_.ego_half_length, funnel_settings_.ego_half_width) + 2.0};
-    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_, &reach);
+    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_);
     if (!peers.empty()) {  // what the other agents plan
       for (const Peer& p : peers) checker.add_prediction(p.prediction);
       checker.finalize();

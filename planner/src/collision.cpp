@@ -85,26 +85,20 @@ CollisionChecker::CollisionChecker(std::size_t steps)
 }
 
 CollisionChecker CollisionChecker::from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
-                                                 std::span<const ElementId> skip, const Reach* reach) {
+                                                 std::span<const ElementId> skip) {
   CollisionChecker c(steps);
   std::vector<std::vector<RoundedConvex>> per_step(steps);
   for (const Obstacle& o : scenario.obstacles) {
     bool skipped = false;
     for (ElementId id : skip) skipped = skipped || id == o.id;
     if (skipped) continue;
-    bool any = false, near = !reach;
+    bool any = false;
     for (std::size_t i = 0; i < steps; ++i) {
       per_step[i].clear();
       for (const Shape& s : o.occupancy_at(first_step + static_cast<int>(i))) append_pieces(s, per_step[i]);
       any = any || !per_step[i].empty();
-      for (std::size_t p = 0; !near && p < per_step[i].size(); ++p) {
-        Point2 centre;
-        double r;
-        per_step[i][p].bounding_circle(centre, r);
-        near = std::hypot(centre.x - reach->centre.x, centre.y - reach->centre.y) - r <= reach->radius;
-      }
     }
-    if (any && near) c.add_obstacle(o.id, per_step);
+    if (any) c.add_obstacle(o.id, per_step);
   }
   c.finalize();
   return c;

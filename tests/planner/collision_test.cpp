@@ -10,8 +10,6 @@
 #include <random>
 
 #include "fastfrenet/kernels/errors.hpp"
-#include "planner/road_fixture.hpp"
-#include "planner/scenario_fixture.hpp"
 
 namespace ff = fastfrenet;
 using ff::planner::Point2;
@@ -122,36 +120,6 @@ TEST(CollisionChecker, HandBuiltScenes) {
     ASSERT_TRUE(hit.has_value());
     EXPECT_EQ(hit->interval, 3u);  // between x = 15 and x = 20
   }
-}
-
-TEST(CollisionChecker, TheReachDiskLeavesOutOnlyObstaclesThatStayOutsideIt) {
-  // Three cars on the test scenario's map: one parked 8 m from the ego, one parked 200 m away, one driving from
-  // 200 m away into the disk within the horizon (30 m/s towards the ego).
-  ff::planner::Scenario s = ff::planner::read_commonroad(ff::test::kScenario);
-  s.obstacles.clear();
-  auto car = ff::test::recorded_car(1, 10.0, 1.75, 0.0, 30);
-  s.obstacles.push_back(car);
-  car = ff::test::recorded_car(2, 210.0, 1.75, 0.0, 30);
-  s.obstacles.push_back(car);
-  car = ff::test::recorded_car(3, 210.0, 5.25, -60.0, 30);  // reaches x = 30 at step 30
-  s.obstacles.push_back(car);
-  const ff::planner::CollisionChecker::Reach reach{{2.0, 1.75}, 50.0};
-  const auto all = ff::planner::CollisionChecker::from_scenario(s, 0, 31);
-  const auto near = ff::planner::CollisionChecker::from_scenario(s, 0, 31, {}, &reach);
-  EXPECT_EQ(all.obstacle_count(), 3u);
-  EXPECT_EQ(near.obstacle_count(), 2u) << "the far parked car is left out, the one driving in is kept";
-  // A pose sequence that sits on the far car: only the checker without the disk sees it (such a trajectory would
-  // leave the disk, which the planner's bound rules out).
-  const std::vector<double> x(31, 210.0), y(31, 1.75), h(31, 0.0);
-  const ff::planner::PoseSequence far_poses{x, y, h, 2.25, 0.9};
-  EXPECT_TRUE(all.first_collision(far_poses).has_value());
-  EXPECT_FALSE(near.first_collision(far_poses).has_value());
-  // Inside the disk both agree, at the step where the driving car arrives.
-  const std::vector<double> xi(31, 30.0), yi(31, 5.25);
-  const ff::planner::PoseSequence in_poses{xi, yi, h, 2.25, 0.9};
-  ASSERT_TRUE(all.first_collision(in_poses).has_value());
-  EXPECT_EQ(near.first_collision(in_poses)->obstacle, all.first_collision(in_poses)->obstacle);
-  EXPECT_EQ(near.first_collision(in_poses)->interval, all.first_collision(in_poses)->interval);
 }
 
 TEST(CollisionChecker, RejectsBadInput) {

@@ -36,19 +36,11 @@ class CollisionChecker {
   /// An empty checker over `steps` time steps (>= 1).
   explicit CollisionChecker(std::size_t steps);
 
-  /// Where the ego can be over the checked steps: a disk about its position (the planner's bound: v0 T + a_max T^2
-  /// / 2 plus the ego's circumradius, since no feasible trajectory travels farther).
-  struct Reach {
-    Point2 centre;
-    double radius = 0.0;
-  };
   /// The scenario's obstacles as they really are at time steps first_step .. first_step + steps - 1
   /// (Obstacle::occupancy_at: trajectories, occupancy sets, static shapes; polygons triangulated). Obstacles that
-  /// do not exist at a step are absent there. `skip` names obstacles to leave out (e.g. the ego itself). With
-  /// `reach`, an obstacle whose occupancy stays outside that disk at every step is left out as well (nothing in
-  /// the disk can meet it; it saves the sweeps of far traffic).
+  /// do not exist at a step are absent there. `skip` names obstacles to leave out (e.g. the ego itself).
   static CollisionChecker from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
-                                        std::span<const ElementId> skip = {}, const Reach* reach = nullptr);
+                                        std::span<const ElementId> skip = {});
 
   /// The predicted obstacles as boxes (length x width) at their predicted positions and orientations; steps
   /// without a prediction are absent. Every prediction must have `steps` entries.
