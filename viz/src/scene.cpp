@@ -157,32 +157,22 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
       cairo_fill(cr);
     }
   }
-  // Agents with their plans.
-  for (const auto& a : f.agents) {
-    cairo_set_line_width(cr, 2.0 * px);
-    set(cr, kAgent, 0.9);
-    polyline(cr, a.plan);
+  // A vehicle: its path ahead (line width `path` pixels), then its box filled, outlined in black.
+  auto vehicle = [&](const std::vector<Point2>& ahead, Rgb path_colour, double path_alpha, double path,
+                     const planner::State& st, double length, double width, Rgb fill, double outline) {
+    cairo_set_line_width(cr, path * px);
+    set(cr, path_colour, path_alpha);
+    polyline(cr, ahead);
     cairo_stroke(cr);
-    box(cr, a.state.position, a.state.orientation, a.length, a.width);
-    set(cr, kAgent);
+    box(cr, st.position, st.orientation, length, width);
+    set(cr, fill);
     cairo_fill_preserve(cr);
     set(cr, {0, 0, 0});
-    cairo_set_line_width(cr, 1.0 * px);
+    cairo_set_line_width(cr, outline * px);
     cairo_stroke(cr);
-  }
-  // The chosen trajectory and the ego.
-  if (f.draw_ego) {
-    cairo_set_line_width(cr, 3.0 * px);
-    set(cr, {0, 0, 0});
-    polyline(cr, f.chosen);
-    cairo_stroke(cr);
-    box(cr, f.ego.position, f.ego.orientation, f.ego_length, f.ego_width);
-    set(cr, kEgo);
-    cairo_fill_preserve(cr);
-    set(cr, {0, 0, 0});
-    cairo_set_line_width(cr, 1.5 * px);
-    cairo_stroke(cr);
-  }
+  };
+  for (const auto& a : f.agents) vehicle(a.plan, kAgent, 0.9, 2.0, a.state, a.length, a.width, kAgent, 1.0);
+  if (f.draw_ego) vehicle(f.chosen, {0, 0, 0}, 1.0, 3.0, f.ego, f.ego_length, f.ego_width, kEgo, 1.5);
   cairo_restore(cr);
 
   // Caption and a scale bar.
