@@ -41,6 +41,20 @@ struct FunnelScene {
   ff::planner::PoseSequence poses(const ff::soa::PointStates& ps, std::size_t row) const {
     return {ps.row(Q::x, row), ps.row(Q::y, row), ps.row(Q::heading, row), fs.ego_half_length, fs.ego_half_width};
   }
+  ff::planner::FunnelResult run(const ff::planner::FunnelWorld& world, const ff::planner::FunnelSettings& settings) {
+    return ff::planner::run_funnel(batch, order, w.path.view(), w.evaluation, ff::test::kReference, world, settings);
+  }
+};
+
+/// The scene's predicted obstacles as boxes, the three-lane road around the reference path, and the predictions.
+struct PredictedWorld {
+  ff::planner::CollisionChecker checker;
+  ff::planner::RoadBoundary road;
+  ff::planner::FunnelWorld world;
+  explicit PredictedWorld(const FunnelScene& s)
+      : checker(ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points)),
+        road(ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(s.w))),
+        world{&checker, &road, &s.obstacles, &s.predictions} {}
 };
 
 TEST(CollisionScreen, NeverContradictsTheExactCheckOnAnyBackend) {
@@ -78,11 +92,10 @@ TEST(CollisionScreen, NeverContradictsTheExactCheckOnAnyBackend) {
 
 TEST(Funnel, PicksTheCheapestCandidateThatPasses) {
   FunnelScene s(3, ff::test::kReference);
-  const auto checker = ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points);
-  const auto road = ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(s.w));
-  const ff::planner::FunnelWorld world{&checker, &road, &s.obstacles, &s.predictions};
-  const auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
-                                         world, s.fs);
+  const PredictedWorld p(s);
+  const auto& checker = p.checker;
+  const auto& road = p.road;
+  const auto r = s.run(p.world, s.fs);
   ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::optimal);
   // Brute force: every feasible candidate in order, exact checks only.
   std::size_t rank = 0;
@@ -105,18 +118,14 @@ TEST(Funnel, PicksTheCheapestCandidateThatPasses) {
 
 TEST(Funnel, ARiskLimitRejectsTheRiskierCandidates) {
   FunnelScene s(3, ff::test::kReference);
-  const auto checker = ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points);
-  const auto road = ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(s.w));
-  const ff::planner::FunnelWorld world{&checker, &road, &s.obstacles, &s.predictions};
-  const auto free = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
-                                            world, s.fs);
+  const PredictedWorld p(s);
+  const auto free = s.run(p.world, s.fs);
   ASSERT_EQ(free.outcome, ff::planner::FunnelOutcome::optimal);
   ASSERT_GT(free.risk, 0.0) << "the cheapest collision-free candidate passes close to an obstacle";
   EXPECT_EQ(free.stats.rejected_risk, 0u);
   auto limited = s.fs;
   limited.max_risk = 0.5 * free.risk;
-  const auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
-                                         world, limited);
+  const auto r = s.run(p.world, limited);
   std::printf("risk %.3g unlimited; with max_risk %.3g: %s, risk %.3g, %zu rejected for risk\n", free.risk,
               limited.max_risk, std::string(ff::planner::outcome_name(r.outcome)).c_str(), r.risk, r.stats.rejected_risk);
   EXPECT_GE(r.stats.rejected_risk, 1u);
@@ -127,9 +136,7 @@ TEST(Funnel, ARiskLimitRejectsTheRiskierCandidates) {
     EXPECT_GE(s.batch.total_cost[r.slot], s.batch.total_cost[free.slot]) << "a costlier, safer candidate";
   }
   limited.max_risk = -1.0;
-  EXPECT_THROW(ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference, world,
-                                       limited),
-               ff::InvalidInput);
+  EXPECT_THROW(s.run(p.world, limited), ff::InvalidInput);
 }
 
 /// Every candidate collides (a wall of parked cars across the road 6 m ahead: even the hardest braking reaches it): with predictions the least-risk
@@ -157,8 +164,7 @@ TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {
   const auto wall_steps = ff::planner::to_obstacle_steps(wall, steps);
   {
     const ff::planner::FunnelWorld world{&checker, nullptr, &wall_steps, &wall};
-    const auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
-                                           world, s.fs);
+    const auto r = s.run(world, s.fs);
     ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::emergency_risk);
     EXPECT_EQ(r.stats.rejected_collision, r.stats.feasible);
     EXPECT_GT(r.risk, 0.0);
@@ -167,15 +173,13 @@ TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {
     for (std::size_t k : {1u, 5u, 40u}) {
       auto limited = s.fs;
       limited.max_risk_candidates = k;
-      const auto rk = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation,
-                                              ff::test::kReference, world, limited);
+      const auto rk = s.run(world, limited);
       EXPECT_GE(rk.risk, r.risk);
     }
   }
   {
     const ff::planner::FunnelWorld world{&checker, nullptr, nullptr, nullptr};
-    const auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
-                                           world, s.fs);
+    const auto r = s.run(world, s.fs);
     ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::emergency_stopping);
     // Among the feasible candidates: the lateral end offset nearest to d0, then the shortest distance travelled.
     double best_offset = 1e9, best_s1 = 1e9;
