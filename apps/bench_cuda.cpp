@@ -16,7 +16,7 @@
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 
 namespace ff = fastfrenet;
 

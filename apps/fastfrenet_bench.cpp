@@ -14,14 +14,14 @@
 #include <thread>
 #include <vector>
 
+#include "fastfrenet/funnel/collision.hpp"
+#include "fastfrenet/funnel/funnel.hpp"
+#include "fastfrenet/funnel/road_boundary.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
-#include "fastfrenet/planner/collision.hpp"
-#include "fastfrenet/planner/funnel.hpp"
-#include "fastfrenet/planner/road_boundary.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 
 namespace ff = fastfrenet;
 using Clock = std::chrono::steady_clock;

@@ -9,8 +9,8 @@
 #include <map>
 #include <string>
 
-#include "fastfrenet/planner/closed_loop.hpp"
-#include "fastfrenet/planner/multi_agent.hpp"
+#include "fastfrenet/simulation/closed_loop.hpp"
+#include "fastfrenet/simulation/multi_agent.hpp"
 
 namespace ff = fastfrenet;
 

@@ -5,9 +5,9 @@
 #include <random>
 #include <vector>
 
-#include "fastfrenet/planner/curvilinear_frame.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
-#include "fastfrenet/planner/spline_fit.hpp"
+#include "fastfrenet/frame/curvilinear_frame.hpp"
+#include "fastfrenet/frame/spline_fit.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 
 namespace ff = fastfrenet;
 

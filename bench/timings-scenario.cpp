@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "fastfrenet/planner/routing.hpp"
-#include "fastfrenet/planner/scenario.hpp"
+#include "fastfrenet/scenario/routing.hpp"
+#include "fastfrenet/scenario/scenario.hpp"
 
 namespace ff = fastfrenet;
 

@@ -1,10 +1,20 @@
-add_library(fastfrenet_planner src/commonroad_reader.cpp src/obstacle.cpp src/curvilinear_frame.cpp src/goal.cpp src/routing.cpp src/solution.cpp src/reference_path.cpp src/reference_workload.cpp
-  src/sampling.cpp src/spline_fit.cpp src/vehicle.cpp src/geometry.cpp src/collision.cpp src/road_boundary.cpp
-  src/prediction.cpp src/funnel.cpp src/closed_loop.cpp src/closed_loop_agent.cpp src/multi_agent.cpp src/occlusion.cpp src/weight_adaptation.cpp src/route_keeper.cpp src/config.cpp src/behavior.cpp)
+# The planner as layered libraries (docs/architecture.md). Each folder is one layer and one target; a layer's
+# dependencies point down only, and the include path of a target holds nothing above it:
+#
+#   kernels <- frame <- scenario <- funnel <- behavior <- simulation
+#   kernels <- motion <---------------------------------/
+#              motion, funnel <- workload
+#
+# scripts/check-layers (a test) reads the DEPENDS lists below and names any include that points upwards.
+include(FastFrenetLayer)
+foreach(layer frame motion scenario funnel behavior simulation workload)
+  add_subdirectory(${layer})
+endforeach()
+
+# The umbrella: every layer, for consumers that want the whole planner (and those of the flat layout before).
+add_library(fastfrenet_planner INTERFACE)
 add_library(fastfrenet::planner ALIAS fastfrenet_planner)
-set_target_properties(fastfrenet_planner PROPERTIES EXPORT_NAME planner OUTPUT_NAME fastfrenet_planner)
-target_include_directories(fastfrenet_planner PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(fastfrenet_planner PUBLIC fastfrenet::kernels PRIVATE pugixml::pugixml yaml-cpp $<BUILD_INTERFACE:fastfrenet_flags>)
+set_target_properties(fastfrenet_planner PROPERTIES EXPORT_NAME planner)
+target_link_libraries(fastfrenet_planner INTERFACE fastfrenet::frame fastfrenet::motion fastfrenet::scenario
+  fastfrenet::funnel fastfrenet::behavior fastfrenet::simulation fastfrenet::workload)
 install(TARGETS fastfrenet_planner EXPORT fastfrenetTargets)
-install(DIRECTORY include/ DESTINATION include)

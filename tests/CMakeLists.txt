@@ -1,36 +1,13 @@
 include(GoogleTest)
 
 add_executable(fastfrenet_tests
-  kernels/polynomial_test.cpp
-  kernels/frenet_to_cartesian_test.cpp
-  kernels/feasibility_test.cpp
-  kernels/backend_equivalence_test.cpp
-  kernels/cuda_block_emulation_test.cpp
-  kernels/obstacle_costs_test.cpp
-  kernels/ordering_test.cpp
-  kernels/validation_test.cpp
-  planner/behavior_test.cpp
-  planner/closed_loop_test.cpp
-  planner/collision_test.cpp
-  planner/commonroad_reader_test.cpp
-  planner/config_test.cpp
-  planner/curvilinear_frame_test.cpp
-  planner/funnel_test.cpp
-  planner/multi_agent_test.cpp
-  planner/occlusion_test.cpp
-  planner/weight_adaptation_test.cpp
-  planner/goal_test.cpp
-  planner/reference_path_test.cpp
-  planner/road_boundary_test.cpp
-  planner/route_fit_sweep_test.cpp
-  planner/obstacle_sweep_test.cpp
-  planner/routing_test.cpp
-  planner/obstacle_test.cpp
-  planner/overtaking_test.cpp
-  planner/sampling_test.cpp
-  planner/solution_test.cpp
-  planner/spline_fit_test.cpp
-  planner/tracking_test.cpp
+  kernels/backend_equivalence_test.cpp kernels/cuda_block_emulation_test.cpp kernels/feasibility_test.cpp kernels/frenet_to_cartesian_test.cpp kernels/obstacle_costs_test.cpp kernels/ordering_test.cpp kernels/polynomial_test.cpp kernels/validation_test.cpp
+  frame/curvilinear_frame_test.cpp frame/reference_path_test.cpp frame/spline_fit_test.cpp
+  motion/sampling_test.cpp
+  scenario/commonroad_reader_test.cpp scenario/goal_test.cpp scenario/obstacle_sweep_test.cpp scenario/obstacle_test.cpp scenario/routing_test.cpp scenario/solution_test.cpp
+  funnel/collision_test.cpp funnel/funnel_test.cpp funnel/road_boundary_test.cpp
+  behavior/behavior_test.cpp behavior/occlusion_test.cpp behavior/weight_adaptation_test.cpp
+  simulation/closed_loop_test.cpp simulation/config_test.cpp simulation/multi_agent_test.cpp simulation/overtaking_test.cpp simulation/route_fit_sweep_test.cpp simulation/tracking_test.cpp
   viz/render_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels/cuda/src)
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}"
@@ -41,7 +18,7 @@ gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 # The narrow phase against FCL's GJK (independent truth for the separating-axis test), when FCL is installed.
 find_package(fcl QUIET)
 if(fcl_FOUND)
-  add_executable(fastfrenet_fcl_tests planner/fcl_crosscheck_test.cpp)
+  add_executable(fastfrenet_fcl_tests frame/fcl_crosscheck_test.cpp)
   target_link_libraries(fastfrenet_fcl_tests PRIVATE fastfrenet::planner fcl GTest::gtest_main fastfrenet_flags)
   gtest_discover_tests(fastfrenet_fcl_tests DISCOVERY_TIMEOUT 60)
 else()
@@ -95,6 +72,14 @@ set_tests_properties(peer_frenetix_crosscheck PROPERTIES SKIP_RETURN_CODE 77)
 
 # Every shared CommonRoad scenario read and checked against independent statistics (skipped without them).
 add_test(NAME commonroad_shared_scenarios
-  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/planner/commonroad_index_check.py $<TARGET_FILE:fastfrenet>
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scenario/commonroad_index_check.py $<TARGET_FILE:fastfrenet>
           ${FASTFRENET_SHARED_SCENARIOS})
 set_tests_properties(commonroad_shared_scenarios PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The layers' includes point one way (scripts/check-layers), and the check names an upward include when one is there.
+add_test(NAME layers_point_one_way COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-layers)
+add_test(NAME layers_check_names_an_upward_include
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-layers
+          --pretend planner/frame/src/geometry.cpp=fastfrenet/simulation/closed_loop.hpp)
+set_tests_properties(layers_check_names_an_upward_include PROPERTIES PASS_REGULAR_EXPRESSION
+  "planner/frame/src/geometry.cpp:[0-9]+: frame must not include fastfrenet/simulation/closed_loop.hpp")

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <vector>
 
+#include "fastfrenet/frame/reference_path.hpp"
+#include "fastfrenet/funnel/collision.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
-#include "fastfrenet/planner/collision.hpp"
-#include "fastfrenet/planner/reference_path.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
-#include "fastfrenet/planner/sampling.hpp"
+#include "fastfrenet/motion/sampling.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 
 namespace fastfrenet::test {
 

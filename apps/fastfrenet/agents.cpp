@@ -1,4 +1,4 @@
-// fastfrenet agents SCENARIO.xml: the multi-agent simulation (planner/multi_agent.hpp). The scenario's recorded
+// fastfrenet agents SCENARIO.xml: the multi-agent simulation (simulation/multi_agent.hpp). The scenario's recorded
 // vehicles (all that can be agents, or those named) and its planning problems drive as FastFrenet agents; one JSON
 // line per agent, then one line of totals.
 
@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "fastfrenet/behavior/behavior.hpp"
+#include "fastfrenet/funnel/collision.hpp"
+#include "fastfrenet/funnel/road_boundary.hpp"
 #include "fastfrenet/kernels/errors.hpp"
-#include "fastfrenet/planner/behavior.hpp"
-#include "fastfrenet/planner/collision.hpp"
-#include "fastfrenet/planner/multi_agent.hpp"
-#include "fastfrenet/planner/road_boundary.hpp"
+#include "fastfrenet/simulation/multi_agent.hpp"
 #include "fastfrenet/viz/gif_writer.hpp"
 #include "fastfrenet/viz/scene.hpp"
 #include "json.hpp"

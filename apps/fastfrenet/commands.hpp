@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "fastfrenet/planner/closed_loop.hpp"
-#include "fastfrenet/planner/scenario.hpp"
+#include "fastfrenet/scenario/scenario.hpp"
+#include "fastfrenet/simulation/closed_loop.hpp"
 
 namespace fastfrenet::app {
 

@@ -15,7 +15,7 @@
 #include "commands.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/executor.hpp"
-#include "fastfrenet/planner/solution.hpp"
+#include "fastfrenet/scenario/solution.hpp"
 #include "json.hpp"
 
 namespace ff = fastfrenet;

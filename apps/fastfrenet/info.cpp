@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fastfrenet/planner/routing.hpp"
+#include "fastfrenet/scenario/routing.hpp"
 #include "json.hpp"
 #include "commands.hpp"
 

@@ -18,7 +18,7 @@
 
 #include "commands.hpp"
 #include "fastfrenet/kernels/errors.hpp"
-#include "fastfrenet/planner/config.hpp"
+#include "fastfrenet/simulation/config.hpp"
 #if defined(FASTFRENET_HAVE_CUDA)
 #include "fastfrenet/kernels/cuda/evaluator.hpp"
 #endif

@@ -1,5 +1,5 @@
 # The paper's overtaking experiments (table "Cost weight variations"): the weights of its first setting, with the
-# sampled lateral offsets of +-3.5 m. Used by scripts/demo for the overtaking picture; tests/planner/overtaking_test
+# sampled lateral offsets of +-3.5 m. Used by scripts/demo for the overtaking picture; tests/simulation/overtaking_test
 # varies collision_probability, distance_to_obstacles and velocity_offset as the paper does.
 sampling:
   d_min: -3.5

@@ -1,4 +1,4 @@
-# A weight policy for module M6 (planner/weight_adaptation.hpp), written by hand to show the format; it is not a
+# A weight policy for module M6 (behavior/weight_adaptation.hpp), written by hand to show the format; it is not a
 # trained policy. One tanh layer of two units, then one linear output per adapted term:
 #   unit 1 grows as other road users come near (nearest_obstacle small, obstacles_near large),
 #   unit 2 grows when the ego closes in on its leader (closing_speed up, leader_gap small);

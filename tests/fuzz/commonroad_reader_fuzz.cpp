@@ -7,8 +7,8 @@
 #include <string_view>
 
 #include "fastfrenet/kernels/errors.hpp"
-#include "fastfrenet/planner/routing.hpp"
-#include "fastfrenet/planner/scenario.hpp"
+#include "fastfrenet/scenario/routing.hpp"
+#include "fastfrenet/scenario/scenario.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   fastfrenet::planner::Scenario s;

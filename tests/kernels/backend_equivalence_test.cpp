@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "fastfrenet/kernels/ordering.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 #include "test_support.hpp"
 
 namespace ff = fastfrenet;

@@ -11,12 +11,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fastfrenet/funnel/collision.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
-#include "fastfrenet/planner/collision.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 #include "test_support.hpp"
 
 namespace ff = fastfrenet;

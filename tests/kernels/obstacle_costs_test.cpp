@@ -11,7 +11,7 @@
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/obstacle_terms.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 #include "test_support.hpp"
 
 namespace ff = fastfrenet;

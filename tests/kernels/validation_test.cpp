@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "fastfrenet/kernels/errors.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 #include "test_support.hpp"
 
 namespace ff = fastfrenet;

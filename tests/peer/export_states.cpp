@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "fastfrenet/kernels/evaluate.hpp"
-#include "fastfrenet/planner/reference_workload.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
 
 int main(int argc, char** argv) {
   namespace ff = fastfrenet;

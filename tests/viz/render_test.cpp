@@ -11,7 +11,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/viz/gif_writer.hpp"
-#include "planner/scenario_fixture.hpp"
+#include "fixtures/scenario.hpp"
 
 namespace ff = fastfrenet;
 

@@ -8,9 +8,9 @@
 #include <memory>
 #include <numeric>
 
+#include "fastfrenet/frame/curvilinear_frame.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
-#include "fastfrenet/planner/curvilinear_frame.hpp"
 
 namespace fastfrenet::viz {
 namespace {

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "fastfrenet/planner/closed_loop.hpp"
-#include "fastfrenet/planner/multi_agent.hpp"
-#include "fastfrenet/planner/scenario.hpp"
+#include "fastfrenet/scenario/scenario.hpp"
+#include "fastfrenet/simulation/closed_loop.hpp"
+#include "fastfrenet/simulation/multi_agent.hpp"
 
 namespace fastfrenet::viz {
 

@@ -1,0 +1,348 @@
+#include "fastfrenet/behavior/behavior.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fastfrenet::planner {
+namespace {
+
+double distance(Point2 a, Point2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+/// How far inside the goal's velocity interval the targets aim from either end: a quarter of it, at most 1 m/s.
+double velocity_margin(const Interval& v) { return std::min(1.0, 0.25 * (v.hi - v.lo)); }
+
+/// Index of the centre-line vertex of `l` nearest to p.
+std::size_t nearest_vertex(const Lanelet& l, Point2 p) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < l.center.size(); ++i)
+    if (distance(l.center[i], p) < distance(l.center[best], p)) best = i;
+  return best;
+}
+
+}  // namespace
+
+std::string_view speed_reason_name(SpeedReason r) noexcept {
+  switch (r) {
+    case SpeedReason::cruise: return "cruise";
+    case SpeedReason::goal_window: return "goal_window";
+    case SpeedReason::following: return "following";
+    case SpeedReason::overtaking: return "overtaking";
+    case SpeedReason::route_end: return "route_end";
+    case SpeedReason::red_light: return "red_light";
+    case SpeedReason::goal_velocity: return "goal_velocity";
+    case SpeedReason::curve: return "curve";
+    case SpeedReason::goal_approach: return "goal_approach";
+    case SpeedReason::speed_limit: return "speed_limit";
+    case SpeedReason::occlusion: return "occlusion";
+  }
+  return "?";
+}
+
+std::pair<double, double> shape_half_extents(const std::vector<Shape>& shape) noexcept {
+  double hl = 0.0, hw = 0.0;
+  for (const Shape& s : shape) {
+    switch (s.kind) {
+      case Shape::Kind::rectangle: {
+        // A child of a group may be rotated and offset: bound its corners in the obstacle frame.
+        const double c = std::abs(std::cos(s.orientation)), n = std::abs(std::sin(s.orientation));
+        hl = std::max(hl, std::abs(s.center.x) + 0.5 * (c * s.length + n * s.width));
+        hw = std::max(hw, std::abs(s.center.y) + 0.5 * (n * s.length + c * s.width));
+        break;
+      }
+      case Shape::Kind::circle:
+        hl = std::max(hl, std::abs(s.center.x) + s.radius);
+        hw = std::max(hw, std::abs(s.center.y) + s.radius);
+        break;
+      case Shape::Kind::polygon:
+        for (const Point2& v : s.vertices) hl = std::max(hl, std::abs(v.x)), hw = std::max(hw, std::abs(v.y));
+        break;
+    }
+  }
+  return {hl, hw};
+}
+
+BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
+                                 const CurvilinearFrame& frame, double cruise, double cap, double ego_length,
+                                 double ego_width, std::vector<ElementId> skip, BehaviorSettings settings,
+                                 double kappa_dot_max)
+    : scenario_(&scenario), frame_(&frame), cruise_(cruise), cap_(std::max(cap, cruise)), ego_half_length_(0.5 * ego_length),
+      ego_half_width_(0.5 * ego_width), skip_(std::move(skip)), settings_(settings), route_lanelets_(route.lanelets) {
+  // The goals' entries along the route: the nearest projected mark of their shapes' centres or lanelets' centre
+  // lines. The first goal with one gives the arrival speed (its velocity interval), the first timed one the window.
+  for (const GoalState& g : problem.goals) {
+    std::vector<Point2> marks;
+    for (const Shape& sh : g.position) marks.push_back(sh.centre());
+    for (ElementId id : g.lanelets)
+      if (const Lanelet* l = scenario.lanelet(id)) marks.insert(marks.end(), l->center.begin(), l->center.end());
+    std::optional<double> entry;
+    for (const Point2& m : marks)
+      if (const Projection p = frame.project(m); p.in_range && p.s >= frame.path_begin() && (!entry || p.s < *entry))
+        entry = p.s;
+    if (!entry) continue;
+    if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
+    if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step;
+    if (!approach_s_ && !g.position.empty()) goal_extent(g.position);
+  }
+  // Speed limits per route lanelet, where they lie along the frame.
+  for (ElementId id : route_lanelets_) {
+    const Lanelet* l = scenario.lanelet(id);
+    const std::optional<double> limit = scenario.speed_limit(std::span(&id, 1));
+    if (!l || !limit || l->center.size() < 2) continue;
+    const Projection a = frame.project(l->center.front()), b = frame.project(l->center.back());
+    if (a.in_range || b.in_range)
+      limits_.push_back({a.in_range ? a.s : frame.s_min(), b.in_range ? b.s : frame.s_max(), *limit});
+  }
+  // Stop lines: CommonRoad 2020a places a lanelet's traffic lights at its end.
+  for (ElementId id : route_lanelets_) {
+    const Lanelet* l = scenario.lanelet(id);
+    if (!l || l->traffic_lights.empty() || l->center.empty()) continue;
+    const Projection p = frame.project(l->center.back());
+    if (p.in_range) stop_lines_.push_back({p.s, l->traffic_lights});
+  }
+  std::sort(stop_lines_.begin(), stop_lines_.end(), [](const StopLine& a, const StopLine& b) { return a.s < b.s; });
+  // Curve speed per knot of the (extended) path.
+  const ReferencePath& path = frame.path();
+  curve_speed_.assign(path.knots(), INFINITY);
+  if (settings_.lateral_acceleration_max > 0.0)
+    for (std::size_t i = 0; i < path.knots(); ++i) {
+      const double k = std::abs(path.kappa()[i]), dk = std::abs(path.dkappa()[i]);
+      double v = k > 1e-9 ? std::sqrt(settings_.lateral_acceleration_max / k) : INFINITY;
+      if (dk > 1e-9) v = std::min(v, settings_.curve_rate_share * kappa_dot_max / dk);
+      curve_speed_[i] = v;
+    }
+}
+
+void BehaviorPlanner::goal_extent(const std::vector<Shape>& shapes) {
+  // The shapes' outlines (rectangle corners, circle's bounding square, polygon vertices) in frame coordinates.
+  std::vector<Point2> outline;
+  for (const Shape& sh : shapes) {
+    if (sh.kind == Shape::Kind::polygon) {
+      outline.insert(outline.end(), sh.vertices.begin(), sh.vertices.end());
+      continue;
+    }
+    const double hl = sh.kind == Shape::Kind::circle ? sh.radius : 0.5 * sh.length;
+    const double hw = sh.kind == Shape::Kind::circle ? sh.radius : 0.5 * sh.width;
+    const double c = std::cos(sh.orientation), n = std::sin(sh.orientation);
+    for (const double u : {-hl, hl})
+      for (const double w : {-hw, hw}) outline.push_back({sh.center.x + c * u - n * w, sh.center.y + n * u + c * w});
+  }
+  Interval s{INFINITY, -INFINITY}, d{INFINITY, -INFINITY};
+  for (const Point2& q : outline) {
+    const Projection p = frame_->project(q);
+    if (!p.in_range || p.ambiguous) return;  // not cleanly beside the route: no approach
+    s.lo = std::min(s.lo, p.s), s.hi = std::max(s.hi, p.s), d.lo = std::min(d.lo, p.d), d.hi = std::max(d.hi, p.d);
+  }
+  if (outline.empty()) return;
+  approach_s_ = s;
+  // Aim at the centre where the reference passes outside the region or within a quarter of its width of an edge
+  // (at most 0.3 m).
+  const double margin = std::min(0.3, 0.25 * (d.hi - d.lo));
+  if (d.lo + margin > 0.0 || d.hi - margin < 0.0) approach_d_ = 0.5 * (d.lo + d.hi);
+}
+
+std::vector<BehaviorPlanner::Other> BehaviorPlanner::others_at(int k, std::span<const Peer> peers) const {
+  std::vector<Other> out;
+  // One participant in frame coordinates: its centre projected, its velocity onto the path tangent at the foot
+  // point, and conservative extents along the frame (a vehicle at an angle to the path covers more of it).
+  auto add = [&](ElementId id, const State& st, double v, double hl, double hw) {
+    if (!std::isfinite(st.position.x) || !std::isfinite(st.position.y)) return;
+    const Projection p = frame_->project(st.position);
+    if (!p.in_range || p.ambiguous) return;
+    const double s0 = std::max(frame_->s_min(), p.s - 0.5), s1 = std::min(frame_->s_max(), p.s + 0.5);
+    const Point2 a = frame_->to_cartesian(s0, 0.0), b = frame_->to_cartesian(s1, 0.0);
+    const double len = distance(a, b);
+    const double v_s = len > 0.0 ? v * (std::cos(st.orientation) * (b.x - a.x) + std::sin(st.orientation) * (b.y - a.y)) / len : 0.0;
+    const double rel = len > 0.0 ? std::atan2(b.y - a.y, b.x - a.x) - st.orientation : 0.0;
+    const double c = std::abs(std::cos(rel)), n = std::abs(std::sin(rel));
+    out.push_back({id, p.s, p.d, v_s, c * hl + n * hw, n * hl + c * hw});
+  };
+  for (const Obstacle& o : scenario_->obstacles) {
+    if (o.role != Obstacle::Role::static_obstacle && o.role != Obstacle::Role::dynamic_obstacle) continue;
+    if (std::find(skip_.begin(), skip_.end(), o.id) != skip_.end()) continue;
+    const std::optional<State> st = o.state_at(k);
+    if (!st) continue;
+    const auto [hl, hw] = shape_half_extents(o.shape);
+    add(o.id, *st, o.role == Obstacle::Role::static_obstacle ? 0.0 : st->velocity, hl, hw);
+  }
+  for (const Peer& p : peers) add(p.prediction.id, p.now, p.now.velocity, 0.5 * p.prediction.length, 0.5 * p.prediction.width);
+  return out;
+}
+
+BehaviorPlanner::PassingLane BehaviorPlanner::passing_lane(const Other& leader, const std::vector<Other>& others,
+                                                          const kernels::FrenetState& x) const {
+  // The lanes beside the leader: its lanelet's left neighbour (either direction: a rural road's oncoming lane) and,
+  // where traffic passes on both sides, its right neighbour in the same direction. The first free one is used.
+  const Point2 at = frame_->to_cartesian(leader.s, leader.d);
+  std::vector<const Lanelet*> beside;
+  for (ElementId id : lanelets_at(*scenario_, at)) {
+    const Lanelet* l = scenario_->lanelet(id);
+    if (!l) continue;
+    if (l->adjacent_left)
+      if (const Lanelet* n = scenario_->lanelet(l->adjacent_left->id)) beside.push_back(n);
+    if (l->adjacent_right && l->adjacent_right->same_direction)
+      if (const Lanelet* n = scenario_->lanelet(l->adjacent_right->id)) beside.push_back(n);
+  }
+  // The manoeuvre: from behind the leader to a standstill gap ahead of it, speeding up to the cruise speed at
+  // overtake_acceleration (the ego is where that motion puts it, not at the cruise speed from the start).
+  const double v_pass = std::max(cruise_, x.s_dot);
+  const double acc = settings_.overtake_acceleration;
+  const double t_ramp = acc > 0.0 ? (v_pass - x.s_dot) / acc : 0.0;
+  auto ego_s = [&](double t) {  // arc length travelled after t seconds
+    const double tr = std::min(t, t_ramp);
+    return x.s_dot * tr + 0.5 * acc * tr * tr + v_pass * (t - tr);
+  };
+  const double relative = (leader.s - x.s) + 2.0 * (ego_half_length_ + leader.half_length) + settings_.standstill_gap;
+  double t_pass = INFINITY;  // when the ego has gained `relative` on the leader
+  for (double t = 0.0; t <= settings_.overtake_max_time + 1e-9; t += 0.25)
+    if (ego_s(t) - std::max(0.0, leader.v_s) * t >= relative) {
+      t_pass = t;
+      break;
+    }
+  PassingLane result = PassingLane::absent;
+  for (const Lanelet* lanelet : beside) {
+    if (lanelet->center.empty() || lanelet->left.empty() || lanelet->right.empty()) continue;
+    const std::size_t i = nearest_vertex(*lanelet, at);
+    const Projection lane = frame_->project(lanelet->center[i]);
+    if (!lane.in_range) continue;
+    if (result == PassingLane::absent) result = PassingLane::busy;
+    if (t_pass > settings_.overtake_max_time) continue;
+    const double half_lane = 0.5 * distance(lanelet->left[std::min(i, lanelet->left.size() - 1)],
+                                            lanelet->right[std::min(i, lanelet->right.size() - 1)]);
+    const double t_end = t_pass + settings_.overtake_safety_time;
+    bool free = true, moving_traffic = false;
+    for (const Other& o : others) {
+      if (o.id == leader.id || std::abs(o.d - lane.d) >= half_lane + o.half_width) continue;
+      const double margin = ego_half_length_ + o.half_length + 2.0;
+      for (double t = 0.0; free && t <= t_end + 1e-9; t += 0.25) {
+        const double se = x.s + ego_s(t), so = o.s + o.v_s * t;
+        const double ve = std::min(v_pass, x.s_dot + acc * t);
+        // Approaching each other (ahead and slower, or behind and faster): keep the safety time at the closing
+        // speed.
+        const double closing = (so - se) * (ve - o.v_s) > 0.0 ? std::abs(ve - o.v_s) : 0.0;
+        free = std::abs(se - so) >= margin + settings_.overtake_safety_time * closing;
+      }
+      if (!free) {
+        moving_traffic = std::abs(o.v_s) >= 0.5;
+        break;
+      }
+    }
+    if (free) return PassingLane::free;
+    if (!moving_traffic && result != PassingLane::busy_moving) result = PassingLane::busy_standing;
+    if (moving_traffic) result = PassingLane::busy_moving;
+  }
+  return result;
+}
+
+SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std::span<const Peer> peers) const {
+  SpeedDecision out;
+  out.target = cruise_;
+  auto lower = [&](double target, SpeedReason why) {
+    if (target < out.target) out.target = std::max(0.0, target), out.reason = why;
+  };
+  if (goal_s_ && goal_time_) {  // arrive within the goal's time window, not before
+    const double to_go = *goal_s_ - x.s;
+    // Aim a little after the window opens (half the window, at most goal_arrival_margin): early enough for the
+    // window's end, late enough not to be early.
+    const double margin = std::min(0.5 * (goal_time_->hi - goal_time_->lo) * scenario_->dt, settings_.goal_arrival_margin);
+    const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin;
+    const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
+    if (to_go > 0.0 && t_mid > 0.5) lower(to_go / t_mid, SpeedReason::goal_window);
+    // Cruise would arrive after the window: faster, up to the cap.
+    if (to_go > 0.0 && t_end > 0.1 && to_go / t_end > cruise_)
+      out.target = std::min(to_go / t_end, cap_), out.reason = SpeedReason::goal_window;
+  }
+  // Speed limits: the one here, and lower ones ahead braked for.
+  for (const LimitZone& z : limits_) {
+    if (x.s > z.s_end) continue;
+    const double ahead = std::max(0.0, z.s_begin - x.s);
+    lower(std::sqrt(z.limit * z.limit + 2.0 * settings_.comfortable_deceleration * ahead), SpeedReason::speed_limit);
+  }
+  // The nearest obstacle ahead in the ego's corridor.
+  const std::vector<Other> others = others_at(k, peers);
+  const Other* leader = nullptr;
+  double gap = std::numeric_limits<double>::infinity();
+  for (const Other& o : others) {
+    if (o.v_s < -1.0) continue;  // oncoming: the cost terms and the collision check handle it, not following
+    if (std::abs(o.d - x.d) >= ego_half_width_ + o.half_width + settings_.corridor_margin) continue;
+    const double g = o.s - x.s - ego_half_length_ - o.half_length;
+    if (o.s <= x.s || g > settings_.lookahead || g >= gap) continue;
+    leader = &o, gap = g;
+  }
+  if (leader) {
+    out.leader = leader->id, out.gap = gap;
+    const double v_l = std::max(0.0, leader->v_s);
+    const bool moving = v_l >= 1.0;
+    const bool faster = cruise_ - v_l >= settings_.overtake_min_speed_gain;
+    const PassingLane lane = settings_.overtake && faster ? passing_lane(*leader, others, x) : PassingLane::busy;
+    // Static obstacles with no lane beside them: the sampled offsets may still pass them within the road; the
+    // collision check decides, no stop is forced. Otherwise a vehicle that cannot be passed is followed at the
+    // time gap, and a static one waited behind.
+    // A standing obstacle beside a standing leader (vehicles parked on both sides) does not force a stop either:
+    // the gap between them is the collision check's to judge.
+    if (lane == PassingLane::free || (!moving && (lane == PassingLane::absent || lane == PassingLane::busy_standing))) {
+      if (out.reason == SpeedReason::cruise) out.reason = SpeedReason::overtaking;
+    } else {
+      const double wanted = settings_.standstill_gap + settings_.time_gap * v_l;
+      lower(v_l + settings_.gap_gain * (gap - wanted), SpeedReason::following);
+    }
+  }
+  const double a = settings_.comfortable_deceleration;
+  // Arrive inside the goal's velocity interval: brake on the way in towards its upper end (less the margin the
+  // approach keeps from the lower one), reached where the goal region begins.
+  if (arrival_s_ && arrival_velocity_) {
+    const Interval v = *arrival_velocity_;
+    const double hi = std::max(0.0, v.hi - velocity_margin(v));
+    // Previewed by goal_velocity_preview at the current speed: the velocity-offset cost averages over the horizon,
+    // so a target taken at the ego's own position is followed late.
+    const double entry = approach_s_ ? approach_s_->lo : *arrival_s_;
+    const double dist = std::max(0.0, entry - x.s - settings_.goal_velocity_preview * x.s_dot);
+    lower(std::sqrt(hi * hi + 2.0 * a * dist), SpeedReason::goal_velocity);
+  }
+  // Curves ahead: every knot within the distance needed to brake from the current target.
+  if (!curve_speed_.empty() && out.target > 0.0) {
+    const ReferencePath& path = frame_->path();
+    const double reach = out.target * out.target / (2.0 * a) + out.target;  // braking distance plus a second
+    const auto first = static_cast<std::size_t>(std::max(0.0, (x.s - path.s_begin()) / path.spacing()));
+    const std::size_t last = std::min(path.knots(), first + static_cast<std::size_t>(reach / path.spacing()) + 2);
+    for (std::size_t i = first; i < last; ++i) {
+      const double ahead = std::max(0.0, path.s_begin() + static_cast<double>(i) * path.spacing() - x.s);
+      lower(std::sqrt(curve_speed_[i] * curve_speed_[i] + 2.0 * a * ahead), SpeedReason::curve);
+    }
+  }
+  // Approaching the goal region: its velocity interval (where only following at the time gap or the window's pace
+  // hold the ego back) and its lateral position.
+  const double reach = std::max(settings_.goal_approach_min_distance, settings_.goal_approach_time * x.s_dot);
+  if (approach_s_ && settings_.goal_approach_time > 0.0 && x.s >= approach_s_->lo - reach && x.s <= approach_s_->hi) {
+    out.lateral_target = approach_d_;
+    const bool held_back = out.reason == SpeedReason::following || out.reason == SpeedReason::goal_window ||
+                           out.reason == SpeedReason::cruise;
+    if (arrival_velocity_ && held_back && (!leader || gap > settings_.standstill_gap)) {
+      const Interval v = *arrival_velocity_;
+      const double wanted = std::min(v.lo + velocity_margin(v), v.hi);
+      if (wanted > out.target) out.target = wanted, out.reason = SpeedReason::goal_approach;
+    }
+  }
+  // The route's end is stopped at once no goal lies ahead before it: a goal reached ends the run, and recorded maps
+  // often end a few metres after a goal that must be passed at speed.
+  const bool goal_ahead = arrival_s_ && x.s < (approach_s_ ? approach_s_->hi : *arrival_s_);
+  if (settings_.stop_at_route_end && !goal_ahead)
+    lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);
+  for (const StopLine& line : stop_lines_) {
+    const double dist = line.s - settings_.stop_margin - x.s;
+    if (dist < -settings_.stop_margin) continue;  // already past it
+    bool stop = false;
+    for (ElementId id : line.lights)
+      for (const TrafficLight& tl : scenario_->traffic_lights)
+        if (tl.id == id && tl.active) {
+          const auto c = tl.color_at(k);
+          stop = stop || c == TrafficLight::Color::red || c == TrafficLight::Color::red_yellow || c == TrafficLight::Color::yellow;
+        }
+    // Too close to stop at twice the comfortable deceleration: go through (the light turned while arriving).
+    if (stop && x.s_dot * x.s_dot <= 4.0 * a * std::max(0.0, dist)) lower(std::sqrt(2.0 * a * std::max(0.0, dist)), SpeedReason::red_light);
+    break;  // only the next stop line matters
+  }
+  return out;
+}
+
+}  // namespace fastfrenet::planner

@@ -1,0 +1,99 @@
+#pragma once
+/// \file
+/// The evaluation funnel after the batch kernels (paper, "Evaluation"): the ordered candidates go lazily, in cost
+/// order, through the continuous collision check and the road-boundary check; the first that passes both is the
+/// optimal trajectory (with `max_risk` set, also within that risk: the paper's risk validity check). When none
+/// passes: the minimum-risk emergency trajectory (risk = max over time of collision
+/// probability x harm, module M5) where predictions exist, else the emergency stopping trajectory; optionally the
+/// least-infeasible trajectory when no candidate is kinematically feasible. Statistics say what was rejected why.
+
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "fastfrenet/funnel/collision.hpp"
+#include "fastfrenet/funnel/prediction.hpp"
+#include "fastfrenet/funnel/road_boundary.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
+#include "fastfrenet/soa/point_states.hpp"
+
+namespace fastfrenet::planner {
+
+/// Harm of a collision: the change of velocity of a perfectly inelastic collision, dv_ego = m_o / (m_e + m_o) |v_e -
+/// v_o| (and m_e / (m_e + m_o) |v_e - v_o| for the other party), mapped to an injury probability by a logistic
+/// model P = 1 / (1 + exp(-(b0 + b1 dv + b_side |sin phi|))) with phi the impact angle between the ego's heading and
+/// the relative velocity, as in Geisslinger et al.'s ethical trajectory planning; vulnerable road users have their
+/// own coefficients. Harm = P(ego occupants) + P(other party). The default coefficients are indicative (50 % at
+/// ~19 m/s frontal for car occupants, ~8 m/s for pedestrians and cyclists): calibrate them to injury data.
+struct HarmModel {
+  double b0 = -6.0, b1 = 0.32, b_side = 1.0;                 ///< protected occupants (dv in m/s)
+  double vulnerable_b0 = -3.5, vulnerable_b1 = 0.45;         ///< pedestrians, cyclists, motorcyclists
+  double ego_mass = 1093.3;                                  ///< kg (CommonRoad vehicle type 2)
+  /// Harm of the ego (velocity ve, heading he) hitting an obstacle of mass m with velocity vo.
+  double harm(Point2 ve, double heading, Point2 vo, double mass, bool vulnerable) const;
+};
+
+enum class FunnelOutcome : std::uint8_t {
+  optimal,             ///< the cheapest candidate that is feasible, collision-free and on the road
+  emergency_risk,      ///< nothing passed: the feasible candidate of least risk
+  emergency_stopping,  ///< nothing passed and no predictions: the hardest feasible braking at the current offset
+  least_infeasible,    ///< nothing feasible (option): the candidate whose first violation comes last
+  no_solution,         ///< nothing feasible and the least-infeasible fallback is off
+};
+std::string_view outcome_name(FunnelOutcome o) noexcept;
+
+struct FunnelSettings {
+  double ego_half_length = 0.5 * 4.508, ego_half_width = 0.5 * 1.610;  ///< m, centred on the planned (x, y)
+  std::size_t chunk = 16;               ///< candidates whose states one kernel call computes
+  std::size_t max_risk_candidates = 0;  ///< feasible candidates the risk search looks at, in cost order (0 = all)
+  bool least_infeasible_fallback = false;
+  /// Risk validity check (module M5): with predictions, a candidate whose risk (max over time of collision
+  /// probability x harm) exceeds this is rejected like a collision (+inf: off).
+  double max_risk = std::numeric_limits<double>::infinity();
+  HarmModel harm;
+};
+
+struct FunnelStatistics {
+  std::size_t feasible = 0;            ///< kinematically feasible candidates
+  std::size_t checked = 0;             ///< candidates that went through the collision check
+  std::size_t rejected_collision = 0;
+  std::size_t rejected_road = 0;
+  std::size_t rejected_risk = 0;       ///< over max_risk
+  std::size_t screened_hits = 0;       ///< collisions decided by the screen alone (no states, no exact check)
+  std::size_t screened_clear = 0;      ///< candidates the screen cleared of collisions (exact check skipped)
+  double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0, emergency_ms = 0, total_ms = 0;
+};
+
+struct FunnelResult {
+  FunnelOutcome outcome = FunnelOutcome::no_solution;
+  std::uint32_t slot = soa::TrajectoryBatch::kPaddingSlot;  ///< the chosen trajectory's slot
+  double risk = 0.0;                ///< the chosen trajectory's risk (0 without predictions)
+  soa::PointStates states;          ///< row 0: the chosen trajectory's per-point states (empty without one)
+  FunnelStatistics stats;
+};
+
+/// What the funnel checks against: any of them may be absent (null), which skips that check or, for the
+/// predictions, the risk search.
+struct FunnelWorld {
+  const CollisionChecker* collisions = nullptr;
+  const RoadBoundary* road = nullptr;
+  const kernels::ObstacleSteps* predictions = nullptr;          ///< prepared, on the planner's time grid
+  const std::vector<PredictedObstacle>* obstacles = nullptr;   ///< the same obstacles: mass, vulnerability
+  /// Collision-screen verdicts from evaluate_obstacle_costs (with the checker's disks); without them the funnel
+  /// runs the screen itself.
+  const std::vector<kernels::ScreenVerdict>* verdicts = nullptr;
+};
+
+/// Runs the funnel over `order` (order_trajectories of the evaluated batch, obstacle terms included). First the
+/// collision screen (kernels::screen_collisions with the checker's disks) runs over all feasible trajectories: it
+/// settles most candidates' collisions without per-point states. The others get their states from
+/// kernels::evaluate_states, `chunk` candidates per call, and the exact checks, in cost order. Throws InvalidInput for an order that names slots outside the batch, or
+/// predictions whose step count differs from the time grid.
+FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> order,
+                        const kernels::ReferencePathView& path, const kernels::EvaluationSettings& settings,
+                        kernels::Backend backend, const FunnelWorld& world, const FunnelSettings& options = {});
+
+}  // namespace fastfrenet::planner

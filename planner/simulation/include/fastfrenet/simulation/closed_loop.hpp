@@ -1,0 +1,159 @@
+#pragma once
+/// \file
+/// Closed-loop planning over a CommonRoad scenario (the paper's planning procedure): preprocessing (route, reference
+/// path, curvilinear frame, road boundary), then per time step the cycle: the ego's state into the Frenet frame,
+/// sampling, the fused kernel, predictions and the obstacle stage, ordering, the funnel; the ego follows the chosen
+/// trajectory for one step (perfect tracking), and is judged against the scenario's real obstacles, the road and
+/// the goal with CommonRoad's semantics.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fastfrenet/behavior/behavior.hpp"
+#include "fastfrenet/behavior/occlusion.hpp"
+#include "fastfrenet/behavior/weight_adaptation.hpp"
+#include "fastfrenet/frame/spline_fit.hpp"
+#include "fastfrenet/funnel/funnel.hpp"
+#include "fastfrenet/funnel/prediction.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
+#include "fastfrenet/kernels/types.hpp"
+#include "fastfrenet/motion/sampling.hpp"
+#include "fastfrenet/motion/vehicle.hpp"
+#include "fastfrenet/scenario/scenario.hpp"
+
+namespace fastfrenet::planner {
+
+/// How a run ended (the agent statuses of the paper).
+enum class AgentStatus : std::uint8_t {
+  running,
+  goal_reached,             ///< inside a goal state, within its time interval
+  goal_reached_faster,      ///< inside a goal state's region (velocity, orientation) before its time interval
+  goal_reached_out_of_time, ///< ... after its time interval (before the time limit)
+  missed_target,            ///< left the end of the route without reaching the goal
+  time_limit,               ///< step > int(time_limit_factor x end of the first goal's time interval), or max_steps
+  collision,                ///< the ego's box meets a real obstacle of the scenario
+  off_road,                 ///< the ego's box crosses the road edge or its centre leaves the road
+  error,                    ///< the planner could not go on; the message names why (no route, no trajectory, ...)
+};
+std::string_view status_name(AgentStatus s) noexcept;
+
+/// The kernel and the obstacle stage as one call: sampled batch in, the batch's results (feasibility, cost terms,
+/// obstacle terms, total cost) and the collision screen's verdicts out, exactly as kernels::evaluate followed by
+/// kernels::evaluate_obstacle_costs (with the screen) leave them. The planner runs those two by default; another
+/// backend plugs in here (the fastfrenet app's --gpu: the CUDA backend, which this library does not link).
+using BatchStage = std::function<void(soa::TrajectoryBatch& batch, const kernels::ReferencePathView& path,
+                                      const kernels::EvaluationSettings& settings, const kernels::ObstacleSteps& obstacles,
+                                      const kernels::ObstacleCostSettings& obstacle_settings,
+                                      const kernels::CollisionScreenDisks& screen,
+                                      std::vector<kernels::ScreenVerdict>& verdicts)>;
+
+struct PlannerConfig {
+  int level = 2;                          ///< sampling level (2: 800 trajectories, the peer's setting)
+  /// When no candidate of `level` passes the funnel (only an emergency or least-infeasible trajectory), the cycle
+  /// samples again at this finer level and keeps its result if that is better (-1 or <= level: never).
+  int fallback_level = 3;
+  SamplingSettings sampling;
+  kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
+  VehicleParameters vehicle;
+  FunnelSettings funnel;                  ///< its ego half sizes are set from the vehicle
+  UncertaintyModel uncertainty;
+  BehaviorSettings behavior;
+  /// Occlusion-aware planning (module M3, off by default): phantom road users where the sensor's view is blocked.
+  OcclusionSettings occlusion;
+  /// Weight adaptation (module M6, none by default): per cycle, before sampling, it sees the situation's features
+  /// and may change that cycle's cost weights (weight_adaptation.hpp; YAML: adaptation.policy).
+  WeightAdapter weight_adapter;
+  /// The reference path's fit: 0.2 m from the lanes' centre lines smooths the corners of polygonal centre lines
+  /// (their curvature rate otherwise breaks the feasibility checks' limit at turns; docs/evaluation.md measures it).
+  SplineFitOptions fit{.tolerance = 0.2};
+  kernels::Backend backend{kernels::Precision::float32, kernels::Isa::scalar};  ///< set to best_isa() by default()
+  double default_speed = 13.89;           ///< m/s where no speed limit applies
+  double time_limit_factor = 1.7;         ///< the peer's time limit
+  /// A hard cap on the steps of one run (some goals allow 10,000 steps, whose 1.7-fold would be 28 simulated
+  /// minutes); reaching it is time_limit as well.
+  int max_steps = 1500;
+  /// Steps between planning cycles (the peer replans every 3); in between the ego follows the last plan.
+  int replan_interval = 1;
+  /// m: beyond this lateral offset from the reference, on none of the route's lanelets, the route is planned anew
+  /// from the lanelet under the ego (also when the frame cannot hold the ego's state).
+  double route_replan_offset = 2.0;
+  /// Lane choice: while a slower leader holds the ego back, up to this many candidate routes from the ego's
+  /// position (planner::candidate_routes: they differ in where they change lanes) are asked for their behaviour
+  /// decision, and one that lets the ego go faster without following becomes the route (1: the planned route only).
+  int route_candidates = 3;
+  double route_choice_hold = 3.0;  ///< s a chosen route is kept before the next choice
+  /// How the ego follows the plan: exactly through its states (perfect), or by the kinematic single-track model
+  /// integrating the planned acceleration and the steering angle of the planned curvature (single_track).
+  enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::perfect;
+  /// Empty: the CPU backend `backend`; else this stage evaluates each cycle's batch (see BatchStage).
+  BatchStage batch_stage;
+  /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine, and the
+  /// least-infeasible fallback on (the cycle records when it was used). A scenario with another time step gets a
+  /// grid of that step over the same horizon.
+  static PlannerConfig defaults();
+};
+
+/// One planning cycle's record.
+struct CycleRecord {
+  int step = 0;
+  FunnelOutcome outcome = FunnelOutcome::no_solution;
+  std::size_t trajectories = 0, feasible = 0, checked = 0;
+  double total_ms = 0.0;   ///< the whole cycle
+  double kernel_ms = 0.0;     ///< behaviour, sampling and the fused kernel (with a batch stage: its whole call)
+  double obstacles_ms = 0.0;  ///< predictions, the checker and the obstacle stage (with a batch stage: without it)
+  double order_ms = 0.0, funnel_ms = 0.0;  ///< (the stage times add up both levels when the fallback level ran)
+  double target_speed = 0.0;  ///< the behaviour planner's decision
+  SpeedReason speed_reason = SpeedReason::cruise;
+  std::optional<ElementId> leader;
+  std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
+  bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
+  std::size_t phantoms = 0;     ///< phantom road users added to the predictions (occlusion-aware planning)
+  double risk = 0.0;            ///< the chosen trajectory's risk (collision probability x harm, module M5)
+  std::array<double, soa::kNumCostTerms> weights{};  ///< the cost weights this cycle used (after any adaptation)
+};
+
+struct SimulationResult {
+  AgentStatus status = AgentStatus::running;
+  std::string message;        ///< why it ended (names the step, the obstacle, ...)
+  int final_step = 0;
+  std::vector<State> ego;     ///< the ego's states, one per step from the initial one (never empty)
+  std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
+  std::vector<CycleRecord> cycles;
+  int route_replans = 0;      ///< how often the route was planned anew from the ego's position
+  int route_switches = 0;     ///< how often the lane choice took another candidate route
+  /// The run ended for a reason in the scenario itself, before any planning could matter: no route reaches the
+  /// goal, the goal region lies outside the lanelet network, or the initial state overlaps an obstacle, lies off
+  /// the road, beyond its route's end or heads against its route. Evaluations leave these out of the success rate
+  /// of reachable goals.
+  bool scenario_side = false;
+};
+
+class CurvilinearFrame;
+
+/// What one planning cycle saw and chose, for observers (visualisation, logging). Valid only during the call.
+struct CycleView {
+  const CycleRecord& record;
+  const State& ego;                        ///< the state the cycle planned from
+  soa::TrajectoryBatch& batch;             ///< evaluated, obstacle terms included (kernels::evaluate_states works)
+  std::span<const std::uint32_t> order;    ///< feasible slots by cost, then infeasible ones
+  const FunnelResult& funnel;              ///< the chosen trajectory in funnel.states row 0
+  const CurvilinearFrame& frame;
+  const kernels::EvaluationSettings& settings;
+  kernels::Backend backend;
+  std::span<const PredictedObstacle> predictions;  ///< what the planner assumed about the other road users
+};
+using CycleObserver = std::function<void(const CycleView&)>;
+
+/// Runs the planning problem to its end: goal, collision, leaving the road, the time limit or an error. Throws
+/// InvalidInput only for a bad configuration; everything scenario-side ends the run with a status and a message.
+/// `on_cycle` (optional) is called after every planning cycle.
+SimulationResult simulate(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config,
+                          const CycleObserver& on_cycle = {});
+
+}  // namespace fastfrenet::planner

@@ -1,0 +1,407 @@
+#include "closed_loop_agent.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "fastfrenet/frame/curvilinear_frame.hpp"
+#include "fastfrenet/funnel/collision.hpp"
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/scenario/goal.hpp"
+#include "fastfrenet/scenario/routing.hpp"
+
+namespace fastfrenet::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+std::string at_step(int k) { return "step " + std::to_string(k); }
+
+/// Whether `st` is inside some goal state's region, velocity and orientation; `when` says how its time step
+/// relates to that goal's interval (-1 before, 0 inside, +1 after).
+bool goal_region_reached(const PlanningProblem& p, const Scenario& s, const State& st, int& when) {
+  bool found = false;
+  when = 1;
+  for (const GoalState& g : p.goals) {
+    GoalState untimed = g;
+    untimed.time_step.reset();
+    if (!goal_state_reached(untimed, s, st)) continue;
+    found = true;
+    const int w = !g.time_step ? 0 : (st.time_step < g.time_step->lo ? -1 : (st.time_step > g.time_step->hi ? 1 : 0));
+    if (w == 0 || (w < 0 && when != 0)) when = w;
+  }
+  return found;
+}
+
+/// Cruise: the route's (highest) speed limit; without one the default speed, or the initial speed where that is higher (the
+/// traffic flow on unsigned highways). A goal faster than that raises it; a slower one is the behaviour planner's to
+/// brake for on the way in (a parking goal of 0 m/s must not keep the ego standing). The cap is what the goal window
+/// may ask for to arrive in time: the limit, or v_max without one.
+std::pair<double, double> cruise_speeds(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
+                                        const PlannerConfig& cfg) {
+  // The highest limit on the route: the behaviour planner keeps each lanelet's own limit where it applies.
+  std::optional<double> speed_limit;
+  for (ElementId id : route.lanelets)
+    if (const auto l = scenario.speed_limit(std::span(&id, 1))) speed_limit = std::max(speed_limit.value_or(0.0), *l);
+  double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
+  if (!problem.goals.empty() && problem.goals.front().velocity) cruise = std::max(cruise, problem.goals.front().velocity->lo);
+  cruise = std::min(cruise, cfg.vehicle.v_max);
+  const double cap = std::clamp(speed_limit.value_or(cfg.vehicle.v_max), cruise, cfg.vehicle.v_max);
+  return {cruise, cap};
+}
+
+/// The behaviour planner's lateral target as one more end offset (within the sampled range, unless one is
+/// already within 5 cm of it).
+void add_lateral_sample(SamplingGrid& grid, double d, const SamplingSettings& st) {
+  d = std::clamp(d, st.d_min, st.d_max);
+  if (std::none_of(grid.d1.begin(), grid.d1.end(), [&](double q) { return std::abs(q - d) < 0.05; }))
+    grid.d1.insert(std::upper_bound(grid.d1.begin(), grid.d1.end(), d), d);
+}
+
+/// The situation features of one cycle (weight_adaptation.hpp), from the ego, the behaviour decision and the
+/// predictions of the other road users (phantoms only counted).
+SituationFeatures situation(const CartesianState& ego, const kernels::FrenetState& x0, const SpeedDecision& speed,
+                            const std::vector<PredictedObstacle>& others, std::size_t phantoms, bool last_optimal,
+                            const VehicleParameters& vehicle, double dt) {
+  using F = SituationFeatures;
+  SituationFeatures f;
+  auto set = [&](F::Index i, double v) { f.values[i] = std::clamp(v, -1.0, 1.0); };
+  set(F::ego_speed, ego.velocity / vehicle.v_max);
+  set(F::target_speed, speed.target / vehicle.v_max);
+  set(F::ego_acceleration, ego.acceleration / vehicle.a_max);
+  set(F::lateral_offset, x0.d / 3.5);
+  set(F::leader_gap, speed.leader ? speed.gap / 50.0 : 1.0);
+  double nearest = std::numeric_limits<double>::infinity(), near = 0.0;
+  for (const PredictedObstacle& o : others) {
+    if (o.states.empty() || !o.states[0]) continue;
+    const double dist = std::hypot(o.states[0]->position.x - ego.x, o.states[0]->position.y - ego.y);
+    nearest = std::min(nearest, dist);
+    near += dist < 30.0 ? 1.0 : 0.0;
+    if (speed.leader && o.id == *speed.leader && o.states.size() > 1 && o.states[1]) {
+      const double v = std::hypot(o.states[1]->position.x - o.states[0]->position.x,
+                                  o.states[1]->position.y - o.states[0]->position.y) / dt;
+      set(F::closing_speed, (ego.velocity - v) / 10.0);
+    }
+  }
+  set(F::nearest_obstacle, std::isfinite(nearest) ? nearest / 50.0 : 1.0);
+  set(F::obstacles_near, near / 10.0);
+  set(F::phantoms, static_cast<double>(phantoms) / 5.0);
+  set(F::last_optimal, last_optimal ? 1.0 : 0.0);
+  return f;
+}
+
+}  // namespace
+
+std::vector<ElementId> ego_duplicates(const Scenario& scenario, const PlanningProblem& problem) {
+  std::vector<ElementId> skip;
+  for (const Obstacle& o : scenario.obstacles)
+    if (o.role == Obstacle::Role::dynamic_obstacle && o.initial && o.initial->time_step == problem.initial.time_step &&
+        std::hypot(o.initial->position.x - problem.initial.position.x, o.initial->position.y - problem.initial.position.y) < 0.5 &&
+        std::abs(std::remainder(o.initial->orientation - problem.initial.orientation, 2.0 * std::numbers::pi)) < 0.1)
+      skip.push_back(o.id);
+  return skip;
+}
+
+ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& given,
+                                 std::span<const ElementId> skip)
+    : scenario_(&scenario), problem_(&problem), cfg_(given) {
+  if (given.level < 0 || given.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
+  if (given.fallback_level < -1 || given.fallback_level > 7)
+    throw InvalidInput("planner: fallback sampling level must be in 0..7, or -1 for none");
+  if (given.replan_interval < 1) throw InvalidInput("planner: replan_interval must be >= 1 step");
+  if (given.occlusion.enabled) validate(given.occlusion);
+  if (std::abs(given.evaluation.grid.dt - given.sampling.dt) > 1e-12 ||
+      given.evaluation.grid.points != static_cast<std::size_t>(std::lround(given.sampling.horizon / given.sampling.dt)) + 1)
+    throw InvalidInput("planner: the evaluation grid must match the sampling (dt, horizon / dt + 1 points)");
+  // The planner's time step follows the scenario's (predictions and judging are per scenario step), the horizon
+  // stays.
+  if (std::isfinite(scenario.dt) && scenario.dt > 0.0 && std::abs(scenario.dt - cfg_.sampling.dt) > 1e-9) {
+    const auto steps = static_cast<std::size_t>(std::lround(cfg_.sampling.horizon / scenario.dt)) + 1;
+    if (steps >= 2 && steps <= kernels::kMaxPoints) {
+      cfg_.sampling.dt = cfg_.evaluation.grid.dt = scenario.dt;
+      cfg_.evaluation.grid.points = steps;
+    }
+  }
+  k_ = problem.initial.time_step;
+  ego_ = {problem.initial.position.x, problem.initial.position.y, problem.initial.orientation,
+          std::max(0.0, problem.initial.velocity), problem.initial.acceleration,
+          problem.initial.velocity > 0.1 ? problem.initial.yaw_rate / problem.initial.velocity : 0.0};
+  steering_ = std::atan(cfg_.vehicle.wheelbase() * ego_.curvature);
+  if (std::abs(scenario.dt - cfg_.sampling.dt) > 1e-9) {
+    stop(AgentStatus::error, "scenario time step " + std::to_string(scenario.dt) + " s differs from the planner's " +
+                                 std::to_string(cfg_.sampling.dt) + " s");
+    return;
+  }
+  // Preprocessing: route, reference path, frame, road.
+  if (!goal_on_road(problem, scenario)) {
+    stop(AgentStatus::error, "the goal region lies outside the lanelet network (reaching it leaves the road)", true);
+    return;
+  }
+  std::optional<Route> route = plan_route(scenario, problem);
+  if (!route || route->centre_line.size() < 2) {
+    stop(AgentStatus::error, "no route from the initial state to a goal", true);
+    return;
+  }
+  try {
+    road_.emplace(RoadBoundary::from_scenario(scenario));
+  } catch (const InvalidInput& e) {
+    stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
+    return;
+  }
+  const auto [cruise, cap] = cruise_speeds(scenario, problem, *route, cfg_);
+  limit_ = std::min(!problem.goals.empty() && problem.goals.front().time_step
+                        ? static_cast<int>(cfg_.time_limit_factor * problem.goals.front().time_step->hi)
+                        : problem.initial.time_step + cfg_.max_steps,
+                    problem.initial.time_step + cfg_.max_steps);
+  skip_ = ego_duplicates(scenario, problem);
+  for (ElementId id : skip)
+    if (std::find(skip_.begin(), skip_.end(), id) == skip_.end()) skip_.push_back(id);
+  // The route's frame and behaviour planner; re-planning when the ego leaves the route (a lane change the route did
+  // not plan) or the frame cannot hold its state, and the lane choice, keep the cruise speed.
+  try {
+    keeper_.emplace(scenario, problem, cfg_, std::move(*route), cruise, cap, skip_);
+  } catch (const InvalidInput& e) {
+    stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
+    return;
+  }
+  settings_ = cfg_.evaluation;
+  settings_.weights.desired_velocity = cruise;
+  funnel_settings_ = cfg_.funnel;
+  funnel_settings_.ego_half_length = 0.5 * cfg_.vehicle.length, funnel_settings_.ego_half_width = 0.5 * cfg_.vehicle.width;
+  cost_settings_ = {.ego_half_length = funnel_settings_.ego_half_length, .ego_half_width = funnel_settings_.ego_half_width};
+}
+
+std::span<const CartesianState> ClosedLoopAgent::plan_ahead() const noexcept {
+  if (!plan_ || since_plan_ >= plan_->size()) return {};
+  return std::span<const CartesianState>(*plan_).subspan(since_plan_);
+}
+
+void ClosedLoopAgent::stop(AgentStatus status, std::string message, bool scenario_side) {
+  result_.status = status;
+  result_.message = std::move(message);
+  result_.scenario_side = scenario_side;
+  if (keeper_) result_.route_replans = keeper_->replans(), result_.route_switches = keeper_->switches();
+  if (result_.ego.empty()) {  // ended before the first cycle: the initial state is the whole run
+    result_.ego.push_back(problem_->initial);
+    result_.ego_curvature.push_back(0.0);
+    result_.final_step = problem_->initial.time_step;
+  }
+}
+
+void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_cycle) {
+  if (!running()) return;
+  const int k = k_;
+  const Scenario& scenario = *scenario_;
+  State st;
+  st.time_step = k, st.position = {ego_.x, ego_.y}, st.orientation = ego_.heading, st.velocity = ego_.velocity;
+  st.acceleration = ego_.acceleration;
+  result_.ego.push_back(st);
+  result_.ego_curvature.push_back(ego_.curvature);
+  result_.final_step = k;
+  const bool at_start = k == problem_->initial.time_step;  // what fails here is the scenario's initial state
+  // Judge the state reached (the initial one included).
+  const std::vector<double> px{ego_.x}, py{ego_.y}, ph{ego_.heading};
+  const PoseSequence pose{px, py, ph, funnel_settings_.ego_half_length, funnel_settings_.ego_half_width};
+  CollisionChecker now = CollisionChecker::from_scenario(scenario, k, 1, skip_);
+  if (!peers.empty()) {  // the peers as they are now
+    for (const Peer& p : peers) now.add_prediction(p.prediction);
+    now.finalize();
+  }
+  if (const auto hit = now.first_collision(pose)) {
+    const bool peer = std::any_of(peers.begin(), peers.end(), [&](const Peer& p) { return p.prediction.id == hit->obstacle; });
+    return stop(AgentStatus::collision, at_step(k) + ": collision with " + (peer ? "agent " : "obstacle ") +
+                                            std::to_string(hit->obstacle) + (at_start ? " (the initial state overlaps it)" : ""),
+                at_start);
+  }
+  if (road_->first_violation(pose))
+    return stop(AgentStatus::off_road, at_step(k) + ": off the road" + (at_start ? " (the initial state is)" : ""), at_start);
+  int when = 0;  // the initial state is not judged against the goal (T-1 scenarios often start inside it)
+  if (!at_start && goal_region_reached(*problem_, scenario, st, when))
+    return stop(when == 0 ? AgentStatus::goal_reached
+                          : (when < 0 ? AgentStatus::goal_reached_faster : AgentStatus::goal_reached_out_of_time),
+                at_step(k));
+  if (k > limit_) return stop(AgentStatus::time_limit, at_step(k) + " > " + std::to_string(limit_));
+
+  kernels::FrenetState x0;
+  try {
+    x0 = s_hint_ ? keeper_->frame().to_frenet(ego_, *s_hint_) : keeper_->frame().to_frenet(ego_);
+  } catch (const InvalidInput& e) {
+    bool recovered = false;
+    if (keeper_->replan(st, ego_)) {
+      try {
+        x0 = keeper_->frame().to_frenet(ego_);
+        recovered = true;
+      } catch (const InvalidInput&) {
+      }
+    }
+    if (!recovered) return stop(AgentStatus::error, at_step(k) + ": " + e.what() + (at_start ? " (the initial state)" : ""), at_start);
+    plan_.reset();  // the last plan belongs to the old frame
+  }
+  // Left the route sideways (more than a lane from the reference and on none of the route's lanelets): re-plan
+  // it from here, at planning cycles only.
+  const bool cycle_due = !plan_ || since_plan_ >= static_cast<std::size_t>(cfg_.replan_interval) || since_plan_ + 1 >= plan_->size();
+  if (cycle_due && std::abs(x0.d) > cfg_.route_replan_offset) {
+    const auto under = lanelets_at(scenario, st.position);
+    const auto& lanelets = keeper_->route().lanelets;
+    const bool on_route = std::any_of(under.begin(), under.end(), [&](ElementId id) {
+      return std::find(lanelets.begin(), lanelets.end(), id) != lanelets.end();
+    });
+    if (!under.empty() && !on_route && keeper_->replan(st, ego_)) {
+      try {
+        x0 = keeper_->frame().to_frenet(ego_);
+      } catch (const InvalidInput& e) {
+        return stop(AgentStatus::error, at_step(k) + ": after re-planning the route: " + e.what());
+      }
+    }
+  }
+  if (x0.s > keeper_->frame().path_end())
+    return stop(AgentStatus::missed_target, at_step(k) + ": past the end of the route" + (at_start ? " (the initial state is)" : ""), at_start);
+  s_hint_ = x0.s;
+
+  // A planning cycle every replan_interval steps (and whenever the last plan is used up).
+  if ((cycle_due || !plan_) && !cycle(st, x0, peers, on_cycle)) return;
+  // Follow the plan for one step.
+  const CartesianState& here = (*plan_)[since_plan_];
+  const CartesianState& next = (*plan_)[since_plan_ + 1];
+  ++since_plan_;
+  if (cfg_.tracking == PlannerConfig::Tracking::perfect) {
+    ego_ = next;
+    ego_.velocity = std::max(0.0, ego_.velocity);
+  } else {
+    const double L = cfg_.vehicle.wheelbase();
+    const SingleTrackState q = single_track_step({ego_.x, ego_.y, ego_.heading, ego_.velocity, steering_},
+                                                 std::atan(L * here.curvature), here.acceleration, scenario.dt, cfg_.vehicle);
+    steering_ = q.steering;
+    ego_ = {q.x, q.y, q.heading, q.velocity, here.acceleration, std::tan(q.steering) / L};
+  }
+  ++k_;
+}
+
+bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span<const Peer> peers,
+                            const CycleObserver& on_cycle) {
+  const int k = st.time_step;
+  const std::size_t points = cfg_.evaluation.grid.points;
+  CycleRecord rec;
+  rec.step = k;
+  const auto t0 = Clock::now();
+  SpeedDecision speed = keeper_->behavior().decide(k, x0, peers);
+  if (keeper_->choose(k, st, ego_, x0, speed, peers)) s_hint_ = x0.s;
+  // Occlusions: phantom road users where the view is blocked, and a speed that can still stop for them.
+  std::vector<Phantom> phantoms;
+  if (cfg_.occlusion.enabled) {
+    try {
+      const auto blockers = view_blockers(*scenario_, k, skip_, peers);
+      const VisibleArea seen({ego_.x, ego_.y}, blockers, cfg_.occlusion.sensor_range, cfg_.occlusion.rays);
+      phantoms = phantom_road_users(*scenario_, keeper_->frame(), keeper_->route().lanelets, x0, seen, cfg_.occlusion,
+                                    points, cfg_.sampling.dt, cfg_.uncertainty);
+    } catch (const InvalidInput& e) {
+      stop(AgentStatus::error, at_step(k) + ": occlusion: " + e.what());
+      return false;
+    }
+    const double cap = cfg_.occlusion.speed_cap
+                           ? occlusion_speed_cap(phantoms, x0.s, ego_.velocity, funnel_settings_.ego_half_length,
+                                                 funnel_settings_.ego_half_width, cfg_.occlusion)
+                           : std::numeric_limits<double>::infinity();
+    if (cap < speed.target) speed.target = cap, speed.reason = SpeedReason::occlusion;
+    rec.phantoms = phantoms.size();
+  }
+  settings_.weights.desired_velocity = speed.target;
+  settings_.weights.desired_offset = speed.lateral_target.value_or(0.0);
+  rec.target_speed = speed.target, rec.speed_reason = speed.reason, rec.leader = speed.leader;
+  rec.lateral_target = speed.lateral_target;
+  std::vector<PredictedObstacle> others;
+  Evaluated* chosen = &primary_;
+  try {
+    settings_.limits = kinematic_limits(cfg_.vehicle, ego_.curvature);
+    // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
+    const auto t1 = Clock::now();
+    const auto predictions = predict_from_scenario(*scenario_, k, points, cfg_.uncertainty);
+    for (const auto& p : predictions)
+      if (std::find(skip_.begin(), skip_.end(), p.id) == skip_.end()) others.push_back(p);
+    for (const Peer& p : peers) {
+      others.push_back(p.prediction);
+      others.back().states.resize(points);  // a longer horizon than this planner's: cut
+    }
+    // Weight adaptation: the configured weights, changed for this cycle by the adapter if there is one.
+    settings_.weights.weight = cfg_.evaluation.weights.weight;
+    if (cfg_.weight_adapter) {
+      const bool last_optimal = result_.cycles.empty() || result_.cycles.back().outcome == FunnelOutcome::optimal;
+      cfg_.weight_adapter(situation(ego_, x0, speed, others, phantoms.size(), last_optimal, cfg_.vehicle, cfg_.sampling.dt),
+                          settings_.weights);
+      for (std::size_t t = 0; t < soa::kNumCostTerms; ++t)
+        if (!(std::isfinite(settings_.weights.weight[t]) && settings_.weights.weight[t] >= 0.0))
+          throw InvalidInput("the weight adapter set " +
+                             std::string(soa::cost_term_name(static_cast<soa::CostTerm>(t))) + " to " +
+                             std::to_string(settings_.weights.weight[t]) + " (weights must be finite and >= 0)");
+    }
+    rec.weights = settings_.weights.weight;
+    for (Phantom& p : phantoms) others.push_back(std::move(p.prediction));  // costs and risk, not the hard check
+    const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
+    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_);
+    if (!peers.empty()) {  // what the other agents plan
+      for (const Peer& p : peers) checker.add_prediction(p.prediction);
+      checker.finalize();
+    }
+    rec.obstacles_ms = ms_since(t1);
+    rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
+    // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.
+    auto run_level = [&](int level, Evaluated& e) {
+      const auto t_sample = Clock::now();
+      SamplingGrid grid = reference_grid(level, x0, cfg_.sampling);
+      if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg_.sampling);
+      fill_batch(grid, x0, cfg_.sampling, e.batch);
+      const kernels::ReferencePathView path = keeper_->frame().view();
+      if (cfg_.batch_stage) {
+        cfg_.batch_stage(e.batch, path, settings_, table, cost_settings_, checker.screen_disks(), e.verdicts);
+        rec.kernel_ms += ms_since(t_sample);
+      } else {
+        kernels::evaluate(e.batch, path, settings_, cfg_.backend, &executor_);
+        rec.kernel_ms += ms_since(t_sample);
+        const auto t_obst = Clock::now();
+        kernels::evaluate_obstacle_costs(e.batch, path, settings_, table, cost_settings_, cfg_.backend, &executor_,
+                                         &checker.screen_disks(), &e.verdicts);
+        rec.obstacles_ms += ms_since(t_obst);
+      }
+      const auto t2 = Clock::now();
+      kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
+      rec.order_ms += ms_since(t2);
+      const FunnelWorld world{&checker, &*road_, &table, &others, &e.verdicts};
+      e.funnel = run_funnel(e.batch, e.order, path, settings_, cfg_.backend, world, funnel_settings_);
+      rec.funnel_ms += e.funnel.stats.total_ms;
+    };
+    run_level(cfg_.level, primary_);
+    // Nothing passed the funnel: look again with the finer grid, and keep what it finds if that is better
+    // (an optimal trajectory where the coarse grid had only an emergency one, or a feasible one for none).
+    if (primary_.funnel.outcome != FunnelOutcome::optimal && cfg_.fallback_level > cfg_.level) {
+      run_level(cfg_.fallback_level, finer_);
+      rec.finer_sampling = true;
+      if (static_cast<int>(finer_.funnel.outcome) < static_cast<int>(primary_.funnel.outcome)) chosen = &finer_;
+    }
+  } catch (const InvalidInput& e) {
+    stop(AgentStatus::error, at_step(k) + ": " + e.what());
+    return false;
+  }
+  const FunnelResult& fr = chosen->funnel;
+  rec.outcome = fr.outcome, rec.risk = fr.risk;
+  rec.trajectories = chosen->batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
+  rec.total_ms = ms_since(t0);
+  if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {
+    result_.cycles.push_back(rec);
+    stop(AgentStatus::error, at_step(k) + ": no kinematically feasible trajectory");
+    return false;
+  }
+  using Q = soa::PointQuantity;
+  plan_.emplace(fr.states.points());
+  for (std::size_t j = 0; j < plan_->size(); ++j)
+    (*plan_)[j] = {fr.states.value(Q::x, 0, j), fr.states.value(Q::y, 0, j), fr.states.value(Q::heading, 0, j),
+                   fr.states.value(Q::velocity, 0, j), fr.states.value(Q::acceleration, 0, j),
+                   fr.states.value(Q::curvature, 0, j)};
+  since_plan_ = 0;
+  if (on_cycle) on_cycle(CycleView{rec, st, chosen->batch, chosen->order, fr, keeper_->frame(), settings_, cfg_.backend, others});
+  result_.cycles.push_back(rec);
+  return true;
+}
+
+}  // namespace fastfrenet::planner

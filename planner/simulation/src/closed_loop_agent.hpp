@@ -1,0 +1,81 @@
+#pragma once
+/// \file
+/// Internal to the closed loop: one planning agent stepped through time. simulate() runs one of them to the end;
+/// the multi-agent simulation steps many in lockstep, each seeing the others as Peers. Per step the agent judges
+/// the state it has reached (collision, road, goal, time limit), plans when a cycle is due and follows its plan
+/// for one step.
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "fastfrenet/funnel/road_boundary.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/simulation/closed_loop.hpp"
+#include "route_keeper.hpp"
+
+namespace fastfrenet::planner {
+
+/// The ego itself may be listed among the dynamic obstacles (same initial time, position and heading): those ids
+/// are left out of every check. Static obstacles are never skipped.
+std::vector<ElementId> ego_duplicates(const Scenario& scenario, const PlanningProblem& problem);
+
+class ClosedLoopAgent {
+ public:
+  /// Validates the configuration (InvalidInput) and runs the preprocessing: route, reference path, frame, road.
+  /// What fails there scenario-side ends the run at once (running() is false, the result says why). `skip`:
+  /// obstacle ids left out of every check besides the ego's own duplicates (the other agents' recorded drives).
+  ClosedLoopAgent(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config,
+                  std::span<const ElementId> skip = {});
+  ClosedLoopAgent(const ClosedLoopAgent&) = delete;  // its route keeper points into it
+  ClosedLoopAgent& operator=(const ClosedLoopAgent&) = delete;
+
+  bool running() const noexcept { return result_.status == AgentStatus::running; }
+  /// One time step: the state reached is judged (against the scenario and `peers`' states now), a cycle planned
+  /// when due (with `peers` added to the predictions, the checks and the behaviour decision), and the plan followed
+  /// to the next step. Does nothing once the run has ended.
+  void step(std::span<const Peer> peers = {}, const CycleObserver& on_cycle = {});
+
+  int time_step() const noexcept { return k_; }
+  const CartesianState& pose() const noexcept { return ego_; }
+  /// The current plan from the current state on (empty before the first cycle).
+  std::span<const CartesianState> plan_ahead() const noexcept;
+  const PlannerConfig& config() const noexcept { return cfg_; }
+  const SimulationResult& result() const noexcept { return result_; }
+  SimulationResult take_result() { return std::move(result_); }
+
+ private:
+  struct Evaluated {  ///< a cycle's evaluated batch (kept across cycles: nothing allocates once warm)
+    soa::TrajectoryBatch batch;
+    std::vector<std::uint32_t> order;
+    std::vector<kernels::ScreenVerdict> verdicts;
+    FunnelResult funnel;
+  };
+  void stop(AgentStatus status, std::string message, bool scenario_side = false);
+  /// The planning cycle at step k from x0; false when the run ended in it.
+  bool cycle(const State& st, kernels::FrenetState& x0, std::span<const Peer> peers, const CycleObserver& on_cycle);
+
+  const Scenario* scenario_;
+  const PlanningProblem* problem_;
+  PlannerConfig cfg_;
+  SimulationResult result_;
+  std::optional<RouteKeeper> keeper_;
+  std::optional<RoadBoundary> road_;
+  std::vector<ElementId> skip_;
+  int limit_ = 0;
+  kernels::EvaluationSettings settings_;
+  FunnelSettings funnel_settings_;
+  kernels::ObstacleCostSettings cost_settings_;
+  kernels::Executor executor_{1};
+  kernels::OrderingWorkspace ordering_;
+  Evaluated primary_, finer_;
+  int k_ = 0;
+  CartesianState ego_;
+  std::optional<double> s_hint_;
+  std::optional<std::vector<CartesianState>> plan_;  ///< the last chosen trajectory, one state per point
+  std::size_t since_plan_ = 0;                       ///< steps followed since it was planned
+  double steering_ = 0.0;
+};
+
+}  // namespace fastfrenet::planner

@@ -1,0 +1,264 @@
+// The behaviour planner's target speed (module M2) on the project's overtaking scenarios: following at a time gap,
+// overtaking when the left lane stays free, waiting for oncoming traffic, stopping at a red light and at the
+// route's end, arriving within the goal's time window.
+
+#include "fastfrenet/behavior/behavior.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "fastfrenet/frame/spline_fit.hpp"
+
+namespace ff = fastfrenet;
+using ff::planner::SpeedReason;
+
+namespace {
+
+struct World {
+  ff::planner::Scenario scenario;
+  ff::planner::Route route;
+  std::optional<ff::planner::CurvilinearFrame> frame;
+  explicit World(const std::string& name) {
+    std::ifstream in(std::string(FASTFRENET_SOURCE_DIR) + "/data/scenarios/" + name + ".xml");
+    std::stringstream text;
+    text << in.rdbuf();
+    scenario = ff::planner::read_commonroad(text.str());
+    route = *ff::planner::plan_route(scenario, scenario.planning_problems.front());
+    frame.emplace(ff::planner::fit_reference_path(route.centre_line, {.tolerance = 0.05}).path);
+  }
+  ff::planner::BehaviorPlanner planner(ff::planner::BehaviorSettings settings = {}) const {
+    return {scenario, scenario.planning_problems.front(), route, *frame, 20.0, 25.0, 4.508, 1.61, {}, settings};
+  }
+};
+
+ff::kernels::FrenetState at(double s, double v, double d = 0.0) {
+  ff::kernels::FrenetState x{};
+  x.s = s, x.s_dot = v, x.d = d;
+  return x;
+}
+
+TEST(Behavior, FollowsASlowerVehicleAtTheTimeGapWhenOvertakingIsOff) {
+  const World w("ZAM_Overtaking-1_1_T-1");
+  ff::planner::BehaviorSettings settings;
+  settings.overtake = false;
+  const auto bp = w.planner(settings);
+  // Step 0: the leader's centre is at x = 45 (s = 45 on the straight road), 13 m/s.
+  const auto d = bp.decide(0, at(15.0, 13.0));
+  ASSERT_TRUE(d.leader.has_value());
+  EXPECT_EQ(*d.leader, 10);
+  const double gap = 45.0 - 15.0 - 0.5 * 4.508 - 0.5 * 4.5;
+  EXPECT_NEAR(d.gap, gap, 0.05);
+  const double expected = 13.0 + settings.gap_gain * (gap - settings.standstill_gap - settings.time_gap * 13.0);
+  EXPECT_EQ(d.reason, SpeedReason::following);
+  EXPECT_NEAR(d.target, expected, 0.05);
+  // Too close: slower than the leader; far beyond the lookahead: cruise.
+  EXPECT_LT(bp.decide(0, at(35.0, 13.0)).target, 13.0);
+  const auto far = bp.decide(0, at(-80.0, 13.0));
+  EXPECT_FALSE(far.leader.has_value());
+  EXPECT_EQ(far.reason, SpeedReason::cruise);
+  // A vehicle in the other lane is no leader.
+  EXPECT_FALSE(bp.decide(0, at(15.0, 13.0, 3.5)).leader.has_value());
+}
+
+TEST(Behavior, OvertakesWhenTheLeftLaneIsFreeAndWaitsForOncomingTraffic) {
+  const World free_road("ZAM_Overtaking-1_1_T-1");
+  const auto d = free_road.planner().decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::overtaking);
+  EXPECT_DOUBLE_EQ(d.target, 20.0);
+  // The oncoming vehicle starts at x = 330 at 13 m/s: passing (about 6 s at +7 m/s) would meet it.
+  const World oncoming("ZAM_OvertakingOncoming-1_1_T-1");
+  const auto bp = oncoming.planner();
+  const auto wait = bp.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(wait.reason, SpeedReason::following);
+  EXPECT_LT(wait.target, 20.0);
+  // Once it has gone by (step 150: it is at x = 135, behind an ego at 200 behind the leader at 240), the lane is free.
+  const auto go = bp.decide(150, at(200.0, 13.0));
+  EXPECT_EQ(go.reason, SpeedReason::overtaking) << ff::planner::speed_reason_name(go.reason);
+}
+
+TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
+  World w("ZAM_Overtaking-1_1_T-1");
+  // A red light at the end of the ego's lanelet (x = 600).
+  ff::planner::TrafficLight light;
+  light.id = 200;
+  light.cycle = {{.duration = 100, .color = ff::planner::TrafficLight::Color::red},
+                 {.duration = 100, .color = ff::planner::TrafficLight::Color::green}};
+  w.scenario.traffic_lights.push_back(light);
+  for (auto& l : w.scenario.lanelets)
+    if (l.id == 1) l.traffic_lights.push_back(200);
+  ff::planner::BehaviorSettings settings;
+  settings.stop_at_route_end = false;
+  const auto bp = w.planner(settings);
+  const double a = settings.comfortable_deceleration;
+  const double end = w.frame->project({600.0, 1.75}).s;
+  auto d = bp.decide(50, at(580.0, 12.0));  // red: brake towards the stop line
+  EXPECT_EQ(d.reason, SpeedReason::red_light);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (end - settings.stop_margin - 580.0)), 1e-6);
+  d = bp.decide(150, at(580.0, 12.0));  // green
+  EXPECT_NE(d.reason, SpeedReason::red_light);
+  d = bp.decide(50, at(595.0, 20.0));  // too close to stop: go through
+  EXPECT_NE(d.reason, SpeedReason::red_light);
+  // The route's end.
+  const World plain("ZAM_Overtaking-1_1_T-1");
+  d = plain.planner().decide(50, at(590.0, 10.0));
+  EXPECT_EQ(d.reason, SpeedReason::route_end);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - 590.0)), 1e-6);
+}
+
+TEST(Behavior, SlowsDownForCurvesAhead) {
+  // The reference: 100 m straight, then a circle of radius 20 m (about 180 degrees). The curve speed on the circle
+  // is sqrt(a_lat R) (6 m/s^2 by default: 11 m/s, or less where the curvature rate limits); before it the target
+  // brakes towards it at the comfortable deceleration.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  std::vector<ff::planner::Point2> road;
+  for (int i = 0; i <= 200; ++i) road.push_back({0.5 * i, 0.0});
+  for (int i = 1; i <= 60; ++i) {
+    const double phi = i * 3.0 / 60.0;
+    road.push_back({100.0 + 20.0 * std::sin(phi), 20.0 - 20.0 * std::cos(phi)});
+  }
+  w.frame.emplace(ff::planner::fit_reference_path(road, {.tolerance = 0.05}).path);
+  ff::planner::BehaviorSettings settings;
+  settings.stop_at_route_end = false;
+  auto no_goal = w.scenario.planning_problems.front();
+  no_goal.goals.clear();
+  const ff::planner::BehaviorPlanner bp(w.scenario, no_goal, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings,
+                                        0.155);
+  const double a = settings.comfortable_deceleration;
+  const double on_curve = std::sqrt(settings.lateral_acceleration_max * 20.0);
+  const auto far = bp.decide(0, at(0.0, 20.0));  // 100 m before: sqrt(120 + 600) = 27 > 20
+  EXPECT_EQ(far.reason, SpeedReason::cruise);
+  const auto before = bp.decide(0, at(80.0, 20.0));
+  EXPECT_EQ(before.reason, SpeedReason::curve);
+  // The full curvature is reached within a few metres after s = 100 (the fit rounds the junction).
+  EXPECT_LE(before.target, std::sqrt(on_curve * on_curve + 2.0 * a * 26.0));
+  EXPECT_GT(before.target, on_curve);
+  const auto in = bp.decide(0, at(130.0, 9.0));
+  EXPECT_EQ(in.reason, SpeedReason::curve);
+  EXPECT_LE(in.target, on_curve * 1.05);
+  EXPECT_GT(in.target, 0.5 * on_curve);
+}
+
+TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
+  World w("ZAM_Overtaking-1_1_T-1");
+  auto& goal = w.scenario.planning_problems.front().goals.front();
+  goal.time_step = ff::planner::Interval{300, 400};  // enters x = 480 between 30 and 40 s: aim at 30 + 2 s
+  w.scenario.obstacles.clear();
+  const auto bp = w.planner();
+  ASSERT_TRUE(bp.goal_s().has_value());
+  EXPECT_NEAR(*bp.goal_s(), w.frame->project({500.0, 1.75}).s, 1e-6);  // the rectangle's centre
+  const auto d = bp.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::goal_window);
+  EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 32.0, 1e-9);
+  // Late: cruise (20 m/s) would arrive after the window, so faster (with a tenth of the time left as margin), up to
+  // the cap (25 m/s).
+  w.scenario.traffic_signs.clear();  // no limit on the lanelet: the cap bounds the hurry
+  auto late = w.scenario.planning_problems.front();
+  late.goals.front().time_step = ff::planner::Interval{150, 250};  // 485 m in 25 s x 0.9: 21.6 m/s
+  const ff::planner::BehaviorPlanner hurry(w.scenario, late, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {});
+  const auto h = hurry.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(h.reason, SpeedReason::goal_window);
+  EXPECT_NEAR(h.target, (*bp.goal_s() - 15.0) / 22.5, 1e-9);
+  EXPECT_DOUBLE_EQ(hurry.decide(100, at(15.0, 13.0)).target, 25.0);  // 15 s left: capped
+}
+
+TEST(Behavior, ApproachesASmallGoalBoxBesideTheReference) {
+  // A recorded-highway goal: a car-sized box whose centre lies 1.15 m right of the lane's centre line, entered at
+  // 15..18 m/s.
+  World w("ZAM_Overtaking-1_1_T-1");
+  auto& goal = w.scenario.planning_problems.front().goals.front();
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle;
+  box.length = 2.0, box.width = 1.8, box.center = {100.0, 1.75 - 1.15};
+  goal.position = {box};
+  goal.time_step.reset();
+  goal.velocity = ff::planner::Interval{15.0, 18.0};
+  ff::planner::BehaviorSettings settings;
+  settings.overtake = false;
+  const auto bp = w.planner(settings);
+  // Far ahead (more than 5 s at the current speed and 20 m): nothing to aim at yet.
+  EXPECT_FALSE(bp.decide(0, at(20.0, 13.0)).lateral_target.has_value());
+  // Within reach: the box's centre across the path, and the goal's speed instead of the leader's pace (step 20:
+  // the leader, 13 m/s, is at x = 71, 11.5 m ahead bumper to bumper; following alone would ask for 11.65 m/s).
+  const auto near = bp.decide(20, at(55.0, 13.0));
+  ASSERT_TRUE(near.lateral_target.has_value());
+  EXPECT_NEAR(*near.lateral_target, -1.15, 0.02);
+  ASSERT_TRUE(near.leader.has_value());
+  EXPECT_EQ(near.reason, SpeedReason::goal_approach);
+  EXPECT_NEAR(near.target, 15.75, 1e-9);  // lo + min(1, a quarter of the interval)
+  // Closer to the leader than the standstill gap: following wins.
+  const auto close = bp.decide(20, at(64.0, 13.0));
+  EXPECT_EQ(close.reason, SpeedReason::following);
+  EXPECT_LT(close.target, 13.0);
+  // Past the box: no target any more.
+  EXPECT_FALSE(bp.decide(20, at(102.0, 13.0)).lateral_target.has_value());
+  // A box the reference runs through: no lateral target, only the speed.
+  box.center = {100.0, 1.75 - 0.2};
+  goal.position = {box};
+  const auto centred = w.planner(settings).decide(20, at(55.0, 13.0));
+  EXPECT_FALSE(centred.lateral_target.has_value());
+  EXPECT_EQ(centred.reason, SpeedReason::goal_approach);
+}
+
+TEST(Behavior, DoesNotStopForTheRouteEndBeforeTheGoal) {
+  // The map ends 4 m after the goal (recorded highways): the goal is passed at speed, the route's end is stopped
+  // for only once the goal lies behind.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  auto& goal = w.scenario.planning_problems.front().goals.front();
+  goal.position.front().center = {595.0, 1.75};
+  goal.position.front().length = 2.0;
+  goal.time_step.reset();
+  const auto bp = w.planner();
+  EXPECT_EQ(bp.decide(0, at(560.0, 15.0)).reason, SpeedReason::cruise);
+  EXPECT_EQ(bp.decide(0, at(597.0, 15.0)).reason, SpeedReason::route_end);
+}
+
+TEST(Behavior, KeepsTheSpeedLimitOfTheLaneletItIsOn) {
+  // The cruise speed is the route's highest limit; a lanelet with a lower one is driven at that one.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  for (auto& l : w.scenario.lanelets)
+    if (l.id == 1) l.speed_limit = 8.0;
+  const auto d = w.planner().decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::speed_limit);
+  EXPECT_DOUBLE_EQ(d.target, 8.0);
+}
+
+TEST(Behavior, DoesNotWaitForeverBetweenStandingObstacles) {
+  // A car stands in the ego's lane and another one beside it in the left lane: no traffic will clear the passing
+  // lane, so no stop is forced (the collision check judges the gap between them); a moving car there is waited for.
+  World w("ZAM_Overtaking-1_1_T-1");
+  ff::planner::Obstacle parked;
+  parked.role = ff::planner::Obstacle::Role::static_obstacle, parked.type = "parkedVehicle";
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
+  parked.shape = {box};
+  ff::planner::State at_rest;
+  at_rest.position = {60.0, 1.75 - 0.6};
+  parked.initial = at_rest, parked.id = 201;
+  ff::planner::Obstacle beside = parked;
+  beside.id = 202, beside.initial->position = {60.0, 5.25 + 0.6};
+  w.scenario.obstacles = {parked, beside};
+  const auto d = w.planner().decide(0, at(30.0, 10.0));
+  ASSERT_TRUE(d.leader.has_value());
+  EXPECT_EQ(*d.leader, 201);
+  EXPECT_EQ(d.reason, SpeedReason::overtaking) << ff::planner::speed_reason_name(d.reason);
+  // The one beside it moving towards the ego (an oncoming car in the left lane): wait.
+  auto& moving = w.scenario.obstacles[1];
+  moving.role = ff::planner::Obstacle::Role::dynamic_obstacle, moving.type = "car";
+  moving.prediction = ff::planner::Obstacle::Prediction::trajectory;
+  moving.initial->velocity = 10.0, moving.initial->orientation = 3.14159;
+  for (int k = 1; k <= 100; ++k) {
+    ff::planner::State st = *moving.initial;
+    st.time_step = k, st.position.x = 60.0 - 1.0 * k;
+    moving.trajectory.push_back(st);
+  }
+  const auto wait = w.planner().decide(0, at(30.0, 10.0));
+  EXPECT_EQ(wait.reason, SpeedReason::following) << ff::planner::speed_reason_name(wait.reason);
+}
+
+}  // namespace

@@ -1,0 +1,289 @@
+// The evaluation funnel on the reference workload: the collision screen never contradicts the exact check, the
+// optimal trajectory is the cheapest one that passes, and the emergency trajectories are chosen when nothing does.
+
+#include "fastfrenet/funnel/funnel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/kernels/path_lookup.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
+#include "fixtures/shared_scenarios.hpp"
+#include "test_support.hpp"
+
+namespace ff = fastfrenet;
+using Q = ff::soa::PointQuantity;
+
+namespace {
+
+struct FunnelScene {
+  ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
+  std::vector<ff::planner::PredictedObstacle> predictions;
+  ff::kernels::ObstacleSteps obstacles;
+  ff::soa::TrajectoryBatch batch;
+  std::vector<std::uint32_t> order;
+  ff::planner::FunnelSettings fs;
+
+  FunnelScene(std::size_t count, ff::kernels::Backend backend, int level = 2) {
+    predictions = ff::planner::reference_predictions(w, count);
+    obstacles = ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points);
+    fs.ego_half_length = 0.5 * w.vehicle.length, fs.ego_half_width = 0.5 * w.vehicle.width;
+    ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
+    ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend);
+    ff::kernels::evaluate_obstacle_costs(batch, w.path.view(), w.evaluation, obstacles,
+                                         {.ego_half_length = fs.ego_half_length, .ego_half_width = fs.ego_half_width},
+                                         backend);
+    ff::kernels::order_trajectories(batch, order);
+  }
+  ff::planner::PoseSequence poses(const ff::soa::PointStates& ps, std::size_t row) const {
+    return {ps.row(Q::x, row), ps.row(Q::y, row), ps.row(Q::heading, row), fs.ego_half_length, fs.ego_half_width};
+  }
+  ff::planner::FunnelResult run(const ff::planner::FunnelWorld& world, const ff::planner::FunnelSettings& settings) {
+    return ff::planner::run_funnel(batch, order, w.path.view(), w.evaluation, ff::test::kReference, world, settings);
+  }
+};
+
+/// The scene's predicted obstacles as boxes, the three-lane road around the reference path, and the predictions.
+struct PredictedWorld {
+  ff::planner::CollisionChecker checker;
+  ff::planner::RoadBoundary road;
+  ff::planner::FunnelWorld world;
+  explicit PredictedWorld(const FunnelScene& s)
+      : checker(ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points)),
+        road(ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(s.w))),
+        world{&checker, &road, &s.obstacles, &s.predictions} {}
+};
+
+TEST(CollisionScreen, NeverContradictsTheExactCheckOnAnyBackend) {
+  for (const auto& backend : ff::test::supported_backends()) {
+    SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                 std::string(ff::kernels::precision_name(backend.precision)));
+    FunnelScene s(6, backend);
+    const auto checker = ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points);
+    std::vector<ff::kernels::ScreenVerdict> verdict;
+    ff::kernels::screen_collisions(s.batch, s.w.path.view(), s.w.evaluation, checker.screen_disks(),
+                                   s.fs.ego_half_length, s.fs.ego_half_width, backend, verdict);
+    std::vector<std::uint32_t> slots;
+    for (std::uint32_t slot : s.order)
+      if (s.batch.feasible[slot]) slots.push_back(slot);
+    ff::soa::PointStates ps;
+    ff::kernels::evaluate_states(s.batch, slots, s.w.path.view(), s.w.evaluation, ff::test::kReference, ps);
+    std::size_t hits = 0, clear = 0, collide = 0;
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      const bool exact = checker.first_collision(s.poses(ps, k)).has_value();
+      collide += exact;
+      const auto v = verdict[slots[k]];
+      if (v == ff::kernels::ScreenVerdict::hit) {
+        ++hits;
+        EXPECT_TRUE(exact) << "slot " << slots[k];
+      }
+      if (v == ff::kernels::ScreenVerdict::clear) {
+        ++clear;
+        EXPECT_FALSE(exact) << "slot " << slots[k];
+      }
+    }
+    EXPECT_GT(hits, collide * 8 / 10) << "the screen should settle most collisions";
+    EXPECT_GT(clear, 0u);
+  }
+}
+
+TEST(Funnel, PicksTheCheapestCandidateThatPasses) {
+  FunnelScene s(3, ff::test::kReference);
+  const PredictedWorld p(s);
+  const auto& checker = p.checker;
+  const auto& road = p.road;
+  const auto r = s.run(p.world, s.fs);
+  ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::optimal);
+  // Brute force: every feasible candidate in order, exact checks only.
+  std::size_t rank = 0;
+  for (std::uint32_t slot : s.order) {
+    if (!s.batch.feasible[slot]) continue;
+    ++rank;
+    ff::soa::PointStates ps;
+    ff::kernels::evaluate_states(s.batch, std::span(&slot, 1), s.w.path.view(), s.w.evaluation, ff::test::kReference, ps);
+    if (checker.first_collision(s.poses(ps, 0)) || road.first_violation(s.poses(ps, 0))) continue;
+    EXPECT_EQ(r.slot, slot);
+    EXPECT_EQ(r.stats.checked, rank);
+    break;
+  }
+  EXPECT_EQ(r.stats.rejected_collision + r.stats.rejected_road + 1, r.stats.checked);
+  EXPECT_GT(r.stats.rejected_collision, 10u) << "the cheap candidates drive into the obstacles";
+  ASSERT_EQ(r.states.size(), 1u);
+  EXPECT_EQ(r.states.slot(0), r.slot);
+  EXPECT_GT(r.states.value(Q::velocity, 0, 10), 0.0);
+}
+
+TEST(Funnel, ARiskLimitRejectsTheRiskierCandidates) {
+  FunnelScene s(3, ff::test::kReference);
+  const PredictedWorld p(s);
+  const auto free = s.run(p.world, s.fs);
+  ASSERT_EQ(free.outcome, ff::planner::FunnelOutcome::optimal);
+  ASSERT_GT(free.risk, 0.0) << "the cheapest collision-free candidate passes close to an obstacle";
+  EXPECT_EQ(free.stats.rejected_risk, 0u);
+  auto limited = s.fs;
+  limited.max_risk = 0.5 * free.risk;
+  const auto r = s.run(p.world, limited);
+  std::printf("risk %.3g unlimited; with max_risk %.3g: %s, risk %.3g, %zu rejected for risk\n", free.risk,
+              limited.max_risk, std::string(ff::planner::outcome_name(r.outcome)).c_str(), r.risk, r.stats.rejected_risk);
+  EXPECT_GE(r.stats.rejected_risk, 1u);
+  EXPECT_EQ(r.stats.rejected_collision + r.stats.rejected_road + r.stats.rejected_risk + 1, r.stats.checked);
+  if (r.outcome == ff::planner::FunnelOutcome::optimal) {
+    EXPECT_NE(r.slot, free.slot);
+    EXPECT_LE(r.risk, limited.max_risk);
+    EXPECT_GE(s.batch.total_cost[r.slot], s.batch.total_cost[free.slot]) << "a costlier, safer candidate";
+  }
+  limited.max_risk = -1.0;
+  EXPECT_THROW(s.run(p.world, limited), ff::InvalidInput);
+}
+
+/// Every candidate collides (a wall of parked cars across the road 6 m ahead: even the hardest braking reaches it): with predictions the least-risk
+/// trajectory, without them the hardest braking at the current lateral offset.
+TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {
+  FunnelScene s(0, ff::test::kReference);
+  const std::size_t steps = s.w.evaluation.grid.points;
+  std::vector<ff::planner::PredictedObstacle> wall;
+  for (int k = 0; k < 5; ++k) {
+    ff::planner::PredictedObstacle o;
+    o.id = 50 + k, o.type = "parkedVehicle", o.length = 4.5, o.width = 2.2;
+    ff::planner::type_properties(o.type, o.mass, o.vulnerable);
+    const auto r = ff::kernels::scalar::sample_reference(s.w.path.view(), s.w.state.s + 6.0, true);
+    for (std::size_t i = 0; i < steps; ++i) {
+      ff::planner::PredictedState p;
+      const double d = -4.4 + 2.2 * k;  // lateral positions covering d in [-5.5, 5.5]
+      p.position = {r.x - d * r.sin_theta, r.y + d * r.cos_theta};
+      p.orientation = r.theta + 1.5707963;
+      p.cov_xx = p.cov_yy = 0.09;
+      o.states.push_back(p);
+    }
+    wall.push_back(o);
+  }
+  const auto checker = ff::planner::CollisionChecker::from_predictions(wall, steps);
+  const auto wall_steps = ff::planner::to_obstacle_steps(wall, steps);
+  {
+    const ff::planner::FunnelWorld world{&checker, nullptr, &wall_steps, &wall};
+    const auto r = s.run(world, s.fs);
+    ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::emergency_risk);
+    EXPECT_EQ(r.stats.rejected_collision, r.stats.feasible);
+    EXPECT_GT(r.risk, 0.0);
+    EXPECT_LT(r.states.value(Q::velocity, 0, steps - 1), s.w.state.s_dot) << "the least risky one brakes";
+    // The risk of any single candidate (a search limited to the first k in cost order) is not smaller.
+    for (std::size_t k : {1u, 5u, 40u}) {
+      auto limited = s.fs;
+      limited.max_risk_candidates = k;
+      const auto rk = s.run(world, limited);
+      EXPECT_GE(rk.risk, r.risk);
+    }
+  }
+  {
+    const ff::planner::FunnelWorld world{&checker, nullptr, nullptr, nullptr};
+    const auto r = s.run(world, s.fs);
+    ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::emergency_stopping);
+    // Among the feasible candidates: the lateral end offset nearest to d0, then the shortest distance travelled.
+    double best_offset = 1e9, best_s1 = 1e9;
+    for (std::uint32_t slot : s.order) {
+      if (!s.batch.feasible[slot]) continue;
+      const double off = std::abs(s.batch.lateral_end(slot)[0] - s.w.state.d);
+      const double s1 = s.batch.group_s1[s.batch.slot_group[slot]];
+      if (off < best_offset - 1e-9 || (std::abs(off - best_offset) <= 1e-9 && s1 < best_s1)) best_offset = off, best_s1 = s1;
+    }
+    EXPECT_NEAR(std::abs(s.batch.lateral_end(r.slot)[0] - s.w.state.d), best_offset, 1e-9);
+    EXPECT_NEAR(s.batch.group_s1[s.batch.slot_group[r.slot]], best_s1, 1e-9);
+  }
+}
+
+TEST(Funnel, LeastInfeasibleIsAnOption) {
+  FunnelScene s(0, ff::test::kReference);
+  auto settings = s.w.evaluation;
+  settings.limits.a_max = 1e-3;  // nothing can accelerate or brake: nothing feasible
+  settings.limits.kappa_max = 1e-6;
+  ff::kernels::evaluate(s.batch, s.w.path.view(), settings, ff::test::kReference);
+  ff::kernels::order_trajectories(s.batch, s.order);
+  const ff::planner::FunnelWorld world{};
+  auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), settings, ff::test::kReference, world, s.fs);
+  EXPECT_EQ(r.stats.feasible, 0u);
+  EXPECT_EQ(r.outcome, ff::planner::FunnelOutcome::no_solution);
+  EXPECT_EQ(r.states.size(), 0u);
+  s.fs.least_infeasible_fallback = true;
+  r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), settings, ff::test::kReference, world, s.fs);
+  ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::least_infeasible);
+  auto first_violation = [&](std::uint32_t slot) {
+    int f = 1 << 20;
+    for (std::size_t c = 0; c < ff::soa::kNumChecks; ++c)
+      if (s.batch.first_violation[c][slot] >= 0) f = std::min<int>(f, s.batch.first_violation[c][slot]);
+    return f;
+  };
+  for (std::uint32_t slot : s.order) EXPECT_LE(first_violation(slot), first_violation(r.slot));
+}
+
+TEST(Funnel, RejectsBadInput) {
+  FunnelScene s(3, ff::test::kReference);
+  std::vector<std::uint32_t> bad{static_cast<std::uint32_t>(s.batch.slot_size() + 5)};
+  EXPECT_THROW(ff::planner::run_funnel(s.batch, bad, s.w.path.view(), s.w.evaluation, ff::test::kReference, {}, s.fs),
+               ff::InvalidInput);
+  const ff::planner::FunnelWorld no_obstacle_info{nullptr, nullptr, &s.obstacles, nullptr};
+  EXPECT_THROW(ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), s.w.evaluation, ff::test::kReference,
+                                       no_obstacle_info, s.fs),
+               ff::InvalidInput);
+}
+
+TEST(Prediction, ScenarioGroundTruthAndValidation) {
+  ff::planner::UncertaintyModel u;
+  ff::planner::State st;
+  st.time_step = 0, st.position = {0, 0}, st.orientation = 0.0, st.velocity = 10.0, st.yaw_rate = 0.1;
+  const auto ctrv = ff::planner::constant_turn_rate(st, 0, 31, 0.1, u);
+  ASSERT_TRUE(ctrv[30].has_value());
+  // 3 s on a circle of radius 100 m: the exact position.
+  EXPECT_NEAR(ctrv[30]->position.x, 100.0 * std::sin(0.3), 1e-9);
+  EXPECT_NEAR(ctrv[30]->position.y, 100.0 * (1 - std::cos(0.3)), 1e-9);
+  EXPECT_NEAR(ctrv[30]->orientation, 0.3, 1e-12);
+  // The covariance grows along the heading: sigma = 0.3 + 0.5 t.
+  const double sl = 0.3 + 0.5 * 3.0, sw = 0.5 * sl, c = std::cos(0.3), s = std::sin(0.3);
+  EXPECT_NEAR(ctrv[30]->cov_xx, c * c * sl * sl + s * s * sw * sw, 1e-12);
+  std::vector<ff::planner::PredictedObstacle> obs(1);
+  obs[0].id = 77;
+  obs[0].states = ctrv;
+  obs[0].states[4]->cov_xy = 50.0;  // not positive definite
+  try {
+    ff::planner::to_obstacle_steps(obs, 31);
+    FAIL() << "accepted a covariance that is not positive definite";
+  } catch (const ff::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacle 77 at step 4"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+namespace {
+
+/// Every shared scenario: the predictions of its obstacles from step 0 over the 31-point horizon are valid for the
+/// kernels, the ground-truth collision checker builds, and the planning problem's initial state (the ego at rest
+/// in the scenario, which CommonRoad guarantees collision-free) does not collide at step 0.
+TEST(PredictionSweep, SharedScenariosGiveValidPredictionsAndCheckers) {
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
+  std::size_t scenarios = 0, predicted = 0, initial_free = 0, problems = 0;
+  ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
+    SCOPED_TRACE(name);
+    ++scenarios;
+    const auto preds = ff::planner::predict_from_scenario(s, 0, 31);
+    predicted += preds.size();
+    EXPECT_NO_THROW(ff::planner::to_obstacle_steps(preds, 31));
+    const auto checker = ff::planner::CollisionChecker::from_scenario(s, 0, 1);
+    for (const auto& p : s.planning_problems) {
+      ++problems;
+      const std::vector<double> x{p.initial.position.x}, y{p.initial.position.y}, h{p.initial.orientation};
+      const auto hit = checker.first_collision({x, y, h, 0.5 * 4.508, 0.5 * 1.61});
+      initial_free += !hit.has_value();
+      if (hit) std::printf("  %s problem %lld: the initial box overlaps obstacle %lld\n", name.c_str(),
+                           static_cast<long long>(p.id), static_cast<long long>(hit->obstacle));
+    }
+  });
+  std::printf("prediction sweep: %zu scenarios, %zu obstacles predicted, %zu of %zu initial states collision-free\n",
+              scenarios, predicted, initial_free, problems);
+  EXPECT_GT(scenarios, 290u);
+  EXPECT_GE(initial_free, problems * 95 / 100);
+}
+
+}  // namespace

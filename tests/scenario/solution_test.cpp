@@ -1,0 +1,51 @@
+#include "fastfrenet/scenario/solution.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <pugixml.hpp>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fixtures/scenario.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+TEST(Solution, WritesKsTrajectoriesWithTheBenchmarkId) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  ff::planner::SolutionTrajectory t;
+  t.planning_problem = 30;
+  for (int k = 0; k < 5; ++k) t.states.push_back({k, 2.0 + 0.8 * k, 1.75, 0.01, 8.0, 0.0});
+  const std::string xml = ff::planner::write_solution(s, std::span(&t, 1), "SM1", 0.5);
+  pugi::xml_document doc;
+  ASSERT_TRUE(doc.load_string(xml.c_str()));
+  const auto root = doc.child("CommonRoadSolution");
+  EXPECT_STREQ(root.attribute("benchmark_id").value(), "KS2:SM1:ZAM_FastFrenetTest-1_1_T-1:2020a");
+  const auto traj = root.child("ksTrajectory");
+  EXPECT_EQ(traj.attribute("planningProblem").as_int(), 30);
+  int n = 0;
+  for (auto st : traj.children("ksState")) {
+    EXPECT_EQ(st.child("time").text().as_int(), n);
+    EXPECT_DOUBLE_EQ(st.child("x").text().as_double(), 2.0 + 0.8 * n);
+    EXPECT_DOUBLE_EQ(st.child("steeringAngle").text().as_double(), 0.01);
+    ++n;
+  }
+  EXPECT_EQ(n, 5);
+}
+
+TEST(Solution, RejectsWhatCommonRoadWouldNotAccept) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  ff::planner::SolutionTrajectory t;
+  t.planning_problem = 99;
+  t.states = {{0, 0, 0, 0, 1, 0}};
+  EXPECT_THROW(ff::planner::write_solution(s, std::span(&t, 1)), ff::InvalidInput);
+  t.planning_problem = 30;
+  EXPECT_THROW(ff::planner::write_solution(s, std::span(&t, 1), "XX9"), ff::InvalidInput);
+  t.states.push_back({2, 1, 0, 0, 1, 0});  // a gap in time
+  EXPECT_THROW(ff::planner::write_solution(s, std::span(&t, 1)), ff::InvalidInput);
+  t.states = {{0, std::nan(""), 0, 0, 1, 0}};
+  EXPECT_THROW(ff::planner::write_solution(s, std::span(&t, 1)), ff::InvalidInput);
+}
+
+}  // namespace

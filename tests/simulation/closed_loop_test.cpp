@@ -1,0 +1,233 @@
+// Closed-loop planning on scenarios written for the tests: the run ends with the status CommonRoad's semantics give.
+
+#include "fastfrenet/simulation/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fixtures/road.hpp"
+#include "fixtures/scenario.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+TEST(ClosedLoop, ReachesTheGoalOfTheTestScenario) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  std::printf("status %s (%s) after %zu cycles, final step %d, x = %.2f, v = %.2f\n",
+              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), r.cycles.size(),
+              r.final_step, r.ego.back().position.x, r.ego.back().velocity);
+  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached ||
+              r.status == ff::planner::AgentStatus::goal_reached_faster)
+      << ff::planner::status_name(r.status) << ": " << r.message;
+  ASSERT_EQ(r.ego.size(), r.cycles.size() + 1);
+  // The states are consecutive steps of a drivable motion.
+  for (std::size_t i = 1; i < r.ego.size(); ++i) {
+    EXPECT_EQ(r.ego[i].time_step, r.ego[i - 1].time_step + 1);
+    const double ds = std::hypot(r.ego[i].position.x - r.ego[i - 1].position.x, r.ego[i].position.y - r.ego[i - 1].position.y);
+    EXPECT_NEAR(ds, 0.05 * (r.ego[i].velocity + r.ego[i - 1].velocity), 0.05) << "step " << i;
+  }
+  for (const auto& c : r.cycles) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+}
+
+TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
+  // A car stands in the ego's lane (lanelet 1) and the left lane is free (the parked car there is removed): the ego
+  // passes on lanelet 2, off its route, which is planned anew from there (2, then back to 1 and the goal's 3).
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  std::erase_if(s.obstacles, [](const auto& o) { return o.id == 20 || o.id == 21; });
+  auto blocker = s.obstacles.front();  // reuse a valid obstacle record
+  blocker.id = 90;
+  blocker.role = ff::planner::Obstacle::Role::static_obstacle;
+  blocker.type = "parkedVehicle";
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 4.5, box.width = 1.8;
+  blocker.shape = {box};
+  blocker.initial = ff::planner::State{};
+  blocker.initial->position = {22.0, 1.75};
+  blocker.prediction = ff::planner::Obstacle::Prediction::none;
+  blocker.trajectory.clear();
+  blocker.occupancies.clear();
+  s.obstacles.push_back(blocker);
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.evaluation.weights[ff::soa::CostTerm::distance_to_reference] = 0.5;  // let it pass instead of stopping
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  double max_y = 0.0;
+  for (const auto& st : r.ego) max_y = std::max(max_y, st.position.y);
+  std::printf("status %s (%s), route re-planned %d times, max y %.2f\n", std::string(ff::planner::status_name(r.status)).c_str(),
+              r.message.c_str(), r.route_replans, max_y);
+  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached || r.status == ff::planner::AgentStatus::goal_reached_faster)
+      << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_GT(max_y, 3.5) << "passed in the left lane";
+  EXPECT_GE(r.route_replans, 1);
+}
+
+/// A two-lane road of three 30 m + 30 m + 90 m sections (lanes A: 1, 2, 3 at y = 1.75; B: 11, 12, 13 at y = 5.25,
+/// same direction), a car at 5 m/s in lane A 30 m ahead of the ego (10 m/s), the goal: the last section of either
+/// lane.
+ff::planner::Scenario two_lane_road() {
+  ff::planner::Scenario s;
+  s.dt = 0.1;
+  const std::vector<double> x{0.0, 30.0, 60.0, 150.0};
+  for (int lane = 0; lane < 2; ++lane)
+    for (ff::planner::Lanelet& l : ff::test::straight_lane(10 * lane + 1, x, 3.5 * lane)) {
+      if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{l.id + 10, true};
+      else l.adjacent_right = ff::planner::Lanelet::Neighbour{l.id - 10, true};
+      s.lanelets.push_back(l);
+    }
+  s.obstacles = {ff::test::recorded_car(50, 35.0, 1.75, 5.0, 300)};
+  ff::planner::PlanningProblem p;
+  p.id = 1;
+  p.initial.position = {5.0, 1.75}, p.initial.velocity = 10.0;
+  p.goals.resize(1);
+  p.goals[0].lanelets = {3, 13};
+  p.goals[0].time_step = ff::planner::Interval{0, 200};
+  s.planning_problems = {p};
+  return s;
+}
+
+TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
+  // Without the behaviour planner's overtaking (so the slower car is followed), the lane choice takes the
+  // candidate route that changes to lane B (1, 11, 12, 13) and passes; with one candidate the ego stays behind.
+  const auto s = two_lane_road();
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.behavior.overtake = false;
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_GE(r.route_switches, 1);
+  EXPECT_GT(r.ego.back().position.y, 3.5);  // in lane B
+  auto single = cfg;
+  single.route_candidates = 1;
+  const auto behind = ff::planner::simulate(s, s.planning_problems.front(), single);
+  EXPECT_EQ(behind.route_switches, 0);
+  EXPECT_LT(behind.ego.back().position.y, 3.5);  // stayed in lane A, behind the car
+  EXPECT_GT(behind.final_step, r.final_step + 20) << "passing arrives earlier";
+  std::printf("lane choice: %d switch(es), goal at step %d in lane B; one candidate: step %d (%s) behind the car\n",
+              r.route_switches, r.final_step, behind.final_step, std::string(ff::planner::status_name(behind.status)).c_str());
+}
+
+TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
+  // The two-lane road with a car standing 12 m ahead of the ego (10 m/s) in its lane and another driving beside
+  // it: the first cycles find no collision-free trajectory at level 2, sample level 3 as well, and keep its
+  // result where that is better. Every cycle that did not look again found an optimal trajectory.
+  auto s = two_lane_road();
+  auto blocker = s.obstacles.front();
+  blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
+  blocker.prediction = ff::planner::Obstacle::Prediction::none, blocker.trajectory.clear();
+  blocker.initial->position = {21.0, 1.75}, blocker.initial->velocity = 0.0;
+  auto beside = s.obstacles.front();
+  beside.id = 52;
+  for (auto* st : {&*beside.initial}) st->position = {5.0, 5.25}, st->velocity = 10.0;
+  for (auto& st : beside.trajectory) st.position = {5.0 + 1.0 * st.time_step, 5.25}, st.velocity = 10.0;
+  s.obstacles = {blocker, beside};
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  ASSERT_EQ(cfg.fallback_level, 3);
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  std::size_t finer = 0;
+  for (const auto& c : r.cycles) {
+    if (!c.finer_sampling) {
+      EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+    }
+    finer += c.finer_sampling;
+    if (c.finer_sampling && c.outcome == ff::planner::FunnelOutcome::optimal) {
+      EXPECT_EQ(c.trajectories, 3564u);
+    }
+  }
+  EXPECT_GT(finer, 0u);
+  cfg.fallback_level = -1;
+  for (const auto& c : ff::planner::simulate(s, s.planning_problems.front(), cfg).cycles) EXPECT_FALSE(c.finer_sampling);
+  cfg.fallback_level = 9;
+  EXPECT_THROW(ff::planner::simulate(s, s.planning_problems.front(), cfg), ff::InvalidInput);
+  std::printf("finer sampling in %zu of %zu cycles: %s (%s)\n", finer, r.cycles.size(), std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+}
+
+TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
+  // A stage that does what the planner does by default (as the CUDA one must) gives the same run, state by state;
+  // one that breaks the contract (no screen verdicts) is an error with a message, not a crash.
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.backend = {ff::kernels::Precision::float32, ff::kernels::Isa::scalar};
+  const auto plain = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  int calls = 0;
+  auto staged = cfg;
+  staged.batch_stage = [&](ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
+                           const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps& obstacles,
+                           const ff::kernels::ObstacleCostSettings& os, const ff::kernels::CollisionScreenDisks& screen,
+                           std::vector<ff::kernels::ScreenVerdict>& verdicts) {
+    ++calls;
+    ff::kernels::evaluate(batch, path, settings, cfg.backend);
+    ff::kernels::evaluate_obstacle_costs(batch, path, settings, obstacles, os, cfg.backend, nullptr, &screen, &verdicts);
+  };
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), staged);
+  EXPECT_EQ(r.status, plain.status);
+  EXPECT_EQ(calls, static_cast<int>(r.cycles.size()));
+  ASSERT_EQ(r.ego.size(), plain.ego.size());
+  for (std::size_t i = 0; i < r.ego.size(); ++i) {
+    EXPECT_EQ(r.ego[i].position.x, plain.ego[i].position.x) << i;
+    EXPECT_EQ(r.ego[i].position.y, plain.ego[i].position.y) << i;
+  }
+  auto broken = cfg;
+  broken.batch_stage = [&](ff::soa::TrajectoryBatch& batch, const ff::kernels::ReferencePathView& path,
+                           const ff::kernels::EvaluationSettings& settings, const ff::kernels::ObstacleSteps&,
+                           const ff::kernels::ObstacleCostSettings&, const ff::kernels::CollisionScreenDisks&,
+                           std::vector<ff::kernels::ScreenVerdict>& verdicts) {
+    ff::kernels::evaluate(batch, path, settings, cfg.backend);
+    verdicts.clear();  // the funnel then finds verdicts that do not cover the batch
+  };
+  const auto b = ff::planner::simulate(s, s.planning_problems.front(), broken);
+  EXPECT_EQ(b.status, ff::planner::AgentStatus::error) << b.message;
+}
+
+TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  // No route: the goal lanelet does not exist in the network any more.
+  auto unreachable = s.planning_problems.front();
+  unreachable.goals.resize(1);
+  unreachable.goals[0].lanelets = {999};
+  unreachable.goals[0].position.clear();
+  auto r = ff::planner::simulate(s, unreachable, cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::error) << r.message;
+  EXPECT_TRUE(r.scenario_side);
+  ASSERT_EQ(r.ego.size(), 1u);
+  EXPECT_EQ(r.ego[0].time_step, unreachable.initial.time_step);
+  // A goal region beside the lanes (a parking strip 10 m off the road): named at once, not driven to.
+  auto bay = s.planning_problems.front();
+  bay.goals.resize(1);
+  bay.goals[0].lanelets.clear();
+  ff::planner::Shape strip;
+  strip.kind = ff::planner::Shape::Kind::rectangle;
+  strip.length = 13.0, strip.width = 0.15, strip.center = {60.0, -10.0};
+  bay.goals[0].position = {strip};
+  r = ff::planner::simulate(s, bay, cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::error);
+  EXPECT_TRUE(r.scenario_side);
+  EXPECT_NE(r.message.find("outside the lanelet network"), std::string::npos) << r.message;
+  // A scenario time step the grid cannot hold (the planner follows other time steps: 3 s at 0.001 s would need
+  // 3001 points).
+  auto other_dt = s;
+  other_dt.dt = 0.001;
+  r = ff::planner::simulate(other_dt, s.planning_problems.front(), cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::error);
+  EXPECT_FALSE(r.scenario_side);  // the planner's limit, not the scenario's
+  EXPECT_NE(r.message.find("time step"), std::string::npos) << r.message;
+  // Starting on an obstacle: collision at the initial step.
+  auto on_car = s.planning_problems.front();
+  on_car.initial.position = {30.0, 5.25};  // the parked car
+  r = ff::planner::simulate(s, on_car, cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::collision) << r.message;
+  EXPECT_TRUE(r.scenario_side);
+  // The normal run is not scenario-side.
+  EXPECT_FALSE(ff::planner::simulate(s, s.planning_problems.front(), cfg).scenario_side);
+  // A bad configuration is the caller's error.
+  auto bad = cfg;
+  bad.level = 12;
+  EXPECT_THROW(ff::planner::simulate(s, s.planning_problems.front(), bad), ff::InvalidInput);
+}
+
+}  // namespace
