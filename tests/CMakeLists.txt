@@ -60,11 +60,21 @@ if(NOT FASTFRENET_SANITIZE)
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-deterministic -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_deterministic.cmake)
 endif()
 
-# Optional cross-check against the public Frenetix core: FASTFRENET_PEER_PYTHON names a Python with
-# `frenetix==0.4.0` installed; without it the test reports itself skipped.
+# Cross-check against the public Frenetix core: FASTFRENET_PEER_PYTHON names a Python with `frenetix==0.4.0`
+# installed, by default the project's environment that scripts/setup makes (.venv); without one the test reports
+# itself skipped.
 add_executable(fastfrenet-peer-export peer/export_states.cpp)
 target_link_libraries(fastfrenet-peer-export PRIVATE fastfrenet::planner fastfrenet_flags)
-set(FASTFRENET_PEER_PYTHON "python3" CACHE STRING "Python interpreter with frenetix==0.4.0 for the peer cross-check")
+set(_env "${PROJECT_SOURCE_DIR}/.venv")
+if(DEFINED ENV{FASTFRENET_VENV})
+  set(_env "$ENV{FASTFRENET_VENV}")
+endif()
+set(FASTFRENET_PYTHON_ENV "${_env}" CACHE PATH "The project's Python environment (scripts/setup)")
+set(_peer_python python3)
+if(EXISTS "${FASTFRENET_PYTHON_ENV}/bin/python")
+  set(_peer_python "${FASTFRENET_PYTHON_ENV}/bin/python")
+endif()
+set(FASTFRENET_PEER_PYTHON "${_peer_python}" CACHE STRING "Python interpreter with frenetix==0.4.0 for the peer cross-check")
 add_test(NAME peer_frenetix_crosscheck
   COMMAND ${FASTFRENET_PEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/peer/frenetix_crosscheck.py
           $<TARGET_FILE:fastfrenet-peer-export> 2)
