@@ -1,6 +1,7 @@
 // fastfrenet evaluate: the closed loop over many scenarios in parallel (one task per planning problem, results
 // independent of the thread count), with a progress bar, summary.json, per-problem JSON and solution files.
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -122,14 +123,18 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       scenario_side[t] = r.scenario_side;
       std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
       write_cycles_csv((fs::path(out_dir) / (name + ".cycles.csv")).string(), r);
-      if (reached(r.status)) {
+      // A KS solution file for a run that reached its goal region, when the ego moved by the KS model (its states
+      // are the model's: centre position and its steering angle); perfect tracking writes none.
+      if (reached(r.status) && cfg.tracking == ff::planner::PlannerConfig::Tracking::single_track) {
         ff::planner::SolutionTrajectory traj{problem.id, {}};
-        const double wheelbase = cfg.vehicle.wheelbase();
         for (std::size_t i = 0; i < r.ego.size(); ++i)
-          traj.states.push_back({r.ego[i].time_step, r.ego[i].position.x, r.ego[i].position.y,
-                                 std::atan(wheelbase * r.ego_curvature[i]), r.ego[i].velocity, r.ego[i].orientation});
+          traj.states.push_back({r.ego[i].time_step, r.ego[i].position.x, r.ego[i].position.y, r.ego_steering[i],
+                                 r.ego[i].velocity, r.ego[i].orientation});
+        double planning_s = 0.0;
+        for (const auto& c : r.cycles) planning_s += 1e-3 * c.total_ms;
         try {
-          std::ofstream(fs::path(out_dir) / (name + ".solution.xml")) << ff::planner::write_solution(s, std::span(&traj, 1));
+          std::ofstream(fs::path(out_dir) / (name + ".solution.xml"))
+              << ff::planner::write_solution(s, std::span(&traj, 1), "SM1", std::max(planning_s, 1e-6));
         } catch (const ff::InvalidInput& e) {
           std::cerr << "fastfrenet evaluate: " << name << ": no solution file: " << e.what() << "\n";
         }

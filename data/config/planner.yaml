@@ -24,8 +24,8 @@ weights:                        # cost terms (docs/math.md)
 vehicle:                        # CommonRoad vehicle type 2 (BMW 320i)
   length: 4.508
   width: 1.61
-  a: 1.1562                     # centre of gravity to front axle, m
-  b: 1.4227                     # centre of gravity to rear axle, m
+  a: 1.1561957064               # centre of gravity to front axle, m
+  b: 1.4227170936               # centre of gravity to rear axle, m
   a_max: 11.5
   v_switch: 7.319
   v_max: 50.8
@@ -36,7 +36,7 @@ behaviour:
   time_limit_factor: 1.7        # time limit: step > int(factor x the goal's last step)
   max_steps: 1500               # hard cap on one run
   replan_interval: 1            # steps between planning cycles (the peer: 3)
-  tracking: perfect             # perfect | single_track (kinematic single-track model integrating the plan)
+  tracking: single_track        # single_track (CommonRoad's KS model tracks the plan) | perfect (no solution file)
   time_gap: 1.0                 # s: following distance per m/s of the leading vehicle
   standstill_gap: 3.0           # m, bumper to bumper at rest
   gap_gain: 0.3                 # 1/s: target-speed correction per metre of gap error
@@ -51,6 +51,7 @@ behaviour:
   stop_margin: 1.0              # m before the stop line / route end
   stop_at_route_end: true
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
+  goal_hold_margin: 1.0         # m before the goal region's end kept while waiting inside it for the window
   lateral_acceleration_max: 6.0 # m/s^2 for the curve speed along the reference (0: no curve speed)
   curve_rate_share: 1.0         # share of the curvature-rate limit the reference may use at the curve speed
   goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at

@@ -1,8 +1,17 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <commonRoad commonRoadVersion="2020a" benchmarkID="ZAM_FastFrenetTest-1_1_T-1" date="2026-12-13" author="FastFrenet"
             affiliation="FastFrenet" source="hand-written" timeStepSize="0.1">
+  <location>
+    <geoNameId>-999</geoNameId>
+    <gpsLatitude>999</gpsLatitude>
+    <gpsLongitude>999</gpsLongitude>
+  </location>
+  <scenarioTags>
+    <urban/>
+    <multiLane/>
+  </scenarioTags>
   <lanelet id="1">
-    <leftBound><point><x>0</x><y>3.5</y></point><point><x>50</x><y>3.5</y><z>1.0</z></point></leftBound>
+    <leftBound><point><x>0</x><y>3.5</y></point><point><x>50</x><y>3.5</y></point></leftBound>
     <rightBound><point><x>0</x><y>0</y></point><point><x>50</x><y>0</y></point></rightBound>
     <successor ref="3"/>
     <adjacentLeft ref="2" drivingDir="same"/>
@@ -44,7 +53,7 @@
       <time><exact>0</exact></time><velocity><exact>1.2</exact></velocity></initialState>
   </dynamicObstacle>
   <planningProblem id="30">
-    <initialState><position><point><x>2</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation>
+    <initialState><position><point><x>4</x><y>1.75</y></point></position><orientation><exact>0</exact></orientation>
       <time><exact>0</exact></time><velocity><exact>8</exact></velocity><yawRate><exact>0</exact></yawRate>
       <slipAngle><exact>0</exact></slipAngle></initialState>
     <goalState>

@@ -35,20 +35,69 @@ TEST(SingleTrack, LimitsSteeringRateAccelerationAndStopsAtZeroSpeed) {
   SingleTrackState s{0.0, 0.0, 0.0, 5.0, 0.0};
   auto n = ff::planner::single_track_step(s, 1.0, 0.0, 0.1, v);  // far target: the rate limit decides
   EXPECT_NEAR(n.steering, v.steering_rate_max * 0.1, 1e-12);
-  n = ff::planner::single_track_step(s, 0.0, 50.0, 0.1, v);      // above a_max
-  EXPECT_NEAR(n.velocity, 5.0 + v.a_max * 0.1, 1e-12);
-  n = ff::planner::single_track_step({0, 0, 0, 30.0, 0}, 0.0, 50.0, 0.1, v);  // above v_switch: a_max v_switch / v
-  EXPECT_NEAR(n.velocity, 30.0 + v.a_max * v.v_switch / 30.0 * 0.1, 1e-12);
-  // Braking from 0.5 m/s at 10 m/s^2 stops within the step, at x = v^2 / (2 a) with the braking that reaches 0 at
-  // the end of a substep, and never reverses.
+  n = ff::planner::single_track_step(s, 0.0, 50.0, 0.1, v);      // above a_max (less 1e-9 of it: the friction circle)
+  EXPECT_NEAR(n.velocity, 5.0 + v.a_max * 0.1, 1e-8);
+  // Above v_switch the limit a_max v_switch / v holds at every instant (CommonRoad's acceleration constraint inside
+  // the dynamics): v v' = a_max v_switch, so v(t)^2 = v0^2 + 2 a_max v_switch t.
+  n = ff::planner::single_track_step({0, 0, 0, 30.0, 0}, 0.0, 50.0, 0.1, v);
+  EXPECT_NEAR(n.velocity, std::sqrt(30.0 * 30.0 + 2.0 * v.a_max * v.v_switch * 0.1), 1e-9);
+  // Braking from 0.5 m/s at 10 m/s^2 would stop within the step: the braking is eased to stop exactly at its end
+  // (x = v0 dt / 2), never reversing (CommonRoad's model would reverse under constant braking).
   n = ff::planner::single_track_step({0, 0, 0, 0.5, 0}, 0.0, -10.0, 0.1, v);
   EXPECT_EQ(n.velocity, 0.0);
-  EXPECT_GT(n.x, 0.0);
-  EXPECT_LT(n.x, 0.5 * 0.1);
+  EXPECT_NEAR(n.x, 0.5 * 0.1 / 2.0, 1e-12);
   n = ff::planner::single_track_step(n, 0.0, -10.0, 0.1, v);
   EXPECT_EQ(n.velocity, 0.0);
   EXPECT_THROW(ff::planner::single_track_step(s, NAN, 0.0, 0.1, v), ff::InvalidInput);
   EXPECT_THROW(ff::planner::single_track_step(s, 0.0, 0.0, 0.0, v), ff::InvalidInput);
+}
+
+TEST(SingleTrack, RearAxleAndCentreConvertAsCommonRoadDoes) {
+  const ff::planner::VehicleParameters v;
+  const SingleTrackState c{3.0, -2.0, 0.7, 9.0, 0.05};
+  const SingleTrackState r = ff::planner::centre_to_rear_axle(c, v);
+  // commonroad_dc KinematicSingleTrackDynamics: p_rear = p - b (cos, sin).
+  EXPECT_DOUBLE_EQ(r.x, 3.0 - v.b * std::cos(0.7));
+  EXPECT_DOUBLE_EQ(r.y, -2.0 - v.b * std::sin(0.7));
+  const SingleTrackState back = ff::planner::rear_axle_to_centre(r, v);
+  EXPECT_NEAR(back.x, c.x, 1e-12);
+  EXPECT_NEAR(back.y, c.y, 1e-12);
+}
+
+TEST(SingleTrack, SteeringForACentreCurvatureDrivesTheCentreOnThatCircle) {
+  const ff::planner::VehicleParameters v;
+  for (double kappa : {0.01, -0.05, 0.12}) {
+    const double delta = ff::planner::steering_for_centre_curvature(kappa, v);
+    EXPECT_NEAR(ff::planner::centre_curvature(delta, v), kappa, 1e-12);
+    // Constant steering: the rear axle drives the circle of radius L / tan(delta) about a fixed point; the centre,
+    // b ahead of it, a circle about the same point, whose radius must be 1 / |kappa|.
+    SingleTrackState r{0.0, 0.0, 0.0, 8.0, delta};
+    const double R = v.wheelbase() / std::tan(delta);
+    const double cx = 0.0, cy = R;  // the centre of the rear axle's circle (left of the heading for delta > 0)
+    for (int k = 0; k < 20; ++k) {
+      r = ff::planner::single_track_step(r, ff::planner::SingleTrackInputs{0.0, 0.0}, 0.1, v);
+      const SingleTrackState c = ff::planner::rear_axle_to_centre(r, v);
+      EXPECT_NEAR(std::hypot(c.x - cx, c.y - cy), 1.0 / std::abs(kappa), 1e-6) << kappa << " " << k;
+      // The centre's course (its displacement over a short step) is the heading plus the sideslip.
+      const SingleTrackState c2 =
+          ff::planner::rear_axle_to_centre(ff::planner::single_track_step(r, ff::planner::SingleTrackInputs{}, 1e-4, v), v);
+      EXPECT_NEAR(std::atan2(c2.y - c.y, c2.x - c.x), r.heading + ff::planner::centre_sideslip(delta, v), 1e-4);
+    }
+  }
+}
+
+TEST(SingleTrack, ConstraintsActInsideTheStepAsInCommonRoadsModel) {
+  const ff::planner::VehicleParameters v;
+  // At the steering limit a further rate is ignored (steering_constraints); a rate past the bound is clipped.
+  auto n = ff::planner::single_track_step({0, 0, 0, 5.0, v.delta_max}, ff::planner::SingleTrackInputs{0.3, 0.0}, 0.1, v);
+  EXPECT_DOUBLE_EQ(n.steering, v.delta_max);
+  n = ff::planner::single_track_step({0, 0, 0, 5.0, 0.0}, ff::planner::SingleTrackInputs{2.0, 0.0}, 0.1, v);
+  EXPECT_NEAR(n.steering, v.steering_rate_max * 0.1, 1e-12);
+  // At v_max no further acceleration.
+  n = ff::planner::single_track_step({0, 0, 0, v.v_max, 0.0}, ff::planner::SingleTrackInputs{0.0, 5.0}, 0.1, v);
+  EXPECT_DOUBLE_EQ(n.velocity, v.v_max);
+  EXPECT_THROW(ff::planner::single_track_step({0, 0, 0, 5.0, 0.0}, ff::planner::SingleTrackInputs{NAN, 0.0}, 0.1, v),
+               ff::InvalidInput);
 }
 
 TEST(ClosedLoopTracking, SingleTrackModelAndReplanningEveryThreeStepsReachTheGoal) {

@@ -323,6 +323,13 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
       if (wanted > out.target) out.target = wanted, out.reason = SpeedReason::goal_approach;
     }
   }
+  // Inside the goal region before its time interval opens: stay in it until then, slowing down (to a stop if need
+  // be); a run ends only at a state that meets every goal condition, its time included.
+  if (goal_time_ && approach_s_ && k < goal_time_->lo && x.s >= approach_s_->lo && x.s <= approach_s_->hi) {
+    const double room = std::max(0.0, approach_s_->hi - x.s - settings_.goal_hold_margin);
+    const double until_open = std::max(goal_time_->lo - k, 1.0) * scenario_->dt;
+    if (room / until_open < out.target) out.target = room / until_open, out.reason = SpeedReason::goal_window;
+  }
   // The route's end is stopped at once no goal lies ahead before it: a goal reached ends the run, and recorded maps
   // often end a few metres after a goal that must be passed at speed.
   const bool goal_ahead = arrival_s_ && x.s < (approach_s_ ? approach_s_->hi : *arrival_s_);

@@ -19,8 +19,16 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 double logistic(double z) { return 1.0 / (1.0 + std::exp(-z)); }
 
-PoseSequence poses_of(const soa::PointStates& ps, std::size_t row, const FunnelSettings& o) {
-  return {ps.row(Q::x, row), ps.row(Q::y, row), ps.row(Q::heading, row), o.ego_half_length, o.ego_half_width};
+/// The ego's boxes along row `row`: the planned headings, or with a rear-axle offset b the body's, course minus
+/// asin(b kappa) (into `body`, which the returned sequence then views).
+PoseSequence poses_of(const soa::PointStates& ps, std::size_t row, const FunnelSettings& o, std::vector<double>& body) {
+  if (o.rear_axle_offset == 0.0)
+    return {ps.row(Q::x, row), ps.row(Q::y, row), ps.row(Q::heading, row), o.ego_half_length, o.ego_half_width};
+  body.resize(ps.points());
+  for (std::size_t i = 0; i < ps.points(); ++i)
+    body[i] = ps.value(Q::heading, row, i) -
+              std::asin(std::clamp(o.rear_axle_offset * ps.value(Q::curvature, row, i), -1.0, 1.0));
+  return {ps.row(Q::x, row), ps.row(Q::y, row), body, o.ego_half_length, o.ego_half_width};
 }
 
 /// Max over steps and obstacles of collision probability x harm for one trajectory (row of ps).
@@ -98,10 +106,18 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
     if (batch.feasible[s]) feasible.push_back(s);
   r.stats.feasible = feasible.size();
   soa::PointStates ps;
+  if (!(std::isfinite(o.rear_axle_offset) && o.rear_axle_offset >= 0.0))
+    throw InvalidInput("funnel: rear_axle_offset must be finite and >= 0");
+  if (!(std::isfinite(o.road_margin) && o.road_margin >= 0.0)) throw InvalidInput("funnel: road_margin must be finite and >= 0");
   static constexpr Q kPoses[] = {Q::x, Q::y, Q::heading, Q::velocity};  // velocity: for the risk search
+  static constexpr Q kBodyPoses[] = {Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
+  std::vector<double> body;
   auto fetch = [&](std::span<const std::uint32_t> slots) {
     const auto t0 = Clock::now();
-    kernels::evaluate_states(batch, slots, path, settings, backend, ps, kPoses);
+    if (o.rear_axle_offset > 0.0)
+      kernels::evaluate_states(batch, slots, path, settings, backend, ps, kBodyPoses);
+    else
+      kernels::evaluate_states(batch, slots, path, settings, backend, ps, kPoses);
     r.stats.states_ms += ms_since(t0);
   };
   auto choose = [&](FunnelOutcome outcome, std::uint32_t slot) {
@@ -144,9 +160,9 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
     for (std::size_t k = 0; k < chunk.size(); ++k) {
       account_hits_until(pending_position[k]);
       accounted = pending_position[k] + 1;
-      const PoseSequence poses = poses_of(ps, k, o);
+      const PoseSequence poses = poses_of(ps, k, o, body);
       ++r.stats.checked;
-      const bool cleared = !verdict.empty() && verdict[chunk[k]] == kernels::ScreenVerdict::clear;
+      const bool cleared = o.rear_axle_offset == 0.0 && !verdict.empty() && verdict[chunk[k]] == kernels::ScreenVerdict::clear;
       r.stats.screened_clear += cleared;
       if (world.collisions && !cleared) {
         const auto t0 = Clock::now();
@@ -159,7 +175,12 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
       }
       if (world.road) {
         const auto t0 = Clock::now();
-        const bool off = world.road->first_violation(poses).has_value();
+        bool off = world.road->first_violation(poses).has_value();
+        if (!off && o.road_margin > 0.0 && poses.size() > 1) {
+          const PoseSequence later{poses.x.subspan(1), poses.y.subspan(1), poses.heading.subspan(1),
+                                   poses.half_length + o.road_margin, poses.half_width + o.road_margin};
+          off = world.road->first_violation(later).has_value();
+        }
         r.stats.road_ms += ms_since(t0);
         if (off) {
           ++r.stats.rejected_road;

@@ -1,7 +1,9 @@
 #include "fastfrenet/motion/vehicle.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 
 #include "fastfrenet/kernels/errors.hpp"
 
@@ -24,40 +26,80 @@ kernels::KinematicLimits kinematic_limits(const VehicleParameters& v, double cur
   return k;
 }
 
-SingleTrackState single_track_step(const SingleTrackState& s, double steering_target, double acceleration, double dt,
-                                   const VehicleParameters& v) {
-  for (double q : {s.x, s.y, s.heading, s.velocity, s.steering, steering_target, acceleration, dt})
+namespace {
+
+/// vehiclemodels' steering_constraints and acceleration_constraints.
+double constrained_rate(double steering, double rate, const VehicleParameters& v) noexcept {
+  if ((steering <= -v.delta_max && rate <= 0.0) || (steering >= v.delta_max && rate >= 0.0)) return 0.0;
+  return std::clamp(rate, -v.steering_rate_max, v.steering_rate_max);
+}
+double constrained_acceleration(double velocity, double a, const VehicleParameters& v) noexcept {
+  const double up = velocity > v.v_switch ? v.a_max * v.v_switch / velocity : v.a_max;
+  if ((velocity <= kSingleTrackMinVelocity && a <= 0.0) || (velocity >= v.v_max && a >= 0.0)) return 0.0;
+  return std::clamp(a, -v.a_max, up);
+}
+
+}  // namespace
+
+SingleTrackState single_track_step(const SingleTrackState& s, SingleTrackInputs u, double dt, const VehicleParameters& v) {
+  for (double q : {s.x, s.y, s.heading, s.velocity, s.steering, u.steering_rate, u.acceleration, dt})
     require_finite(q, "single-track step input");
   if (!(dt > 0.0)) throw InvalidInput("single-track step: dt must be > 0");
   const double L = v.wheelbase();
-  const double rate = std::clamp((std::clamp(steering_target, -v.delta_max, v.delta_max) - s.steering) / dt,
-                                 -v.steering_rate_max, v.steering_rate_max);
-  const double a_up = s.velocity > v.v_switch ? v.a_max * v.v_switch / s.velocity : v.a_max;
-  double a = std::clamp(acceleration, -v.a_max, a_up);
-  if (s.velocity <= 0.0 && a < 0.0) a = 0.0;
-  // Substeps: the speed is kept at or above 0 by ending the braking inside the substep where it reaches 0.
-  struct D { double x, y, h, v, d; };
-  auto f = [&](const D& q, double acc) {
-    return D{q.v * std::cos(q.h), q.v * std::sin(q.h), q.v * std::tan(q.d) / L, acc, rate};
+  using D = std::array<double, 5>;  // x, y, steering, velocity, heading (the model's order)
+  auto f = [&](const D& q) {
+    return D{q[3] * std::cos(q[4]), q[3] * std::sin(q[4]), constrained_rate(q[2], u.steering_rate, v),
+             constrained_acceleration(q[3], u.acceleration, v), q[3] / L * std::tan(q[2])};
   };
-  D q{s.x, s.y, s.heading, s.velocity, s.steering};
-  const int n = 4;
+  auto plus = [](const D& q, double h, const D& k) {
+    D r;
+    for (int i = 0; i < 5; ++i) r[i] = q[i] + h * k[i];
+    return r;
+  };
+  D q{s.x, s.y, s.steering, s.velocity, s.heading};
+  constexpr int n = 8;
   const double h = dt / n;
   for (int i = 0; i < n; ++i) {
-    double acc = a;
-    if (acc < 0.0 && q.v + acc * h < 0.0) acc = -q.v / h;  // reach 0 exactly at the end of this substep
-    const D k1 = f(q, acc);
-    const D k2 = f({q.x + 0.5 * h * k1.x, q.y + 0.5 * h * k1.y, q.h + 0.5 * h * k1.h, q.v + 0.5 * h * k1.v, q.d + 0.5 * h * k1.d}, acc);
-    const D k3 = f({q.x + 0.5 * h * k2.x, q.y + 0.5 * h * k2.y, q.h + 0.5 * h * k2.h, q.v + 0.5 * h * k2.v, q.d + 0.5 * h * k2.d}, acc);
-    const D k4 = f({q.x + h * k3.x, q.y + h * k3.y, q.h + h * k3.h, q.v + h * k3.v, q.d + h * k3.d}, acc);
-    q.x += h / 6.0 * (k1.x + 2.0 * k2.x + 2.0 * k3.x + k4.x);
-    q.y += h / 6.0 * (k1.y + 2.0 * k2.y + 2.0 * k3.y + k4.y);
-    q.h += h / 6.0 * (k1.h + 2.0 * k2.h + 2.0 * k3.h + k4.h);
-    q.v = std::max(0.0, q.v + h * acc);
-    q.d = std::clamp(q.d + h * rate, -v.delta_max, v.delta_max);
-    if (acc != a) a = 0.0;  // stopped
+    const D k1 = f(q), k2 = f(plus(q, 0.5 * h, k1)), k3 = f(plus(q, 0.5 * h, k2)), k4 = f(plus(q, h, k3));
+    for (int j = 0; j < 5; ++j) q[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
   }
-  return {q.x, q.y, q.h, q.v, q.d};
+  return {q[0], q[1], q[4], q[3], q[2]};
+}
+
+SingleTrackState single_track_step(const SingleTrackState& s, double steering_target, double acceleration, double dt,
+                                   const VehicleParameters& v) {
+  require_finite(steering_target, "single-track steering target");
+  require_finite(acceleration, "single-track acceleration");
+  if (!(dt > 0.0)) throw InvalidInput("single-track step: dt must be > 0");
+  const double rate = std::clamp((std::clamp(steering_target, -v.delta_max, v.delta_max) - s.steering) / dt,
+                                 -v.steering_rate_max, v.steering_rate_max);
+  double a = constrained_acceleration(s.velocity, acceleration, v);
+  // The friction circle a^2 + (v psi')^2 <= a_max^2 at the step's start (CommonRoad's feasibility check rejects
+  // inputs outside it); its lateral part v^2 tan(delta) / L is fixed by the state.
+  const double lateral = s.velocity * s.velocity * std::tan(s.steering) / v.wheelbase();
+  const double circle = std::sqrt(std::max(0.0, v.a_max * v.a_max - lateral * lateral)) * (1.0 - 1e-9);
+  a = std::clamp(a, -circle, circle);
+  const bool stops = s.velocity >= 0.0 && a < 0.0 && s.velocity + a * dt <= 0.0;
+  if (stops) a = -std::max(0.0, s.velocity) / dt;  // reach 0 at the end of the step, do not reverse
+  SingleTrackState n = single_track_step(s, {rate, a}, dt, v);
+  if (stops) n.velocity = 0.0;
+  return n;
+}
+
+double steering_for_centre_curvature(double kappa, const VehicleParameters& v) {
+  require_finite(kappa, "centre-path curvature");
+  const double bk = std::min(std::abs(v.b * kappa), 0.999);
+  const double delta = std::atan(v.wheelbase() * std::abs(kappa) / std::sqrt(1.0 - bk * bk));
+  return std::copysign(std::min(delta, v.delta_max), kappa);
+}
+
+double centre_curvature(double steering, const VehicleParameters& v) noexcept {
+  const double t = std::tan(steering), L = v.wheelbase();
+  return t / std::sqrt(L * L + v.b * v.b * t * t);
+}
+
+double centre_sideslip(double steering, const VehicleParameters& v) noexcept {
+  return std::atan(v.b * std::tan(steering) / v.wheelbase());
 }
 
 }  // namespace fastfrenet::planner

@@ -17,6 +17,9 @@ std::string write_solution(const Scenario& scenario, std::span<const SolutionTra
   if (std::find(std::begin(cost_ids), std::end(cost_ids), cost_id) == std::end(cost_ids))
     throw InvalidInput("solution: unknown cost function '" + cost_id + "'");
   if (trajectories.empty()) throw InvalidInput("solution: no trajectories");
+  if (!(std::isfinite(computation_time) && computation_time > 0.0))
+    throw InvalidInput("solution: computation_time must be finite and > 0 (CommonRoad's reader rejects it), got " +
+                       std::to_string(computation_time));
   std::ostringstream o;
   o << std::setprecision(17);
   const std::time_t now = std::time(nullptr);

@@ -15,6 +15,9 @@
 namespace fastfrenet::planner {
 namespace {
 
+/// m of road kept beyond the ego's box along the plan when the KS model tracks it (its body heading follows the
+/// plan's within a few milliradians: millimetres at the box's corners).
+constexpr double kTrackingRoadMargin = 0.02;
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 std::string at_step(int k) { return "step " + std::to_string(k); }
@@ -33,6 +36,15 @@ bool goal_region_reached(const PlanningProblem& p, const Scenario& s, const Stat
     if (w == 0 || (w < 0 && when != 0)) when = w;
   }
   return found;
+}
+
+/// Whether the position alone of some goal state holds (the ego is inside its region).
+bool goal_position_reached(const PlanningProblem& p, const Scenario& s, const State& st) {
+  for (GoalState g : p.goals) {
+    g.time_step.reset(), g.velocity.reset(), g.orientation.reset();
+    if (goal_state_reached(g, s, st)) return true;
+  }
+  return false;
 }
 
 /// Cruise: the route's (highest) speed limit; without one the default speed, or the initial speed where that is higher (the
@@ -128,7 +140,8 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
   ego_ = {problem.initial.position.x, problem.initial.position.y, problem.initial.orientation,
           std::max(0.0, problem.initial.velocity), problem.initial.acceleration,
           problem.initial.velocity > 0.1 ? problem.initial.yaw_rate / problem.initial.velocity : 0.0};
-  steering_ = std::atan(cfg_.vehicle.wheelbase() * ego_.curvature);
+  body_ = {ego_.x, ego_.y, ego_.heading, ego_.velocity, steering_for_centre_curvature(ego_.curvature, cfg_.vehicle)};
+  if (cfg_.tracking == PlannerConfig::Tracking::single_track) ego_.heading += centre_sideslip(body_.steering, cfg_.vehicle);
   if (std::abs(scenario.dt - cfg_.sampling.dt) > 1e-9) {
     stop(AgentStatus::error, "scenario time step " + std::to_string(scenario.dt) + " s differs from the planner's " +
                                  std::to_string(cfg_.sampling.dt) + " s");
@@ -170,7 +183,12 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
   settings_.weights.desired_velocity = cruise;
   funnel_settings_ = cfg_.funnel;
   funnel_settings_.ego_half_length = 0.5 * cfg_.vehicle.length, funnel_settings_.ego_half_width = 0.5 * cfg_.vehicle.width;
+  // The KS vehicle's body turns less than the centre's course: the exact checks place its box as CommonRoad does.
   cost_settings_ = {.ego_half_length = funnel_settings_.ego_half_length, .ego_half_width = funnel_settings_.ego_half_width};
+  if (cfg_.tracking == PlannerConfig::Tracking::single_track) {
+    funnel_settings_.rear_axle_offset = cfg_.vehicle.b;
+    funnel_settings_.road_margin = kTrackingRoadMargin;
+  }
 }
 
 std::span<const CartesianState> ClosedLoopAgent::plan_ahead() const noexcept {
@@ -186,6 +204,7 @@ void ClosedLoopAgent::stop(AgentStatus status, std::string message, bool scenari
   if (result_.ego.empty()) {  // ended before the first cycle: the initial state is the whole run
     result_.ego.push_back(problem_->initial);
     result_.ego_curvature.push_back(0.0);
+    result_.ego_steering.push_back(0.0);
     result_.final_step = problem_->initial.time_step;
   }
 }
@@ -195,15 +214,21 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
   const int k = k_;
   const Scenario& scenario = *scenario_;
   State st;
-  st.time_step = k, st.position = {ego_.x, ego_.y}, st.orientation = ego_.heading, st.velocity = ego_.velocity;
+  // The state as CommonRoad sees it: the body's heading and, with the KS model, its (rear-axle) speed; the
+  // planner plans the centre's course and speed (ego_), which differ by the sideslip.
+  const bool ks = cfg_.tracking == PlannerConfig::Tracking::single_track;
+  const double heading = ks ? body_.heading : ego_.heading;
+  st.time_step = k, st.position = {ego_.x, ego_.y}, st.orientation = heading;
+  st.velocity = ks ? body_.velocity : ego_.velocity;
   st.acceleration = ego_.acceleration;
   result_.ego.push_back(st);
   result_.ego_curvature.push_back(ego_.curvature);
+  result_.ego_steering.push_back(ks ? body_.steering : steering_for_centre_curvature(ego_.curvature, cfg_.vehicle));
   result_.final_step = k;
   const bool at_start = k == problem_->initial.time_step;  // what fails here is the scenario's initial state
   // Judge the state reached (the initial one included).
-  const std::vector<double> px{ego_.x}, py{ego_.y}, ph{ego_.heading};
-  const PoseSequence pose{px, py, ph, funnel_settings_.ego_half_length, funnel_settings_.ego_half_width};
+  const std::vector<double> px{ego_.x}, py{ego_.y}, ph{heading};
+  const PoseSequence pose{px, py, ph, 0.5 * cfg_.vehicle.length, 0.5 * cfg_.vehicle.width};
   CollisionChecker now = CollisionChecker::from_scenario(scenario, k, 1, skip_);
   if (!peers.empty()) {  // the peers as they are now
     for (const Peer& p : peers) now.add_prediction(p.prediction);
@@ -217,11 +242,24 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
   }
   if (road_->first_violation(pose))
     return stop(AgentStatus::off_road, at_step(k) + ": off the road" + (at_start ? " (the initial state is)" : ""), at_start);
-  int when = 0;  // the initial state is not judged against the goal (T-1 scenarios often start inside it)
-  if (!at_start && goal_region_reached(*problem_, scenario, st, when))
-    return stop(when == 0 ? AgentStatus::goal_reached
-                          : (when < 0 ? AgentStatus::goal_reached_faster : AgentStatus::goal_reached_out_of_time),
-                at_step(k));
+  // The goal (the initial state is not judged against it: T-1 scenarios often start inside it). A run ends at the
+  // first state that meets every condition of a goal state, its time included (CommonRoad's definition); inside a
+  // goal's region, orientation and velocity before its time interval it goes on (the behaviour planner waits
+  // there), and it ends early or late only where an arrival inside the interval is no longer possible: after it,
+  // or on leaving the region it entered too early.
+  int when = 0;
+  if (!at_start) {
+    if (goal_region_reached(*problem_, scenario, st, when)) {
+      if (when == 0) return stop(AgentStatus::goal_reached, at_step(k));
+      if (when > 0)
+        return stop(AgentStatus::goal_reached_out_of_time,
+                    at_step(k) + ": in the goal region after its time interval (arrival in time is no longer possible)");
+      if (!early_since_) early_since_ = k;
+    } else if (early_since_ && !goal_position_reached(*problem_, scenario, st)) {
+      return stop(AgentStatus::goal_reached_faster, at_step(k) + ": left the goal region, entered at step " +
+                                                        std::to_string(*early_since_) + " before its time interval");
+    }
+  }
   if (k > limit_) return stop(AgentStatus::time_limit, at_step(k) + " > " + std::to_string(limit_));
 
   kernels::FrenetState x0;
@@ -263,18 +301,24 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
   // A planning cycle every replan_interval steps (and whenever the last plan is used up).
   if ((cycle_due || !plan_) && !cycle(st, x0, peers, on_cycle)) return;
   // Follow the plan for one step.
-  const CartesianState& here = (*plan_)[since_plan_];
   const CartesianState& next = (*plan_)[since_plan_ + 1];
   ++since_plan_;
   if (cfg_.tracking == PlannerConfig::Tracking::perfect) {
     ego_ = next;
     ego_.velocity = std::max(0.0, ego_.velocity);
   } else {
-    const double L = cfg_.vehicle.wheelbase();
-    const SingleTrackState q = single_track_step({ego_.x, ego_.y, ego_.heading, ego_.velocity, steering_},
-                                                 std::atan(L * here.curvature), here.acceleration, scenario.dt, cfg_.vehicle);
-    steering_ = q.steering;
-    ego_ = {q.x, q.y, q.heading, q.velocity, here.acceleration, std::tan(q.steering) / L};
+    // CommonRoad's KS model at the rear axle: steering towards the angle whose circle has the plan's next
+    // curvature at the centre, the acceleration that reaches the plan's next speed. Its states are the ones a KS
+    // solution file holds; the next cycle plans from the centre's course, speed and path curvature.
+    const VehicleParameters& v = cfg_.vehicle;
+    const double steering_target = steering_for_centre_curvature(next.curvature, v);
+    const double rear_speed_target = next.velocity * std::cos(centre_sideslip(steering_target, v));
+    const SingleTrackState rear = centre_to_rear_axle(body_, v);
+    body_ = rear_axle_to_centre(single_track_step(rear, steering_target, (rear_speed_target - body_.velocity) / scenario.dt,
+                                                  scenario.dt, v), v);
+    const double beta = centre_sideslip(body_.steering, v), speed = std::max(0.0, body_.velocity) / std::cos(beta);
+    ego_ = {body_.x, body_.y, body_.heading + beta, speed, (speed - ego_.velocity) / scenario.dt,
+            centre_curvature(body_.steering, v)};
   }
   ++k_;
 }
@@ -301,8 +345,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       return false;
     }
     const double cap = cfg_.occlusion.speed_cap
-                           ? occlusion_speed_cap(phantoms, x0.s, ego_.velocity, funnel_settings_.ego_half_length,
-                                                 funnel_settings_.ego_half_width, cfg_.occlusion)
+                           ? occlusion_speed_cap(phantoms, x0.s, ego_.velocity, cost_settings_.ego_half_length,
+                                                 cost_settings_.ego_half_width, cfg_.occlusion)
                            : std::numeric_limits<double>::infinity();
     if (cap < speed.target) speed.target = cap, speed.reason = SpeedReason::occlusion;
     rec.phantoms = phantoms.size();

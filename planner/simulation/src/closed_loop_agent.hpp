@@ -75,7 +75,11 @@ class ClosedLoopAgent {
   std::optional<double> s_hint_;
   std::optional<std::vector<CartesianState>> plan_;  ///< the last chosen trajectory, one state per point
   std::size_t since_plan_ = 0;                       ///< steps followed since it was planned
-  double steering_ = 0.0;
+  /// With the KS model: the vehicle as CommonRoad sees it (centre position, body heading, rear-axle speed,
+  /// steering angle); ego_ is its centre's course, speed and path curvature, which the planner plans from.
+  SingleTrackState body_;
+  /// The step at which the ego first met a goal state's region, orientation and velocity before its time interval.
+  std::optional<int> early_since_;
 };
 
 }  // namespace fastfrenet::planner

@@ -50,6 +50,9 @@ struct BehaviorSettings {
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
   bool stop_at_route_end = true;    ///< once the goal is behind (or there is no goal with a position)
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
+  /// m before the goal region's end that the ego keeps when it is inside the region before the window opens (it
+  /// slows down so as to be there, still inside, when the window opens).
+  double goal_hold_margin = 1.0;
   /// Curve speed: at most sqrt(a_lat / |kappa_r|) and curve_rate_share x kappa_dot_max / |dkappa_r/ds| along the
   /// reference path ahead (so the feasibility checks can still be met there), braked for in time.
   double lateral_acceleration_max = 6.0;  ///< m/s^2 (0: no curve speed)

@@ -47,6 +47,16 @@ std::string_view outcome_name(FunnelOutcome o) noexcept;
 
 struct FunnelSettings {
   double ego_half_length = 0.5 * 4.508, ego_half_width = 0.5 * 1.610;  ///< m, centred on the planned (x, y)
+  /// m: the planned point's distance ahead of the rear axle of a kinematic single-track vehicle (its b), or 0.
+  /// The planned heading is the course of that point; the body turns less, by the sideslip asin(b kappa), and the
+  /// exact checks place the box with the body's heading (as CommonRoad judges it). The collision screen's disks
+  /// follow the planned heading, so with an offset its "clear" verdicts are not trusted (the exact check runs);
+  /// its hits stay (conservative).
+  double rear_axle_offset = 0.0;
+  /// m added around the ego's box in the road check from the trajectory's second point on (the first is the
+  /// state the vehicle is in): a tracking controller that follows the plan within millimetres then stays on the
+  /// road where the plan runs along its edge.
+  double road_margin = 0.0;
   std::size_t chunk = 16;               ///< candidates whose states one kernel call computes
   std::size_t max_risk_candidates = 0;  ///< feasible candidates the risk search looks at, in cost order (0 = all)
   bool least_infeasible_fallback = false;

@@ -26,9 +26,11 @@ struct SolutionTrajectory {
 };
 
 /// The solution document: <CommonRoadSolution benchmark_id="KS2:<cost_id>:<scenario id>:<version>" ...> with one
-/// <ksTrajectory planningProblem="id"> per trajectory. Throws InvalidInput for an empty trajectory, a planning
-/// problem the scenario does not have, non-consecutive time steps or non-finite values.
+/// <ksTrajectory planningProblem="id"> per trajectory. `computation_time`: the planning time in seconds, which
+/// CommonRoad's solution reader requires to be positive. Throws InvalidInput for an empty trajectory, a planning
+/// problem the scenario does not have, non-consecutive time steps, non-finite values, an unknown cost function or
+/// a computation time that is not finite and > 0.
 std::string write_solution(const Scenario& scenario, std::span<const SolutionTrajectory> trajectories,
-                           const std::string& cost_id = "SM1", double computation_time = 0.0);
+                           const std::string& cost_id, double computation_time);
 
 }  // namespace fastfrenet::planner

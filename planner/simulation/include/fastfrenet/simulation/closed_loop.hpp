@@ -3,7 +3,7 @@
 /// Closed-loop planning over a CommonRoad scenario (the paper's planning procedure): preprocessing (route, reference
 /// path, curvilinear frame, road boundary), then per time step the cycle: the ego's state into the Frenet frame,
 /// sampling, the fused kernel, predictions and the obstacle stage, ordering, the funnel; the ego follows the chosen
-/// trajectory for one step (perfect tracking), and is judged against the scenario's real obstacles, the road and
+/// trajectory for one step (CommonRoad's kinematic single-track model by default), and is judged against the scenario's real obstacles, the road and
 /// the goal with CommonRoad's semantics.
 
 #include <array>
@@ -88,9 +88,11 @@ struct PlannerConfig {
   /// decision, and one that lets the ego go faster without following becomes the route (1: the planned route only).
   int route_candidates = 3;
   double route_choice_hold = 3.0;  ///< s a chosen route is kept before the next choice
-  /// How the ego follows the plan: exactly through its states (perfect), or by the kinematic single-track model
-  /// integrating the planned acceleration and the steering angle of the planned curvature (single_track).
-  enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::perfect;
+  /// How the ego follows the plan: by CommonRoad's kinematic single-track model (KS, vehicle type 2 by default)
+  /// under the inputs that bring its centre closest to the plan's next pose (single_track: the states are the
+  /// model's, so a KS solution file holds them and CommonRoad's feasibility check accepts them), or exactly through
+  /// the planned states (perfect: for experiments; no solution file is written, the motion is no CommonRoad model).
+  enum class Tracking : std::uint8_t { perfect, single_track } tracking = Tracking::single_track;
   /// Empty: the CPU backend `backend`; else this stage evaluates each cycle's batch (see BatchStage).
   BatchStage batch_stage;
   /// The peer's defaults (planning.yaml, cost weights of the paper's table), the best ISA of this machine, and the
@@ -124,6 +126,8 @@ struct SimulationResult {
   int final_step = 0;
   std::vector<State> ego;     ///< the ego's states, one per step from the initial one (never empty)
   std::vector<double> ego_curvature;  ///< the path curvature at each of those states (1/m)
+  /// The KS model's steering angle at each of those states (rad; with perfect tracking the one of the curvature).
+  std::vector<double> ego_steering;
   std::vector<CycleRecord> cycles;
   int route_replans = 0;      ///< how often the route was planned anew from the ego's position
   int route_switches = 0;     ///< how often the lane choice took another candidate route

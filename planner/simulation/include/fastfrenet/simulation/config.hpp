@@ -9,10 +9,10 @@
 ///                   low_velocity_min_arc_length: 10.0, low_velocity_end_in_arc_length: true}
 ///     weights:     {acceleration: 0, jerk: 0, lateral_jerk: 0.2, longitudinal_jerk: 0.2, velocity_offset: 1.0,
 ///                   distance_to_reference: 5.0, collision_probability: 0.2, distance_to_obstacles: 0, mahalanobis: 0}
-///     vehicle:     {length: 4.508, width: 1.61, a: 1.1562, b: 1.4227, a_max: 11.5, v_switch: 7.319, v_max: 50.8,
+///     vehicle:     {length: 4.508, width: 1.61, a: 1.1561957064, b: 1.4227170936, a_max: 11.5, v_switch: 7.319, v_max: 50.8,
 ///                   delta_max: 1.066, steering_rate_max: 0.4}
 ///     behaviour:   {default_speed: 13.89, time_limit_factor: 1.7, max_steps: 1500, replan_interval: 1,
-///                   tracking: perfect, time_gap: 1.0, standstill_gap: 3.0, gap_gain: 0.3, lookahead: 100.0,
+///                   tracking: single_track, time_gap: 1.0, standstill_gap: 3.0, gap_gain: 0.3, lookahead: 100.0,
 ///                   corridor_margin: 0.3, overtake: true, overtake_min_speed_gain: 2.0, overtake_max_time: 15.0,
 ///                   overtake_safety_time: 2.0, overtake_acceleration: 2.0, comfortable_deceleration: 3.0,
 ///                   stop_margin: 1.0,
