@@ -52,6 +52,8 @@ behaviour:
   stop_at_route_end: true
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
   goal_hold_margin: 1.0         # m before the goal region's end kept while waiting inside it for the window
+  curve_offset: true            # in curves aim the centre l^2 kappa / 8 inwards (centres the box in the lane)
+  curve_offset_max: 0.5         # m
   lateral_acceleration_max: 6.0 # m/s^2 for the curve speed along the reference (0: no curve speed)
   curve_rate_share: 1.0         # share of the curvature-rate limit the reference may use at the curve speed
   goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at

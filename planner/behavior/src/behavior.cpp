@@ -349,6 +349,23 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     if (stop && x.s_dot * x.s_dot <= 4.0 * a * std::max(0.0, dist)) lower(std::sqrt(2.0 * a * std::max(0.0, dist)), SpeedReason::red_light);
     break;  // only the next stop line matters
   }
+  // Curves: a box whose centre follows the reference sticks out of the curve's outer side by (l/2)^2 / (2R) at
+  // both ends, and a kinematic single-track body turns outward of its centre's course as well; a centre l^2 kappa / 8
+  // towards the curve's inside centres the box in the lane. The distance-to-reference cost aims there, with the
+  // strongest curvature within the next second (at least 5 m).
+  if (!out.lateral_target && settings_.curve_offset) {
+    const ReferencePath& path = frame_->path();
+    const double ahead = std::max(5.0, x.s_dot);
+    const auto first = static_cast<std::size_t>(std::clamp((x.s - path.s_begin()) / path.spacing(), 0.0,
+                                                           static_cast<double>(path.knots() - 1)));
+    const std::size_t last = std::min(path.knots(), first + static_cast<std::size_t>(ahead / path.spacing()) + 1);
+    double kappa = 0.0;
+    for (std::size_t i = first; i < last; ++i)
+      if (std::abs(path.kappa()[i]) > std::abs(kappa)) kappa = path.kappa()[i];
+    const double l = 2.0 * ego_half_length_;
+    const double offset = std::clamp(kappa * l * l / 8.0, -settings_.curve_offset_max, settings_.curve_offset_max);
+    if (std::abs(offset) >= 0.05) out.lateral_target = offset;
+  }
   return out;
 }
 

@@ -53,6 +53,10 @@ struct BehaviorSettings {
   /// m before the goal region's end that the ego keeps when it is inside the region before the window opens (it
   /// slows down so as to be there, still inside, when the window opens).
   double goal_hold_margin = 1.0;
+  /// In curves, aim the centre l^2 kappa / 8 towards the inside (at most curve_offset_max m), which centres the
+  /// vehicle's box in the lane (only where no goal region sets the lateral target).
+  bool curve_offset = true;
+  double curve_offset_max = 0.5;
   /// Curve speed: at most sqrt(a_lat / |kappa_r|) and curve_rate_share x kappa_dot_max / |dkappa_r/ds| along the
   /// reference path ahead (so the feasibility checks can still be met there), braked for in time.
   double lateral_acceleration_max = 6.0;  ///< m/s^2 (0: no curve speed)

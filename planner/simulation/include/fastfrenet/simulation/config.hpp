@@ -16,7 +16,8 @@
 ///                   corridor_margin: 0.3, overtake: true, overtake_min_speed_gain: 2.0, overtake_max_time: 15.0,
 ///                   overtake_safety_time: 2.0, overtake_acceleration: 2.0, comfortable_deceleration: 3.0,
 ///                   stop_margin: 1.0,
-///                   stop_at_route_end: true, goal_arrival_margin: 2.0,
+///                   stop_at_route_end: true, goal_arrival_margin: 2.0, goal_hold_margin: 1.0, curve_offset: true,
+///                   curve_offset_max: 0.5,
 ///                   lateral_acceleration_max: 6.0, curve_rate_share: 1.0, goal_approach_time: 5.0,
 ///                   goal_approach_min_distance: 20.0, goal_velocity_preview: 1.5, route_candidates: 3,
 ///                   route_choice_hold: 3.0, route_replan_offset: 2.0}
