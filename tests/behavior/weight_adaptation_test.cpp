@@ -111,7 +111,7 @@ TEST(WeightAdaptation, TheClosedLoopPlansEveryCycleWithTheAdaptedWeights) {
     w[CostTerm::distance_to_reference] *= 0.5;
   };
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
-  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached || r.status == ff::planner::AgentStatus::goal_reached_faster)
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached)
       << r.message;
   ASSERT_EQ(seen.size(), r.cycles.size());
   for (const auto& c : r.cycles) {

@@ -23,8 +23,7 @@ TEST(ClosedLoop, ReachesTheGoalOfTheTestScenario) {
   std::printf("status %s (%s) after %zu cycles, final step %d, x = %.2f, v = %.2f\n",
               std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), r.cycles.size(),
               r.final_step, r.ego.back().position.x, r.ego.back().velocity);
-  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached ||
-              r.status == ff::planner::AgentStatus::goal_reached_faster)
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached)
       << ff::planner::status_name(r.status) << ": " << r.message;
   ASSERT_EQ(r.ego.size(), r.cycles.size() + 1);
   // The states are consecutive steps of a drivable motion.
@@ -61,7 +60,7 @@ TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
   for (const auto& st : r.ego) max_y = std::max(max_y, st.position.y);
   std::printf("status %s (%s), route re-planned %d times, max y %.2f\n", std::string(ff::planner::status_name(r.status)).c_str(),
               r.message.c_str(), r.route_replans, max_y);
-  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached || r.status == ff::planner::AgentStatus::goal_reached_faster)
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached)
       << ff::planner::status_name(r.status) << ": " << r.message;
   EXPECT_GT(max_y, 3.5) << "passed in the left lane";
   EXPECT_GE(r.route_replans, 1);

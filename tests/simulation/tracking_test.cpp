@@ -106,7 +106,7 @@ TEST(ClosedLoopTracking, SingleTrackModelAndReplanningEveryThreeStepsReachTheGoa
   cfg.tracking = ff::planner::PlannerConfig::Tracking::single_track;
   cfg.replan_interval = 3;
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
-  EXPECT_TRUE(r.status == ff::planner::AgentStatus::goal_reached || r.status == ff::planner::AgentStatus::goal_reached_faster)
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached)
       << ff::planner::status_name(r.status) << ": " << r.message;
   // One planning cycle every third step.
   ASSERT_GE(r.cycles.size(), 2u);

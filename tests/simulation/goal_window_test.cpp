@@ -1,0 +1,98 @@
+// Goal time windows in the closed loop (CommonRoad's definition: a problem is solved by a state that meets every
+// condition of a goal state, its time included): the exact status and final step for arrivals before, inside and
+// after a window, judged against the goal semantics of scenario/goal.hpp.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+#include "fastfrenet/scenario/goal.hpp"
+#include "fastfrenet/simulation/closed_loop.hpp"
+#include "fixtures/scenario.hpp"
+
+namespace ff = fastfrenet;
+using ff::planner::AgentStatus;
+
+namespace {
+
+/// The test scenario with one goal: lanelet 3 (x in [50, 80], the right lane), velocity in [5, 15] m/s, time in
+/// [lo, hi]; the second goal (a box at x = 70) is removed.
+ff::planner::Scenario with_window(double lo, double hi) {
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  auto& goals = s.planning_problems.front().goals;
+  goals.resize(1);
+  goals[0].time_step = ff::planner::Interval{lo, hi};
+  return s;
+}
+
+/// No state before the last meets the whole goal; the last does (the run ended at the first one).
+void expect_first_goal_state_is_last(const ff::planner::Scenario& s, const ff::planner::SimulationResult& r) {
+  const auto& problem = s.planning_problems.front();
+  ASSERT_FALSE(r.ego.empty());
+  for (std::size_t i = 1; i + 1 < r.ego.size(); ++i)
+    EXPECT_FALSE(ff::planner::goal_reached(problem, s, r.ego[i])) << "step " << r.ego[i].time_step;
+  EXPECT_TRUE(ff::planner::goal_reached(problem, s, r.ego.back())) << "step " << r.ego.back().time_step;
+}
+
+TEST(GoalWindow, EnteredEarlyTheEgoWaitsInsideTheRegionUntilTheWindowOpens) {
+  // The ego starts inside lanelet 3 at 8 m/s; the window opens at step 30: it slows down to stay in the 30 m
+  // lanelet and the run ends exactly when the window opens.
+  auto s = with_window(30, 40);
+  auto& p = s.planning_problems.front();
+  p.initial.position = {52.0, 1.75};
+  const auto r = ff::planner::simulate(s, p, ff::planner::PlannerConfig::defaults());
+  EXPECT_EQ(r.status, AgentStatus::goal_reached) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_EQ(r.final_step, 30);
+  expect_first_goal_state_is_last(s, r);
+  for (const auto& st : r.ego) EXPECT_LE(st.position.x, 80.0) << "left the region at step " << st.time_step;
+}
+
+TEST(GoalWindow, InTimeTheRunEndsAtTheFirstStateInsideTheWindow) {
+  auto s = with_window(40, 60);
+  const auto& p = s.planning_problems.front();
+  const auto r = ff::planner::simulate(s, p, ff::planner::PlannerConfig::defaults());
+  EXPECT_EQ(r.status, AgentStatus::goal_reached) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_GE(r.final_step, 40);
+  EXPECT_LE(r.final_step, 60);
+  expect_first_goal_state_is_last(s, r);
+}
+
+TEST(GoalWindow, LateTheEgoHurriesAndEndsOutOfTimeOnArrival) {
+  // 48 m to the lanelet by step 30 cannot be driven within the speed limit: the ego goes as fast as allowed and
+  // the run ends out of time when it arrives (before the time limit, int(1.7 x 30) = 51), saying why.
+  auto s = with_window(20, 30);
+  std::erase_if(s.obstacles, [](const auto& o) { return o.role == ff::planner::Obstacle::Role::dynamic_obstacle; });
+  const auto& p = s.planning_problems.front();
+  const auto r = ff::planner::simulate(s, p, ff::planner::PlannerConfig::defaults());
+  EXPECT_EQ(r.status, AgentStatus::goal_reached_out_of_time) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_GT(r.final_step, 30);
+  EXPECT_NE(r.message.find("after its time interval"), std::string::npos) << r.message;
+  // Inside the goal's lanelet and velocity interval, only the time is missed.
+  auto untimed = p;
+  untimed.goals[0].time_step.reset();
+  EXPECT_TRUE(ff::planner::goal_reached(untimed, s, r.ego.back()));
+  EXPECT_FALSE(ff::planner::goal_reached(p, s, r.ego.back()));
+  // It hurried: up to the speed limit (13.89 m/s, sign 274 of the scenario) from its initial 8 m/s.
+  double v_max = 0.0;
+  for (const auto& st : r.ego) v_max = std::max(v_max, st.velocity);
+  EXPECT_GT(v_max, 13.0);
+  EXPECT_LT(v_max, 13.89 + 0.3);
+}
+
+TEST(GoalWindow, TheInitialStateIsNotJudgedAgainstTheGoal) {
+  // A goal the initial state already meets (lanelet 1, where the ego starts, at any time from 0): not solved at
+  // step 0, but at step 1, its first judged state.
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  auto& p = s.planning_problems.front();
+  p.goals.resize(1);
+  p.goals[0].lanelets = {1};
+  p.goals[0].position.clear();
+  p.goals[0].time_step = ff::planner::Interval{0, 50};
+  ASSERT_TRUE(ff::planner::goal_reached(p, s, p.initial));
+  const auto r = ff::planner::simulate(s, p, ff::planner::PlannerConfig::defaults());
+  EXPECT_EQ(r.status, AgentStatus::goal_reached) << r.message;
+  EXPECT_EQ(r.final_step, 1);
+}
+
+}  // namespace
