@@ -169,6 +169,16 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
                         : problem.initial.time_step + cfg_.max_steps,
                     problem.initial.time_step + cfg_.max_steps);
   skip_ = ego_duplicates(scenario, problem);
+  // A copy of the ego among the obstacles (same initial time, pose): CommonRoad's checker counts it as a collision
+  // at the first step, so no solution of this problem can be valid. Scenario-side, unless the caller replaces that
+  // recording (the multi-agent simulation's own ego copy).
+  for (ElementId id : skip_)
+    if (std::find(skip.begin(), skip.end(), id) == skip.end()) {
+      stop(AgentStatus::collision, "step " + std::to_string(problem.initial.time_step) + ": obstacle " +
+                                       std::to_string(id) + " is a copy of the ego at its initial state (CommonRoad's "
+                                       "check counts it as a collision)", true);
+      return;
+    }
   for (ElementId id : skip)
     if (std::find(skip_.begin(), skip_.end(), id) == skip_.end()) skip_.push_back(id);
   // The route's frame and behaviour planner; re-planning when the ego leaves the route (a lane change the route did
