@@ -145,14 +145,16 @@ TEST(Behavior, SlowsDownForCurvesAhead) {
 TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
   World w("ZAM_Overtaking-1_1_T-1");
   auto& goal = w.scenario.planning_problems.front().goals.front();
-  goal.time_step = ff::planner::Interval{300, 400};  // enters x = 480 between 30 and 40 s: aim at 30 + 2 s
+  // Enters x = 480 between 30 and 40 s: aim at 30 + 2 s, less the 1 s lead where the goal lets the ego wait (no
+  // velocity interval above 0: it waits inside the region for the window).
+  goal.time_step = ff::planner::Interval{300, 400};
   w.scenario.obstacles.clear();
   const auto bp = w.planner();
   ASSERT_TRUE(bp.goal_s().has_value());
   EXPECT_NEAR(*bp.goal_s(), w.frame->project({500.0, 1.75}).s, 1e-6);  // the rectangle's centre
   const auto d = bp.decide(0, at(15.0, 13.0));
   EXPECT_EQ(d.reason, SpeedReason::goal_window);
-  EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 32.0, 1e-9);
+  EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 31.0, 1e-9);
   // Late: cruise (20 m/s) would arrive after the window, so faster (with a tenth of the time left as margin), up to
   // the cap (25 m/s).
   w.scenario.traffic_signs.clear();  // no limit on the lanelet: the cap bounds the hurry

@@ -81,7 +81,7 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
         entry = p.s;
     if (!entry) continue;
     if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
-    if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step;
+    if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step, goal_time_velocity_ = g.velocity;
     if (!approach_s_ && !g.position.empty()) goal_extent(g.position);
   }
   // Speed limits per route lanelet, where they lie along the frame.
@@ -245,7 +245,11 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     // Aim a little after the window opens (half the window, at most goal_arrival_margin): early enough for the
     // window's end, late enough not to be early.
     const double margin = std::min(0.5 * (goal_time_->hi - goal_time_->lo) * scenario_->dt, settings_.goal_arrival_margin);
-    const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin;
+    // Where the goal allows waiting (no velocity interval above standstill), aim goal_early_lead seconds before
+    // that: the ego then waits inside the region for the window (below), instead of trailing the pace and
+    // arriving a step late in windows of one or two steps.
+    const bool may_wait = !goal_time_velocity_ || goal_time_velocity_->lo <= 0.0;
+    const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin - (may_wait ? settings_.goal_early_lead : 0.0);
     const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
     if (to_go > 0.0 && t_mid > 0.5) lower(to_go / t_mid, SpeedReason::goal_window);
     // Cruise would arrive after the window: faster, up to the cap.

@@ -152,6 +152,7 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
                               {"stop_at_route_end", boolean(b.stop_at_route_end)},
                               {"goal_arrival_margin", real(b.goal_arrival_margin, 0.0, 600.0)},
                               {"goal_hold_margin", real(b.goal_hold_margin, 0.0, 100.0)},
+                              {"goal_early_lead", real(b.goal_early_lead, 0.0, 60.0)},
                               {"curve_offset", boolean(b.curve_offset)},
                               {"curve_offset_max", real(b.curve_offset_max, 0.0, 5.0)},
                               {"lateral_acceleration_max", real(b.lateral_acceleration_max, 0.0, 20.0)},

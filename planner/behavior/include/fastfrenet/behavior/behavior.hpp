@@ -53,6 +53,9 @@ struct BehaviorSettings {
   /// m before the goal region's end that the ego keeps when it is inside the region before the window opens (it
   /// slows down so as to be there, still inside, when the window opens).
   double goal_hold_margin = 1.0;
+  /// s earlier than the window's aim that the ego arrives where the goal lets it wait (no velocity interval above
+  /// 0): the pace to the goal lags its target, and a window of one step is missed by one step.
+  double goal_early_lead = 1.0;
   /// In curves, aim the centre l^2 kappa / 8 towards the inside (at most curve_offset_max m), which centres the
   /// vehicle's box in the lane (only where no goal region sets the lateral target).
   bool curve_offset = true;
@@ -129,6 +132,7 @@ class BehaviorPlanner {
   std::vector<ElementId> route_lanelets_;
   std::optional<double> goal_s_;          ///< entry of the first timed goal
   std::optional<Interval> goal_time_;
+  std::optional<Interval> goal_time_velocity_;  ///< the velocity interval of the first timed goal
   std::optional<double> arrival_s_;       ///< entry of the first goal with a position on the route
   std::optional<Interval> arrival_velocity_;
   /// The first goal with a shape on the route: its extent along the frame and, where the reference misses it, the
