@@ -75,6 +75,7 @@ uncertainty:                    # predictions from the scenario: sigma = sigma0 
   sigma0: 0.3
   growth: 0.5
   lateral_ratio: 0.5
+  prediction: recorded          # recorded (the file's future, CommonRoad's convention) | present (causal: CV/CTR)
 occlusion:                      # occlusion-aware planning (module M3): phantom road users where the view is blocked
   enabled: false
   sensor_range: 60              # m

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "fastfrenet/kernels/errors.hpp"
 
@@ -92,8 +93,12 @@ std::vector<std::optional<PredictedState>> predict_along_plan(std::span<const Ca
   return out;
 }
 
+std::string_view prediction_source_name(PredictionSource s) noexcept {
+  return s == PredictionSource::present ? "present" : "recorded";
+}
+
 std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, int step, std::size_t steps,
-                                                     const UncertaintyModel& u) {
+                                                     const UncertaintyModel& u, PredictionSource source) {
   if (!(std::isfinite(u.sigma0) && u.sigma0 > 0.0 && std::isfinite(u.growth) && u.growth >= 0.0 &&
         std::isfinite(u.lateral_ratio) && u.lateral_ratio > 0.0))
     throw InvalidInput("prediction: sigma0 and lateral_ratio must be > 0 and growth >= 0");
@@ -108,6 +113,15 @@ std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, i
     shape_extent(o.shape, p.length, p.width);
     if (o.role == Obstacle::Role::dynamic_obstacle && o.prediction == Obstacle::Prediction::none && o.initial) {
       p.states = constant_turn_rate(*o.initial, step, steps, dt, u);
+    } else if (source == PredictionSource::present && o.role == Obstacle::Role::dynamic_obstacle &&
+               o.prediction == Obstacle::Prediction::trajectory) {
+      // Causal: what is seen now, moved on at its speed and the turn rate of its last step.
+      std::optional<State> now = o.state_at(step);
+      if (!now) continue;  // not there (yet): nothing a real sensor would report
+      if (const std::optional<State> before = o.state_at(step - 1))
+        now->yaw_rate = std::remainder(now->orientation - before->orientation, 2.0 * std::numbers::pi) / dt;
+      now->time_step = step;
+      p.states = constant_turn_rate(*now, step, steps, dt, u);
     } else {
       p.states.resize(steps);
       for (std::size_t i = 0; i < steps; ++i) {

@@ -371,7 +371,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     settings_.limits = kinematic_limits(cfg_.vehicle, ego_.curvature);
     // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
     const auto t1 = Clock::now();
-    const auto predictions = predict_from_scenario(*scenario_, k, points, cfg_.uncertainty);
+    const auto predictions = predict_from_scenario(*scenario_, k, points, cfg_.uncertainty, cfg_.prediction);
     for (const auto& p : predictions)
       if (std::find(skip_.begin(), skip_.end(), p.id) == skip_.end()) others.push_back(p);
     for (const Peer& p : peers) {
@@ -393,11 +393,22 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     rec.weights = settings_.weights.weight;
     for (Phantom& p : phantoms) others.push_back(std::move(p.prediction));  // costs and risk, not the hard check
     const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
-    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, skip_);
-    if (!peers.empty()) {  // what the other agents plan
-      for (const Peer& p : peers) checker.add_prediction(p.prediction);
-      checker.finalize();
-    }
+    // The funnel's collision check: the recorded future of the obstacles, or, predicting from the present, the
+    // predictions of the recorded drives (static shapes and given occupancy sets stay as they are).
+    const bool causal = cfg_.prediction == PredictionSource::present;
+    std::vector<ElementId> drives;  // recorded drives, whose future the causal mode does not see
+    if (causal)
+      for (const Obstacle& o : scenario_->obstacles)
+        if (o.role == Obstacle::Role::dynamic_obstacle && o.prediction == Obstacle::Prediction::trajectory &&
+            std::find(skip_.begin(), skip_.end(), o.id) == skip_.end())
+          drives.push_back(o.id);
+    std::vector<ElementId> left_out = skip_;
+    left_out.insert(left_out.end(), drives.begin(), drives.end());
+    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, left_out);
+    for (const PredictedObstacle& p : others)
+      if (std::find(drives.begin(), drives.end(), p.id) != drives.end()) checker.add_prediction(p);
+    for (const Peer& p : peers) checker.add_prediction(p.prediction);  // what the other agents plan
+    if (causal || !peers.empty()) checker.finalize();
     rec.obstacles_ms = ms_since(t1);
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
     // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.

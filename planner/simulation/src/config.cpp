@@ -178,7 +178,13 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
   c.funnel.chunk = static_cast<std::size_t>(chunk);
   section(root, "uncertainty", {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},
                                 {"growth", real(c.uncertainty.growth, 0.0, 100.0)},
-                                {"lateral_ratio", real(c.uncertainty.lateral_ratio, 0.0, 100.0, true)}});
+                                {"lateral_ratio", real(c.uncertainty.lateral_ratio, 0.0, 100.0, true)},
+                                {"prediction", [&](const YAML::Node& n, const std::string& key) {
+                                   const std::string v = n.IsScalar() ? n.Scalar() : "";
+                                   if (v == "recorded") c.prediction = PredictionSource::recorded;
+                                   else if (v == "present") c.prediction = PredictionSource::present;
+                                   else fail("'" + key + "' must be recorded or present, got '" + v + "'");
+                                 }}});
   OcclusionSettings& o = c.occlusion;
   section(root, "occlusion", {{"enabled", boolean(o.enabled)},
                               {"sensor_range", real(o.sensor_range, 0.0, 500.0, true)},

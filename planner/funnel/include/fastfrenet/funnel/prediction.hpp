@@ -7,10 +7,12 @@
 /// to_obstacle_steps() turns them into the kernels' structure-of-arrays (validated: NaN or non-positive-definite
 /// covariances are rejected with the obstacle and step named).
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fastfrenet/frame/curvilinear_frame.hpp"
@@ -47,12 +49,21 @@ struct UncertaintyModel {
 /// PredictedObstacle per participant. The planner calls it once per cycle.
 using Predictor = std::function<std::vector<PredictedObstacle>(const Scenario&, int step, std::size_t steps)>;
 
+/// What predict_from_scenario reads of a recorded obstacle. `recorded`: the file's future (CommonRoad's convention:
+/// a scenario's trajectories are the prediction). `present`: only what has been seen by the current step, as a
+/// real predictor would: its state now, moved at constant velocity and the turn rate of its last step (causal;
+/// obstacles that appear later are not predicted, set-based predictions stay as given).
+enum class PredictionSource : std::uint8_t { recorded, present };
+std::string_view prediction_source_name(PredictionSource s) noexcept;
+
 /// The scenario's future as the prediction: an obstacle's trajectory or occupancy sets where it has them (the
 /// centre of the occupied region, with the region's extent added to the covariance), its initial state moved at
 /// constant velocity and turn rate where it has neither, static obstacles in place; the covariance grows by `u`.
+/// With PredictionSource::present a recorded trajectory is replaced by its current state moved on (see above).
 /// Environment and phantom obstacles are not predicted (they are static shapes in the collision check).
 std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, int step, std::size_t steps,
-                                                     const UncertaintyModel& u = {});
+                                                     const UncertaintyModel& u = {},
+                                                     PredictionSource source = PredictionSource::recorded);
 
 /// Sets p's covariance to the model's at tau seconds ahead, oriented along p.orientation.
 void grown_covariance(PredictedState& p, double tau, const UncertaintyModel& u);

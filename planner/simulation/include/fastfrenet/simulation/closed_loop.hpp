@@ -63,6 +63,10 @@ struct PlannerConfig {
   VehicleParameters vehicle;
   FunnelSettings funnel;                  ///< its ego half sizes are set from the vehicle
   UncertaintyModel uncertainty;
+  /// What the predictions of recorded obstacles read: their recorded future (CommonRoad's convention, the default)
+  /// or only their present state moved on (causal, as a real predictor; the funnel's collision check then uses
+  /// these predictions too). The judging always uses the recorded truth.
+  PredictionSource prediction = PredictionSource::recorded;
   BehaviorSettings behavior;
   /// Occlusion-aware planning (module M3, off by default): phantom road users where the sensor's view is blocked.
   OcclusionSettings occlusion;
