@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/workload/reference_workload.hpp"
@@ -174,6 +177,34 @@ TEST(BackendEquivalence, DistanceTermMeasuresFromTheDesiredOffset) {
       for (std::size_t c = 0; c < ff::soa::kNumChecks; ++c) EXPECT_EQ(shifted.first_violation[c][slots[k]], plain.first_violation[c][slots[k]]);
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+// Which backends the "every backend" tests of this run covered, and why any was left out: skipped (and so named in
+// ctest's summary) when one was, so an AVX2-only machine does not pass them silently without the AVX-512 code.
+TEST(BackendCoverage, EveryIsaOfTheBuildRanOnThisCpu) {
+  namespace k = fastfrenet::kernels;
+  std::string ran, left_out;
+  for (const k::Isa isa : {k::Isa::scalar, k::Isa::avx2, k::Isa::avx512}) {
+    const std::string name(k::isa_name(isa));
+    if (k::isa_supported(isa)) {
+      ran += (ran.empty() ? "" : ", ") + name;
+      continue;
+    }
+    bool cpu = true;
+#if defined(__x86_64__) || defined(__i386__)
+    if (isa == k::Isa::avx2) cpu = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    if (isa == k::Isa::avx512) cpu = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+#endif
+    left_out += (left_out.empty() ? "" : ", ") + name +
+                (cpu ? (std::getenv("FASTFRENET_ISA") ? " (capped by FASTFRENET_ISA)" : " (not compiled)")
+                     : " (this CPU lacks it)");
+  }
+  std::printf("backends that ran: %s; left out: %s\n", ran.c_str(), left_out.empty() ? "none" : left_out.c_str());
+  if (!left_out.empty()) GTEST_SKIP() << "left out: " << left_out << " (ran: " << ran << ")";
 }
 
 }  // namespace
