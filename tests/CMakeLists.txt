@@ -52,6 +52,10 @@ endif()
 add_test(NAME cli_evaluate
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-evaluate -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate.cmake)
+# One failing task does not cost the batch (issue: hardening).
+add_test(NAME cli_evaluate_isolation
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-isolation -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate_isolation.cmake)
 # Results independent of the thread count (the overtaking scenarios take minutes in the sanitizer build: Release
 # builds only).
 if(NOT FASTFRENET_SANITIZE)

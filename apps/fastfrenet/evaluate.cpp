@@ -93,6 +93,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   struct Task {
     std::string file;
     std::size_t problem;  // index in the scenario (SIZE_MAX: the file could not be read)
+    ff::planner::ElementId id;  // the planning problem's id
   };
   std::vector<Task> tasks;
   std::vector<std::string> read_errors(files.size());
@@ -100,7 +101,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     try {
       const auto s = ff::planner::read_commonroad_file(files[f]);
       if (s.planning_problems.empty()) read_errors[f] = "no planning problem";
-      for (std::size_t p = 0; p < s.planning_problems.size(); ++p) tasks.push_back({files[f], p});
+      for (std::size_t p = 0; p < s.planning_problems.size(); ++p) tasks.push_back({files[f], p, s.planning_problems[p].id});
     } catch (const ff::InvalidInput& e) {
       read_errors[f] = e.what();
     }
@@ -114,6 +115,9 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   const auto workers = static_cast<std::size_t>(executor.threads());
   executor.for_blocks(workers, 1, [&](std::size_t, std::size_t) {
     for (std::size_t t; (t = next++) < tasks.size();) {
+      // Each task on its own: whatever it throws (a file gone since it was listed, memory, a fault of the
+      // simulation) ends that problem with status error and the reason; the others complete.
+      try {
       const auto s = ff::planner::read_commonroad_file(tasks[t].file);
       const auto& problem = s.planning_problems[tasks[t].problem];
       const auto r = ff::planner::simulate(s, problem, cfg);
@@ -138,6 +142,17 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
         } catch (const ff::InvalidInput& e) {
           std::cerr << "fastfrenet evaluate: " << name << ": no solution file: " << e.what() << "\n";
         }
+      }
+      } catch (const std::exception& e) {
+        const std::string file = fs::path(tasks[t].file).filename().string();
+        json[t] = "{\"file\": " + json_string(file) + ", \"problem\": " + std::to_string(tasks[t].id) +
+                  ", \"status\": \"error\", \"message\": " +
+                  json_string(std::string("the task failed: ") + e.what()) + ", \"scenario_side\": false}";
+        status[t] = "error";
+        scenario_side[t] = 0;
+        std::ofstream(fs::path(out_dir) / (fs::path(tasks[t].file).stem().string() + "-" + std::to_string(tasks[t].id) + ".json"))
+            << json[t] << "\n";
+        std::cerr << "\nfastfrenet evaluate: " << tasks[t].file << " problem " << tasks[t].id << ": " << e.what() << "\n";
       }
       const std::size_t n = ++done;
       std::fprintf(stderr, "\r[%-40s] %zu/%zu", std::string(40 * n / tasks.size(), '#').c_str(), n, tasks.size());
