@@ -321,7 +321,11 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
     // curvature at the centre, the acceleration that reaches the plan's next speed. Its states are the ones a KS
     // solution file holds; the next cycle plans from the centre's course, speed and path curvature.
     const VehicleParameters& v = cfg_.vehicle;
-    const double steering_target = steering_for_centre_curvature(next.curvature, v);
+    // The friction circle bounds the steering too: at the next step's speed v, v^2 tan(delta) / L must stay below
+    // a_max, or no input of the next step is feasible for CommonRoad's check (an emergency plan may ask for more).
+    const double v_next = std::max(next.velocity, 1e-3);
+    const double lateral_cap = std::atan(0.98 * v.a_max * v.wheelbase() / (v_next * v_next));
+    const double steering_target = std::clamp(steering_for_centre_curvature(next.curvature, v), -lateral_cap, lateral_cap);
     const double rear_speed_target = next.velocity * std::cos(centre_sideslip(steering_target, v));
     const SingleTrackState rear = centre_to_rear_axle(body_, v);
     body_ = rear_axle_to_centre(single_track_step(rear, steering_target, (rear_speed_target - body_.velocity) / scenario.dt,
