@@ -102,14 +102,15 @@ set_tests_properties(layers_check_names_an_upward_include PROPERTIES PASS_REGULA
 # judges the closed loop's solution files: the project's scenarios must all be solved validly; on every second
 # shared scenario every file must be readable and KS-feasible, every goal_reached run valid (but for CommonRoad's
 # own collision and boundary geometry), and the valid rate of the reachable problems must hold its measured level
-# (65 % on the whole set, docs/evaluation.md). Release builds only (minutes in the sanitizer build).
+# (72 % on the whole set, docs/evaluation.md; the floor leaves room for ISA-dependent float results). Release
+# builds only (minutes in the sanitizer build).
 if(NOT FASTFRENET_SANITIZE)
   add_test(NAME official_check_own_scenarios
     COMMAND ${FASTFRENET_PEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/simulation/official_check.py $<TARGET_FILE:fastfrenet>
             ${PROJECT_SOURCE_DIR}/data/scenarios ${CMAKE_CURRENT_BINARY_DIR}/official-own --all-valid)
   add_test(NAME official_check_shared_scenarios
     COMMAND ${FASTFRENET_PEER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/simulation/official_check.py $<TARGET_FILE:fastfrenet>
-            ${FASTFRENET_SHARED_SCENARIOS} ${CMAKE_CURRENT_BINARY_DIR}/official-shared --every 2 --min-valid-rate 0.55)
+            ${FASTFRENET_SHARED_SCENARIOS} ${CMAKE_CURRENT_BINARY_DIR}/official-shared --every 2 --min-valid-rate 0.62)
   set_tests_properties(official_check_own_scenarios official_check_shared_scenarios PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 600 FAIL_REGULAR_EXPRESSION "FAIL ")
 endif()
