@@ -52,6 +52,10 @@ endif()
 add_test(NAME cli_evaluate
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-evaluate -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate.cmake)
+# The command line's error paths: exit 1 and a message naming the problem.
+add_test(NAME cli_errors
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-errors -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.cmake)
 # One failing task does not cost the batch (issue: hardening).
 add_test(NAME cli_evaluate_isolation
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios

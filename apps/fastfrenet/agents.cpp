@@ -67,6 +67,10 @@ int agents(const std::string& path, const std::vector<planner::ElementId>& obsta
   using S = planner::AgentStatus;
   const planner::Scenario s = planner::read_commonroad_file(path);
   const std::vector<planner::AgentSpec> specs = planner::scenario_agents(s, cfg, with_ego, obstacles);
+  if (specs.empty())
+    throw InvalidInput("agents: nothing to simulate: " +
+                       std::string(with_ego ? "the scenario has no planning problem and no recorded vehicle that can be an agent"
+                                            : "--no-ego leaves out the planning problems and no recorded vehicle can be an agent"));
   // --render: an animated GIF of the whole run, every other step, at half size (as plan --render).
   std::optional<viz::GifWriter> gif;
   planner::AgentsObserver observer;

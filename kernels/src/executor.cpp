@@ -17,6 +17,10 @@ struct Executor::Impl {
 
 Executor::Executor(int threads) {
   if (threads < 0) throw InvalidInput("Executor: threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
+  // oneTBB crashes inside its arena for thread counts of 10^5 and more; no machine this runs on has that many.
+  if (threads > kMaxExecutorThreads)
+    throw InvalidInput("Executor: at most " + std::to_string(kMaxExecutorThreads) + " threads, got " +
+                       std::to_string(threads));
   const int n = threads == 0 ? tbb::info::default_concurrency() : threads;
   impl_ = std::make_unique<Impl>(n);
   impl_->arena.initialize();

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/executor.hpp"
 #include "fastfrenet/workload/reference_workload.hpp"
 #include "test_support.hpp"
 
@@ -109,6 +110,22 @@ TEST_F(KernelValidation, UnsupportedIsaIsAnError) {
   });
   ::unsetenv("FASTFRENET_ISA");
   EXPECT_NE(e.find("backend ISA 'avx2' is not supported"), std::string::npos) << e;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Validation, ExecutorThreadCountsAreBounded) {
+  // oneTBB segfaults for 10^5 threads and more: a clear error instead, naming the bound.
+  EXPECT_THROW(fastfrenet::kernels::Executor(-1), fastfrenet::InvalidInput);
+  try {
+    fastfrenet::kernels::Executor too_many(100000);
+    ADD_FAILURE() << "100000 threads must be refused";
+  } catch (const fastfrenet::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 4096 threads"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(fastfrenet::kernels::Executor(3).threads(), 3);
 }
 
 }  // namespace

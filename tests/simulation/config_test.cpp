@@ -82,6 +82,25 @@ TEST(Config, ErrorsNameTheKey) {
   EXPECT_NE(error_of("sampling: {level: 2").find("not valid YAML"), std::string::npos);
   EXPECT_NE(error_of("- a\n- b").find("must be a map of sections"), std::string::npos);
   EXPECT_THROW(ff::planner::load_planner_config_file("/nonexistent/planner.yaml"), ff::InvalidInput);
+  EXPECT_NE(error_of("uncertainty: {prediction: future}").find("'uncertainty.prediction' must be recorded or present"),
+            std::string::npos);
+  EXPECT_NE(error_of("behaviour: {tracking: ideal}").find("must be perfect or single_track"), std::string::npos);
+  // A folder is no configuration (it would open as an empty stream and read as the defaults).
+  try {
+    ff::planner::load_planner_config_file(FASTFRENET_SOURCE_DIR "/data/config");
+    ADD_FAILURE() << "a directory must be an error";
+  } catch (const ff::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, ReadsThePredictionSourceAndTracking) {
+  const auto c = ff::planner::load_planner_config("uncertainty: {prediction: present}\nbehaviour: {tracking: perfect}");
+  EXPECT_EQ(c.prediction, ff::planner::PredictionSource::present);
+  EXPECT_EQ(c.tracking, ff::planner::PlannerConfig::Tracking::perfect);
+  const auto d = ff::planner::PlannerConfig::defaults();
+  EXPECT_EQ(d.prediction, ff::planner::PredictionSource::recorded);
+  EXPECT_EQ(d.tracking, ff::planner::PlannerConfig::Tracking::single_track);
 }
 
 }  // namespace

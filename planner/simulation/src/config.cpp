@@ -241,6 +241,8 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
 }
 
 PlannerConfig load_planner_config_file(const std::string& path) {
+  // A folder opens as an empty stream on Linux, which would read as the defaults.
+  if (std::filesystem::is_directory(path)) fail("'" + path + "' is a directory, not a configuration file");
   std::ifstream f(path);
   if (!f) fail("cannot read '" + path + "'");
   std::stringstream text;

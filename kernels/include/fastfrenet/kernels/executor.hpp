@@ -10,9 +10,12 @@ namespace fastfrenet::kernels {
 /// Runs blocks of an index range on a fixed number of threads. Creating one starts no thread per call: the arena
 /// is persistent, so a planner keeps one Executor for its lifetime. Results of every FastFrenet stage are
 /// independent of the thread count.
+/// The most threads an Executor takes (oneTBB fails far above any real machine's core count).
+inline constexpr int kMaxExecutorThreads = 4096;
+
 class Executor {
  public:
-  /// threads = 0 uses every core of the machine.
+  /// threads = 0 uses every core of the machine; more than kMaxExecutorThreads (or < 0) throws InvalidInput.
   explicit Executor(int threads = 0);
   ~Executor();
   Executor(const Executor&) = delete;
