@@ -117,11 +117,11 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     for (std::size_t t; (t = next++) < tasks.size();) {
       // Each task on its own: whatever it throws (a file gone since it was listed, memory, a fault of the
       // simulation) ends that problem with status error and the reason; the others complete.
+      const std::string name = fs::path(tasks[t].file).stem().string() + "-" + std::to_string(tasks[t].id);
       try {
       const auto s = ff::planner::read_commonroad_file(tasks[t].file);
       const auto& problem = s.planning_problems[tasks[t].problem];
       const auto r = ff::planner::simulate(s, problem, cfg);
-      const std::string name = fs::path(tasks[t].file).stem().string() + "-" + std::to_string(problem.id);
       json[t] = result_json(s, fs::path(tasks[t].file).filename().string(), problem, r);
       status[t] = std::string(ff::planner::status_name(r.status));
       scenario_side[t] = r.scenario_side;
@@ -150,8 +150,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
                   json_string(std::string("the task failed: ") + e.what()) + ", \"scenario_side\": false}";
         status[t] = "error";
         scenario_side[t] = 0;
-        std::ofstream(fs::path(out_dir) / (fs::path(tasks[t].file).stem().string() + "-" + std::to_string(tasks[t].id) + ".json"))
-            << json[t] << "\n";
+        std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
         std::cerr << "\nfastfrenet evaluate: " << tasks[t].file << " problem " << tasks[t].id << ": " << e.what() << "\n";
       }
       const std::size_t n = ++done;

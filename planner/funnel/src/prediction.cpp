@@ -93,10 +93,6 @@ std::vector<std::optional<PredictedState>> predict_along_plan(std::span<const Ca
   return out;
 }
 
-std::string_view prediction_source_name(PredictionSource s) noexcept {
-  return s == PredictionSource::present ? "present" : "recorded";
-}
-
 std::vector<PredictedObstacle> predict_from_scenario(const Scenario& scenario, int step, std::size_t steps,
                                                      const UncertaintyModel& u, PredictionSource source) {
   if (!(std::isfinite(u.sigma0) && u.sigma0 > 0.0 && std::isfinite(u.growth) && u.growth >= 0.0 &&

@@ -71,16 +71,19 @@ SingleTrackState single_track_step(const SingleTrackState& s, double steering_ta
   require_finite(steering_target, "single-track steering target");
   require_finite(acceleration, "single-track acceleration");
   if (!(dt > 0.0)) throw InvalidInput("single-track step: dt must be > 0");
-  const double rate = std::clamp((std::clamp(steering_target, -v.delta_max, v.delta_max) - s.steering) / dt,
-                                 -v.steering_rate_max, v.steering_rate_max);
-  double a = constrained_acceleration(s.velocity, acceleration, v);
-  // The friction circle a^2 + (v psi')^2 <= a_max^2 at the step's start (CommonRoad's feasibility check rejects
-  // inputs outside it); its lateral part v^2 tan(delta) / L is fixed by the state.
-  const double lateral = s.velocity * s.velocity * std::tan(s.steering) / v.wheelbase();
+  // The friction circle a^2 + (v psi')^2 <= a_max^2, which CommonRoad's feasibility check applies at each step's
+  // start: its lateral part v^2 tan(delta) / L is fixed by this state and bounds the acceleration; the steering
+  // target is kept inside it at the step's end speed, so that the next step has an input too.
+  const double L = v.wheelbase();
+  const double lateral = s.velocity * s.velocity * std::tan(s.steering) / L;
   const double circle = std::sqrt(std::max(0.0, v.a_max * v.a_max - lateral * lateral)) * (1.0 - 1e-9);
-  a = std::clamp(a, -circle, circle);
+  double a = std::clamp(constrained_acceleration(s.velocity, acceleration, v), -circle, circle);
   const bool stops = s.velocity >= 0.0 && a < 0.0 && s.velocity + a * dt <= 0.0;
   if (stops) a = -std::max(0.0, s.velocity) / dt;  // reach 0 at the end of the step, do not reverse
+  const double v_end = std::max(s.velocity + a * dt, 1e-3);
+  const double lateral_cap = std::atan(0.98 * v.a_max * L / (v_end * v_end));
+  const double target = std::clamp(steering_target, -std::min(v.delta_max, lateral_cap), std::min(v.delta_max, lateral_cap));
+  const double rate = std::clamp((target - s.steering) / dt, -v.steering_rate_max, v.steering_rate_max);
   SingleTrackState n = single_track_step(s, {rate, a}, dt, v);
   if (stops) n.velocity = 0.0;
   return n;

@@ -181,6 +181,15 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
     }
   for (ElementId id : skip)
     if (std::find(skip_.begin(), skip_.end(), id) == skip_.end()) skip_.push_back(id);
+  // Predicting from the present, the recorded drives' future is unseen: the funnel checks their predictions.
+  if (cfg_.prediction == PredictionSource::present) {
+    for (const Obstacle& o : scenario.obstacles)
+      if (o.role == Obstacle::Role::dynamic_obstacle && o.prediction == Obstacle::Prediction::trajectory &&
+          std::find(skip_.begin(), skip_.end(), o.id) == skip_.end())
+        unseen_drives_.push_back(o.id);
+    checker_skip_ = skip_;
+    checker_skip_.insert(checker_skip_.end(), unseen_drives_.begin(), unseen_drives_.end());
+  }
   // The route's frame and behaviour planner; re-planning when the ego leaves the route (a lane change the route did
   // not plan) or the frame cannot hold its state, and the lane choice, keep the cruise speed.
   try {
@@ -320,12 +329,9 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
     // CommonRoad's KS model at the rear axle: steering towards the angle whose circle has the plan's next
     // curvature at the centre, the acceleration that reaches the plan's next speed. Its states are the ones a KS
     // solution file holds; the next cycle plans from the centre's course, speed and path curvature.
+    // (single_track_step keeps the steering inside the friction circle: an emergency plan may ask for more.)
     const VehicleParameters& v = cfg_.vehicle;
-    // The friction circle bounds the steering too: at the next step's speed v, v^2 tan(delta) / L must stay below
-    // a_max, or no input of the next step is feasible for CommonRoad's check (an emergency plan may ask for more).
-    const double v_next = std::max(next.velocity, 1e-3);
-    const double lateral_cap = std::atan(0.98 * v.a_max * v.wheelbase() / (v_next * v_next));
-    const double steering_target = std::clamp(steering_for_centre_curvature(next.curvature, v), -lateral_cap, lateral_cap);
+    const double steering_target = steering_for_centre_curvature(next.curvature, v);
     const double rear_speed_target = next.velocity * std::cos(centre_sideslip(steering_target, v));
     const SingleTrackState rear = centre_to_rear_axle(body_, v);
     body_ = rear_axle_to_centre(single_track_step(rear, steering_target, (rear_speed_target - body_.velocity) / scenario.dt,
@@ -399,18 +405,10 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     const kernels::ObstacleSteps table = to_obstacle_steps(others, points);
     // The funnel's collision check: the recorded future of the obstacles, or, predicting from the present, the
     // predictions of the recorded drives (static shapes and given occupancy sets stay as they are).
-    const bool causal = cfg_.prediction == PredictionSource::present;
-    std::vector<ElementId> drives;  // recorded drives, whose future the causal mode does not see
-    if (causal)
-      for (const Obstacle& o : scenario_->obstacles)
-        if (o.role == Obstacle::Role::dynamic_obstacle && o.prediction == Obstacle::Prediction::trajectory &&
-            std::find(skip_.begin(), skip_.end(), o.id) == skip_.end())
-          drives.push_back(o.id);
-    std::vector<ElementId> left_out = skip_;
-    left_out.insert(left_out.end(), drives.begin(), drives.end());
-    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, left_out);
+    const bool causal = !unseen_drives_.empty();
+    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, causal ? checker_skip_ : skip_);
     for (const PredictedObstacle& p : others)
-      if (std::find(drives.begin(), drives.end(), p.id) != drives.end()) checker.add_prediction(p);
+      if (std::find(unseen_drives_.begin(), unseen_drives_.end(), p.id) != unseen_drives_.end()) checker.add_prediction(p);
     for (const Peer& p : peers) checker.add_prediction(p.prediction);  // what the other agents plan
     if (causal || !peers.empty()) checker.finalize();
     rec.obstacles_ms = ms_since(t1);

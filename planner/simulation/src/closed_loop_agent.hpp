@@ -63,6 +63,8 @@ class ClosedLoopAgent {
   std::optional<RouteKeeper> keeper_;
   std::optional<RoadBoundary> road_;
   std::vector<ElementId> skip_;
+  /// Predicting from the present: the recorded drives (checked by their predictions), and skip_ with them.
+  std::vector<ElementId> unseen_drives_, checker_skip_;
   int limit_ = 0;
   kernels::EvaluationSettings settings_;
   FunnelSettings funnel_settings_;

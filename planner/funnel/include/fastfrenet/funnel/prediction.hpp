@@ -12,7 +12,6 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "fastfrenet/frame/curvilinear_frame.hpp"
@@ -54,7 +53,6 @@ using Predictor = std::function<std::vector<PredictedObstacle>(const Scenario&, 
 /// real predictor would: its state now, moved at constant velocity and the turn rate of its last step (causal;
 /// obstacles that appear later are not predicted, set-based predictions stay as given).
 enum class PredictionSource : std::uint8_t { recorded, present };
-std::string_view prediction_source_name(PredictionSource s) noexcept;
 
 /// The scenario's future as the prediction: an obstacle's trajectory or occupancy sets where it has them (the
 /// centre of the occupied region, with the region's extent added to the covariance), its initial state moved at

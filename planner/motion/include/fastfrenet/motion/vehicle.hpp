@@ -36,6 +36,9 @@ struct SingleTrackState {
   double x = 0.0, y = 0.0, heading = 0.0, velocity = 0.0, steering = 0.0;
 };
 
+/// Lowest speed of CommonRoad's vehicle type 2 (reversing), m/s: the model's lower speed limit.
+inline constexpr double kSingleTrackMinVelocity = -13.9;
+
 /// The KS model's inputs, constant over a step: steering velocity (rad/s) and longitudinal acceleration (m/s^2).
 struct SingleTrackInputs {
   double steering_rate = 0.0, acceleration = 0.0;
@@ -45,22 +48,28 @@ struct SingleTrackInputs {
 /// x' = v cos psi, y' = v sin psi, delta' = r, v' = a, psi' = v tan(delta) / L at the rear axle), with their input
 /// constraints applied at every evaluation of the right-hand side: the steering rate to +-steering_rate_max and to
 /// 0 at the steering limit +-delta_max, the acceleration to [-a_max, a_max v_switch / v above v_switch, else a_max]
-/// and to 0 at the speed limits [kSingleTrackMinVelocity, v_max]. The official feasibility check integrates the same model
-/// (odeint); classical Runge-Kutta in 8 substeps stays within 1e-9 m of it at dt = 0.1 s. Throws InvalidInput for
-/// non-finite inputs or dt <= 0.
+/// and to 0 at the speed limits [kSingleTrackMinVelocity, v_max]. The official feasibility check integrates the
+/// same model (odeint). Classical Runge-Kutta in 8 substeps. Throws InvalidInput for non-finite inputs or dt <= 0.
 SingleTrackState single_track_step(const SingleTrackState& rear_axle, SingleTrackInputs u, double dt,
                                    const VehicleParameters& v);
 
-/// The step above under a steering-angle target and a wanted acceleration: the steering rate that would reach the
-/// target within the step (clamped), the acceleration clamped to the model's limits, to the friction circle at the
-/// step's start and, when braking, to the one that stops exactly at the end of the step (the model itself would
-/// reverse). All within the bounds CommonRoad's feasibility check accepts.
+/// The step above under a steering-angle target and a wanted acceleration: the acceleration clamped to the model's
+/// limits, to the friction circle at the step's start and, when braking, to the one that stops exactly at the end
+/// of the step (the model itself would reverse); the steering rate that would reach the target within the step
+/// (clamped), the target kept where the lateral acceleration v^2 tan(delta) / L stays below 0.98 a_max at the
+/// step's end speed. All within the bounds CommonRoad's feasibility check accepts.
 SingleTrackState single_track_step(const SingleTrackState& rear_axle, double steering_target, double acceleration,
                                    double dt, const VehicleParameters& v);
 
 /// Where the vehicle centre is, b ahead of the rear axle along the heading, and back.
-inline SingleTrackState centre_to_rear_axle(SingleTrackState s, const VehicleParameters& v) noexcept;
-inline SingleTrackState rear_axle_to_centre(SingleTrackState s, const VehicleParameters& v) noexcept;
+inline SingleTrackState centre_to_rear_axle(SingleTrackState s, const VehicleParameters& v) noexcept {
+  s.x -= v.b * std::cos(s.heading), s.y -= v.b * std::sin(s.heading);
+  return s;
+}
+inline SingleTrackState rear_axle_to_centre(SingleTrackState s, const VehicleParameters& v) noexcept {
+  s.x += v.b * std::cos(s.heading), s.y += v.b * std::sin(s.heading);
+  return s;
+}
 
 /// The steering angle whose steady circle takes the vehicle centre (b ahead of the rear axle) along a path of
 /// curvature `kappa`: tan(delta) = L kappa / sqrt(1 - (b kappa)^2), clamped to +-delta_max; and the inverse, the
@@ -71,16 +80,5 @@ double centre_curvature(double steering, const VehicleParameters& v) noexcept;
 /// centre's course is heading + this, its speed the rear axle's / cos(this).
 double centre_sideslip(double steering, const VehicleParameters& v) noexcept;
 
-/// Lowest speed of CommonRoad's vehicle type 2 (reversing), m/s: the model's lower speed limit.
-inline constexpr double kSingleTrackMinVelocity = -13.9;
-
-inline SingleTrackState centre_to_rear_axle(SingleTrackState s, const VehicleParameters& v) noexcept {
-  s.x -= v.b * std::cos(s.heading), s.y -= v.b * std::sin(s.heading);
-  return s;
-}
-inline SingleTrackState rear_axle_to_centre(SingleTrackState s, const VehicleParameters& v) noexcept {
-  s.x += v.b * std::cos(s.heading), s.y += v.b * std::sin(s.heading);
-  return s;
-}
 
 }  // namespace fastfrenet::planner
