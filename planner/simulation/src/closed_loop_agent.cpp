@@ -381,7 +381,13 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     settings_.limits = kinematic_limits(cfg_.vehicle, ego_.curvature);
     // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
     const auto t1 = Clock::now();
-    const auto predictions = predict_from_scenario(*scenario_, k, points, cfg_.uncertainty, cfg_.prediction);
+    const auto predictions = cfg_.predictor ? cfg_.predictor(*scenario_, k, points)
+                                            : predict_from_scenario(*scenario_, k, points, cfg_.uncertainty, cfg_.prediction);
+    if (cfg_.predictor)
+      for (const PredictedObstacle& p : predictions)
+        if (p.states.size() != points)
+          throw InvalidInput("the predictor returned " + std::to_string(p.states.size()) + " states for obstacle " +
+                             std::to_string(p.id) + " (the horizon has " + std::to_string(points) + " points)");
     for (const auto& p : predictions)
       if (std::find(skip_.begin(), skip_.end(), p.id) == skip_.end()) others.push_back(p);
     for (const Peer& p : peers) {

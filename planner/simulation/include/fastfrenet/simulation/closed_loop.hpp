@@ -67,6 +67,12 @@ struct PlannerConfig {
   /// or only their present state moved on (causal, as a real predictor; the funnel's collision check then uses
   /// these predictions too). The judging always uses the recorded truth.
   PredictionSource prediction = PredictionSource::recorded;
+  /// A predictor of the caller's (module M4: a learned model, the Python package's callables): when set it replaces
+  /// the scenario-based prediction of the costs and the risk, called once per cycle with the scenario, the cycle's
+  /// step and the horizon's point count; it must return one PredictedObstacle per road user it predicts, each with
+  /// exactly that many states (InvalidInput otherwise, which ends the run with status error). The funnel's hard
+  /// collision check stays on the scenario's recorded future, so a wrong prediction costs comfort, not safety.
+  Predictor predictor;
   BehaviorSettings behavior;
   /// Occlusion-aware planning (module M3, off by default): phantom road users where the sensor's view is blocked.
   OcclusionSettings occlusion;
