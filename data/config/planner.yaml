@@ -70,6 +70,7 @@ reference:                      # the route's centre line as a smoothing spline 
 funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call
+  collision_margin: 1.0         # m added to the ego box's half length in the exact collision check after the first point
   max_risk: inf                 # risk validity check (collision probability x harm, 0..2): inf = off
 uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
   sigma0: 0.3

@@ -111,9 +111,11 @@ TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
 }
 
 TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
-  // The two-lane road with a car standing 12 m ahead of the ego (10 m/s) in its lane and another driving beside
-  // it: the first cycles find no collision-free trajectory at level 2, sample level 3 as well, and keep its
-  // result where that is better. Every cycle that did not look again found an optimal trajectory.
+  // The two-lane road with a car standing in the ego's lane 11.5 m (bumper to bumper) ahead of it (10 m/s) and
+  // another driving beside it at its speed: the ego cannot change lanes and must stop (about 4.3 m/s^2; without
+  // FunnelSettings::collision_margin the planner stopped at the bumper, braked too late and hit it).
+  // The cycles that find no collision-free trajectory at level 2 sample level 3 as well (and none other does);
+  // the ego stops short of the car, then passes it once the lane beside is free and reaches the goal.
   auto s = two_lane_road();
   auto blocker = s.obstacles.front();
   blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
@@ -127,22 +129,21 @@ TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
   auto cfg = ff::planner::PlannerConfig::defaults();
   ASSERT_EQ(cfg.fallback_level, 3);
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
   std::size_t finer = 0;
   for (const auto& c : r.cycles) {
-    if (!c.finer_sampling) {
-      EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
-    }
+    if (!c.finer_sampling) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+    // the record counts the batch that was kept: level 2's 800 or level 3's 3564 trajectories
+    if (c.finer_sampling) EXPECT_TRUE(c.trajectories == 800u || c.trajectories == 3564u) << c.trajectories;
     finer += c.finer_sampling;
-    if (c.finer_sampling && c.outcome == ff::planner::FunnelOutcome::optimal) {
-      EXPECT_EQ(c.trajectories, 3564u);
-    }
   }
   EXPECT_GT(finer, 0u);
   cfg.fallback_level = -1;
   for (const auto& c : ff::planner::simulate(s, s.planning_problems.front(), cfg).cycles) EXPECT_FALSE(c.finer_sampling);
   cfg.fallback_level = 9;
   EXPECT_THROW(ff::planner::simulate(s, s.planning_problems.front(), cfg), ff::InvalidInput);
-  std::printf("finer sampling in %zu of %zu cycles: %s (%s)\n", finer, r.cycles.size(), std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+  std::printf("finer sampling in %zu of %zu cycles: %s (%s)\n", finer, r.cycles.size(),
+              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
 }
 
 TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {

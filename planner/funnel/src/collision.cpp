@@ -184,7 +184,8 @@ const kernels::CollisionScreenDisks& CollisionChecker::screen_disks() const {
   return disks_;
 }
 
-std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const PoseSequence& ego) const {
+std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const PoseSequence& ego,
+                                                                       std::size_t first_interval) const {
   require(finalized_, "call finalize() after adding obstacles");
   require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
                                     std::to_string(steps_) + " steps");
@@ -195,7 +196,7 @@ std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const Pos
                         ego.half_width);
   };
   std::vector<std::uint8_t> near;
-  for (std::size_t i = 0; i < intervals_; ++i) {
+  for (std::size_t i = first_interval; i < intervals_; ++i) {
     const std::uint32_t b0 = begin_[i], b1 = begin_[i + 1];
     if (b0 == b1) continue;
     // Broadphase: the ego's sweep lies in the disk around the midpoint of its two centres, radius the box's

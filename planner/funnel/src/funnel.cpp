@@ -109,6 +109,8 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
   if (!(std::isfinite(o.rear_axle_offset) && o.rear_axle_offset >= 0.0))
     throw InvalidInput("funnel: rear_axle_offset must be finite and >= 0");
   if (!(std::isfinite(o.road_margin) && o.road_margin >= 0.0)) throw InvalidInput("funnel: road_margin must be finite and >= 0");
+  if (!(std::isfinite(o.collision_margin) && o.collision_margin >= 0.0))
+    throw InvalidInput("funnel: collision_margin must be finite and >= 0");
   static constexpr Q kPoses[] = {Q::x, Q::y, Q::heading, Q::velocity};  // velocity: for the risk search
   static constexpr Q kBodyPoses[] = {Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
   std::vector<double> body;
@@ -166,7 +168,12 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
       r.stats.screened_clear += cleared;
       if (world.collisions && !cleared) {
         const auto t0 = Clock::now();
-        const bool hit = world.collisions->first_collision(poses).has_value();
+        bool hit = world.collisions->first_collision(poses).has_value();
+        if (!hit && o.collision_margin > 0.0 && poses.size() > 2) {
+          const PoseSequence longer{poses.x, poses.y, poses.heading, poses.half_length + o.collision_margin,
+                                    poses.half_width};
+          hit = world.collisions->first_collision(longer, 1).has_value();
+        }
         r.stats.collision_ms += ms_since(t0);
         if (hit) {
           ++r.stats.rejected_collision;

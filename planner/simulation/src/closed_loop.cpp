@@ -25,6 +25,8 @@ std::string_view status_name(AgentStatus s) noexcept {
 PlannerConfig PlannerConfig::defaults() {
   PlannerConfig c;
   c.funnel.least_infeasible_fallback = true;  // users of the peer ask for it; the cycle records the outcome
+  // 1 m of stopping margin before obstacles (docs/evaluation.md: 21 -> 15 collisions on the shared set, the same goals)
+  c.funnel.collision_margin = 1.0;
   c.backend = {kernels::Precision::float32, kernels::best_isa()};
   // A lateral move below the low-velocity threshold spreads over 10 m at least: the quintic that takes a heading
   // offset of 0.15 rad back to the lane has d_sss ~ 36 * 0.15 / u1^2, and v d_sss stays within the curvature-rate

@@ -169,6 +169,7 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
   int chunk = static_cast<int>(c.funnel.chunk);
   section(root, "funnel", {{"least_infeasible_fallback", boolean(c.funnel.least_infeasible_fallback)},
                            {"chunk", integer(chunk, 1, 4096)},
+                           {"collision_margin", real(c.funnel.collision_margin, 0.0, 10.0)},
                            {"max_risk", [&](const YAML::Node& n, const std::string& key) {
                               if (n.IsScalar() && (n.Scalar() == "inf" || n.Scalar() == ".inf"))
                                 c.funnel.max_risk = std::numeric_limits<double>::infinity();

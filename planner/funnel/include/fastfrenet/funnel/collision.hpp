@@ -61,7 +61,9 @@ class CollisionChecker {
   };
   /// The first interval in which the ego's sweep meets an obstacle's sweep, or nullopt. The pose sequence must
   /// have steps() points and finite values; the checker must be finalized (else InvalidInput). Thread-safe.
-  std::optional<Hit> first_collision(const PoseSequence& ego) const;
+  /// Intervals before `first_interval` are not checked (a margin check that leaves out the sweep from the state
+  /// the vehicle is in).
+  std::optional<Hit> first_collision(const PoseSequence& ego, std::size_t first_interval = 0) const;
 
   /// Disks for kernels::screen_collisions: per interval the swept pieces' bounding circles, per step a disk inside
   /// each piece (centroid and its distance to the nearest edge, plus the piece's radius). Needs finalize().

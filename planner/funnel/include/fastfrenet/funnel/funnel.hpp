@@ -57,6 +57,10 @@ struct FunnelSettings {
   /// state the vehicle is in): a tracking controller that follows the plan within millimetres then stays on the
   /// road where the plan runs along its edge.
   double road_margin = 0.0;
+  /// m added to the ego box's half length in the exact collision check from the trajectory's second point on: a plan
+  /// that stops right at a standing obstacle's bumper is not taken, so the replanning with its continuous
+  /// acceleration (which brakes later than the plan) and the tracking keep the stop short of it.
+  double collision_margin = 0.0;
   std::size_t chunk = 16;               ///< candidates whose states one kernel call computes
   std::size_t max_risk_candidates = 0;  ///< feasible candidates the risk search looks at, in cost order (0 = all)
   bool least_infeasible_fallback = false;

@@ -22,7 +22,7 @@
 ///                   goal_approach_min_distance: 20.0, goal_velocity_preview: 1.5, route_candidates: 3,
 ///                   route_choice_hold: 3.0, route_replan_offset: 2.0}
 ///     reference:   {fit_tolerance: 0.2, knot_spacing: 1.0, spacing: 0.5}
-///     funnel:      {least_infeasible_fallback: true, chunk: 16}
+///     funnel:      {least_infeasible_fallback: true, chunk: 16, collision_margin: 1.0, max_risk: inf}
 ///     uncertainty: {sigma0: 0.3, growth: 0.5, lateral_ratio: 0.5, prediction: recorded}
 ///     backend:     {precision: float, isa: best}
 ///     adaptation:  {policy: weights-policy.yaml}   # module M6 (weight_adaptation.hpp), none by default
