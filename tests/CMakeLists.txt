@@ -118,3 +118,6 @@ if(NOT FASTFRENET_SANITIZE)
   set_tests_properties(official_check_own_scenarios official_check_shared_scenarios PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 600 FAIL_REGULAR_EXPRESSION "FAIL ")
 endif()
+
+# The README's C++ snippets compiled and run as written (tests/readme/snippets.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/readme/snippets.cmake)

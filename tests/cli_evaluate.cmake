@@ -53,6 +53,21 @@ file(READ ${OUT}-render/ZAM_FastFrenetTest-1_1_T-1-30.gif gif_head LIMIT 6)
 if(NOT gif_head MATCHES "^GIF89a")
   message(FATAL_ERROR "not a GIF89a file: ${gif_head}")
 endif()
+# A benchmark id that climbs out of the render folder ("../../x") is sanitised: everything stays inside --render.
+file(READ ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml test_xml)
+string(REPLACE "benchmarkID=\"ZAM_FastFrenetTest-1_1_T-1\"" "benchmarkID=\"../../escaped\"" hostile_xml "${test_xml}")
+if(hostile_xml STREQUAL test_xml)
+  message(FATAL_ERROR "the hostile benchmark id was not set")
+endif()
+file(REMOVE_RECURSE ${OUT}-hostile ${OUT}-hostile-render)
+file(WRITE ${OUT}-hostile/nested/hostile.xml "${hostile_xml}")
+execute_process(COMMAND ${CLI} plan ${OUT}-hostile/nested/hostile.xml --render ${OUT}-hostile-render/a/b --png-every 0
+                RESULT_VARIABLE rc_h OUTPUT_VARIABLE out_h ERROR_VARIABLE err_h)
+file(GLOB_RECURSE escaped_files ${OUT}-hostile/* ${OUT}-hostile-render/a/*)
+if(NOT rc_h EQUAL 0 OR EXISTS ${OUT}-hostile-render/escaped-30.gif OR EXISTS ${OUT}-hostile-render/escaped-30
+   OR NOT EXISTS ${OUT}-hostile-render/a/b/_.._escaped-30.gif)
+  message(FATAL_ERROR "a benchmark id must not name a path outside --render: rc ${rc_h} ${err_h}; files: ${escaped_files}")
+endif()
 # agents: the multi-agent simulation (the test scenario has one planning problem and no recorded drive that can
 # be an agent); an obstacle that cannot be an agent is an error naming it.
 file(REMOVE_RECURSE ${OUT}-agents)

@@ -81,7 +81,7 @@ int agents(const std::string& path, const std::vector<planner::ElementId>& obsta
     std::error_code ec;
     fs::create_directories(render_dir, ec);
     if (ec) throw InvalidInput("--render: cannot create " + render_dir + ": " + ec.message());
-    gif.emplace((fs::path(render_dir) / (s.benchmark_id + "-agents.gif")).string(), options.width / 2,
+    gif.emplace((fs::path(render_dir) / (safe_file_name(s.benchmark_id) + "-agents.gif")).string(), options.width / 2,
                 options.height / 2, static_cast<int>(std::lround(200.0 * s.dt)));
     observer = [&, centre = centre](const planner::AgentsStepView& step) {
       if (step.step % 2 == 0) gif->add(viz::downsample(viz::render(viz::scene_from_agents(step, s, centre), options), 2));

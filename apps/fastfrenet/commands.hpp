@@ -28,6 +28,19 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
 int agents(const std::string& path, const std::vector<planner::ElementId>& obstacles, bool with_ego, int jobs,
            const planner::PlannerConfig& cfg, const std::string& render_dir);
 
+/// A name from an input file (a scenario's benchmark id) made safe for a file name inside an output folder: every
+/// character but letters, digits and . _ + - becomes '_', leading dots go ("../../x" -> "_.._x"; "" -> "scenario").
+inline std::string safe_file_name(const std::string& name) {
+  std::string out;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                    c == '_' || c == '+' || c == '-';
+    out += ok ? c : '_';
+  }
+  while (!out.empty() && out.front() == '.') out.erase(out.begin());
+  return out.empty() ? std::string("scenario") : out;
+}
+
 /// One JSON object of a planning problem's result (status, steps, per-stage cycle times).
 std::string result_json(const planner::Scenario& s, const std::string& file, const planner::PlanningProblem& problem,
                         const planner::SimulationResult& r);

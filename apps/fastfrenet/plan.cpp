@@ -19,7 +19,7 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
   namespace fs = std::filesystem;
   const planner::Scenario s = planner::read_commonroad_file(path);
   for (const auto& problem : s.planning_problems) {
-    const std::string name = s.benchmark_id + "-" + std::to_string(problem.id);
+    const std::string name = safe_file_name(s.benchmark_id) + "-" + std::to_string(problem.id);
     planner::CycleObserver observer;
     std::optional<viz::GifWriter> gif;
     const viz::RenderOptions options;

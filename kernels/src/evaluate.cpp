@@ -19,7 +19,8 @@ namespace {
 bool cpu_has(Isa isa) noexcept {
 #if defined(__x86_64__) || defined(__i386__)
   switch (isa) {
-    case Isa::scalar: return true;
+    case Isa::scalar:
+    case Isa::best: return true;
     case Isa::avx2:
 #if defined(FASTFRENET_HAVE_AVX2)
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
@@ -65,6 +66,7 @@ std::string str(double v) {
 namespace detail {
 
 KernelSet kernel_set(Backend backend) {
+  if (backend.isa == Isa::best) backend.isa = best_isa();
   if (!isa_supported(backend.isa)) {
     throw InvalidInput("backend ISA '" + std::string(isa_name(backend.isa)) +
                        "' is not supported by this CPU or build (best available: " +
@@ -93,6 +95,7 @@ KernelSet kernel_set(Backend backend) {
 }  // namespace detail
 
 bool isa_supported(Isa isa) noexcept {
+  if (isa == Isa::best) return true;
   if (!cpu_has(isa)) return false;
   const char* env = std::getenv("FASTFRENET_ISA");
   if (env == nullptr) return true;
@@ -112,6 +115,7 @@ std::string_view isa_name(Isa isa) noexcept {
     case Isa::scalar: return "scalar";
     case Isa::avx2: return "avx2";
     case Isa::avx512: return "avx512";
+    case Isa::best: return "best";
   }
   return "?";
 }

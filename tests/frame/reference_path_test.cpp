@@ -97,6 +97,10 @@ TEST(ReferencePath, DegenerateInputIsRejectedWithAClearMessage) {
   EXPECT_NE(message({{0, 0}, {std::nan(""), 1}}).find("point 1 is not finite"), std::string::npos);
   EXPECT_NE(message({{0, 0}, {1, 0}}, 0.0).find("spacing"), std::string::npos);
   EXPECT_THROW(ff::planner::ReferencePath::from_tables(0.5, {0, 1}, {0, 0}, {0}, {0, 0}, {0, 0}), ff::InvalidInput);
+  // Sizes that follow from the input are bounded before anything is allocated (issue 18: 823 MB for 200 m at 1e-4).
+  EXPECT_NE(message({{0, 0}, {200, 0}}, 1e-4).find("needs more than 1,000,000 knots"), std::string::npos);
+  EXPECT_NE(message({{0, 0}, {1e12, 0}}).find("needs more than 1,000,000 knots"), std::string::npos);
+  EXPECT_EQ(message({{0, 0}, {200, 0}}, 1e-3), "no error");  // 200,000 knots
 }
 
 }  // namespace

@@ -134,6 +134,15 @@ TEST(SplineFit, DegenerateInputIsRejected) {
   EXPECT_NE(message({{0, 0}, {1, std::nan("")}}).find("point 1 is not finite"), std::string::npos);
   EXPECT_NE(message({{0, 0}, {1, 0}}, {.tolerance = 0.0}).find("tolerance"), std::string::npos);
   EXPECT_NE(message({{0, 0}, {1, 0}}, {.closed = true}).find("at least 3"), std::string::npos);
+  // Bounded sizes (issue 18: knot_spacing 1e-9 was bad_alloc, spacing 1e-4 on 200 m 823 MB, a shift by 1e12 5.4 GB).
+  EXPECT_NE(message({{0, 0}, {100, 0}, {200, 5}}, {.knot_spacing = 1e-9}).find("needs more than 1,000,000 knots"),
+            std::string::npos);
+  EXPECT_NE(message({{0, 0}, {100, 0}, {200, 5}}, {.spacing = 1e-4}).find("needs more than 1,000,000 knots"),
+            std::string::npos);
+  // Far-off coordinates: a fit (or a clear error), never unbounded memory.
+  const std::string shifted = message({{1e12, 1e12}, {1e12 + 100, 1e12}, {1e12 + 200, 1e12 + 5}});
+  EXPECT_TRUE(shifted == "no error" || shifted.find("knots") != std::string::npos || shifted.find("tolerance") != std::string::npos)
+      << shifted;
 }
 
 }  // namespace

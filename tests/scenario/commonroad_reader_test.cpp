@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "fastfrenet/kernels/errors.hpp"
@@ -155,6 +156,34 @@ TEST(CommonRoadReader, BadDocumentsGiveErrorsThatNameTheProblemAndLine) {
   expect_error(replaced(kScenario, "<time><exact>1</exact></time>", "<time><exact>1e12</exact></time>"),
                "time step must be an integer in");
   EXPECT_THROW(ff::planner::read_commonroad_file("/nonexistent/scenario.xml"), ff::InvalidInput);
+}
+
+TEST(CommonRoadReader, RejectsWhatTheChecksCannotUseAndSizesBeyondItsLimits) {
+  // Issue 18: an obstacle of 1e19 m was missed by the collision check, a polygon of three identical points was
+  // read and failed in the simulation, coordinates of 1e12 m made the reference fit allocate gigabytes.
+  const std::string car = "<rectangle><length>4.5</length><width>1.8</width></rectangle>";
+  expect_error(replaced(kScenario, car, "<rectangle><length>1e19</length><width>1.8</width></rectangle>"),
+               "at most 1e4 m");
+  expect_error(replaced(kScenario, "<circle><radius>0.4</radius></circle>", "<circle><radius>2e4</radius></circle>"),
+               "radius must be at most 1e4 m");
+  const std::string same = "<point><x>1</x><y>1</y></point>";
+  expect_error(replaced(kScenario, car, "<polygon>" + same + same + same + "</polygon>"),
+               "3 distinct points that enclose an area, got 1 distinct");
+  expect_error(replaced(kScenario, car,
+                        "<polygon><point><x>0</x><y>0</y></point><point><x>1</x><y>1</y></point>"
+                        "<point><x>2</x><y>2</y></point></polygon>"),
+               "area 0");
+  std::string many = "<polygon>";
+  for (int i = 0; i < 1001; ++i)
+    many += "<point><x>" + std::to_string(std::cos(i * 0.00628)) + "</x><y>" + std::to_string(std::sin(i * 0.00628)) + "</y></point>";
+  expect_error(replaced(kScenario, car, many + "</polygon>"), "at most 1000 points, got 1001");
+  expect_error(replaced(kScenario, "<point><x>0</x><y>7</y></point>", "<point><x>1e12</x><y>7</y></point>"),
+               "beyond +-1e8 m");
+  // The limits are far from real files: a polygon of 1000 points and UTM-sized coordinates are read.
+  std::string thousand = "<polygon>";
+  for (int i = 0; i < 1000; ++i)
+    thousand += "<point><x>" + std::to_string(std::cos(i * 0.00628)) + "</x><y>" + std::to_string(std::sin(i * 0.00628)) + "</y></point>";
+  EXPECT_EQ(error_of(replaced(kScenario, car, thousand + "</polygon>")), "no error");
 }
 
 TEST(CommonRoadReader, MissingGoalStatesAreReadAndReported) {

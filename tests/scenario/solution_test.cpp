@@ -40,6 +40,17 @@ TEST(Solution, WritesKsTrajectoriesWithTheBenchmarkId) {
   EXPECT_EQ(n, 5);
 }
 
+TEST(Solution, EscapesXmlSpecialCharactersOfTheIds) {
+  // A benchmark id from a hostile file: the document stays well-formed and reads back to the same id.
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  s.benchmark_id = "A&B<\"x'>";
+  ff::planner::SolutionTrajectory t{30, {{0, 2.0, 1.75, 0.0, 8.0, 0.0}, {1, 2.8, 1.75, 0.0, 8.0, 0.0}}};
+  const std::string xml = ff::planner::write_solution(s, std::span(&t, 1), "SM1", 0.5);
+  pugi::xml_document doc;
+  ASSERT_TRUE(doc.load_string(xml.c_str())) << xml;
+  EXPECT_STREQ(doc.child("CommonRoadSolution").attribute("benchmark_id").value(), "KS2:SM1:A&B<\"x'>:2020a");
+}
+
 TEST(Solution, RejectsWhatCommonRoadWouldNotAccept) {
   const auto s = ff::planner::read_commonroad(ff::test::kScenario);
   ff::planner::SolutionTrajectory t;

@@ -132,9 +132,11 @@ TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
   EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
   std::size_t finer = 0;
   for (const auto& c : r.cycles) {
-    if (!c.finer_sampling) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
-    // the record counts the batch that was kept: level 2's 800 or level 3's 3564 trajectories
-    if (c.finer_sampling) EXPECT_TRUE(c.trajectories == 800u || c.trajectories == 3564u) << c.trajectories;
+    if (!c.finer_sampling) {
+      EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+    } else {  // the record counts the batch that was kept: level 2's 800 or level 3's 3564 trajectories
+      EXPECT_TRUE(c.trajectories == 800u || c.trajectories == 3564u) << c.trajectories;
+    }
     finer += c.finer_sampling;
   }
   EXPECT_GT(finer, 0u);

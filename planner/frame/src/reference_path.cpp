@@ -69,6 +69,9 @@ ReferencePath ReferencePath::from_polyline(std::span<const Point2> points, doubl
   }
   require(pts.size() >= 2, "needs at least 2 distinct points, got " + std::to_string(pts.size()));
   const double length = arc.back();
+  require(length / spacing < static_cast<double>(kMaxPathKnots),
+          "a polyline of " + std::to_string(length) + " m at spacing " + std::to_string(spacing) +
+              " m needs more than 1,000,000 knots (kMaxPathKnots)");
   const std::size_t segments = static_cast<std::size_t>(std::ceil(length / spacing - 1e-9));
   const std::size_t n = std::max<std::size_t>(segments, 1) + 1;
   const double h = length / static_cast<double>(n - 1);

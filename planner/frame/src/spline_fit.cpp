@@ -322,6 +322,14 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   // spaced interior points (a map's straight lanelet of 3 points over 70 m otherwise leaves the fit free to bulge
   // between them).
   {
+    double total = 0.0;
+    for (std::size_t i = 1; i < pts.size(); ++i) total += std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y);
+    // Every count below follows from the length over a spacing: bounded here, before anything is allocated.
+    require(total / o.knot_spacing < static_cast<double>(kMaxPathKnots) && total / o.spacing < static_cast<double>(kMaxPathKnots) &&
+                pts.size() < kMaxPathKnots,
+            "a centre line of " + std::to_string(total) + " m (" + std::to_string(pts.size()) + " points) at knot_spacing " +
+                std::to_string(o.knot_spacing) + " m and spacing " + std::to_string(o.spacing) +
+                " m needs more than 1,000,000 knots (kMaxPathKnots)");
     std::vector<Point2> dense{pts.front()};
     for (std::size_t i = 1; i < pts.size(); ++i) {
       const double len = std::hypot(pts[i].x - pts[i - 1].x, pts[i].y - pts[i - 1].y);
@@ -362,7 +370,8 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   // Only the original points [first_checked, last_checked) count against the tolerance.
   std::size_t first_checked = 0, last_checked = data.t.size();
   if (!o.closed && pts.size() >= 3) {
-    const int count = std::max(3, static_cast<int>(std::ceil(8.0 * o.knot_spacing / mean_spacing)));
+    // Bounded: points closer than the double resolution of far-off coordinates would make mean_spacing ~0.
+    const int count = static_cast<int>(std::clamp(std::ceil(8.0 * o.knot_spacing / mean_spacing), 3.0, 10000.0));
     const Continuation cb = continuation(data, false, count, mean_spacing);
     const Continuation ca = continuation(data, true, count, mean_spacing);
     const auto& before = cb.points;
@@ -464,6 +473,9 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
   double x0;
   spline.locate(0.0, m0, x0);
   require(length > 0.0, "the fitted curve has zero length");
+  require(length / o.spacing < static_cast<double>(kMaxPathKnots),
+          "the fitted curve of " + std::to_string(length) + " m at spacing " + std::to_string(o.spacing) +
+              " m needs more than 1,000,000 knots (kMaxPathKnots)");
   const auto knots = static_cast<std::size_t>(std::ceil(length / o.spacing - 1e-9)) + 1;
   const double h = length / static_cast<double>(knots - 1);
   std::vector<double> X(knots), Y(knots), TH(knots), K(knots), DK(knots);

@@ -194,7 +194,12 @@ class Reader {
   int time_value(pugi::xml_node n) {
     return integer<int>(n, value(n, 0.0), "time step", -kMaxStep, kMaxStep);
   }
-  Point2 point(pugi::xml_node p) const { return {child_number(p, "x"), child_number(p, "y")}; }
+  Point2 point(pugi::xml_node p) const {
+    const Point2 q{child_number(p, "x"), child_number(p, "y")};
+    if (!(std::abs(q.x) <= kMaxCoordinate && std::abs(q.y) <= kMaxCoordinate))
+      fail(p, "coordinate (" + std::to_string(q.x) + ", " + std::to_string(q.y) + ") lies beyond +-1e8 m");
+    return q;
+  }
   std::vector<Point2> points(pugi::xml_node n) const {
     std::vector<Point2> out;
     for (pugi::xml_node p : n.children("point")) out.push_back(point(p));
@@ -212,15 +217,35 @@ class Reader {
       if (c.child("orientation")) sh.orientation = child_number(c, "orientation");
       if (const pugi::xml_node ct = c.child("center")) sh.center = point(ct);
       if (!(sh.length >= 0.0 && sh.width >= 0.0)) fail(c, "length and width must be >= 0");
+      if (!(sh.length <= kMaxShapeExtent && sh.width <= kMaxShapeExtent))
+        fail(c, "length and width must be at most 1e4 m, got " + std::to_string(sh.length) + " x " + std::to_string(sh.width));
     } else if (k == "circle") {
       sh.kind = Shape::Kind::circle;
       sh.radius = child_number(c, "radius");
       if (const pugi::xml_node ct = c.child("center")) sh.center = point(ct);
       if (!(sh.radius >= 0.0)) fail(c, "radius must be >= 0");
+      if (!(sh.radius <= kMaxShapeExtent)) fail(c, "radius must be at most 1e4 m, got " + std::to_string(sh.radius));
     } else if (k == "polygon") {
       sh.kind = Shape::Kind::polygon;
       sh.vertices = points(c);
       if (sh.vertices.size() < 3) fail(c, "a polygon needs at least 3 points");
+      if (sh.vertices.size() > kMaxPolygonVertices)
+        fail(c, "a polygon may have at most 1000 points, got " + std::to_string(sh.vertices.size()));
+      // What the collision checks cannot use: fewer than 3 distinct vertices, or no area (all on one line).
+      std::vector<Point2> distinct;
+      for (const Point2& v : sh.vertices)
+        if (distinct.empty() || std::hypot(v.x - distinct.back().x, v.y - distinct.back().y) > 1e-9) distinct.push_back(v);
+      if (distinct.size() > 1 && std::hypot(distinct.front().x - distinct.back().x, distinct.front().y - distinct.back().y) <= 1e-9)
+        distinct.pop_back();
+      double area2 = 0.0;  // relative to the first vertex: no cancellation at UTM coordinates
+      for (std::size_t i = 1; i + 1 < distinct.size(); ++i) {
+        const double ax = distinct[i].x - distinct[0].x, ay = distinct[i].y - distinct[0].y;
+        const double bx = distinct[i + 1].x - distinct[0].x, by = distinct[i + 1].y - distinct[0].y;
+        area2 += ax * by - bx * ay;
+      }
+      if (distinct.size() < 3 || !(std::abs(area2) > 1e-9))
+        fail(c, "a polygon needs 3 distinct points that enclose an area, got " + std::to_string(distinct.size()) +
+                    " distinct point(s) and area " + std::to_string(0.5 * std::abs(area2)) + " m^2");
     } else {
       return std::nullopt;
     }

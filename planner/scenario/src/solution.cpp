@@ -20,13 +20,28 @@ std::string write_solution(const Scenario& scenario, std::span<const SolutionTra
   if (!(std::isfinite(computation_time) && computation_time > 0.0))
     throw InvalidInput("solution: computation_time must be finite and > 0 (CommonRoad's reader rejects it), got " +
                        std::to_string(computation_time));
+  // The ids come from the input file: XML's special characters are escaped so the document stays well-formed.
+  auto escaped = [](const std::string& v) {
+    std::string out;
+    for (const char c : v) {
+      switch (c) {
+        case '&': out += "&amp;"; break;
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '"': out += "&quot;"; break;
+        case '\'': out += "&apos;"; break;
+        default: out += c;
+      }
+    }
+    return out;
+  };
   std::ostringstream o;
   o << std::setprecision(17);
   const std::time_t now = std::time(nullptr);
   char date[32];
   std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%S", std::gmtime(&now));
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<CommonRoadSolution benchmark_id=\"KS2:" << cost_id << ":" << scenario.benchmark_id << ":" << scenario.version
+    << "<CommonRoadSolution benchmark_id=\"KS2:" << escaped(cost_id) << ":" << escaped(scenario.benchmark_id) << ":" << escaped(scenario.version)
     << "\" date=\"" << date << "\" computation_time=\"" << computation_time
     << "\" processor_name=\"FastFrenet\">\n";
   for (const SolutionTrajectory& t : trajectories) {

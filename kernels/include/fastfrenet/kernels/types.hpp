@@ -87,12 +87,14 @@ struct EvaluationSettings {
 };
 
 enum class Precision : std::uint8_t { float32, float64 };
-enum class Isa : std::uint8_t { scalar, avx2, avx512 };
+/// `best`: the widest ISA this CPU runs (best_isa()), resolved each time a kernel is chosen.
+enum class Isa : std::uint8_t { scalar, avx2, avx512, best };
 
-/// Which implementation evaluates: the scalar reference (Isa::scalar, Precision::float64) or a SIMD backend.
+/// Which implementation evaluates: the scalar reference (Isa::scalar, Precision::float64) or a SIMD backend. The
+/// default, Backend{}, runs on every CPU: float on the best ISA available.
 struct Backend {
   Precision precision = Precision::float32;
-  Isa isa = Isa::avx512;
+  Isa isa = Isa::best;
 };
 
 }  // namespace fastfrenet::kernels

@@ -6,12 +6,18 @@
 /// This is the minimal path of the trajectory-kernel issue: built from exact tables or from a polyline by
 /// resampling and finite differences. Smoothing-spline fitting and projection belong to the curvilinear frame.
 
+#include <cstddef>
 #include <span>
 #include <vector>
 
 #include "fastfrenet/kernels/types.hpp"
 
 namespace fastfrenet::planner {
+
+/// The most knots a reference path may have (1,000 km at 1 m, 500 km at the default 0.5 m; about 100 MB of tables
+/// and segments). Inputs that would need more (a spacing far below a centimetre, a path of continental length) are
+/// InvalidInput naming the length and the spacing, never an allocation that grows until the system stops it.
+inline constexpr std::size_t kMaxPathKnots = 1'000'000;
 
 struct Point2 {
   double x = 0.0, y = 0.0;

@@ -16,6 +16,12 @@ namespace fastfrenet::planner {
 
 using ElementId = std::int64_t;
 
+/// Limits of what the reader accepts (InvalidInput naming the element and line beyond them). The shared real
+/// scenarios stay far inside: UTM coordinates up to 6.2e6 m, shapes up to 160 m, polygons up to 134 vertices.
+inline constexpr double kMaxCoordinate = 1e8;        ///< m, |x| and |y| of every point
+inline constexpr double kMaxShapeExtent = 1e4;       ///< m, a rectangle's length and width, a circle's radius
+inline constexpr std::size_t kMaxPolygonVertices = 1000;
+
 /// Closed interval [lo, hi] (CommonRoad `Interval.contains` is closed at both ends).
 struct Interval {
   double lo = 0.0, hi = 0.0;
