@@ -20,3 +20,24 @@ expect_error("plan on a malformed file" "malformed XML" ${CLI} plan ${OUT}/malfo
 expect_error("an output folder that cannot be made" "cannot create the output folder" ${CLI} evaluate ${S} --out /proc/none)
 expect_error("too many threads" "at most 4096 threads" ${CLI} evaluate ${S} --jobs 100000 --out ${OUT}/j)
 expect_error("agents with nothing to simulate" "nothing to simulate" ${CLI} agents ${S} --no-ego)
+expect_error("an output folder that takes no files" "cannot write /proc/.fastfrenet-write-check" ${CLI} evaluate ${S} --out /proc)
+
+# Outputs (issue 18): the same file twice runs once; files of one name in two folders keep both outputs; no
+# summary.json of an earlier run stays; no temporary file is left.
+file(MAKE_DIRECTORY ${OUT}/one ${OUT}/two ${OUT}/dup)
+file(READ ${S} xml)
+file(WRITE ${OUT}/one/same.xml "${xml}")
+file(WRITE ${OUT}/two/same.xml "${xml}")
+file(WRITE ${OUT}/dup/summary.json "{\"stale\": true}")
+execute_process(COMMAND ${CLI} evaluate ${OUT}/one/same.xml ${OUT}/one ${OUT}/two/same.xml ${OUT}/one/../one/same.xml
+                --out ${OUT}/dup RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(READ ${OUT}/dup/summary.json summary)
+string(JSON n GET ${summary} scenarios)
+if(NOT rc EQUAL 0 OR NOT n EQUAL 2 OR NOT EXISTS ${OUT}/dup/same~1-30.json OR NOT EXISTS ${OUT}/dup/same~2-30.json
+   OR summary MATCHES "stale")
+  message(FATAL_ERROR "expected 2 problems (same~1, same~2) and a new summary: rc ${rc} ${err} ${summary}")
+endif()
+file(GLOB leftovers ${OUT}/dup/*.tmp)
+if(leftovers)
+  message(FATAL_ERROR "temporary files left: ${leftovers}")
+endif()

@@ -29,9 +29,29 @@ bool reached(ff::planner::AgentStatus s) {
   return s == S::goal_reached || s == S::goal_reached_faster || s == S::goal_reached_out_of_time;
 }
 
+/// Writes `content` to `path` atomically: a temporary file beside it, checked, then renamed over it, so an
+/// interrupted run leaves the old file or the new one, never a torn one. Throws InvalidInput naming the file.
+void write_file(const std::filesystem::path& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (f) f << content;
+    if (f) f.flush();
+    if (!f) {
+      std::error_code ignored;
+      fs::remove(tmp, ignored);
+      throw InvalidInput("evaluate: cannot write " + path.string());
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InvalidInput("evaluate: cannot write " + path.string() + ": " + ec.message());
+}
+
 /// One row per planning cycle: what was decided and how long each stage took.
 void write_cycles_csv(const std::string& path, const planner::SimulationResult& r) {
-  std::ofstream f(path);
+  std::ostringstream f;
   f << "step,outcome,trajectories,feasible,checked,target_speed,speed_reason,leader,total_ms,kernel_ms,obstacles_ms,"
        "order_ms,funnel_ms,finer_sampling,phantoms,risk\n";
   for (const auto& c : r.cycles)
@@ -40,6 +60,7 @@ void write_cycles_csv(const std::string& path, const planner::SimulationResult& 
       << (c.leader ? std::to_string(*c.leader) : "") << ',' << c.total_ms << ',' << c.kernel_ms << ','
       << c.obstacles_ms << ',' << c.order_ms << ',' << c.funnel_ms << ',' << (c.finer_sampling ? 1 : 0) << ','
       << c.phantoms << ',' << c.risk << '\n';
+  write_file(path, f.str());
 }
 
 }  // namespace
@@ -85,11 +106,31 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       throw ff::InvalidInput("evaluate: no such file or directory '" + in + "'");
     }
   }
+  // The same file given twice (or through a folder and by name) runs once.
+  for (auto& f : files) {
+    std::error_code canon;
+    const fs::path c = fs::weakly_canonical(f, canon);
+    if (!canon) f = c.string();
+  }
   std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
   if (files.empty()) throw ff::InvalidInput("evaluate: no .xml scenario files given");
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw ff::InvalidInput("evaluate: cannot create the output folder " + out_dir + ": " + ec.message());
+  // A folder that takes no files fails here, not silently after the run; a summary of an earlier run does not stay
+  // beside the new results.
+  write_file(fs::path(out_dir) / ".fastfrenet-write-check", "");
+  fs::remove(fs::path(out_dir) / ".fastfrenet-write-check", ec);
+  fs::remove(fs::path(out_dir) / "summary.json", ec);
+  // Output names: the file's stem; files of the same name in different folders get ~1, ~2, ... in input order.
+  std::map<std::string, int> stem_count, stem_seen;
+  for (const auto& f : files) ++stem_count[fs::path(f).stem().string()];
+  std::map<std::string, std::string> output_stem;
+  for (const auto& f : files) {
+    const std::string stem = fs::path(f).stem().string();
+    output_stem[f] = stem_count[stem] > 1 ? stem + "~" + std::to_string(++stem_seen[stem]) : stem;
+  }
   struct Task {
     std::string file;
     std::size_t problem;  // index in the scenario (SIZE_MAX: the file could not be read)
@@ -117,7 +158,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     for (std::size_t t; (t = next++) < tasks.size();) {
       // Each task on its own: whatever it throws (a file gone since it was listed, memory, a fault of the
       // simulation) ends that problem with status error and the reason; the others complete.
-      const std::string name = fs::path(tasks[t].file).stem().string() + "-" + std::to_string(tasks[t].id);
+      const std::string name = output_stem.at(tasks[t].file) + "-" + std::to_string(tasks[t].id);
       try {
       const auto s = ff::planner::read_commonroad_file(tasks[t].file);
       const auto& problem = s.planning_problems[tasks[t].problem];
@@ -125,7 +166,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       json[t] = result_json(s, fs::path(tasks[t].file).filename().string(), problem, r);
       status[t] = std::string(ff::planner::status_name(r.status));
       scenario_side[t] = r.scenario_side;
-      std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
+      write_file(fs::path(out_dir) / (name + ".json"), json[t] + "\n");
       write_cycles_csv((fs::path(out_dir) / (name + ".cycles.csv")).string(), r);
       // A KS solution file for a run that reached its goal region, when the ego moved by the KS model (its states
       // are the model's: centre position and its steering angle); perfect tracking writes none.
@@ -137,8 +178,8 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
         double planning_s = 0.0;
         for (const auto& c : r.cycles) planning_s += 1e-3 * c.total_ms;
         try {
-          std::ofstream(fs::path(out_dir) / (name + ".solution.xml"))
-              << ff::planner::write_solution(s, std::span(&traj, 1), "SM1", std::max(planning_s, 1e-6));
+          write_file(fs::path(out_dir) / (name + ".solution.xml"),
+                     ff::planner::write_solution(s, std::span(&traj, 1), "SM1", std::max(planning_s, 1e-6)));
         } catch (const ff::InvalidInput& e) {
           std::cerr << "fastfrenet evaluate: " << name << ": no solution file: " << e.what() << "\n";
         }
@@ -150,7 +191,11 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
                   json_string(std::string("the task failed: ") + e.what()) + ", \"scenario_side\": false}";
         status[t] = "error";
         scenario_side[t] = 0;
-        std::ofstream(fs::path(out_dir) / (name + ".json")) << json[t] << "\n";
+        try {
+          write_file(fs::path(out_dir) / (name + ".json"), json[t] + "\n");
+        } catch (const std::exception& w) {
+          std::cerr << "\nfastfrenet evaluate: " << w.what() << "\n";
+        }
         std::cerr << "\nfastfrenet evaluate: " << tasks[t].file << " problem " << tasks[t].id << ": " << e.what() << "\n";
       }
       const std::size_t n = ++done;
@@ -179,7 +224,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     << ", \"results\": [\n";
   for (std::size_t t = 0; t < json.size(); ++t) o << "  " << json[t] << (t + 1 < json.size() ? ",\n" : "\n");
   o << "]}\n";
-  std::ofstream(fs::path(out_dir) / "summary.json") << o.str();
+  write_file(fs::path(out_dir) / "summary.json", o.str());
   std::printf("| status | count | share |\n|---|---|---|\n");
   for (const auto& [k, v] : by_status)
     std::printf("| %s | %zu | %.1f %% |\n", k.c_str(), v, 100.0 * static_cast<double>(v) / static_cast<double>(tasks.size()));
