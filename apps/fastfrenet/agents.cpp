@@ -108,6 +108,7 @@ int agents(const std::string& path, const std::vector<planner::ElementId>& obsta
     scenario_side += a.scenario_side;
   }
   std::ostringstream o;
+  o.precision(15);  // full metres-and-millimetres at UTM coordinates (6 digits lose 10 m)
   o << "{\"scenario\": " << json_string(s.benchmark_id) << ", \"agents\": " << specs.size()
     << ", \"reached\": " << reached << ", \"scenario_side\": " << scenario_side
     << ", \"collisions_between_agents\": " << between << ", \"first_step\": " << r.first_step

@@ -73,6 +73,7 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
         order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
   const auto& last = r.ego.back();
   std::ostringstream o;
+  o.precision(15);  // full metres-and-millimetres at UTM coordinates (6 digits lose 10 m)
   o << "{\"file\": " << json_string(file) << ", \"scenario\": " << json_string(s.benchmark_id)
     << ", \"problem\": " << problem.id << ", \"status\": " << json_string(std::string(ff::planner::status_name(r.status)))
     << ", \"message\": " << json_string(r.message) << ", \"final_step\": " << r.final_step
@@ -210,6 +211,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   const std::size_t reachable = tasks.size() - unreachable;
   const double rate_reachable = reachable ? static_cast<double>(successes) / static_cast<double>(reachable) : 0.0;
   std::ostringstream o;
+  o.precision(15);  // full metres-and-millimetres at UTM coordinates (6 digits lose 10 m)
   o << "{\"scenarios\": " << tasks.size() << ", \"unreadable\": [";
   bool first = true;
   for (std::size_t f = 0; f < files.size(); ++f)
@@ -228,6 +230,10 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   std::printf("| status | count | share |\n|---|---|---|\n");
   for (const auto& [k, v] : by_status)
     std::printf("| %s | %zu | %.1f %% |\n", k.c_str(), v, 100.0 * static_cast<double>(v) / static_cast<double>(tasks.size()));
+  if (tasks.empty()) {
+    std::printf("no planning problem could be evaluated (%zu file(s) unreadable: summary.json lists them)\n", files.size());
+    return 0;
+  }
   std::printf("success (goal region reached): %zu of %zu = %.1f %%\n", successes, tasks.size(),
               100.0 * static_cast<double>(successes) / static_cast<double>(tasks.size()));
   std::printf("of the %zu whose goal is reachable (%zu end for a scenario-side reason): %.1f %%\n", reachable,

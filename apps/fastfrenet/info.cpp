@@ -19,6 +19,7 @@ int info(const std::string& path) {
   const ff::planner::Scenario s = ff::planner::read_commonroad_file(path);
   using R = ff::planner::Obstacle::Role;
   std::ostringstream o;
+  o.precision(15);  // full metres-and-millimetres at UTM coordinates (6 digits lose 10 m)
   o << "{\"version\": " << json_string(s.version) << ", \"benchmark_id\": " << json_string(s.benchmark_id)
     << ", \"dt\": " << s.dt << ", \"lanelets\": " << s.lanelets.size()
     << ", \"static_obstacles\": " << s.count(R::static_obstacle)
