@@ -179,6 +179,11 @@ TEST(CommonRoadReader, RejectsWhatTheChecksCannotUseAndSizesBeyondItsLimits) {
   expect_error(replaced(kScenario, car, many + "</polygon>"), "at most 1000 points, got 1001");
   expect_error(replaced(kScenario, "<point><x>0</x><y>7</y></point>", "<point><x>1e12</x><y>7</y></point>"),
                "beyond +-1e8 m");
+  // Speed limits of 0 or less (the ego crawled into a parked car): rejected, naming the sign.
+  expect_error(replaced(kScenario, "<additionalValue>13.89</additionalValue>", "<additionalValue>0</additionalValue>"),
+               "the maximum-speed sign 274 has the value 0 (must be > 0)");
+  expect_error(replaced(kScenario, "<additionalValue>13.89</additionalValue>", "<additionalValue>-5</additionalValue>"),
+               "must be > 0");
   // The limits are far from real files: a polygon of 1000 points and UTM-sized coordinates are read.
   std::string thousand = "<polygon>";
   for (int i = 0; i < 1000; ++i)

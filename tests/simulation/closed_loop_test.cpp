@@ -35,6 +35,19 @@ TEST(ClosedLoop, ReachesTheGoalOfTheTestScenario) {
   for (const auto& c : r.cycles) EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
 }
 
+TEST(ClosedLoop, ALargeTimeLimitFactorTimesALateGoalDoesNotOverflow) {
+  // Issue 18: time_limit_factor 100 x a goal step of 1e9 overflowed int and ended the run at step 0. The limit is
+  // then max_steps after the start: the run reaches the goal region (before its window: not in time).
+  auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  s.planning_problems.front().goals.front().time_step->hi = 1e9;
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.time_limit_factor = 100.0;
+  cfg.max_steps = 300;
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_GT(r.final_step, 10) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_NE(r.status, ff::planner::AgentStatus::time_limit) << r.message;
+}
+
 TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
   // A car stands in the ego's lane (lanelet 1) and the left lane is free (the parked car there is removed): the ego
   // passes on lanelet 2, off its route, which is planned anew from there (2, then back to 1 and the goal's 3).

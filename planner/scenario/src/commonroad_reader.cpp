@@ -307,7 +307,10 @@ class Reader {
     // 2020a elements; some 2018b test files carry them too (read; unknown targets are then only reported).
     for (pugi::xml_node c : n.children("trafficSignRef")) l.traffic_signs.push_back(ref(c));
     for (pugi::xml_node c : n.children("trafficLightRef")) l.traffic_lights.push_back(ref(c));
-    if (const pugi::xml_node c = n.child("speedLimit")) l.speed_limit = number(c, c.child_value(), "speedLimit");
+    if (const pugi::xml_node c = n.child("speedLimit")) {
+      l.speed_limit = number(c, c.child_value(), "speedLimit");
+      if (!(*l.speed_limit > 0.0)) fail(c, "speedLimit must be > 0 m/s, got " + std::to_string(*l.speed_limit));
+    }
     s_.lanelets.push_back(std::move(l));
   }
 
@@ -329,6 +332,9 @@ class Reader {
                                                                         {"km/h", 1.0 / 3.6}, {"mph", 0.44704}};
         const auto unit = std::find_if(std::begin(units), std::end(units), [&](auto& u) { return u.first == rest; });
         if (ec == std::errc() && std::isfinite(x) && unit != std::end(units)) {
+          // A speed limit of 0 or less would make the ego crawl (or stand) where the sign applies.
+          if (is_max_speed_sign(el.sign_id) && !(x > 0.0))
+            fail(v, "the maximum-speed sign " + el.sign_id + " has the value " + std::string(text) + " (must be > 0)");
           el.values.push_back(x * unit->second);
           if (!rest.empty())
             warn(v, "speed '" + std::string(text) + "' read as " + std::to_string(x * unit->second) + " m/s");

@@ -164,10 +164,12 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
     return;
   }
   const auto [cruise, cap] = cruise_speeds(scenario, problem, *route, cfg_);
-  limit_ = std::min(!problem.goals.empty() && problem.goals.front().time_step
-                        ? static_cast<int>(cfg_.time_limit_factor * problem.goals.front().time_step->hi)
-                        : problem.initial.time_step + cfg_.max_steps,
-                    problem.initial.time_step + cfg_.max_steps);
+  // In double first: the factor times a goal step of up to 1e9 does not fit an int.
+  const double hard_cap = static_cast<double>(problem.initial.time_step) + cfg_.max_steps;
+  const double by_goal = !problem.goals.empty() && problem.goals.front().time_step
+                             ? std::floor(cfg_.time_limit_factor * problem.goals.front().time_step->hi)
+                             : hard_cap;
+  limit_ = static_cast<int>(std::min(by_goal, hard_cap));
   skip_ = ego_duplicates(scenario, problem);
   // A copy of the ego among the obstacles (same initial time, pose): CommonRoad's checker counts it as a collision
   // at the first step, so no solution of this problem can be valid. Scenario-side, unless the caller replaces that
