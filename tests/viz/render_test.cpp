@@ -8,10 +8,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/viz/gif_writer.hpp"
 #include "fixtures/scenario.hpp"
+#include "fixtures/shared_scenarios.hpp"
 
 namespace ff = fastfrenet;
 
@@ -73,6 +75,7 @@ TEST(Render, DrawsTheEgoTheRoadAndTheTrajectoriesOfACycle) {
   EXPECT_FALSE(f.predictions.empty());
   EXPECT_NEAR(f.chosen.front().x, problem.initial.position.x, 1e-6);  // the chosen trajectory starts at the ego
   ff::viz::RenderOptions o;
+  o.framing = ff::viz::RenderOptions::Framing::look_ahead;
   o.look_ahead = 0.0;  // the ego in the centre
   const auto img = ff::viz::render(f, o);
   ASSERT_EQ(img.pixels.size(), static_cast<std::size_t>(o.width) * o.height);
@@ -113,6 +116,39 @@ TEST(Render, DrawsTheEgoTheRoadAndTheTrajectoriesOfACycle) {
   EXPECT_THROW(ff::viz::write_png(img, "/nonexistent-dir/x.png"), ff::InvalidInput);
   EXPECT_THROW(ff::viz::GifWriter("/nonexistent-dir/x.gif", 10, 10), ff::InvalidInput);
   EXPECT_THROW(ff::viz::render(ff::viz::SceneFrame{}), ff::InvalidInput);
+}
+
+TEST(Render, TheFirstCycleOfEverySharedScenarioFramesTheEgoAndItsTrajectories) {
+  // Issue 17: the view was put 25 m ahead along the heading and 34 m tall, so for a northbound ego the ego and its
+  // trajectories left the picture. Judged on the frame geometry (view_window), for every heading of real maps.
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios";
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.max_steps = 1;  // the first cycle only
+  const ff::viz::RenderOptions o;
+  std::size_t framed = 0, headings_off_axis = 0;
+  ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
+    for (const auto& problem : s.planning_problems) {
+      std::optional<ff::viz::SceneFrame> frame;
+      ff::planner::simulate(s, problem, cfg, [&](const ff::planner::CycleView& c) {
+        if (!frame) frame = ff::viz::scene_from_cycle(c, s, problem, cfg.vehicle);
+      });
+      if (!frame) continue;  // no cycle ran (a scenario-side start)
+      const auto view = ff::viz::view_window(*frame, o);
+      for (const auto& p : ff::viz::box_corners(frame->ego, frame->ego_length, frame->ego_width))
+        EXPECT_TRUE(view.contains(p)) << name << " #" << problem.id << ": the ego's corner (" << p.x << ", " << p.y << ")";
+      for (const auto& p : frame->chosen) EXPECT_TRUE(view.contains(p)) << name << ": the chosen trajectory";
+      std::size_t outside = 0;
+      for (const auto& sp : frame->samples)
+        for (const auto& p : sp.points) outside += !view.contains(p);
+      EXPECT_EQ(outside, 0u) << name << ": sampled points outside the picture";
+      ++framed;
+      const double c = std::abs(std::cos(frame->ego.orientation));
+      headings_off_axis += c < 0.7;  // more than 45 degrees from east or west
+    }
+  });
+  std::printf("%zu first cycles framed, %zu of them heading more than 45 degrees off east-west\n", framed, headings_off_axis);
+  EXPECT_GT(framed, 250u);
+  EXPECT_GT(headings_off_axis, 20u);  // the case the old framing lost
 }
 
 }  // namespace

@@ -67,10 +67,62 @@ void lanelet_path(cairo_t* cr, const planner::Lanelet& l) {
 
 }  // namespace
 
+std::vector<Point2> box_corners(const planner::State& st, double length, double width) {
+  const double c = std::cos(st.orientation), s = std::sin(st.orientation), hl = 0.5 * length, hw = 0.5 * width;
+  std::vector<Point2> out;
+  for (const auto [a, b] : {std::pair{hl, hw}, std::pair{hl, -hw}, std::pair{-hl, -hw}, std::pair{-hl, hw}})
+    out.push_back({st.position.x + a * c - b * s, st.position.y + a * s + b * c});
+  return out;
+}
+
+ViewWindow view_window(const SceneFrame& f, const RenderOptions& o) {
+  if (o.width <= 0 || o.height <= 0 || o.width > 8192 || o.height > 8192 || !(o.view_width > 0.0) ||
+      !(o.margin >= 0.0) || !(o.goal_range >= 0.0))
+    throw InvalidInput("render: picture size must be 1..8192 pixels, the view width > 0 m, margin and goal range >= 0");
+  ViewWindow v;
+  v.width = o.width, v.height = o.height;
+  v.metres_per_pixel = o.view_width / o.width;
+  if (f.view_centre || !f.draw_ego) {
+    v.centre = f.view_centre.value_or(f.ego.position);
+    return v;
+  }
+  if (o.framing == RenderOptions::Framing::look_ahead) {
+    v.centre = {f.ego.position.x + o.look_ahead * std::cos(f.ego.orientation),
+                f.ego.position.y + o.look_ahead * std::sin(f.ego.orientation)};
+    return v;
+  }
+  // Fit: the bounding box of what must be seen, grown by the margin, at the picture's aspect ratio.
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  auto take = [&](Point2 p) {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y))) return;
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  };
+  for (const Point2& p : box_corners(f.ego, f.ego_length, f.ego_width)) take(p);
+  for (const Point2& p : f.chosen) take(p);
+  for (const auto& sp : f.samples)
+    for (const Point2& p : sp.points) take(p);
+  if (f.problem)
+    for (const auto& g : f.problem->goals)
+      for (const auto& sh : g.position) {
+        const Point2 c = sh.centre();
+        if (std::hypot(c.x - f.ego.position.x, c.y - f.ego.position.y) > o.goal_range) continue;
+        if (sh.kind == planner::Shape::Kind::polygon) {
+          for (const Point2& p : sh.vertices) take(p);
+        } else {
+          const double r = sh.kind == planner::Shape::Kind::circle ? sh.radius : 0.5 * std::hypot(sh.length, sh.width);
+          take({c.x - r, c.y - r}), take({c.x + r, c.y + r});
+        }
+      }
+  const double w = x1 - x0 + 2.0 * o.margin, h = y1 - y0 + 2.0 * o.margin;
+  const double across = std::max({o.view_width, w, h * o.width / o.height});
+  v.centre = {0.5 * (x0 + x1), 0.5 * (y0 + y1)};
+  v.metres_per_pixel = across / o.width;
+  return v;
+}
+
 Image render(const SceneFrame& f, const RenderOptions& o) {
   if (!f.scenario) throw InvalidInput("render: the frame has no scenario");
-  if (o.width <= 0 || o.height <= 0 || o.width > 8192 || o.height > 8192 || !(o.view_width > 0.0))
-    throw InvalidInput("render: picture size must be 1..8192 pixels and the view width > 0 m");
+  const ViewWindow view = view_window(f, o);
   Image img{o.width, o.height, std::vector<std::uint32_t>(static_cast<std::size_t>(o.width) * o.height)};
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
       cairo_image_surface_create_for_data(reinterpret_cast<unsigned char*>(img.pixels.data()), CAIRO_FORMAT_ARGB32,
@@ -81,10 +133,9 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
   set(cr, kBackground);
   cairo_paint(cr);
 
-  // World -> pixels: the view centre ahead of the ego, y up, view_width metres across.
-  const double scale = o.width / o.view_width;
-  const Point2 centre = f.view_centre.value_or(Point2{f.ego.position.x + o.look_ahead * std::cos(f.ego.orientation),
-                                                      f.ego.position.y + o.look_ahead * std::sin(f.ego.orientation)});
+  // World -> pixels: view_window's centre and scale, y up.
+  const double scale = 1.0 / view.metres_per_pixel;
+  const Point2 centre = view.centre;
   cairo_save(cr);
   cairo_translate(cr, 0.5 * o.width, 0.5 * o.height);
   cairo_scale(cr, scale, -scale);

@@ -51,10 +51,38 @@ struct SceneFrame {
 
 struct RenderOptions {
   int width = 1280, height = 480;  ///< pixels
-  double view_width = 90.0;        ///< metres across the picture
+  /// How a frame with an ego is framed: `fit` (default) fits the view to the ego's box, its chosen and sampled
+  /// trajectories and a goal region within goal_range of the ego, with `margin` around them, for any heading and
+  /// map; `look_ahead` centres it look_ahead metres ahead of the ego along its heading, view_width across. A frame
+  /// with view_centre set (overviews) is centred there, view_width across.
+  enum class Framing : std::uint8_t { fit, look_ahead } framing = Framing::fit;
+  double view_width = 90.0;        ///< metres across the picture (with fit: at least this)
   double look_ahead = 25.0;        ///< m: the view centre lies this far ahead of the ego along its heading
+  double margin = 3.0;             ///< m around what `fit` keeps in view
+  double goal_range = 60.0;        ///< m: goal regions whose centre is this near the ego are kept in view
   std::size_t max_samples = 1000;  ///< at most this many sampled trajectories are drawn (evenly thinned)
 };
+
+/// Where the picture looks: its centre (world) and metres per pixel; y points up.
+struct ViewWindow {
+  Point2 centre;
+  double metres_per_pixel = 1.0;
+  int width = 0, height = 0;  ///< pixels
+  /// The pixel of a world point (column, row from the top-left), unrounded.
+  Point2 to_pixel(Point2 p) const noexcept {
+    return {0.5 * width + (p.x - centre.x) / metres_per_pixel, 0.5 * height - (p.y - centre.y) / metres_per_pixel};
+  }
+  bool contains(Point2 p) const noexcept {
+    const Point2 q = to_pixel(p);
+    return q.x >= 0.0 && q.x <= width && q.y >= 0.0 && q.y <= height;
+  }
+};
+
+/// The view render() uses for `frame` (RenderOptions::framing). Throws InvalidInput for a non-positive size.
+ViewWindow view_window(const SceneFrame& frame, const RenderOptions& options = {});
+
+/// The four corners of a box of the given length and width centred at `state`'s position along its orientation.
+std::vector<Point2> box_corners(const planner::State& state, double length, double width);
 
 /// An ARGB32 picture (premultiplied, as cairo's image surfaces), row-major, width x height.
 struct Image {
