@@ -53,6 +53,17 @@ file(READ ${OUT}-render/ZAM_FastFrenetTest-1_1_T-1-30.gif gif_head LIMIT 6)
 if(NOT gif_head MATCHES "^GIF89a")
   message(FATAL_ERROR "not a GIF89a file: ${gif_head}")
 endif()
+# plan --overview: a PNG of the whole run.
+file(REMOVE ${OUT}-overview.png)
+execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --overview ${OUT}-overview.png
+                RESULT_VARIABLE rc_o OUTPUT_QUIET ERROR_VARIABLE err_o)
+if(NOT rc_o EQUAL 0 OR NOT EXISTS ${OUT}-overview.png)
+  message(FATAL_ERROR "plan --overview wrote no picture: ${rc_o} ${err_o}")
+endif()
+file(READ ${OUT}-overview.png png_head LIMIT 4 HEX)
+if(NOT png_head STREQUAL "89504e47")
+  message(FATAL_ERROR "plan --overview: not a PNG (${png_head})")
+endif()
 # A benchmark id that climbs out of the render folder ("../../x") is sanitised: everything stays inside --render.
 file(READ ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml test_xml)
 string(REPLACE "benchmarkID=\"ZAM_FastFrenetTest-1_1_T-1\"" "benchmarkID=\"../../escaped\"" hostile_xml "${test_xml}")

@@ -15,7 +15,8 @@
 
 namespace fastfrenet::app {
 
-int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::string& render_dir, int png_every) {
+int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::string& render_dir, int png_every,
+         const std::string& overview) {
   namespace fs = std::filesystem;
   const planner::Scenario s = planner::read_commonroad_file(path);
   for (const auto& problem : s.planning_problems) {
@@ -46,8 +47,27 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
         ++cycle;
       };
     }
-    const auto r = planner::simulate(s, problem, cfg, observer);
+    // The overview needs the route's reference path: the first cycle's frame path.
+    std::vector<viz::Point2> reference;
+    planner::CycleObserver both = observer;
+    if (!overview.empty())
+      both = [&](const planner::CycleView& view) {
+        if (reference.empty()) {
+          const auto& p = view.frame.path();
+          for (std::size_t i = 0; i < p.knots(); i += 2) reference.push_back({p.x()[i], p.y()[i]});
+        }
+        if (observer) observer(view);
+      };
+    const auto r = planner::simulate(s, problem, cfg, both);
     if (gif) gif->close();
+    if (!overview.empty()) {
+      // One file per planning problem: PNG as given for the first, PNG-<id>.png for others.
+      fs::path file(overview);
+      if (&problem != &s.planning_problems.front())
+        file.replace_filename(file.stem().string() + "-" + std::to_string(problem.id) + file.extension().string());
+      const viz::RenderOptions o;
+      viz::write_png(viz::render(viz::scene_overview(s, problem, r, reference, o), o), file.string());
+    }
     std::cout << result_json(s, fs::path(path).filename().string(), problem, r) << std::endl;
   }
   return 0;

@@ -151,4 +151,25 @@ TEST(Render, TheFirstCycleOfEverySharedScenarioFramesTheEgoAndItsTrajectories) {
   EXPECT_GT(headings_off_axis, 20u);  // the case the old framing lost
 }
 
+TEST(Render, TheOverviewShowsTheWholeNetworkAndRunWithItsEnd) {
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto& problem = s.planning_problems.front();
+  const auto r = ff::planner::simulate(s, problem, ff::planner::PlannerConfig::defaults());
+  ASSERT_EQ(r.status, ff::planner::AgentStatus::goal_reached);
+  const ff::viz::RenderOptions o;
+  const auto f = ff::viz::scene_overview(s, problem, r, {}, o);
+  EXPECT_EQ(f.driven.size(), r.ego.size());
+  EXPECT_FALSE(f.end_bad);
+  EXPECT_NE(f.end_label.find("goal_reached"), std::string::npos);
+  const auto view = ff::viz::view_window(f, o);
+  for (const auto& l : s.lanelets)
+    for (const auto& p : l.left) EXPECT_TRUE(view.contains(p)) << "lanelet " << l.id;
+  for (const auto& p : f.driven) EXPECT_TRUE(view.contains(p));
+  const auto img = ff::viz::render(f, o);
+  const auto end = view.to_pixel(f.driven.back());
+  const std::uint32_t marker = rgb(img.pixels[static_cast<std::size_t>(std::lround(end.y)) * o.width + std::lround(end.x)]);
+  EXPECT_GT((marker >> 8) & 0xff, 140u) << std::hex << marker;  // green: the goal was reached
+  EXPECT_LT((marker >> 16) & 0xff, 60u) << std::hex << marker;
+}
+
 }  // namespace

@@ -84,6 +84,10 @@ ViewWindow view_window(const SceneFrame& f, const RenderOptions& o) {
   v.metres_per_pixel = o.view_width / o.width;
   if (f.view_centre || !f.draw_ego) {
     v.centre = f.view_centre.value_or(f.ego.position);
+    if (f.view_across) {
+      if (!(*f.view_across > 0.0)) throw InvalidInput("render: the frame's view width must be > 0 m");
+      v.metres_per_pixel = *f.view_across / o.width;
+    }
     return v;
   }
   if (o.framing == RenderOptions::Framing::look_ahead) {
@@ -193,6 +197,26 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
     polyline(cr, f.samples[feasible[i]].points);
     cairo_stroke(cr);
   }
+  // Overview: the other road users' whole tracks, faint; the driven path coloured by speed.
+  cairo_set_line_width(cr, 1.5 * px);
+  for (const auto& t : f.tracks) {
+    set(cr, kPrediction, 0.35);
+    polyline(cr, t);
+    cairo_stroke(cr);
+  }
+  if (f.driven.size() > 1) {
+    double v_max = 1e-9;
+    for (double v : f.driven_speed) v_max = std::max(v_max, v);
+    cairo_set_line_width(cr, 4.0 * px);
+    for (std::size_t i = 1; i < f.driven.size(); ++i) {
+      const double v = i < f.driven_speed.size() ? f.driven_speed[i] : 0.0;
+      const double u = std::clamp(v / v_max, 0.0, 1.0);
+      set(cr, {u, 0.2, 1.0 - u});
+      cairo_move_to(cr, f.driven[i - 1].x, f.driven[i - 1].y);
+      cairo_line_to(cr, f.driven[i].x, f.driven[i].y);
+      cairo_stroke(cr);
+    }
+  }
   // Obstacles at this step and their predictions.
   cairo_set_line_width(cr, 2.0 * px);
   for (const auto& p : f.predictions) {
@@ -224,7 +248,25 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
   };
   for (const auto& a : f.agents) vehicle(a.plan, kAgent, 0.9, 2.0, a.state, a.length, a.width, kAgent, 1.0);
   if (f.draw_ego) vehicle(f.chosen, {0, 0, 0}, 1.0, 3.0, f.ego, f.ego_length, f.ego_width, kEgo, 1.5);
+  Point2 end_pixel{};
+  if (!f.driven.empty()) {
+    const Point2 e = f.driven.back();
+    cairo_arc(cr, e.x, e.y, 8.0 * px, 0.0, 2.0 * M_PI);
+    set(cr, f.end_bad ? Rgb{0.85, 0.1, 0.1} : Rgb{0.1, 0.65, 0.2});
+    cairo_fill_preserve(cr);
+    set(cr, {0, 0, 0});
+    cairo_set_line_width(cr, 1.5 * px);
+    cairo_stroke(cr);
+    end_pixel = view.to_pixel(e);
+  }
   cairo_restore(cr);
+  if (!f.end_label.empty() && !f.driven.empty()) {
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_font_size(cr, 15.0);
+    set(cr, {0.1, 0.1, 0.1});
+    cairo_move_to(cr, std::clamp(end_pixel.x + 12.0, 0.0, o.width - 160.0), std::clamp(end_pixel.y - 10.0, 40.0, o.height - 30.0));
+    cairo_show_text(cr, f.end_label.c_str());
+  }
 
   // Caption and a scale bar.
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
@@ -236,13 +278,16 @@ Image render(const SceneFrame& f, const RenderOptions& o) {
     cairo_show_text(cr, line.c_str());
     y += 20.0;
   }
-  const double bar = 10.0 * scale;
+  double bar_m = 10.0;  // 10, 50, 100, 500 ... m: at least 60 pixels long
+  for (const double m : {10.0, 50.0, 100.0, 500.0, 1000.0, 5000.0})
+    if ((bar_m = m) * scale >= 60.0) break;
+  const double bar = bar_m * scale;
   cairo_set_line_width(cr, 2.0);
   cairo_move_to(cr, 12.0, o.height - 16.0);
   cairo_line_to(cr, 12.0 + bar, o.height - 16.0);
   cairo_stroke(cr);
   cairo_move_to(cr, 16.0 + bar, o.height - 11.0);
-  cairo_show_text(cr, "10 m");
+  cairo_show_text(cr, (std::to_string(static_cast<int>(bar_m)) + " m").c_str());
   cairo_surface_flush(surface.get());
   return img;
 }
@@ -323,6 +368,43 @@ SceneFrame scene_from_cycle(const planner::CycleView& cycle, const planner::Scen
                 std::string(planner::outcome_name(cycle.record.outcome)).c_str(), cycle.record.target_speed,
                 std::string(planner::speed_reason_name(cycle.record.speed_reason)).c_str(), cycle.record.feasible,
                 cycle.record.trajectories);
+  f.caption.emplace_back(text);
+  return f;
+}
+
+SceneFrame scene_overview(const planner::Scenario& scenario, const planner::PlanningProblem& problem,
+                          const planner::SimulationResult& r, std::vector<Point2> reference, const RenderOptions& o) {
+  SceneFrame f;
+  f.scenario = &scenario, f.problem = &problem, f.step = r.final_step, f.draw_ego = false;
+  f.reference = std::move(reference);
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  auto take = [&](Point2 p) { x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y); };
+  for (const auto& l : scenario.lanelets) {
+    for (const Point2& p : l.left) take(p);
+    for (const Point2& p : l.right) take(p);
+  }
+  for (const auto& st : r.ego) f.driven.push_back(st.position), f.driven_speed.push_back(st.velocity), take(st.position);
+  if (!(x0 <= x1)) take(problem.initial.position);
+  for (const auto& ob : scenario.obstacles) {
+    if (ob.role != planner::Obstacle::Role::dynamic_obstacle || ob.trajectory.empty()) continue;
+    std::vector<Point2> track;
+    if (ob.initial) track.push_back(ob.initial->position);
+    for (const auto& st : ob.trajectory) track.push_back(st.position);
+    f.tracks.push_back(std::move(track));
+  }
+  const double margin = 5.0;
+  f.view_centre = Point2{0.5 * (x0 + x1), 0.5 * (y0 + y1)};
+  f.view_across = std::max({x1 - x0 + 2 * margin, (y1 - y0 + 2 * margin) * o.width / o.height, 10.0});
+  const std::string status(planner::status_name(r.status));
+  f.end_label = status + " (step " + std::to_string(r.final_step) + ")";
+  f.end_bad = status.rfind("goal_reached", 0) != 0;
+  char text[200];
+  std::snprintf(text, sizeof text, "%s  problem %lld: %s", scenario.benchmark_id.c_str(), static_cast<long long>(problem.id),
+                r.message.c_str());
+  f.caption.emplace_back(text);
+  double v_max = 0.0;
+  for (double v : f.driven_speed) v_max = std::max(v_max, v);
+  std::snprintf(text, sizeof text, "driven path: blue 0 m/s .. red %.1f m/s", v_max);
   f.caption.emplace_back(text);
   return f;
 }

@@ -47,6 +47,13 @@ struct SceneFrame {
   std::optional<Point2> view_centre;               ///< instead of look_ahead metres ahead of the ego
   std::vector<AgentMark> agents;                   ///< planning agents (multi-agent runs), drawn with their plans
   std::vector<planner::ElementId> hidden;          ///< scenario obstacles not drawn (the drives agents replace)
+  std::optional<double> view_across;               ///< with view_centre: metres across (else view_width)
+  // Overviews (scene_overview):
+  std::vector<std::vector<Point2>> tracks;         ///< whole recorded tracks of the other road users, drawn faint
+  std::vector<Point2> driven;                      ///< the ego's driven path
+  std::vector<double> driven_speed;                ///< m/s at each point of `driven` (its colour, blue slow to red fast)
+  std::string end_label;                           ///< written beside a marker at the path's end (the run's status)
+  bool end_bad = false;                            ///< the marker in red (collision, off road, ...), else green
 };
 
 struct RenderOptions {
@@ -104,6 +111,14 @@ void write_png(const Image& image, const std::string& path);
 /// predictions.
 SceneFrame scene_from_cycle(const planner::CycleView& cycle, const planner::Scenario& scenario,
                             const planner::PlanningProblem& problem, const planner::VehicleParameters& vehicle, std::size_t max_samples = 1000);
+
+/// The whole run of one planning problem on one picture: every lanelet, the goal region(s), the route's reference
+/// path (`reference`, e.g. the first cycle's frame path), the driven path coloured by speed, the other road users'
+/// recorded tracks faint and at the final step, and a marker with the status where the run ended. The view spans
+/// the lanelet network (and the driven path) at the options' aspect ratio.
+SceneFrame scene_overview(const planner::Scenario& scenario, const planner::PlanningProblem& problem,
+                          const planner::SimulationResult& result, std::vector<Point2> reference,
+                          const RenderOptions& options = {});
 
 /// The overview of one multi-agent step around `centre`: every agent with its plan, the recorded obstacles that
 /// play back (not the replaced ones).
