@@ -178,7 +178,7 @@ TEST(CommonRoadReader, RejectsWhatTheChecksCannotUseAndSizesBeyondItsLimits) {
     many += "<point><x>" + std::to_string(std::cos(i * 0.00628)) + "</x><y>" + std::to_string(std::sin(i * 0.00628)) + "</y></point>";
   expect_error(replaced(kScenario, car, many + "</polygon>"), "at most 1000 points, got 1001");
   expect_error(replaced(kScenario, "<point><x>0</x><y>7</y></point>", "<point><x>1e12</x><y>7</y></point>"),
-               "beyond +-1e8 m");
+               "beyond +-2e7 m");
   // Speed limits of 0 or less (the ego crawled into a parked car): rejected, naming the sign.
   expect_error(replaced(kScenario, "<additionalValue>13.89</additionalValue>", "<additionalValue>0</additionalValue>"),
                "the maximum-speed sign 274 has the value 0 (must be > 0)");

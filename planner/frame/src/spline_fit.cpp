@@ -318,6 +318,10 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
     pts.pop_back();  // the loop's closing point is implied
   require(pts.size() >= (o.closed ? 3u : 2u), "needs at least " + std::string(o.closed ? "3" : "2") +
                                                   " distinct points, got " + std::to_string(pts.size()));
+  // Fit in coordinates relative to the first point: the least-squares system of UTM-sized values (1e6..1e7 m)
+  // otherwise loses millimetres to centimetres to cancellation. The result is moved back at the end.
+  const Point2 origin = pts.front();
+  for (Point2& p : pts) p.x -= origin.x, p.y -= origin.y;
   // The tolerance holds for the polyline, not only its vertices: segments longer than a knot spacing get evenly
   // spaced interior points (a map's straight lanelet of 3 points over 70 m otherwise leaves the fit free to bulge
   // between them).
@@ -494,7 +498,7 @@ SplineFit fit_reference_path(std::span<const Point2> points, const SplineFitOpti
     const double cross = e.dx * e.ddy - e.dy * e.ddx;
     const double dcross = e.dx * e.dddy - e.dy * e.dddx;  // d/du of the cross product
     const double dot = e.dx * e.ddx + e.dy * e.ddy;
-    X[k] = e.x, Y[k] = e.y;
+    X[k] = e.x + origin.x, Y[k] = e.y + origin.y;
     TH[k] = std::atan2(e.dy, e.dx);
     if (k > 0) {  // unwrap
       while (TH[k] - TH[k - 1] > std::numbers::pi) TH[k] -= 2 * std::numbers::pi;

@@ -197,7 +197,7 @@ class Reader {
   Point2 point(pugi::xml_node p) const {
     const Point2 q{child_number(p, "x"), child_number(p, "y")};
     if (!(std::abs(q.x) <= kMaxCoordinate && std::abs(q.y) <= kMaxCoordinate))
-      fail(p, "coordinate (" + std::to_string(q.x) + ", " + std::to_string(q.y) + ") lies beyond +-1e8 m");
+      fail(p, "coordinate (" + std::to_string(q.x) + ", " + std::to_string(q.y) + ") lies beyond +-2e7 m");
     return q;
   }
   std::vector<Point2> points(pugi::xml_node n) const {
