@@ -173,10 +173,13 @@ TEST(CommonRoadReader, RejectsWhatTheChecksCannotUseAndSizesBeyondItsLimits) {
                         "<polygon><point><x>0</x><y>0</y></point><point><x>1</x><y>1</y></point>"
                         "<point><x>2</x><y>2</y></point></polygon>"),
                "area 0");
-  std::string many = "<polygon>";
-  for (int i = 0; i < 1001; ++i)
-    many += "<point><x>" + std::to_string(std::cos(i * 0.00628)) + "</x><y>" + std::to_string(std::sin(i * 0.00628)) + "</y></point>";
-  expect_error(replaced(kScenario, car, many + "</polygon>"), "at most 1000 points, got 1001");
+  auto circle_polygon = [](int points) {  // points on a unit circle
+    std::string p = "<polygon>";
+    for (int i = 0; i < points; ++i)
+      p += "<point><x>" + std::to_string(std::cos(i * 0.00628)) + "</x><y>" + std::to_string(std::sin(i * 0.00628)) + "</y></point>";
+    return p + "</polygon>";
+  };
+  expect_error(replaced(kScenario, car, circle_polygon(1001)), "at most 1000 points, got 1001");
   expect_error(replaced(kScenario, "<point><x>0</x><y>7</y></point>", "<point><x>1e12</x><y>7</y></point>"),
                "beyond +-2e7 m");
   // Speed limits of 0 or less (the ego crawled into a parked car): rejected, naming the sign.
@@ -184,11 +187,8 @@ TEST(CommonRoadReader, RejectsWhatTheChecksCannotUseAndSizesBeyondItsLimits) {
                "the maximum-speed sign 274 has the value 0 (must be > 0)");
   expect_error(replaced(kScenario, "<additionalValue>13.89</additionalValue>", "<additionalValue>-5</additionalValue>"),
                "must be > 0");
-  // The limits are far from real files: a polygon of 1000 points and UTM-sized coordinates are read.
-  std::string thousand = "<polygon>";
-  for (int i = 0; i < 1000; ++i)
-    thousand += "<point><x>" + std::to_string(std::cos(i * 0.00628)) + "</x><y>" + std::to_string(std::sin(i * 0.00628)) + "</y></point>";
-  EXPECT_EQ(error_of(replaced(kScenario, car, thousand + "</polygon>")), "no error");
+  // The limits are far from real files: a polygon of 1000 points is read.
+  EXPECT_EQ(error_of(replaced(kScenario, car, circle_polygon(1000))), "no error");
 }
 
 TEST(CommonRoadReader, MissingGoalStatesAreReadAndReported) {
