@@ -66,8 +66,8 @@ TEST_P(CartesianTruth, MatchesNumericalDifferentiationOfThePositions) {
       EXPECT_NEAR(wrap(ps.value(PointQuantity::heading, 0, i) - std::atan2(yd, xd)), 0.0, 1e-6);
       EXPECT_NEAR(ps.value(PointQuantity::acceleration, 0, i), (xd * xdd + yd * ydd) / speed, 1e-4);
       EXPECT_NEAR(ps.value(PointQuantity::curvature, 0, i), (xd * ydd - yd * xdd) / (speed * speed * speed), 1e-5);
-      EXPECT_NEAR(ps.value(PointQuantity::yaw_rate, 0, i),
-                  ps.value(PointQuantity::velocity, 0, i) * ps.value(PointQuantity::curvature, 0, i), 1e-12);
+      // The heading's rate from the positions: d/dt atan2(y', x') = (x' y'' - y' x'') / |v|^2.
+      EXPECT_NEAR(ps.value(PointQuantity::yaw_rate, 0, i), (xd * ydd - yd * xdd) / (speed * speed), 1e-4);
     }
   }
 }

@@ -48,9 +48,12 @@ TEST(ObstacleSweep, SharedScenarioObstaclesOccupyARegionExactlyWhileTheyExist) {
             })) << "obstacle " << o.id << " step " << k;
           }
         }
-        // Gaps are possible only where the file's steps are not consecutive (reported by the reader).
+        // Gaps are possible only where the file's steps are not consecutive: the reader names that obstacle.
         if (occ.empty() && o.role != Obstacle::Role::phantom) {
-          EXPECT_FALSE(s.warnings.empty()) << "obstacle " << o.id << " has no region at step " << k;
+          const std::string named = "obstacle " + std::to_string(o.id) + ": trajectory time steps are not consecutive";
+          EXPECT_TRUE(std::any_of(s.warnings.begin(), s.warnings.end(),
+                                  [&](const std::string& w) { return w.find(named) != std::string::npos; }))
+              << "obstacle " << o.id << " has no region at step " << k;
         }
       }
     }

@@ -145,6 +145,10 @@ TEST(MultiAgent, TheRecordedDriveAnAgentReplacesIsNoObstacle) {
     EXPECT_EQ(a.message.find("obstacle 50"), std::string::npos) << a.message;
   }
   EXPECT_TRUE(reached(r.results[1].status)) << ff::planner::status_name(r.results[1].status) << ": " << r.results[1].message;
+  // The agent behind names agent 50 as its leader (the agent, since the recording is gone from every check).
+  std::size_t following_50 = 0;
+  for (const auto& c : r.results[0].cycles) following_50 += c.leader == std::optional<ff::planner::ElementId>(50);
+  EXPECT_GT(following_50, r.results[0].cycles.size() / 2) << "agent 9 follows agent 50 most of the way";
 }
 
 TEST(MultiAgent, ResultsDoNotDependOnTheThreadCount) {

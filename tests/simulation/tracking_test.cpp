@@ -112,7 +112,11 @@ TEST(ClosedLoopTracking, SingleTrackModelAndReplanningEveryThreeStepsReachTheGoa
   ASSERT_GE(r.cycles.size(), 2u);
   for (std::size_t i = 1; i < r.cycles.size(); ++i) EXPECT_EQ(r.cycles[i].step - r.cycles[i - 1].step, 3);
   EXPECT_NEAR(static_cast<double>(r.cycles.size()), std::ceil((r.ego.size() - 1) / 3.0), 1.0);
-  // The steering angle the model reaches never exceeds the rate limit: heading changes stay smooth.
+  // The steering angle the model reaches never changes faster than the rate limit: heading changes stay smooth.
+  ASSERT_EQ(r.ego_steering.size(), r.ego.size());
+  for (std::size_t i = 1; i < r.ego_steering.size(); ++i)
+    EXPECT_LE(std::abs(r.ego_steering[i] - r.ego_steering[i - 1]), cfg.vehicle.steering_rate_max * s.dt + 1e-12)
+        << "step " << i;
   cfg.replan_interval = 0;
   EXPECT_THROW(ff::planner::simulate(s, s.planning_problems.front(), cfg), ff::InvalidInput);
 }

@@ -400,7 +400,7 @@ class Reader {
         }
         if (!o.trajectory.empty() ? x.time_step != o.trajectory.back().time_step + 1
                                   : (o.initial && x.time_step != o.initial->time_step + 1))
-          warn(st, "trajectory time steps are not consecutive");
+          warn(st, "obstacle " + std::to_string(o.id) + ": trajectory time steps are not consecutive");
         o.trajectory.push_back(x);
       }
     } else if (const pugi::xml_node occ = n.child("occupancySet")) {
