@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
@@ -264,6 +266,14 @@ namespace {
 TEST(PredictionSweep, SharedScenariosGiveValidPredictionsAndCheckers) {
   if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
   std::size_t scenarios = 0, predicted = 0, initial_free = 0, problems = 0;
+  // The known exceptions, each seen and named (docs/evaluation.md: scenario-side starts): six files list a copy of
+  // the ego among their obstacles, the two TestReadingAll parser files and one S-2 file start on an obstacle.
+  const std::set<std::string> known = {
+      "OSC_PedestrianCollision-1_1_T-1.xml #34 / 34", "ZAM_Urban-3_3_Repair.xml #11 / 8", "DEU_Crit-1_1_T-1.xml #8 / 9",
+      "DEU_TestRightBeforeLeft-1_1_S-2.xml #1 / 42", "ZAM_Augmentation-1_1_S-3.xml #1 / 42",
+      "test_reading_all.xml #1000 / 3", "USA_Lanker-1_1_S-2.xml #1215 / 42", "ZAM_TestTurnLeft-2_1_S-2.xml #1 / 42",
+      "ZAM_TestReadingAll-1_1_T-1.xml #1000 / 3"};
+  std::set<std::string> overlapping;
   ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
     SCOPED_TRACE(name);
     ++scenarios;
@@ -276,14 +286,14 @@ TEST(PredictionSweep, SharedScenariosGiveValidPredictionsAndCheckers) {
       const std::vector<double> x{p.initial.position.x}, y{p.initial.position.y}, h{p.initial.orientation};
       const auto hit = checker.first_collision({x, y, h, 0.5 * 4.508, 0.5 * 1.61});
       initial_free += !hit.has_value();
-      if (hit) std::printf("  %s problem %lld: the initial box overlaps obstacle %lld\n", name.c_str(),
-                           static_cast<long long>(p.id), static_cast<long long>(hit->obstacle));
+      if (hit) overlapping.insert(name + " #" + std::to_string(p.id) + " / " + std::to_string(hit->obstacle));
     }
   });
   std::printf("prediction sweep: %zu scenarios, %zu obstacles predicted, %zu of %zu initial states collision-free\n",
               scenarios, predicted, initial_free, problems);
   EXPECT_GT(scenarios, 290u);
-  EXPECT_GE(initial_free, problems * 95 / 100);
+  EXPECT_EQ(overlapping, known) << "initial states that overlap an obstacle (file #problem / obstacle)";
+  EXPECT_EQ(initial_free + known.size(), problems);
 }
 
 }  // namespace

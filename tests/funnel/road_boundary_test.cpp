@@ -88,7 +88,7 @@ TEST(RoadBoundary, LeavingACurvedRoad) {
   ASSERT_TRUE(straight.has_value());
   // The outer bound is at y = 50 - 51.75 cos(a), x = 51.75 sin(a): the front right corner (y = -0.9) meets it at
   // x = 9.34, with the centre at x = 7.09, i.e. in interval 7.
-  EXPECT_NEAR(static_cast<double>(*straight), 10.0, 3.0);
+  EXPECT_EQ(*straight, 7u);
 }
 
 TEST(RoadBoundary, RejectsAScenarioWithoutDrivableLanelets) {
