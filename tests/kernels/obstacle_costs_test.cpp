@@ -140,7 +140,7 @@ TEST(ObstacleStage, EqualsDirectSumsOverThePointStatesOnEveryBackend) {
   ff::kernels::evaluate_states(ref, slots, w.path.view(), w.evaluation, ff::test::kReference, ps);
   const auto& g = w.evaluation.grid;
   using Q = ff::soa::PointQuantity;
-  double largest_probability = 0.0;
+  double largest_probability = 0.0, worst_excess = 0.0;
   for (std::size_t r = 0; r < slots.size(); ++r) {
     double prob = 0.0, dist = 0.0, maha = 0.0;
     for (std::size_t i = 0; i < g.points; ++i) {
@@ -159,7 +159,10 @@ TEST(ObstacleStage, EqualsDirectSumsOverThePointStatesOnEveryBackend) {
     }
     const std::uint32_t s = slots[r];
     largest_probability = std::max(largest_probability, prob);
-    EXPECT_NEAR(ref.cost[6][s], prob, 1e-4 * g.horizon() * 3 + 1e-6 * prob) << "slot " << s;
+    // Relative, since many values are below 1e-3; plus what the stage leaves out on purpose: points whose
+    // probability bound is below its 3e-7 culling tolerance (31 points x 0.1 s x 3 obstacles: < 3e-6).
+    EXPECT_NEAR(ref.cost[6][s], prob, 1e-3 * prob + 3e-6) << "slot " << s;
+    worst_excess = std::max(worst_excess, std::abs(ref.cost[6][s] - prob) - 1e-3 * prob);
     EXPECT_NEAR(ref.cost[7][s], dist, 1e-5 * dist) << "slot " << s;
     EXPECT_NEAR(ref.cost[8][s], maha, 1e-5 * maha) << "slot " << s;
     const auto& wt = w.evaluation.weights.weight;
@@ -167,6 +170,7 @@ TEST(ObstacleStage, EqualsDirectSumsOverThePointStatesOnEveryBackend) {
                 1e-5 * std::abs(ref.total_cost[s]));
   }
   EXPECT_GT(largest_probability, 0.01) << "some sampled trajectories should come close to an obstacle";
+  std::printf("collision probability stage vs brute force: at most %.2e beyond 0.1 %% relative\n", worst_excess);
 
   const ff::kernels::Executor two(2);
   for (const auto& backend : ff::test::supported_backends()) {
