@@ -80,6 +80,9 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
     << ", \"final_time\": " << r.final_step * s.dt << ", \"cycles\": " << r.cycles.size()
     << ", \"route_replans\": " << r.route_replans << ", \"route_switches\": " << r.route_switches
     << ", \"scenario_side\": " << (r.scenario_side ? "true" : "false")
+    << ", \"red_light_passed_cycles\": "
+    << std::count_if(r.cycles.begin(), r.cycles.end(),
+                     [](const auto& c) { return c.speed_reason == planner::SpeedReason::red_light_passed; })
     << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
     << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
     << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)

@@ -48,6 +48,7 @@ behaviour:
   overtake_safety_time: 2.0     # s the passing lane must stay free beyond the manoeuvre
   overtake_acceleration: 2.0    # m/s^2 the passing check assumes for speeding up to cruise (0: at once)
   comfortable_deceleration: 3.0 # m/s^2 for stopping at red lights and the route's end
+  red_light_max_deceleration: 8.0 # m/s^2: a red light needing more is passed (speed reason red_light_passed)
   stop_margin: 1.0              # m before the stop line / route end
   stop_at_route_end: true
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)

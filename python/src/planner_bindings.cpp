@@ -261,19 +261,21 @@ void bind_planner(nb::module_& m) {
       .def_prop_ro("cycles", [](const SimulationResult& r) {
         std::vector<std::int64_t> step;
         std::vector<double> total, kernel, obstacles, order, funnel, target;
-        nb::list outcome;
+        nb::list outcome, reason;
         for (const auto& c : r.cycles) {
           step.push_back(c.step), total.push_back(c.total_ms), kernel.push_back(c.kernel_ms);
           obstacles.push_back(c.obstacles_ms), order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
           target.push_back(c.target_speed), outcome.append(std::string(planner::outcome_name(c.outcome)));
+          reason.append(std::string(planner::speed_reason_name(c.speed_reason)));
         }
         nb::dict d;
         d["step"] = owned(std::move(step)), d["total_ms"] = owned(std::move(total));
         d["kernel_ms"] = owned(std::move(kernel)), d["obstacles_ms"] = owned(std::move(obstacles));
         d["order_ms"] = owned(std::move(order)), d["funnel_ms"] = owned(std::move(funnel));
-        d["target_speed"] = owned(std::move(target)), d["outcome"] = outcome;
+        d["target_speed"] = owned(std::move(target)), d["outcome"] = outcome, d["speed_reason"] = reason;
         return d;
-      }, "per planning cycle: step, outcome and the stage times (ms)")
+      }, "per planning cycle: step, outcome, speed reason (red_light_passed: a red light driven through that could not\n"
+         "be stopped for), target speed and the stage times (ms)")
       .def("solution_xml", [](const SimulationResult& r, const Scenario& s, planner::ElementId problem) {
         planner::SolutionTrajectory traj{problem, {}};
         for (std::size_t i = 0; i < r.ego.size(); ++i)

@@ -96,11 +96,31 @@ TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
   const double end = w.frame->project({600.0, 1.75}).s;
   auto d = bp.decide(50, at(580.0, 12.0));  // red: brake towards the stop line
   EXPECT_EQ(d.reason, SpeedReason::red_light);
-  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (end - settings.stop_margin - 580.0)), 1e-6);
+  const double front = 0.5 * 4.508;  // the stop distance is the front bumper's
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (end - settings.stop_margin - front - 580.0)), 1e-6);
   d = bp.decide(150, at(580.0, 12.0));  // green
   EXPECT_NE(d.reason, SpeedReason::red_light);
-  d = bp.decide(50, at(595.0, 20.0));  // too close to stop: go through
+  // Red, too close for the comfortable stop but within red_light_max_deceleration (8 m/s^2 stops 20 m/s in 25 m):
+  // stop now, it is never passed.
+  d = bp.decide(50, at(end - settings.stop_margin - front - 30.0, 20.0));
+  EXPECT_EQ(d.reason, SpeedReason::red_light);
+  EXPECT_EQ(d.target, 0.0);
+  d = bp.decide(50, at(end - settings.stop_margin - front - 10.0, 10.0));  // 10 m/s in 10 m: 5 m/s^2, below twice a
+  EXPECT_EQ(d.reason, SpeedReason::red_light);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * 10.0), 1e-9);
+  d = bp.decide(50, at(end - settings.stop_margin - front - 5.0, 0.0));  // standing before it: stays
+  EXPECT_EQ(d.reason, SpeedReason::red_light);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * 5.0), 1e-9);
+  // Red and beyond the limit (20 m/s, 15 m: 13.3 m/s^2): passed, and the decision says so.
+  d = bp.decide(50, at(end - settings.stop_margin - front - 15.0, 20.0));
+  EXPECT_EQ(d.reason, SpeedReason::red_light_passed);
+  // Yellow, too close for twice the comfortable deceleration: go through (it turned while arriving).
+  w.scenario.traffic_lights.back().cycle = {{.duration = 100, .color = ff::planner::TrafficLight::Color::yellow}};
+  d = w.planner(settings).decide(50, at(595.0, 20.0));
   EXPECT_NE(d.reason, SpeedReason::red_light);
+  EXPECT_NE(d.reason, SpeedReason::red_light_passed);
+  d = w.planner(settings).decide(50, at(540.0, 12.0));  // yellow, far enough: stop
+  EXPECT_EQ(d.reason, SpeedReason::red_light);
   // The route's end.
   const World plain("ZAM_Overtaking-1_1_T-1");
   d = plain.planner().decide(50, at(590.0, 10.0));

@@ -103,6 +103,34 @@ ff::planner::Scenario two_lane_road() {
   return s;
 }
 
+TEST(ClosedLoop, APermanentRedLightIsNeverPassed) {
+  // Issue 18: a permanently red light was driven through at 13 m/s and the run counted as success. Stop lines at
+  // x = 60 on both lanes (the ends of lanelets 2 and 12), the goal beyond them: from 0, 10 and 20 m/s the ego stops
+  // with its front before the line and the run ends at the time limit; no cycle says the light was passed.
+  auto s = two_lane_road();
+  s.obstacles.clear();
+  ff::planner::TrafficLight light;
+  light.id = 300;
+  light.cycle = {{.duration = 1000, .color = ff::planner::TrafficLight::Color::red}};
+  s.traffic_lights = {light};
+  for (auto& l : s.lanelets)
+    if (l.id == 2 || l.id == 12) l.traffic_lights = {300};
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  cfg.max_steps = 150;
+  for (const double v0 : {0.0, 10.0, 20.0}) {
+    auto problem = s.planning_problems.front();
+    problem.initial.velocity = v0;
+    const auto r = ff::planner::simulate(s, problem, cfg);
+    double front = -1e9;
+    for (const auto& st : r.ego) front = std::max(front, st.position.x + 0.5 * cfg.vehicle.length);
+    EXPECT_EQ(r.status, ff::planner::AgentStatus::time_limit) << "v0 " << v0 << ": " << r.message;
+    EXPECT_LT(front, 60.0) << "v0 " << v0;
+    EXPECT_GT(front, 50.0) << "v0 " << v0 << ": it drove up to the line";
+    for (const auto& c : r.cycles) EXPECT_NE(c.speed_reason, ff::planner::SpeedReason::red_light_passed);
+    std::printf("red light, v0 %.0f m/s: front bumper at most %.2f m (line at 60)\n", v0, front);
+  }
+}
+
 TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
   // Without the behaviour planner's overtaking (so the slower car is followed), the lane choice takes the
   // candidate route that changes to lane B (1, 11, 12, 13) and passes; with one candidate the ego stays behind.

@@ -30,6 +30,7 @@ std::string_view speed_reason_name(SpeedReason r) noexcept {
     case SpeedReason::overtaking: return "overtaking";
     case SpeedReason::route_end: return "route_end";
     case SpeedReason::red_light: return "red_light";
+    case SpeedReason::red_light_passed: return "red_light_passed";
     case SpeedReason::goal_velocity: return "goal_velocity";
     case SpeedReason::curve: return "curve";
     case SpeedReason::goal_approach: return "goal_approach";
@@ -340,17 +341,32 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
   if (settings_.stop_at_route_end && !goal_ahead)
     lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);
   for (const StopLine& line : stop_lines_) {
-    const double dist = line.s - settings_.stop_margin - x.s;
+    // The front bumper stops stop_margin before the line (x.s is the centre).
+    const double dist = line.s - settings_.stop_margin - ego_half_length_ - x.s;
     if (dist < -settings_.stop_margin) continue;  // already past it
-    bool stop = false;
+    bool red = false, yellow = false;
     for (ElementId id : line.lights)
       for (const TrafficLight& tl : scenario_->traffic_lights)
         if (tl.id == id && tl.active) {
           const auto c = tl.color_at(k);
-          stop = stop || c == TrafficLight::Color::red || c == TrafficLight::Color::red_yellow || c == TrafficLight::Color::yellow;
+          red = red || c == TrafficLight::Color::red || c == TrafficLight::Color::red_yellow;
+          yellow = yellow || c == TrafficLight::Color::yellow;
         }
-    // Too close to stop at twice the comfortable deceleration: go through (the light turned while arriving).
-    if (stop && x.s_dot * x.s_dot <= 4.0 * a * std::max(0.0, dist)) lower(std::sqrt(2.0 * a * std::max(0.0, dist)), SpeedReason::red_light);
+    const double v2 = x.s_dot * x.s_dot, room = std::max(0.0, dist);
+    // Stoppable: before the line itself (the margin is the aim, not the limit); creeping at walking pace counts.
+    const double to_line = std::max(0.0, dist + settings_.stop_margin);
+    if (red && v2 <= 2.0 * settings_.red_light_max_deceleration * to_line + 1.0) {
+      // Stoppable within the limit: the comfortable stopping profile up to twice the comfortable deceleration,
+      // else stop now (target 0: the velocity cost then pulls towards the hardest braking sampled).
+      const double target = v2 <= 4.0 * a * room ? std::sqrt(2.0 * a * room) : 0.0;
+      if (target < out.target) out.target = target, out.reason = SpeedReason::red_light;
+      out.stop_line_s = line.s;
+    } else if (red) {
+      out.reason = SpeedReason::red_light_passed;  // cannot stop before the line: said, not silent
+    } else if (yellow && v2 <= 4.0 * a * room) {
+      // Too close to stop at twice the comfortable deceleration: go through (the light turned while arriving).
+      lower(std::sqrt(2.0 * a * room), SpeedReason::red_light);
+    }
     break;  // only the next stop line matters
   }
   // Curves: a box whose centre follows the reference sticks out of the curve's outer side by (l/2)^2 / (2R) at

@@ -72,6 +72,18 @@ void add_lateral_sample(SamplingGrid& grid, double d, const SamplingSettings& st
     grid.d1.insert(std::upper_bound(grid.d1.begin(), grid.d1.end(), d), d);
 }
 
+/// A wall 1 m deep and 12 m wide across the reference path, its near face at arc length s, at every step.
+PredictedObstacle stop_wall(const CurvilinearFrame& frame, double s, std::size_t points) {
+  PredictedObstacle wall;
+  wall.id = -1, wall.type = "stop_line", wall.length = 1.0, wall.width = 12.0;
+  const double centre = std::clamp(s + 0.5, frame.s_min(), frame.s_max());
+  const CartesianState at = frame.to_cartesian(kernels::FrenetState{.s = centre});
+  PredictedState st;
+  st.position = {at.x, at.y}, st.orientation = at.heading;
+  wall.states.assign(points, st);
+  return wall;
+}
+
 /// The situation features of one cycle (weight_adaptation.hpp), from the ego, the behaviour decision and the
 /// predictions of the other road users (phantoms only counted).
 SituationFeatures situation(const CartesianState& ego, const kernels::FrenetState& x0, const SpeedDecision& speed,
@@ -418,7 +430,10 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     for (const PredictedObstacle& p : others)
       if (std::find(unseen_drives_.begin(), unseen_drives_.end(), p.id) != unseen_drives_.end()) checker.add_prediction(p);
     for (const Peer& p : peers) checker.add_prediction(p.prediction);  // what the other agents plan
-    if (causal || !peers.empty()) checker.finalize();
+    // A red light's stop line as a wall across the road in the planner's own check (not the judging): the
+    // velocity target alone lets the replanning's continuous acceleration carry the ego over the line.
+    if (speed.stop_line_s) checker.add_prediction(stop_wall(keeper_->frame(), *speed.stop_line_s, points));
+    if (causal || !peers.empty() || speed.stop_line_s) checker.finalize();
     rec.obstacles_ms = ms_since(t1);
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
     // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.

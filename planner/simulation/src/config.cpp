@@ -148,6 +148,7 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
                               {"overtake_safety_time", real(b.overtake_safety_time, 0.0, 30.0)},
                               {"overtake_acceleration", real(b.overtake_acceleration, 0.0, 20.0)},
                               {"comfortable_deceleration", real(b.comfortable_deceleration, 0.0, 20.0, true)},
+                              {"red_light_max_deceleration", real(b.red_light_max_deceleration, 0.0, 20.0, true)},
                               {"stop_margin", real(b.stop_margin, 0.0, 50.0)},
                               {"stop_at_route_end", boolean(b.stop_at_route_end)},
                               {"goal_arrival_margin", real(b.goal_arrival_margin, 0.0, 600.0)},

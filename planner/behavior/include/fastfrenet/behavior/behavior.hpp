@@ -47,6 +47,11 @@ struct BehaviorSettings {
   double overtake_safety_time = 2.0; ///< s: extra time the passing lane must stay free (each end)
   double overtake_acceleration = 2.0;  ///< m/s^2 the passing check assumes for speeding up to cruise (0: at once)
   double comfortable_deceleration = 3.0;  ///< m/s^2 for stopping at the route's end and at red lights
+  /// m/s^2: the hardest braking a red light may ask for. A red light the ego can still stop for with it is never
+  /// passed (the target then stops at the line); one it cannot is passed, and the cycle says so
+  /// (SpeedReason::red_light_passed). A yellow light is passed when stopping would need more than twice the
+  /// comfortable deceleration (it turned while the ego arrived).
+  double red_light_max_deceleration = 8.0;
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
   bool stop_at_route_end = true;    ///< once the goal is behind (or there is no goal with a position)
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
@@ -79,6 +84,7 @@ enum class SpeedReason : std::uint8_t {
   goal_approach,  ///< raised to the goal's velocity interval while approaching the goal region
   speed_limit,    ///< the limit of the route lanelet here, or a lower one ahead braked for
   occlusion,      ///< able to stop before a phantom road user's conflict point (occlusion.hpp; set by the loop)
+  red_light_passed,  ///< a red light too close to stop for within red_light_max_deceleration: driven through
 };
 std::string_view speed_reason_name(SpeedReason r) noexcept;
 
@@ -89,6 +95,9 @@ struct SpeedDecision {
   double gap = 0.0;                    ///< m, bumper to bumper to the leader (when there is one)
   /// m: the lateral offset to aim at instead of the reference (the centre of a goal region beside it), if any.
   std::optional<double> lateral_target;
+  /// Arc length of a red light's stop line the ego can still stop before (within red_light_max_deceleration): the
+  /// closed loop puts a wall there in the funnel's collision check, so no chosen trajectory crosses it.
+  std::optional<double> stop_line_s;
 };
 
 /// The behaviour planner of one planning problem: built once from the route and its frame, asked once per cycle.

@@ -15,6 +15,7 @@
 ///                   tracking: single_track, time_gap: 1.0, standstill_gap: 3.0, gap_gain: 0.3, lookahead: 100.0,
 ///                   corridor_margin: 0.3, overtake: true, overtake_min_speed_gain: 2.0, overtake_max_time: 15.0,
 ///                   overtake_safety_time: 2.0, overtake_acceleration: 2.0, comfortable_deceleration: 3.0,
+///                   red_light_max_deceleration: 8.0,
 ///                   stop_margin: 1.0,
 ///                   stop_at_route_end: true, goal_arrival_margin: 2.0, goal_hold_margin: 1.0, curve_offset: true,
 ///                   curve_offset_max: 0.5,
