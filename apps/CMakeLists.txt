@@ -1,5 +1,5 @@
 add_executable(fastfrenet-bench fastfrenet_bench.cpp)
-target_link_libraries(fastfrenet-bench PRIVATE fastfrenet::planner fastfrenet_flags)
+target_link_libraries(fastfrenet-bench PRIVATE fastfrenet::planner fastfrenet::viz fastfrenet_flags)
 if(FASTFRENET_HAVE_CUDA)
   target_sources(fastfrenet-bench PRIVATE bench_cuda.cpp)
   target_link_libraries(fastfrenet-bench PRIVATE fastfrenet::cuda)

@@ -21,6 +21,7 @@
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/viz/chart.hpp"
 #include "fastfrenet/workload/reference_workload.hpp"
 
 namespace ff = fastfrenet;
@@ -38,6 +39,8 @@ struct Options {
   std::vector<ff::kernels::Precision> precisions{ff::kernels::Precision::float32, ff::kernels::Precision::float64};
   int repetitions = 21;
   std::string json;
+  std::string plot;               ///< --plot FILE.png: the scaling figure
+  std::vector<double> peer_ms;    ///< --peer-ms: the peer's total ms per level of --levels (a dashed line)
   ff::kernels::Isa isa = ff::kernels::best_isa();
   int obstacles = 0;  ///< the obstacle variant of BENCHMARK.md with K obstacles (0: none)
   bool cuda = false;  ///< --backend cuda: the GPU table (apps/bench_cuda.cpp) instead of the CPU one
@@ -57,11 +60,17 @@ struct Result {
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0;  // of the last repetition
 };
 
+/// The paper's calculation-time figure: time per cycle against trajectories, log-log, the total for each precision
+/// and thread count, the stages for float on one thread, and the peer's line when its figures are given.
+void write_scaling_plot(const std::vector<struct Result>& results, const struct Options& o);
+
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "fastfrenet-bench: " << problem << "\n"
             << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
             << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--obstacles K] [--json FILE]\n"
-            << "                        [--backend cpu|cuda]\n"
+            << "                        [--backend cpu|cuda] [--plot FILE.png [--peer-ms MS,...]]\n"
+            << "  --plot: the scaling figure (log-log time per cycle against trajectories); --peer-ms: the peer's\n"
+            << "          total ms per level of --levels, drawn beside it\n"
             << "  --backend cuda: the workload on the GPU (kernel, ordering and end-to-end times; float);\n"
             << "                 needs a build with the CUDA toolkit and a device\n"
             << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
@@ -148,6 +157,22 @@ Options parse(int argc, char** argv) {
       if (o.obstacles < 0 || o.obstacles > 1000) usage("--obstacles must be in 0..1000");
     } else if (a == "--json") {
       o.json = value();
+    } else if (a == "--plot") {
+      o.plot = value();
+    } else if (a == "--peer-ms") {
+      std::stringstream list(value());
+      for (std::string item; std::getline(list, item, ',');) {
+        std::size_t used = 0;
+        double ms = 0.0;
+        try {
+          ms = std::stod(item, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != item.size() || item.empty()) usage("bad --peer-ms value '" + item + "'");
+        if (!(ms > 0.0)) usage("--peer-ms values must be > 0 ms");
+        o.peer_ms.push_back(ms);
+      }
     } else if (a == "--help" || a == "-h") {
       usage("help");
     } else {
@@ -155,6 +180,8 @@ Options parse(int argc, char** argv) {
     }
   }
   if (o.levels.empty() || o.threads.empty() || o.precisions.empty()) usage("empty selection");
+  if (!o.peer_ms.empty() && o.peer_ms.size() != o.levels.size())
+    usage("--peer-ms needs one value per level of --levels (" + std::to_string(o.levels.size()) + ")");
   return o;
 }
 
@@ -252,6 +279,46 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
   return r;
 }
 
+void write_scaling_plot(const std::vector<Result>& results, const Options& o) {
+  std::vector<ff::viz::Series> series;
+  const int all = static_cast<int>(std::thread::hardware_concurrency());
+  for (auto p : o.precisions)
+    for (int t : o.threads) {
+      ff::viz::Series s;
+      s.label = std::string("total, ") + std::string(ff::kernels::precision_name(p)) + ", " +
+                (t == 0 ? std::to_string(all) : std::to_string(t)) + " thread" + ((t == 0 ? all : t) == 1 ? "" : "s");
+      for (const Result& r : results)
+        if (r.precision == p && r.threads == (t == 0 ? all : t)) s.x.push_back(r.trajectories), s.y.push_back(r.total);
+      if (!s.x.empty()) series.push_back(std::move(s));
+    }
+  const char* stages[] = {"sample", "evaluate", "order"};
+  for (int k = 0; k < 3; ++k) {
+    ff::viz::Series s;
+    s.label = std::string(stages[k]) + ", float, 1 thread";
+    s.dashed = true;
+    for (const Result& r : results)
+      if (r.precision == ff::kernels::Precision::float32 && r.threads == 1)
+        s.x.push_back(r.trajectories), s.y.push_back(k == 0 ? r.sample : k == 1 ? r.evaluate : r.order);
+    if (!s.x.empty()) series.push_back(std::move(s));
+  }
+  if (!o.peer_ms.empty()) {
+    ff::viz::Series s;
+    s.label = "peer (given), 1 thread";
+    for (std::size_t i = 0; i < o.levels.size(); ++i) {  // the trajectory count of each level, as measured
+      const auto r = std::find_if(results.begin(), results.end(), [&](const Result& q) { return q.level == o.levels[i]; });
+      if (r != results.end()) s.x.push_back(static_cast<double>(r->trajectories)), s.y.push_back(o.peer_ms[i]);
+    }
+    series.push_back(std::move(s));
+  }
+  ff::viz::ChartOptions c;
+  c.title = "FastFrenet reference workload: time per planning cycle";
+  c.x_label = "trajectories", c.y_label = "ms per cycle (median)";
+  c.log_x = c.log_y = true;
+  c.caption = {"ISA " + std::string(ff::kernels::isa_name(o.isa)) + ", " + std::to_string(o.repetitions) +
+               " repetitions, " + std::to_string(o.obstacles) + " obstacles"};
+  ff::viz::write_png(ff::viz::line_chart(series, c), o.plot);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -304,6 +371,7 @@ int main(int argc, char** argv) {
       }
       f << "\n]}\n";
     }
+    if (!o.plot.empty()) write_scaling_plot(results, o);
   } catch (const std::exception& e) {
     std::cerr << "fastfrenet-bench: " << e.what() << "\n";
     return 1;

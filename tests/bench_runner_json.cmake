@@ -26,3 +26,16 @@ execute_process(COMMAND ${BENCH} --levels 9 RESULT_VARIABLE rc2 OUTPUT_QUIET ERR
 if(rc2 EQUAL 0)
   message(FATAL_ERROR "an out-of-range level must be rejected")
 endif()
+# The scaling figure, with the peer's figures beside; a peer list that does not match the levels is an error.
+file(REMOVE ${OUT}.png)
+execute_process(COMMAND ${BENCH} --levels 0-1 --threads 1 --precision float --repetitions 1 --plot ${OUT}.png
+                        --peer-ms 0.26,1.02 RESULT_VARIABLE rc_p OUTPUT_QUIET ERROR_VARIABLE err_p)
+file(READ ${OUT}.png head LIMIT 4 HEX)
+if(NOT rc_p EQUAL 0 OR NOT head STREQUAL "89504e47")
+  message(FATAL_ERROR "fastfrenet-bench --plot wrote no PNG: ${rc_p} ${err_p}")
+endif()
+execute_process(COMMAND ${BENCH} --levels 0-1 --repetitions 1 --plot ${OUT}.png --peer-ms 0.26
+                RESULT_VARIABLE rc_bad OUTPUT_QUIET ERROR_VARIABLE err_bad)
+if(rc_bad EQUAL 0 OR NOT err_bad MATCHES "one value per level")
+  message(FATAL_ERROR "--peer-ms with the wrong count must fail naming it: ${rc_bad} ${err_bad}")
+endif()

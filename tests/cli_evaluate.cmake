@@ -53,6 +53,18 @@ file(READ ${OUT}-render/ZAM_FastFrenetTest-1_1_T-1-30.gif gif_head LIMIT 6)
 if(NOT gif_head MATCHES "^GIF89a")
   message(FATAL_ERROR "not a GIF89a file: ${gif_head}")
 endif()
+# plan --profile: the stages per cycle; evaluate writes summary.png.
+execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --profile ${OUT}-profile.png
+                RESULT_VARIABLE rc_pr OUTPUT_QUIET ERROR_VARIABLE err_pr)
+foreach(png ${OUT}-profile.png ${OUT}/summary.png)
+  if(NOT EXISTS ${png})
+    message(FATAL_ERROR "no ${png}: ${rc_pr} ${err_pr}")
+  endif()
+  file(READ ${png} png_head LIMIT 4 HEX)
+  if(NOT png_head STREQUAL "89504e47")
+    message(FATAL_ERROR "${png} is not a PNG")
+  endif()
+endforeach()
 # plan --overview: a PNG of the whole run.
 file(REMOVE ${OUT}-overview.png)
 execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --overview ${OUT}-overview.png

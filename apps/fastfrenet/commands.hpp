@@ -14,10 +14,10 @@ int info(const std::string& path);
 
 /// Closed-loop planning of every planning problem of a scenario: one JSON line per problem. With `render_dir`, one
 /// PNG per planning cycle (every `png_every`-th; 0: none) in render_dir/SCENARIO-PROBLEM/ and an animated GIF
-/// render_dir/SCENARIO-PROBLEM.gif. With `overview`, a picture of each whole run there (viz::scene_overview; a
-/// second planning problem's goes to STEM-ID.png beside it).
+/// render_dir/SCENARIO-PROBLEM.gif. With `overview`, a picture of each whole run there (viz::scene_overview); with
+/// `profile`, the stages' time per cycle stacked (a second planning problem's pictures go to STEM-ID.png beside).
 int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::string& render_dir, int png_every,
-         const std::string& overview = {});
+         const std::string& overview = {}, const std::string& profile = {});
 
 /// The closed loop over many scenarios in parallel: out_dir/summary.json, one JSON per problem, a solution file per
 /// problem that reached its goal, and the status table on stdout.

@@ -1,6 +1,6 @@
 // fastfrenet: the command-line front end (CLI11).
 //   fastfrenet info SCENARIO.xml                  JSON summary of a CommonRoad scenario
-//   fastfrenet plan SCENARIO.xml [--config FILE] [--render DIR [--png-every N]] [--overview PNG] [--gpu]
+//   fastfrenet plan SCENARIO.xml [--config FILE] [--render DIR [--png-every N]] [--overview PNG] [--profile PNG] [--gpu]
 //                                                 closed-loop planning of every planning problem, one JSON line each
 //   fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE] [--gpu]
 //                                                 the closed loop over many scenarios in parallel
@@ -64,7 +64,7 @@ ff::planner::BatchStage gpu_stage() {
 int main(int argc, char** argv) {
   CLI::App app{"FastFrenet: sampling-based Frenet motion planning on CommonRoad scenarios"};
   app.require_subcommand(1);
-  std::string scenario, config, render, overview, out = "evaluation";
+  std::string scenario, config, render, overview, profile, out = "evaluation";
   std::vector<std::string> inputs, bench_args;
   int jobs = 0, png_every = 1;
   bool gpu = false;
@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   plan->add_option("--render", render, "write a PNG per cycle and an animated GIF of each run into this folder");
   plan->add_option("--png-every", png_every, "with --render: a PNG every N cycles (0: GIF only)")->check(CLI::NonNegativeNumber);
   plan->add_option("--overview", overview, "write a PNG of each whole run: the network, goal, route, driven path by speed, end status");
+  plan->add_option("--profile", profile, "write a PNG of each run's planning time per cycle, stages stacked");
   plan->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
 
   auto* evaluate = app.add_subcommand("evaluate", "the closed loop over many scenarios in parallel");
@@ -107,7 +108,7 @@ int main(int argc, char** argv) {
     auto cfg = config.empty() ? ff::planner::PlannerConfig::defaults() : ff::planner::load_planner_config_file(config);
     if (gpu) cfg.batch_stage = gpu_stage();
     if (*info) return ff::app::info(scenario);
-    if (*plan) return ff::app::plan(scenario, cfg, render, png_every, overview);
+    if (*plan) return ff::app::plan(scenario, cfg, render, png_every, overview, profile);
     if (*agents) return ff::app::agents(scenario, agent_ids, !no_ego, jobs, cfg, render);
     return ff::app::evaluate(inputs, jobs, out, cfg);
   } catch (const ff::InvalidInput& e) {

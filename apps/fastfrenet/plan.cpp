@@ -1,6 +1,7 @@
 // fastfrenet plan SCENARIO.xml [--render DIR]: the closed loop over every planning problem of one scenario, one
 // JSON line per problem; optionally the pictures of every cycle and an animated GIF of the run.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,12 +12,53 @@
 #include "commands.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/viz/gif_writer.hpp"
+#include "fastfrenet/viz/chart.hpp"
 #include "fastfrenet/viz/scene.hpp"
 
 namespace fastfrenet::app {
 
+namespace {
+
+/// PNG as given for a scenario's first planning problem, STEM-ID.png beside it for the others.
+std::string per_problem(const std::string& png, const planner::Scenario& s, const planner::PlanningProblem& problem) {
+  std::filesystem::path file(png);
+  if (&problem != &s.planning_problems.front())
+    file.replace_filename(file.stem().string() + "-" + std::to_string(problem.id) + file.extension().string());
+  return file.string();
+}
+
+/// The stages' time per cycle, stacked, with the median and the worst cycle named.
+viz::Image profile_chart(const planner::Scenario& s, const planner::PlanningProblem& problem,
+                         const planner::SimulationResult& r) {
+  std::vector<viz::Series> layers(4);
+  const char* names[] = {"behaviour + kernel", "obstacles", "order", "funnel"};
+  std::vector<double> total;
+  for (std::size_t k = 0; k < 4; ++k) layers[k].label = names[k];
+  for (const auto& c : r.cycles) {
+    for (auto& l : layers) l.x.push_back(c.step);
+    layers[0].y.push_back(c.kernel_ms), layers[1].y.push_back(c.obstacles_ms);
+    layers[2].y.push_back(c.order_ms), layers[3].y.push_back(c.funnel_ms);
+    total.push_back(c.total_ms);
+  }
+  if (total.empty()) throw InvalidInput("--profile: the run had no planning cycle (" + r.message + ")");
+  std::vector<double> sorted = total;
+  std::sort(sorted.begin(), sorted.end());
+  const auto worst = std::max_element(total.begin(), total.end()) - total.begin();
+  viz::ChartOptions o;
+  o.title = s.benchmark_id + " problem " + std::to_string(problem.id) + ": planning time per cycle";
+  o.x_label = "time step", o.y_label = "ms per cycle";
+  char line[200];
+  std::snprintf(line, sizeof line, "median %.3f ms, worst %.3f ms at step %d (%s); %zu cycles", sorted[sorted.size() / 2],
+                total[worst], r.cycles[worst].step, std::string(planner::outcome_name(r.cycles[worst].outcome)).c_str(),
+                total.size());
+  o.caption = {line};
+  return viz::stacked_chart(layers, o);
+}
+
+}  // namespace
+
 int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::string& render_dir, int png_every,
-         const std::string& overview) {
+         const std::string& overview, const std::string& profile) {
   namespace fs = std::filesystem;
   const planner::Scenario s = planner::read_commonroad_file(path);
   for (const auto& problem : s.planning_problems) {
@@ -61,13 +103,10 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
     const auto r = planner::simulate(s, problem, cfg, both);
     if (gif) gif->close();
     if (!overview.empty()) {
-      // One file per planning problem: PNG as given for the first, PNG-<id>.png for others.
-      fs::path file(overview);
-      if (&problem != &s.planning_problems.front())
-        file.replace_filename(file.stem().string() + "-" + std::to_string(problem.id) + file.extension().string());
       const viz::RenderOptions o;
-      viz::write_png(viz::render(viz::scene_overview(s, problem, r, reference, o), o), file.string());
+      viz::write_png(viz::render(viz::scene_overview(s, problem, r, reference, o), o), per_problem(overview, s, problem));
     }
+    if (!profile.empty()) viz::write_png(profile_chart(s, problem, r), per_problem(profile, s, problem));
     std::cout << result_json(s, fs::path(path).filename().string(), problem, r) << std::endl;
   }
   return 0;
