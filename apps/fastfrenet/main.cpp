@@ -61,6 +61,25 @@ ff::planner::BatchStage gpu_stage() {
 
 }  // namespace
 
+/// An integer option in [lo, hi]: "abc" and -1 get a message that says so (CLI11's NonNegativeNumber printed a
+/// 309-digit range for both).
+CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        std::size_t used = 0;
+        long long v = 0;
+        try {
+          v = std::stoll(s, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != s.size() || s.empty()) return "must be an integer, got '" + s + "'";
+        if (v < lo || v > hi) return "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + s;
+        return {};
+      },
+      "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"FastFrenet: sampling-based Frenet motion planning on CommonRoad scenarios"};
   app.require_subcommand(1);
@@ -76,14 +95,14 @@ int main(int argc, char** argv) {
   plan->add_option("scenario", scenario, "CommonRoad XML file")->required();
   plan->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
   plan->add_option("--render", render, "write a PNG per cycle and an animated GIF of each run into this folder");
-  plan->add_option("--png-every", png_every, "with --render: a PNG every N cycles (0: GIF only)")->check(CLI::NonNegativeNumber);
+  plan->add_option("--png-every", png_every, "with --render: a PNG every N cycles (0: GIF only)")->check(integer_in(0, 1000000));
   plan->add_option("--overview", overview, "write a PNG of each whole run: the network, goal, route, driven path by speed, end status");
   plan->add_option("--profile", profile, "write a PNG of each run's planning time per cycle, stages stacked");
   plan->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
 
   auto* evaluate = app.add_subcommand("evaluate", "the closed loop over many scenarios in parallel");
   evaluate->add_option("inputs", inputs, "CommonRoad XML files or folders of them")->required();
-  evaluate->add_option("--jobs", jobs, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  evaluate->add_option("--jobs", jobs, "threads (0: all cores)")->check(integer_in(0, 4096));
   evaluate->add_option("--out", out, "folder for summary.json, per-problem results and solutions");
   evaluate->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
   evaluate->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
@@ -94,7 +113,7 @@ int main(int argc, char** argv) {
   agents->add_option("scenario", scenario, "CommonRoad XML file")->required();
   agents->add_option("--obstacles", agent_ids, "ids of the dynamic obstacles that become agents (default: every one that can)");
   agents->add_flag("--no-ego", no_ego, "leave the planning problems out (only recorded vehicles drive as agents)");
-  agents->add_option("--jobs", jobs, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  agents->add_option("--jobs", jobs, "threads (0: all cores)")->check(integer_in(0, 4096));
   agents->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
   agents->add_option("--render", render, "write an animated GIF of the run into this folder");
 
@@ -102,7 +121,13 @@ int main(int argc, char** argv) {
   bench_cmd->prefix_command();  // everything after 'bench' goes to fastfrenet-bench
   bench_cmd->set_help_flag();
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and exits 0; every bad command line exits 1 (as the other errors), not CLI11's own codes.
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 1;
+  }
   try {
     if (*bench_cmd) return bench(argv[0], bench_cmd->remaining());
     auto cfg = config.empty() ? ff::planner::PlannerConfig::defaults() : ff::planner::load_planner_config_file(config);

@@ -61,6 +61,7 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
          const std::string& overview, const std::string& profile) {
   namespace fs = std::filesystem;
   const planner::Scenario s = planner::read_commonroad_file(path);
+  if (s.planning_problems.empty()) throw InvalidInput("plan: " + path + " has no planning problem");
   for (const auto& problem : s.planning_problems) {
     const std::string name = safe_file_name(s.benchmark_id) + "-" + std::to_string(problem.id);
     planner::CycleObserver observer;

@@ -1,6 +1,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -514,8 +517,10 @@ class Reader {
 Scenario read_commonroad(std::string_view xml) { return Reader(xml).read(); }
 
 Scenario read_commonroad_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InvalidInput("CommonRoad: '" + path + "' is a folder, not a scenario file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidInput("CommonRoad: cannot open '" + path + "'");
+  if (!in) throw InvalidInput("CommonRoad: cannot open '" + path + "': " + std::strerror(errno));
   std::ostringstream buf;
   buf << in.rdbuf();
   const std::string text = buf.str();
