@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +25,10 @@ namespace ff = fastfrenet;
 
 namespace fastfrenet::app {
 namespace {
+
+/// Set by SIGINT/SIGTERM during evaluate: no new task starts, the running ones finish, the summary is written.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted = true; }
 
 bool reached(ff::planner::AgentStatus s) {
   using S = ff::planner::AgentStatus;
@@ -155,12 +160,13 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   std::vector<std::string> json(tasks.size()), status(tasks.size());
   std::vector<char> scenario_side(tasks.size(), 0);
   std::atomic<std::size_t> done{0}, next{0};
+  std::signal(SIGINT, on_interrupt), std::signal(SIGTERM, on_interrupt);
   const ff::kernels::Executor executor(jobs);
   // One block per thread, each taking the next task from a shared counter: planning problems differ in length by
   // orders of magnitude, so static ranges would leave threads idle. Results go to their task's index.
   const auto workers = static_cast<std::size_t>(executor.threads());
   executor.for_blocks(workers, 1, [&](std::size_t, std::size_t) {
-    for (std::size_t t; (t = next++) < tasks.size();) {
+    for (std::size_t t; !g_interrupted && (t = next++) < tasks.size();) {
       // Each task on its own: whatever it throws (a file gone since it was listed, memory, a fault of the
       // simulation) ends that problem with status error and the reason; the others complete.
       const std::string name = output_stem.at(tasks[t].file) + "-" + std::to_string(tasks[t].id);
@@ -208,6 +214,16 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
     }
   });
   std::fprintf(stderr, "\n");
+  std::signal(SIGINT, SIG_DFL), std::signal(SIGTERM, SIG_DFL);
+  const bool interrupted = g_interrupted.exchange(false);
+  for (std::size_t t = 0; t < tasks.size(); ++t)
+    if (status[t].empty()) {  // never started: named, so the summary says exactly what is left
+      status[t] = "not_run";
+      json[t] = "{\"file\": " + json_string(fs::path(tasks[t].file).filename().string()) + ", \"problem\": " +
+                std::to_string(tasks[t].id) + ", \"status\": \"not_run\", \"message\": \"evaluate was interrupted " +
+                "before this task started\", \"scenario_side\": false}";
+    }
+  if (interrupted) std::fprintf(stderr, "fastfrenet evaluate: interrupted; the summary covers the finished tasks\n");
   std::map<std::string, std::size_t> by_status;
   std::size_t successes = 0, unreachable = 0;
   for (std::size_t t = 0; t < status.size(); ++t)
@@ -227,7 +243,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   for (const auto& [k, v] : by_status) o << (first ? "" : ", ") << json_string(k) << ": " << v, first = false;
   o << "}, \"success_rate\": " << (tasks.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(tasks.size()))
     << ", \"unreachable\": " << unreachable << ", \"success_rate_reachable\": " << rate_reachable
-    << ", \"results\": [\n";
+    << ", \"interrupted\": " << (interrupted ? "true" : "false") << ", \"results\": [\n";
   for (std::size_t t = 0; t < json.size(); ++t) o << "  " << json[t] << (t + 1 < json.size() ? ",\n" : "\n");
   o << "]}\n";
   write_file(fs::path(out_dir) / "summary.json", o.str());
@@ -258,7 +274,7 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
               100.0 * static_cast<double>(successes) / static_cast<double>(tasks.size()));
   std::printf("of the %zu whose goal is reachable (%zu end for a scenario-side reason): %.1f %%\n", reachable,
               unreachable, 100.0 * rate_reachable);
-  return 0;
+  return interrupted ? 130 : 0;
 }
 
 }  // namespace fastfrenet::app

@@ -1,0 +1,25 @@
+# SIGINT during `fastfrenet evaluate`: no new task starts, the running one finishes, summary.json is written with
+# "interrupted": true and every task that never started named as not_run; exit status 130.
+file(REMOVE_RECURSE ${OUT} ${OUT}-in)
+file(MAKE_DIRECTORY ${OUT}-in)
+file(READ ${SCENARIOS}/ZAM_Overtaking-1_1_T-1.xml xml)
+foreach(i RANGE 1 6)
+  file(WRITE ${OUT}-in/copy${i}.xml "${xml}")
+endforeach()
+file(WRITE ${OUT}-in/slow.yaml "sampling: {level: 5}\n")  # seconds per run
+execute_process(COMMAND timeout --preserve-status -s INT 2 ${CLI} evaluate ${OUT}-in --jobs 1 --config ${OUT}-in/slow.yaml --out ${OUT}
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 130 OR NOT EXISTS ${OUT}/summary.json)
+  message(FATAL_ERROR "an interrupted evaluate must exit 130 with a summary: rc ${rc} ${err}")
+endif()
+file(READ ${OUT}/summary.json json)
+string(JSON interrupted GET ${json} interrupted)
+string(JSON not_run ERROR_VARIABLE none GET ${json} by_status not_run)
+string(JSON n GET ${json} scenarios)
+if(NOT interrupted OR none OR NOT n EQUAL 6 OR not_run LESS 1 OR not_run GREATER 5)
+  message(FATAL_ERROR "expected interrupted, 6 tasks, 1..5 of them not_run: ${json}")
+endif()
+file(GLOB leftovers ${OUT}/*.tmp)
+if(leftovers)
+  message(FATAL_ERROR "temporary files left: ${leftovers}")
+endif()
