@@ -80,6 +80,12 @@ def list_tasks(paths: list[str], configs: list[str]) -> tuple[list[Task], list[d
             unreadable.append({"file": f, "error": str(e)})
             continue
         tasks += [Task(f, p, n, t) for p in problems for n, t in named]
+    seen = {}
+    for t in tasks:  # a task's key names its output files: two files of one name would overwrite each other
+        if t.key in seen and seen[t.key] != t.file:
+            raise _core.InvalidInput(f"evaluate: {seen[t.key]} and {t.file} have the same name; give one of them "
+                                     "another (outputs are named by the file's stem)")
+        seen[t.key] = t.file
     return tasks, unreadable
 
 

@@ -80,6 +80,11 @@ def test_bad_arguments_are_named(data_dir, tmp_path, capsys):
         scale.evaluate([data_dir], str(tmp_path), configs=[str(bad)])
     assert cli.main(["evaluate", data_dir, "--out", str(tmp_path / "x"), "--shard", "a/b"]) == 1
     assert "--shard must be I/N" in capsys.readouterr().err
+    for d in ("a", "b"):
+        os.makedirs(tmp_path / d, exist_ok=True)
+        shutil.copy(os.path.join(data_dir, "ZAM_FastFrenetTest-1_1_T-1.xml"), tmp_path / d / "same.xml")
+    with pytest.raises(ff.InvalidInput, match="have the same name"):
+        scale.evaluate([str(tmp_path / "a"), str(tmp_path / "b")], str(tmp_path / "o"))
     with pytest.raises(ff.InvalidInput, match="no tasks/ folder"):
         scale.write_summary(str(tmp_path / "m"), [str(tmp_path / "nothing")])
 
