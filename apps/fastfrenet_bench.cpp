@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "fastfrenet/funnel/collision.hpp"
@@ -87,17 +88,22 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-int parse_int(const std::string& s, const char* what) {
+/// The whole of `s` as a number (std::stoi or std::stod), else usage naming `what`.
+template <class T>
+T parse_number(const std::string& s, const char* what) {
   std::size_t used = 0;
-  int v = 0;
+  T v{};
   try {
-    v = std::stoi(s, &used);
+    if constexpr (std::is_same_v<T, int>) v = std::stoi(s, &used);
+    else v = std::stod(s, &used);
   } catch (const std::exception&) {
     used = 0;
   }
   if (used != s.size() || s.empty()) usage(std::string("bad ") + what + " '" + s + "'");
   return v;
 }
+
+int parse_int(const std::string& s, const char* what) { return parse_number<int>(s, what); }
 
 Options parse(int argc, char** argv) {
   Options o;
@@ -160,16 +166,8 @@ Options parse(int argc, char** argv) {
     } else if (a == "--plot") {
       o.plot = value();
     } else if (a == "--peer-ms") {
-      std::stringstream list(value());
-      for (std::string item; std::getline(list, item, ',');) {
-        std::size_t used = 0;
-        double ms = 0.0;
-        try {
-          ms = std::stod(item, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != item.size() || item.empty()) usage("bad --peer-ms value '" + item + "'");
+      for (const std::string& item : split(value())) {
+        const double ms = parse_number<double>(item, "--peer-ms value");
         if (!(ms > 0.0)) usage("--peer-ms values must be > 0 ms");
         o.peer_ms.push_back(ms);
       }
