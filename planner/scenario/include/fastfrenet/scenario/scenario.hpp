@@ -18,8 +18,9 @@ using ElementId = std::int64_t;
 
 /// Limits of what the reader accepts (InvalidInput naming the element and line beyond them). The shared real
 /// scenarios stay far inside: UTM coordinates up to 6.2e6 m, shapes up to 160 m, polygons up to 134 vertices.
-/// m, |x| and |y| of every point: twice the largest UTM northing. Float and double planning give the same runs up
-/// to 3e7 m (tests/simulation/far_coordinates_test.cpp); at 9e7 m the float backend no longer does.
+/// m, |x| and |y| of every point: twice the largest UTM northing. tests/simulation/far_coordinates_test.cpp runs the
+/// test scenario shifted up to 1.99e7 m: the same statuses in float and double (final states within 1 mm in double,
+/// 12 mm in float at 1.99e7); at 9e7 m the float run no longer reaches its goal.
 inline constexpr double kMaxCoordinate = 2e7;
 inline constexpr double kMaxShapeExtent = 1e4;       ///< m, a rectangle's length and width, a circle's radius
 inline constexpr std::size_t kMaxPolygonVertices = 1000;
