@@ -45,6 +45,7 @@ struct Options {
   ff::kernels::Isa isa = ff::kernels::best_isa();
   int obstacles = 0;  ///< the obstacle variant of BENCHMARK.md with K obstacles (0: none)
   bool cuda = false;  ///< --backend cuda: the GPU table (apps/bench_cuda.cpp) instead of the CPU one
+  bool profile_obstacles = false;  ///< --profile-obstacles: the obstacle stage's work counts per level
 };
 
 
@@ -59,6 +60,7 @@ struct Result {
   std::string outcome = {};  // of the funnel (obstacle variant only)
   std::size_t checked = 0, rejected_collision = 0, rejected_road = 0, screened_hits = 0, screened_clear = 0;
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0;  // of the last repetition
+  ff::kernels::ObstacleStageProfile profile = {};  // --profile-obstacles only
 };
 
 /// The paper's calculation-time figure: time per cycle against trajectories, log-log, the total for each precision
@@ -74,6 +76,8 @@ void write_scaling_plot(const std::vector<struct Result>& results, const struct 
             << "          total ms per level of --levels, drawn beside it\n"
             << "  --backend cuda: the workload on the GPU (kernel, ordering and end-to-end times; float);\n"
             << "                 needs a build with the CUDA toolkit and a device\n"
+            << "  --profile-obstacles: with --obstacles, also the obstacle stage's work per level (vectors,\n"
+            << "          calls per obstacle culled / closed form / quadrature by node count; one thread)\n"
             << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
             << "                 adds the obstacle cost stage and the funnel (collision and road checks to the\n"
             << "                 first valid candidate, or the emergency trajectory)\n";
@@ -161,6 +165,8 @@ Options parse(int argc, char** argv) {
     } else if (a == "--obstacles") {
       o.obstacles = parse_int(value(), "obstacle count");
       if (o.obstacles < 0 || o.obstacles > 1000) usage("--obstacles must be in 0..1000");
+    } else if (a == "--profile-obstacles") {
+      o.profile_obstacles = true;
     } else if (a == "--json") {
       o.json = value();
     } else if (a == "--plot") {
@@ -178,6 +184,7 @@ Options parse(int argc, char** argv) {
     }
   }
   if (o.levels.empty() || o.threads.empty() || o.precisions.empty()) usage("empty selection");
+  if (o.profile_obstacles && o.obstacles == 0) usage("--profile-obstacles needs --obstacles K (K > 0)");
   if (!o.peer_ms.empty() && o.peer_ms.size() != o.levels.size())
     usage("--peer-ms needs one value per level of --levels (" + std::to_string(o.levels.size()) + ")");
   return o;
@@ -274,6 +281,12 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     r.screen_ms = funnel.stats.screen_ms, r.states_ms = funnel.stats.states_ms;
     r.collision_ms = funnel.stats.collision_ms, r.road_ms = funnel.stats.road_ms;
   }
+  if (o.profile_obstacles) {
+    ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
+    ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
+    r.profile = ff::kernels::profile_obstacle_stage(batch, path, w.evaluation, obstacles, obstacle_settings, backend,
+                                                    &checker.screen_disks(), &verdicts);
+  }
   return r;
 }
 
@@ -317,6 +330,57 @@ void write_scaling_plot(const std::vector<Result>& results, const Options& o) {
   ff::viz::write_png(ff::viz::line_chart(series, c), o.plot);
 }
 
+/// The obstacle stage's work per result (docs/benchmarks.md, "Obstacle stage profile").
+void print_obstacle_profiles(const std::vector<Result>& results) {
+  std::printf("\nCollision screen work in the obstacle stage (one thread; vector tests)\n\n");
+  std::printf("| level | precision | lanes | groups with a table | screened vector-points | inner-disk tests | "
+              "outer-disk tests | outer disks prefiltered |\n|---|---|---|---|---|---|---|---|\n");
+  for (const Result& r : results) {
+    if (r.threads != 1) continue;
+    const auto& c = r.profile.stage;
+    std::printf("| %d | %s | %zu | %llu | %llu | %llu | %llu | %llu |\n", r.level,
+                std::string(ff::kernels::precision_name(r.precision)).c_str(), r.profile.lane_width,
+                static_cast<unsigned long long>(c.groups), static_cast<unsigned long long>(c.screen_points), static_cast<unsigned long long>(c.screen_inner_tests),
+                static_cast<unsigned long long>(c.screen_outer_tests),
+                static_cast<unsigned long long>(c.screen_outer_skipped));
+  }
+  std::printf("\nObstacle stage work (one thread; a call = one vector of lanes x one point x one present obstacle, "
+              "counted by the costliest path of its lanes)\n\n");
+  std::printf("| level | precision | lanes | vectors | all infeasible | proven colliding | vector-points | obstacle "
+              "| calls | culled (reach) | culled (axes) | closed form | quad 4 | quad 6 | quad 8 | quad 12 | "
+              "active lanes | closed-form lanes | quadrature lanes |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Result& r : results) {
+    if (r.threads != 1) continue;
+    const auto& p = r.profile;
+    ff::kernels::ProbabilityCounters total;
+    for (const auto& c : p.obstacle) {
+      total.calls += c.calls, total.culled_by_reach += c.culled_by_reach, total.culled_by_axis += c.culled_by_axis;
+      total.closed_form += c.closed_form, total.lanes_active += c.lanes_active;
+      total.lanes_closed_form += c.lanes_closed_form, total.lanes_quadrature += c.lanes_quadrature;
+      for (int q = 0; q < 4; ++q) total.quadrature[q] += c.quadrature[q];
+    }
+    for (std::size_t k = 0; k <= p.obstacle.size(); ++k) {
+      const bool all = k == p.obstacle.size();  // the last row: every obstacle
+      const auto& c = all ? total : p.obstacle[k];
+      if (!all && (c.calls == 0 || p.obstacle.size() > 5)) continue;  // many obstacles: the total only
+      std::printf("| %d | %s | %zu | %llu | %llu | %llu | %llu | %s | %llu | %llu | %llu | %llu | %llu | %llu | %llu "
+                  "| %llu | %llu | %llu | %llu |\n",
+                  r.level, std::string(ff::kernels::precision_name(r.precision)).c_str(), p.lane_width,
+                  static_cast<unsigned long long>(p.stage.vectors),
+                  static_cast<unsigned long long>(p.stage.vectors_infeasible),
+                  static_cast<unsigned long long>(p.stage.vectors_proven_colliding),
+                  static_cast<unsigned long long>(p.stage.vector_points), all ? std::string("all").c_str() : std::to_string(k).c_str(),
+                  static_cast<unsigned long long>(c.calls), static_cast<unsigned long long>(c.culled_by_reach),
+                  static_cast<unsigned long long>(c.culled_by_axis), static_cast<unsigned long long>(c.closed_form),
+                  static_cast<unsigned long long>(c.quadrature[0]), static_cast<unsigned long long>(c.quadrature[1]),
+                  static_cast<unsigned long long>(c.quadrature[2]), static_cast<unsigned long long>(c.quadrature[3]),
+                  static_cast<unsigned long long>(c.lanes_active), static_cast<unsigned long long>(c.lanes_closed_form),
+                  static_cast<unsigned long long>(c.lanes_quadrature));
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -345,6 +409,7 @@ int main(int argc, char** argv) {
                       r.obstacles, r.order, r.funnel, r.total, r.total * 1e6 / r.trajectories, r.peak_rss_mb);
           std::fflush(stdout);
         }
+    if (o.profile_obstacles) print_obstacle_profiles(results);
     if (!o.json.empty()) {
       std::ofstream f(o.json);
       if (!f) throw ff::InvalidInput("cannot write --json file '" + o.json + "'");

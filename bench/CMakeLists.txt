@@ -11,3 +11,5 @@ add_executable(fastfrenet-timings-closed-loop timings-closed-loop.cpp)
 target_link_libraries(fastfrenet-timings-closed-loop PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)
 target_compile_definitions(fastfrenet-timings-closed-loop PRIVATE FASTFRENET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}")
+add_executable(fastfrenet-timings-obstacles timings-obstacles.cpp)
+target_link_libraries(fastfrenet-timings-obstacles PRIVATE fastfrenet::planner benchmark::benchmark fastfrenet_flags)

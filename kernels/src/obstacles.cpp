@@ -146,12 +146,16 @@ ObstaclePointers obstacle_pointers(const soa::TrajectoryBatch& batch, const Refe
   return op;
 }
 
-void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
-                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
-                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
-                             const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
+namespace {
+
+void run_obstacle_stage(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                        const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                        const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
+                        const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict,
+                        ObstacleStageCounters* counters) {
   require((screen == nullptr) == (verdict == nullptr), "obstacle stage: a screen needs a verdict vector and back");
   ObstaclePointers op = obstacle_pointers(batch, path, settings, obstacles, cs, screen != nullptr);
+  op.counters = counters;
   batch.enable_obstacle_terms();
   ScreenPointers sp{};
   if (screen != nullptr) sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
@@ -161,6 +165,32 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
   const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
   detail::for_groups(batch.group_size(), executor,
                      [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, op, g0, g1); });
+}
+
+}  // namespace
+
+void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                             const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                             const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
+                             const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
+  run_obstacle_stage(batch, path, settings, obstacles, cs, backend, executor, screen, verdict, nullptr);
+}
+
+ObstacleStageProfile profile_obstacle_stage(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                                            const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                                            const ObstacleCostSettings& cs, Backend backend,
+                                            const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
+  ObstacleStageProfile profile;
+  if (backend.isa == Isa::best) backend.isa = best_isa();
+  const bool f32 = backend.precision == Precision::float32;
+  profile.lane_width = backend.isa == Isa::avx512 ? (f32 ? 16 : 8) : backend.isa == Isa::avx2 ? (f32 ? 8 : 4) : 1;
+  profile.obstacle.assign(obstacles.obstacles, ProbabilityCounters{});
+  ObstacleStageCounters counters;
+  counters.obstacle = profile.obstacle.data();
+  run_obstacle_stage(batch, path, settings, obstacles, cs, backend, nullptr, screen, verdict, &counters);
+  profile.stage = counters;
+  profile.stage.obstacle = nullptr;
+  return profile;
 }
 
 void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& path,

@@ -139,8 +139,12 @@ TEST(CudaBlockEmulation, ObstacleTermsInTheSamePassEqualTheScalarFloatStage) {
   }
 }
 
+// The device tests every obstacle and disk at every point; the CPU stage only those its group lists keep
+// (GroupNear): with 30 obstacles most are far, so this also checks that the lists leave nothing out.
 TEST(CudaBlockEmulation, CollisionScreenInTheObstaclePassEqualsTheScalarFloatStage) {
-  const ff::test::ScreenedReference reference(6);
+  for (std::size_t count : {6u, 30u}) {
+  SCOPED_TRACE(count);
+  const ff::test::ScreenedReference reference(count);
   const auto& ref = reference.batch;
   const auto& ref_verdicts = reference.verdicts;
   ff::soa::TrajectoryBatch emu = reference.fresh();
@@ -158,6 +162,7 @@ TEST(CudaBlockEmulation, CollisionScreenInTheObstaclePassEqualsTheScalarFloatSta
   }
   EXPECT_GT(hits, 0u) << "the obstacles must be hit by some trajectories";
   EXPECT_GT(clear, 0u);
+  }
 }
 
 }  // namespace

@@ -199,6 +199,101 @@ TEST(ObstacleStage, EqualsDirectSumsOverThePointStatesOnEveryBackend) {
   }
 }
 
+/// The stage tests an obstacle only at the points where some lane of the group can be within its reach (GroupNear):
+/// with many obstacles scattered on and beside the road (most far from most trajectories), the collision term of
+/// the scalar reference must equal the direct sum of the same collision_probability over the kernel's own poses
+/// and every obstacle, to rounding; and every backend must agree with the reference as in the test above.
+TEST(ObstacleStage, TestsOnlyNearObstaclesAndLosesNothing) {
+  auto w = ff::planner::reference_workload();  // probability weight only: the stage may skip far obstacles
+  const std::size_t n = w.evaluation.grid.points, count = 40;
+  ff::kernels::ObstacleSteps obstacles;
+  obstacles.resize(count, n);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> along(-20.0, 120.0), across(-9.0, 9.0), speed(0.0, 14.0), spread(0.1, 1.0);
+  const ff::kernels::ReferencePathView path = w.path.view();
+  for (std::size_t o = 0; o < count; ++o) {
+    const double s0 = along(rng), d = across(rng), v = speed(rng), sigma = spread(rng);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (o % 5 == 0 && i < 4) continue;  // some appear late
+      const double s = std::clamp(s0 + v * static_cast<double>(i) * w.evaluation.grid.dt, 0.0, w.path.length());
+      const auto knot = static_cast<std::size_t>(s / w.path.spacing());  // a knot of the path, offset sideways
+      const double th = w.path.theta()[knot];
+      const ff::planner::Point2 p{w.path.x()[knot] - d * std::sin(th), w.path.y()[knot] + d * std::cos(th)};
+      const double sg = sigma * (1.0 + 0.05 * static_cast<double>(i));
+      obstacles.set(o, i, p.x, p.y, sg * sg, 0.3 * sg * sg * (o % 3 == 0 ? 1.0 : -0.5), 0.6 * sg * sg);
+    }
+  }
+  obstacles.prepare();
+  const ff::kernels::ObstacleCostSettings cs;
+  const auto grid = ff::planner::reference_grid(2, w.state, w.sampling);
+  ff::soa::TrajectoryBatch ref;
+  ff::planner::fill_batch(grid, w.state, w.sampling, ref);
+  ff::kernels::evaluate(ref, path, w.evaluation, ff::test::kReference);
+  ff::kernels::evaluate_obstacle_costs(ref, path, w.evaluation, obstacles, cs, ff::test::kReference);
+  const auto profile = ff::kernels::profile_obstacle_stage(ref, path, w.evaluation, obstacles, cs, ff::test::kReference);
+  std::uint64_t calls = 0;
+  for (const auto& c : profile.obstacle) calls += c.calls;
+  // The lists leave most (point, obstacle) pairs out: far fewer calls than vectors x points x obstacles.
+  EXPECT_LT(calls, profile.stage.vector_points * count / 3);
+  EXPECT_GT(calls, 0u);
+
+  std::vector<std::uint32_t> slots;
+  for (std::uint32_t s = 0; s < ref.slot_size(); ++s)
+    if (!ref.is_padding(s) && ref.feasible[s]) slots.push_back(s);
+  ff::soa::PointStates ps;
+  ff::kernels::evaluate_states(ref, slots, path, w.evaluation, ff::test::kReference, ps);
+  using Q = ff::soa::PointQuantity;
+  std::vector<ObstaclePoint<double>> points(obstacles.obstacles * n);
+  for (std::size_t k = 0; k < points.size(); ++k)
+    points[k] = {obstacles.x[k],      obstacles.y[k],      obstacles.cov_xx[k], obstacles.cov_xy[k], obstacles.cov_yy[k],
+                 obstacles.inv_xx[k], obstacles.inv_xy[k], obstacles.inv_yy[k], obstacles.reach[k]};
+  double largest = 0.0;
+  std::size_t touching = 0;
+  for (std::size_t r = 0; r < slots.size(); ++r) {
+    double prob = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double wt = (i == 0 || i + 1 == n) ? 0.5 * w.evaluation.grid.dt : w.evaluation.grid.dt;
+      const double x = ps.value(Q::x, r, i), y = ps.value(Q::y, r, i), th = ps.value(Q::heading, r, i);
+      for (std::size_t o = 0; o < count; ++o) {
+        const std::size_t k = obstacles.index(o, i);
+        if (!obstacles.present[k]) continue;
+        prob += wt * ff::kernels::scalar::collision_probability<double>(x, y, std::cos(th), std::sin(th),
+                                                                        cs.ego_half_length, cs.ego_half_width, points[k]);
+      }
+    }
+    largest = std::max(largest, prob);
+    touching += prob > 0.0 ? 1 : 0;
+    // evaluate_states' heading comes from its own formula: agreement to ~1e-8 relative, not bit for bit.
+    EXPECT_NEAR(ref.cost[6][slots[r]], prob, 1e-7 * prob + 1e-12) << "slot " << slots[r];
+  }
+  EXPECT_GT(largest, 0.01);
+  EXPECT_GT(touching, slots.size() / 4) << "most trajectories should pass near some obstacle";
+
+  for (const auto& backend : ff::test::supported_backends()) {
+    SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                 std::string(ff::kernels::precision_name(backend.precision)));
+    ff::soa::TrajectoryBatch b;
+    ff::planner::fill_batch(grid, w.state, w.sampling, b);
+    ff::kernels::evaluate(b, path, w.evaluation, backend);
+    ff::kernels::evaluate_obstacle_costs(b, path, w.evaluation, obstacles, cs, backend);
+    const bool f32 = backend.precision == ff::kernels::Precision::float32;
+    double worst = 0.0;
+    for (std::uint32_t s : slots) worst = std::max(worst, std::abs(double(b.cost[6][s]) - ref.cost[6][s]));
+    EXPECT_LT(worst, 1e-5 * w.evaluation.grid.horizon() * 4.0 + (f32 ? 1e-4 : 0.0));
+    // Bit for bit the same as testing every obstacle at every point (all_terms integrates the distance terms too,
+    // which need every pose: then no list is used), with and without the screen in the same pass.
+    ff::soa::TrajectoryBatch every;
+    ff::planner::fill_batch(grid, w.state, w.sampling, every);
+    ff::kernels::evaluate(every, path, w.evaluation, backend);
+    ff::kernels::ObstacleCostSettings all = cs;
+    all.all_terms = true;
+    ff::kernels::evaluate_obstacle_costs(every, path, w.evaluation, obstacles, all, backend);
+    std::size_t differing = 0;
+    for (std::size_t s = 0; s < b.slot_size(); ++s) differing += b.cost[6][s] != every.cost[6][s] ? 1 : 0;
+    EXPECT_EQ(differing, 0u);
+  }
+}
+
 TEST(ObstacleStage, RejectsMismatchedInput) {
   auto w = ff::planner::reference_workload();
   const auto grid = ff::planner::reference_grid(0, w.state, w.sampling);

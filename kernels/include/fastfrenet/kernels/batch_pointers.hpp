@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "fastfrenet/kernels/obstacle_counters.hpp"
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/soa/point_states.hpp"
 #include "fastfrenet/soa/trajectory_batch.hpp"
@@ -72,6 +73,7 @@ struct ObstaclePointers {
   bool terms[3];      ///< which of them to integrate (the others stay 0)
   bool skip_infeasible;
   const ScreenPointers* screen;  ///< the collision screen in the same pass, or null
+  ObstacleStageCounters* counters = nullptr;  ///< work counts (profiling, one thread), or null
 };
 
 

@@ -156,6 +156,19 @@ FASTFRENET_HD inline bool any_lane(lane_mask_t<L> m) {
 }
 
 template <class L>
+FASTFRENET_HD inline lane_value_t<L> reduce_min_lanes(L x) {
+  if constexpr (is_scalar_lane<L>) {
+    return x;
+  } else {
+    alignas(64) lane_value_t<L> v[lane_width<L>];
+    x.store_aligned(v);
+    lane_value_t<L> m = v[0];
+    for (std::size_t j = 1; j < lane_width<L>; ++j) m = v[j] < m ? v[j] : m;
+    return m;
+  }
+}
+
+template <class L>
 FASTFRENET_HD inline lane_value_t<L> reduce_max_lanes(L x) {
   if constexpr (is_scalar_lane<L>) {
     return x;
@@ -165,6 +178,21 @@ FASTFRENET_HD inline lane_value_t<L> reduce_max_lanes(L x) {
     lane_value_t<L> m = v[0];
     for (std::size_t j = 1; j < lane_width<L>; ++j) m = v[j] > m ? v[j] : m;
     return m;
+  }
+}
+
+/// The number of set lanes of a mask (for profiling counters; not meant for hot paths).
+template <class L>
+FASTFRENET_HD inline unsigned count_lanes(lane_mask_t<L> m) {
+  if constexpr (is_scalar_lane<L>) {
+    return m ? 1u : 0u;
+  } else {
+    using T = lane_value_t<L>;
+    alignas(64) T v[lane_width<L>];
+    select(m, broadcast<L>(T(1)), broadcast<L>(T(0))).store_aligned(v);
+    unsigned n = 0;
+    for (std::size_t j = 0; j < lane_width<L>; ++j) n += v[j] != T(0) ? 1u : 0u;
+    return n;
   }
 }
 

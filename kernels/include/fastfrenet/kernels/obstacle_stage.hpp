@@ -38,6 +38,141 @@ FASTFRENET_HD FASTFRENET_INLINE inline Pose<L> pose_at(const GroupShape& shape, 
           fmadd(sin_r, cos_dt, cos_r * sin_dt)};
 }
 
+/// Which obstacles and which inner screen disks can matter at each point of one group, whatever its lanes: every
+/// lane's centre lies on the reference normal at p_r(s(t_i)) (pose_at), so its distance to a point q is at least
+/// a = |(q - p_r) . t_r|, the same for every lane of the group. Where a exceeds an obstacle's reach plus the ego's
+/// circumradius, collision_probability culls every lane by its first test (returns exactly 0); where it exceeds an
+/// inner disk's radius plus the ego's half length, that disk meets no lane's capsule. The lists keep the others,
+/// so the per-lane code runs only for them and the results are the same bit for bit (the skipped terms add 0).
+/// The margin covers the rounding of the lane precision (the lanes' poses are computed in T).
+/// Margin (m) by which a scalar bound must exceed a lane test's threshold near (x, y) to decide it for certain: a
+/// centimetre plus many units in the last place of the lane precision T there (the lanes compute in T).
+template <class T>
+FASTFRENET_HD inline double rounding_margin(double x, double y) {
+  const double scale = (x < 0 ? -x : x) + (y < 0 ? -y : y) + 1.0;
+  return 0.01 + 64.0 * static_cast<double>(std::numeric_limits<T>::epsilon()) * scale;
+}
+
+/// GroupNear's lists as plain pointers (what the lane code reads; null: test everything).
+struct NearLists {
+  const std::uint32_t *obstacle_begin = nullptr, *obstacle = nullptr, *inner_begin = nullptr, *inner = nullptr;
+  const std::uint32_t *outer_begin = nullptr, *outer = nullptr;  ///< per interval: the outer disks to test
+};
+
+template <class T>
+struct GroupNear {
+  std::vector<std::uint32_t> obstacle_begin, obstacle;  ///< per point i: [obstacle_begin[i], obstacle_begin[i + 1])
+  std::vector<std::uint32_t> inner_begin, inner;        ///< per point i: indices of the screen's inner disks
+  std::vector<std::uint32_t> outer_begin, outer;        ///< per interval: indices of the screen's outer disks
+
+  void reserve(std::size_t points, const ObstaclePointers* ob, const ScreenPointers* sp) {
+    obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0);
+    if (ob != nullptr) obstacle.resize(points * ob->obstacles);
+    if (sp != nullptr) {
+      inner.resize(sp->inner_begin[sp->steps]);
+      outer_begin.assign(sp->intervals + 1, 0), outer.resize(sp->outer_begin[sp->intervals]);
+    }
+  }
+
+  /// The outer-disk lists of the screen for a group whose lanes satisfy |d| <= d_max and |d_i - d_{i-1}| <= step_max
+  /// at every point. A lane's interval test (ScreenAccumulator::add) is coarse-near a disk (centre q, radius r) only
+  /// if |m - q| <= r + half_move + box_r, with m the midpoint of its two centres c_{i-1}, c_i and half_move =
+  /// (|c_i - c_{i-1}| + o |h_i - h_{i-1}|) / 2 <= (|dc| + 2 o) / 2. As |m - q| >= |c_j - q| - |dc| / 2 >= |a_j| - |dc| / 2
+  /// for both ends j (a_j: q's position along the reference tangent at point j), the disk can be near only if
+  /// max |a_j| <= r + box_r + |dc| + o, where |dc| <= |p_r(i) - p_r(i-1)| + step_max + d_max |theta_r(i) - theta_r(i-1)|.
+  /// Without finite bounds (NaN lanes) every disk stays in the lists.
+  void build_outer(const GroupTable<T>& tab, std::size_t n, const ScreenPointers& sp, double d_max, double step_max) {
+    const double hl = sp.half_length, hw = sp.half_width;
+    const double box_r = std::sqrt(hl * hl + hw * hw), offset = 2.0 * hl / 3.0;
+    const bool bounded = d_max < 1e300 && step_max < 1e300;  // false for NaN and inf
+    std::uint32_t no = 0;
+    for (std::size_t iv = 0; iv < sp.intervals; ++iv) {
+      outer_begin[iv] = no;
+      const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
+      const double dx = tab.x_r[i1] - tab.x_r[i0], dy = tab.y_r[i1] - tab.y_r[i0];
+      const double dth = tab.theta_r[i1] - tab.theta_r[i0];
+      const double dc = std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
+      const double slack = rounding_margin<T>(tab.x_r[i1], tab.y_r[i1]);
+      for (std::uint32_t k = sp.outer_begin[iv]; k < sp.outer_begin[iv + 1]; ++k) {
+        if (bounded) {
+          const double qx = sp.outer_x[k], qy = sp.outer_y[k];
+          const double a1 = (qx - tab.x_r[i1]) * tab.cos_r[i1] + (qy - tab.y_r[i1]) * tab.sin_r[i1];
+          const double a0 = (qx - tab.x_r[i0]) * tab.cos_r[i0] + (qy - tab.y_r[i0]) * tab.sin_r[i0];
+          const double a = std::max(a1 < 0 ? -a1 : a1, a0 < 0 ? -a0 : a0);
+          if (a > sp.outer_r[k] + box_r + dc + offset + slack) continue;
+        }
+        outer[no++] = k;
+      }
+    }
+    outer_begin[sp.intervals] = no;
+  }
+
+  /// Builds the lists for a group whose table holds the reference pose (with_pose).
+  void build(const GroupTable<T>& tab, std::size_t n, const ObstaclePointers* ob, const ScreenPointers* sp) {
+    std::uint32_t no = 0, ni = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      obstacle_begin[i] = no, inner_begin[i] = ni;
+      const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
+      const double slack = rounding_margin<T>(xr, yr);
+      if (ob != nullptr) {
+        const double box_r = std::sqrt(ob->half_length * ob->half_length + ob->half_width * ob->half_width);
+        for (std::size_t o = 0; o < ob->obstacles; ++o) {
+          const std::size_t k = o * ob->steps + i;
+          if (!ob->present[k]) continue;
+          const double along = (ob->x[k] - xr) * cr + (ob->y[k] - yr) * sr;
+          if ((along < 0 ? -along : along) <= ob->reach[k] + box_r + slack) obstacle[no++] = static_cast<std::uint32_t>(o);
+        }
+      }
+      if (sp != nullptr) {
+        for (std::uint32_t k = sp->inner_begin[i]; k < sp->inner_begin[i + 1]; ++k) {
+          const double along = (sp->inner_x[k] - xr) * cr + (sp->inner_y[k] - yr) * sr;
+          if ((along < 0 ? -along : along) <= sp->inner_r[k] + sp->half_length + slack) inner[ni++] = k;
+        }
+      }
+    }
+    obstacle_begin[n] = no, inner_begin[n] = ni;
+  }
+
+  NearLists view(bool obstacles, bool screen) const {
+    NearLists v;
+    if (obstacles) v.obstacle_begin = obstacle_begin.data(), v.obstacle = obstacle.data();
+    if (screen) {
+      v.inner_begin = inner_begin.data(), v.inner = inner.data();
+      v.outer_begin = outer_begin.data(), v.outer = outer.data();
+    }
+    return v;
+  }
+};
+
+/// Bounds of the lateral offsets of every lane of group g (padding lanes included): the largest |d| at any point
+/// and the largest change of d between neighbouring points (for GroupNear::build_outer). One walk over the group's
+/// vectors computing d only; infinite when some lane is not finite.
+template <class L>
+inline void lateral_bounds(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+                           std::size_t g, std::size_t n, double& d_max, double& step_max) {
+  using T = lane_value_t<L>;
+  constexpr std::size_t W = lane_width<L>;
+  const L zero = broadcast<L>(T(0));
+  L dm = zero, sm = zero;
+  lane_mask_t<L> finite = zero == zero;
+  const std::size_t count = b.group_count[g];
+  for (std::size_t off = 0; off < count; off += W) {
+    const std::size_t lateral = b.group_lateral_begin[g] + off;
+    const LateralLanes<L> lat = load_lateral<L>(b, lateral);
+    L prev = zero;
+    auto point = [&](std::size_t i, L d, L, L, bool) FASTFRENET_INLINE {
+      finite = finite && (abs(d) < broadcast<L>(std::numeric_limits<T>::max()));
+      dm = max(dm, abs(d));
+      if (i > 0) sm = max(sm, abs(d - prev));
+      prev = d;
+    };
+    visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
+  }
+  const bool ok = all_lanes<L>(finite);
+  d_max = ok ? static_cast<double>(reduce_max_lanes(dm)) : std::numeric_limits<double>::infinity();
+  step_max = ok ? static_cast<double>(reduce_max_lanes(sm)) : std::numeric_limits<double>::infinity();
+}
+
 /// The collision screen of one vector of lanes (obstacles.hpp, screen_collisions). The ego box (half sizes
 /// hl >= hw) holds a capsule of radius hw along its heading (three disks of radius hw at 0, +-(hl - hw) and what lies
 /// between them) and lies in three outer disks of radius hypot(hl / 3, hw) at 0, +-2 hl / 3.
@@ -50,18 +185,34 @@ struct ScreenAccumulator {
   L inner_off = broadcast<L>(static_cast<T>(sp.half_length > sp.half_width ? sp.half_length - sp.half_width : 0.0));
   L outer_r = broadcast<L>(static_cast<T>(std::sqrt(sp.half_length * sp.half_length / 9.0 + sp.half_width * sp.half_width)));
   L outer_off = broadcast<L>(static_cast<T>(2.0 * sp.half_length / 3.0));
-  L box_r = broadcast<L>(static_cast<T>(std::sqrt(sp.half_length * sp.half_length + sp.half_width * sp.half_width)));
+  double box_radius = std::sqrt(sp.half_length * sp.half_length + sp.half_width * sp.half_width);
+  L box_r = broadcast<L>(static_cast<T>(box_radius));
   L hit = zero, near = zero;
+  /// From this many outer disks in an interval on, a scalar prefilter runs first (below it costs more than it saves).
+  static constexpr std::uint32_t kOuterPrefilter = 4;
   Pose<L> prev{zero, zero, zero, zero};
   bool all_hit = false;  ///< every lane collides: nothing left to learn
+  ObstacleStageCounters* counters = nullptr;  ///< profiling only
 
   FASTFRENET_HD explicit ScreenAccumulator(const ScreenPointers& p) : sp(p) {}
 
-  FASTFRENET_HD FASTFRENET_INLINE void add(std::size_t i, const Pose<L>& p) {
-    // Lanes already hit or near need no outer test (they cannot be clear any more).
-    const bool outer_needed = !all_lanes<L>((hit > zero) || (near > zero));
+  /// Lanes already hit or near need no outer test (they cannot be clear any more); once none needs it, the poses
+  /// matter only at steps with inner disks nearby.
+  FASTFRENET_HD bool outer_needed() const { return !all_lanes<L>((hit > zero) || (near > zero)); }
+
+  /// Step i's tests for the pose p; `inner` / `inner_end` and `outer` / `outer_end`: the inner disks of step i and
+  /// the outer disks of the interval ending at i to test (GroupNear), null for all of them.
+  FASTFRENET_HD FASTFRENET_INLINE void add(std::size_t i, const Pose<L>& p, const std::uint32_t* inner = nullptr,
+                                           const std::uint32_t* inner_end = nullptr,
+                                           const std::uint32_t* outer_list = nullptr,
+                                           const std::uint32_t* outer_end = nullptr) {
+    const bool outer = outer_needed();
     // Certain overlap at step i: the ego's capsule meets an obstacle's inner disk.
-    for (std::uint32_t k = sp.inner_begin[i]; k < sp.inner_begin[i + 1]; ++k) {
+    const std::uint32_t k0 = inner != nullptr ? 0u : sp.inner_begin[i];
+    const std::uint32_t k1 = inner != nullptr ? static_cast<std::uint32_t>(inner_end - inner) : sp.inner_begin[i + 1];
+    if (counters != nullptr) ++counters->screen_points, counters->screen_inner_tests += k1 - k0;
+    for (std::uint32_t kk = k0; kk < k1; ++kk) {
+      const std::uint32_t k = inner != nullptr ? inner[kk] : kk;
       const L ox = broadcast<L>(static_cast<T>(sp.inner_x[k])) - p.x, oy = broadcast<L>(static_cast<T>(sp.inner_y[k])) - p.y;
       const L r = inner_r + broadcast<L>(static_cast<T>(sp.inner_r[k]));
       const L along = fmadd(p.c, ox, p.s * oy), across = fmadd(p.c, oy, -p.s * ox);
@@ -74,13 +225,35 @@ struct ScreenAccumulator {
     // (|p_i - p_{i-1}| + o |h_i - h_{i-1}|) / 2 (h: the unit heading, o: the offset). The midpoints are
     // m + o_j (h_i + h_{i-1}) / 2: the segment through them, in the frame of the (shorter than unit) mean heading,
     // is tested as a capsule, which can only overstate nearness. First the whole box, then the capsule.
-    if (outer_needed && (i > 0 || sp.intervals == sp.steps)) {
+    if (outer && (i > 0 || sp.intervals == sp.steps)) {
       const std::size_t iv = i > 0 ? i - 1 : 0;
       const Pose<L> b = i > 0 ? prev : p;
       const L half_move = half * fmadd(outer_off, sqrt_lanes(fmadd(p.c - b.c, p.c - b.c, (p.s - b.s) * (p.s - b.s))),
                                        sqrt_lanes(fmadd(p.x - b.x, p.x - b.x, (p.y - b.y) * (p.y - b.y))));
       const L mx = (p.x + b.x) * half, my = (p.y + b.y) * half, mc = (p.c + b.c) * half, ms = (p.s + b.s) * half;
-      for (std::uint32_t k = sp.outer_begin[iv]; k < sp.outer_begin[iv + 1]; ++k) {
+      // With many disks in the interval, first a scalar test per disk against the box around the lanes' midpoints
+      // with the largest half_move: a disk farther than that fails the coarse test in every lane (same verdicts).
+      const std::uint32_t k0 = outer_list != nullptr ? 0u : sp.outer_begin[iv];
+      const std::uint32_t k1 = outer_list != nullptr ? static_cast<std::uint32_t>(outer_end - outer_list) : sp.outer_begin[iv + 1];
+      const bool prefilter = k1 - k0 >= kOuterPrefilter;
+      double x_lo = 0, x_hi = 0, y_lo = 0, y_hi = 0, reach = 0;
+      if (prefilter) {
+        x_lo = reduce_min_lanes(mx), x_hi = reduce_max_lanes(mx), y_lo = reduce_min_lanes(my), y_hi = reduce_max_lanes(my);
+        reach = static_cast<double>(reduce_max_lanes(half_move)) + box_radius;
+      }
+      for (std::uint32_t kk = k0; kk < k1; ++kk) {
+        const std::uint32_t k = outer_list != nullptr ? outer_list[kk] : kk;
+        if (prefilter) {
+          const double qx = sp.outer_x[k], qy = sp.outer_y[k];
+          const double gx = qx < x_lo ? x_lo - qx : (qx > x_hi ? qx - x_hi : 0.0);
+          const double gy = qy < y_lo ? y_lo - qy : (qy > y_hi ? qy - y_hi : 0.0);
+          const double limit = sp.outer_r[k] + reach + rounding_margin<T>(qx, qy);
+          if (gx * gx + gy * gy > limit * limit) {
+            if (counters != nullptr) ++counters->screen_outer_skipped;
+            continue;
+          }
+        }
+        if (counters != nullptr) ++counters->screen_outer_tests;
         const L ox = broadcast<L>(static_cast<T>(sp.outer_x[k])) - mx;
         const L oy = broadcast<L>(static_cast<T>(sp.outer_y[k])) - my;
         const L rk = broadcast<L>(static_cast<T>(sp.outer_r[k])) + half_move;
@@ -105,10 +278,43 @@ struct ScreenAccumulator {
   }
 };
 
+/// The screen's walk over the points of one vector of lanes with GroupNear's lists: a pose is built only where a
+/// listed disk can change a verdict (the pose before an interval is rebuilt when that interval needs it).
+template <class L>
+struct ScreenWalk {
+  using T = lane_value_t<L>;
+  ScreenAccumulator<L>& screen;
+  const GroupShape& shape;
+  const GroupTable<T>& tab;
+  NearLists near;
+  L last_d, last_du;
+  bool last_parallel = false, prev_valid = false;
+
+  FASTFRENET_HD FASTFRENET_INLINE void operator()(std::size_t i, L d, L du, L, bool parallel) {
+    if (screen.all_hit) return;
+    const std::uint32_t *k0 = near.inner + near.inner_begin[i], *k1 = near.inner + near.inner_begin[i + 1];
+    const bool has_interval = i > 0 || screen.sp.intervals == screen.sp.steps;
+    const std::size_t iv = i > 0 ? i - 1 : 0;
+    const std::uint32_t *q0 = near.outer + near.outer_begin[iv], *q1 = near.outer + near.outer_begin[iv + 1];
+    const bool outer_work = has_interval && q0 != q1 && screen.outer_needed();
+    if (k0 == k1 && !outer_work) {  // nothing here can change a verdict: remember the lateral state only
+      last_d = d, last_du = du, last_parallel = parallel, prev_valid = false;
+      return;
+    }
+    if (outer_work && i > 0 && !prev_valid) screen.prev = pose_at<L>(shape, tab, i - 1, last_d, last_du, last_parallel);
+    screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel), k0, k1, outer_work ? q0 : q0, outer_work ? q1 : q0);
+    last_d = d, last_du = du, last_parallel = parallel, prev_valid = true;
+  }
+};
+
+/// The obstacle terms (and, with ob.screen, the collision screen) of one vector of lanes. With `near` (GroupNear)
+/// only the obstacles and inner disks that can matter at a point are tested, and the pose is not rebuilt where
+/// nothing can: the results are the same as without.
 template <class L>
 FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const ObstaclePointers& ob,
-                           const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral) {
+                           const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral,
+                           const NearLists& near = {}) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -121,33 +327,73 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
   L prob = zero, dist = zero, maha = zero;
   const double horizon = st.grid.dt * static_cast<double>(n - 1);  // grid.horizon(), which is host-only
   ScreenAccumulator<L> screen(ob.screen != nullptr ? *ob.screen : ScreenPointers{});
+  screen.counters = ob.counters;
   // The screen first (cheap): when every lane certainly collides, the terms are not needed (total_cost = inf).
   bool stopped = false;
   if (ob.screen != nullptr) {
-    auto screen_point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
-      if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
-    };
-    visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, screen_point);
+    if (near.inner != nullptr) {
+      ScreenWalk<L> walk{screen, shape, tab, near, zero, zero};
+      visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, walk);
+    } else {
+      auto screen_point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
+        if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
+      };
+      visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, screen_point);
+    }
     stopped = screen.all_hit;
+    if (stopped && ob.counters != nullptr) ++ob.counters->vectors_proven_colliding;
   }
 
+  // Without the distance terms only the obstacles near a point need its pose.
+  const bool every_obstacle = near.obstacle == nullptr || ob.terms[1] || ob.terms[2];
+  // The collision probability's quadratures wait in a small queue and run back to back (independent of each other:
+  // the CPU overlaps them, where one call's setup and quadrature form one long dependent chain); the terms are
+  // then summed in their original order, so the result is the same as calling collision_probability in place.
+  // Culled calls add exactly 0 and are left out. Scalar lanes (the reference, CUDA threads) queue nothing.
+  constexpr std::size_t kQueue = is_scalar_lane<L> ? 1 : 16;
+  ProbabilityQuadrature<L> queue[kQueue];
+  L queued_weight[kQueue];
+  bool queued_job[kQueue];
+  std::size_t queued = 0;
+  auto flush = [&]() FASTFRENET_INLINE {
+    for (std::size_t j = 0; j < queued; ++j)
+      if (queued_job[j]) queue[j].partial = collision_probability_quadrature(queue[j], hl);
+    for (std::size_t j = 0; j < queued; ++j) prob = fmadd(queued_weight[j], queue[j].partial, prob);
+    queued = 0;
+  };
   auto point = [&](std::size_t i, L d, L du, L /*duu*/, bool parallel) FASTFRENET_INLINE {
+    const std::uint32_t o0 = every_obstacle ? 0u : near.obstacle_begin[i];
+    const std::uint32_t o1 = every_obstacle ? static_cast<std::uint32_t>(ob.obstacles) : near.obstacle_begin[i + 1];
+    if (o0 == o1) return;
     const Pose<L> p = pose_at<L>(shape, tab, i, d, du, parallel);
     // Trapezoid weight of point i; the Mahalanobis term also fades linearly to 0 at the horizon.
     const double w = (i == 0 || i + 1 == n) ? 0.5 * dt : dt;
     const double fade = 1.0 - static_cast<double>(i) * dt / horizon;
+    if (ob.counters != nullptr) ++ob.counters->vector_points;
     const L wl = broadcast<L>(static_cast<T>(w));
-    for (std::size_t o = 0; o < ob.obstacles; ++o) {
+    for (std::uint32_t oo = o0; oo < o1; ++oo) {
+      const std::size_t o = every_obstacle ? oo : near.obstacle[oo];
       const std::size_t k = o * ob.steps + i;
       if (!ob.present[k]) continue;
       const ObstaclePoint<T>& op = points[k];
-      if (ob.terms[0]) prob = fmadd(wl, collision_probability(p.x, p.y, p.c, p.s, hl, hw, op), prob);
+      if (ob.terms[0]) {
+        ProbabilityQuadrature<L>& q = queue[queued];
+        const bool job = collision_probability_setup(p.x, p.y, p.c, p.s, hl, hw, op, q,
+                                                     ob.counters != nullptr ? ob.counters->obstacle + o : nullptr);
+        if (job || any_lane<L>(q.partial > zero)) {
+          queued_weight[queued] = wl, queued_job[queued] = job;
+          if (++queued == kQueue) flush();
+        }
+      }
       if (ob.terms[1]) dist = fmadd(wl, inverse_squared_distance(p.x, p.y, op, min_dist), dist);
       if (ob.terms[2])
         maha = fmadd(broadcast<L>(static_cast<T>(w * fade)), inverse_mahalanobis(p.x, p.y, op, min_maha), maha);
     }
   };
-  if (!stopped) visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
+  if (!stopped) {
+    visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
+    flush();
+  }
 
   const L inf = broadcast<L>(std::numeric_limits<T>::infinity());
   L terms[3] = {prob, dist, maha};
@@ -170,11 +416,11 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
 }
 
 /// Runs `lanes(base, lateral)` for every vector of groups [g0, g1) that holds a feasible lane (the table of a
-/// group is filled on its first such vector) and `skipped(base)` for the others.
-template <class L, class Lanes, class Skipped>
+/// group is filled on its first such vector, then `table_ready(shape, tab, g)` runs) and `skipped(base)` for the others.
+template <class L, class Lanes, class Skipped, class TableReady>
 inline void for_feasible_vectors(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                                  bool skip_infeasible, std::size_t g0, std::size_t g1, Lanes&& lanes,
-                                 Skipped&& skipped) {
+                                 Skipped&& skipped, TableReady&& table_ready) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   LateralBasis<T> time_basis;
@@ -195,6 +441,7 @@ inline void for_feasible_vectors(const BatchPointers& b, const ReferencePathView
       if (!table_filled) {
         shape = fill_group_table(b, g, path, st, true, time_basis, tab);
         table_filled = true;
+        table_ready(shape, tab, g);
       }
       lanes(shape, tab, base, b.group_lateral_begin[g] + base - begin);
     }
@@ -213,16 +460,30 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
     points[k] = {static_cast<T>(ob.x[k]),      static_cast<T>(ob.y[k]),      static_cast<T>(ob.cov_xx[k]),
                  static_cast<T>(ob.cov_xy[k]), static_cast<T>(ob.cov_yy[k]), static_cast<T>(ob.inv_xx[k]),
                  static_cast<T>(ob.inv_xy[k]), static_cast<T>(ob.inv_yy[k]), static_cast<T>(ob.reach[k])};
+  GroupNear<T> near;
+  near.reserve(st.grid.points, &ob, ob.screen);
+  const NearLists lists = near.view(true, ob.screen != nullptr);
   for_feasible_vectors<L>(
       b, path, st, ob.skip_infeasible, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
-        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral);
+        if (ob.counters != nullptr) ++ob.counters->vectors;
+        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral, lists);
       },
       [&](std::size_t base) {  // all infeasible: the terms stay 0 (the batch may be reused: write them)
+        if (ob.counters != nullptr) ++ob.counters->vectors, ++ob.counters->vectors_infeasible;
         for (std::size_t t = 0; t < 3; ++t)
           for (std::size_t j = 0; j < W; ++j) b.cost[soa::kNumKernelCostTerms + t][base + j] = 0.0f;
         if (ob.screen != nullptr)
           for (std::size_t j = 0; j < W; ++j) ob.screen->verdict[base + j] = 2;
+      },
+      [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
+        if (ob.counters != nullptr) ++ob.counters->groups;
+        near.build(tab, st.grid.points, &ob, ob.screen);
+        if (ob.screen != nullptr) {
+          double d_max, step_max;
+          lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
+          near.build_outer(tab, st.grid.points, *ob.screen, d_max, step_max);
+        }
       });
 }
 
@@ -232,19 +493,26 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
                           const ScreenPointers& sp, std::size_t g0, std::size_t g1) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
+  GroupNear<T> near;
+  near.reserve(st.grid.points, nullptr, &sp);
+  const NearLists lists = near.view(false, true);
   for_feasible_vectors<L>(
       b, path, st, true, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
         const LateralLanes<L> lat = load_lateral<L>(b, lateral);
         ScreenAccumulator<L> screen(sp);
-        auto point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
-          if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
-        };
-        visit_points<L>(b, shape, *tab.lateral, st.grid.points, lateral, lat, point);
+        ScreenWalk<L> walk{screen, shape, tab, lists, broadcast<L>(T(0)), broadcast<L>(T(0))};
+        visit_points<L>(b, shape, *tab.lateral, st.grid.points, lateral, lat, walk);
         screen.write(base);
       },
       [&](std::size_t base) {
         for (std::size_t j = 0; j < W; ++j) sp.verdict[base + j] = 2;
+      },
+      [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
+        near.build(tab, st.grid.points, nullptr, &sp);
+        double d_max, step_max;
+        lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
+        near.build_outer(tab, st.grid.points, sp, d_max, step_max);
       });
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fastfrenet/kernels/executor.hpp"
+#include "fastfrenet/kernels/obstacle_counters.hpp"
 #include "fastfrenet/kernels/types.hpp"
 #include "fastfrenet/soa/trajectory_batch.hpp"
 
@@ -87,6 +88,19 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
                              const ObstacleCostSettings& cost_settings, Backend backend,
                              const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
                              std::vector<ScreenVerdict>* verdict = nullptr);
+
+/// What the obstacle stage does on a batch, counted: evaluate_obstacle_costs on one thread with work counters (its
+/// results are the same as without them). `stage.obstacle` is null; `obstacle[o]` holds obstacle o's counts.
+struct ObstacleStageProfile {
+  std::size_t lane_width = 1;  ///< lanes per vector of the backend that ran
+  ObstacleStageCounters stage;
+  std::vector<ProbabilityCounters> obstacle;
+};
+ObstacleStageProfile profile_obstacle_stage(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                                            const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                                            const ObstacleCostSettings& cost_settings, Backend backend,
+                                            const CollisionScreenDisks* screen = nullptr,
+                                            std::vector<ScreenVerdict>* verdict = nullptr);
 
 /// Screens every trajectory of an evaluated batch against the disks, without storing per-point states: the ego
 /// box holds three inner disks (radius half_width, along its heading) and lies in three outer disks (radius

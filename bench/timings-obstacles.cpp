@@ -1,0 +1,144 @@
+// Google Benchmark timings of the obstacle side of a planning cycle on the reference workload's obstacle variant
+// (BENCHMARK.md "3 obstacles", more placed the same way; docs/benchmarks.md): the obstacle stage with and without
+// the collision screen, the screen alone, the funnel, and what a closed-loop cycle rebuilds from the predictions
+// (the kernels' obstacle table and the collision checker).
+// Arguments: level (0..5), obstacles K, precision (0 = float, 1 = double); one thread.
+
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "fastfrenet/funnel/collision.hpp"
+#include "fastfrenet/funnel/funnel.hpp"
+#include "fastfrenet/funnel/prediction.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
+#include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+const ff::planner::ReferenceWorkload& workload() {
+  static const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
+  return w;
+}
+
+/// Everything a cycle of the obstacle variant needs, built once outside the timing.
+struct Scene {
+  ff::kernels::Backend backend;
+  std::vector<ff::planner::PredictedObstacle> predictions;
+  ff::kernels::ObstacleSteps obstacles;
+  ff::planner::CollisionChecker checker;
+  ff::planner::RoadBoundary road;
+  ff::kernels::ObstacleCostSettings cost;
+  ff::soa::TrajectoryBatch batch;  ///< sampled and evaluated (no obstacle terms yet)
+  std::vector<ff::kernels::ScreenVerdict> verdicts;
+
+  explicit Scene(const benchmark::State& state)
+      : backend{state.range(2) == 0 ? ff::kernels::Precision::float32 : ff::kernels::Precision::float64,
+                ff::kernels::best_isa()},
+        predictions(ff::planner::reference_predictions(workload(), static_cast<std::size_t>(state.range(1)))),
+        obstacles(ff::planner::to_obstacle_steps(predictions, workload().evaluation.grid.points)),
+        checker(ff::planner::CollisionChecker::from_predictions(predictions, workload().evaluation.grid.points)),
+        road(ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(workload()))),
+        cost{.ego_half_length = 0.5 * workload().vehicle.length, .ego_half_width = 0.5 * workload().vehicle.width} {
+    const auto& w = workload();
+    ff::planner::fill_batch(ff::planner::reference_grid(static_cast<int>(state.range(0)), w.state, w.sampling),
+                            w.state, w.sampling, batch);
+    ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend, nullptr);
+  }
+};
+
+void set_counters(benchmark::State& state, const Scene& s) {
+  state.counters["trajectories"] = static_cast<double>(s.batch.trajectory_count);
+  state.counters["ns_per_traj"] = benchmark::Counter(static_cast<double>(s.batch.trajectory_count),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+/// The obstacle stage as the planner runs it: cost terms and the collision screen in one pass.
+void BM_ObstacleStage(benchmark::State& state) {
+  const auto& w = workload();
+  Scene s(state);
+  for (auto _ : state) {
+    ff::kernels::evaluate_obstacle_costs(s.batch, w.path.view(), w.evaluation, s.obstacles, s.cost, s.backend, nullptr,
+                                         &s.checker.screen_disks(), &s.verdicts);
+    benchmark::DoNotOptimize(s.batch.total_cost.data());
+  }
+  set_counters(state, s);
+}
+
+/// The cost terms alone (no screen: no vector is skipped as proven colliding).
+void BM_ObstacleTerms(benchmark::State& state) {
+  const auto& w = workload();
+  Scene s(state);
+  for (auto _ : state) {
+    ff::kernels::evaluate_obstacle_costs(s.batch, w.path.view(), w.evaluation, s.obstacles, s.cost, s.backend);
+    benchmark::DoNotOptimize(s.batch.total_cost.data());
+  }
+  set_counters(state, s);
+}
+
+/// The collision screen alone.
+void BM_Screen(benchmark::State& state) {
+  const auto& w = workload();
+  Scene s(state);
+  for (auto _ : state) {
+    ff::kernels::screen_collisions(s.batch, w.path.view(), w.evaluation, s.checker.screen_disks(), s.cost.ego_half_length,
+                                   s.cost.ego_half_width, s.backend, s.verdicts);
+    benchmark::DoNotOptimize(s.verdicts.data());
+  }
+  set_counters(state, s);
+}
+
+/// Ordering and the funnel to the first valid candidate, after the obstacle stage.
+void BM_Funnel(benchmark::State& state) {
+  const auto& w = workload();
+  Scene s(state);
+  ff::kernels::evaluate_obstacle_costs(s.batch, w.path.view(), w.evaluation, s.obstacles, s.cost, s.backend, nullptr,
+                                       &s.checker.screen_disks(), &s.verdicts);
+  std::vector<std::uint32_t> order;
+  ff::kernels::order_trajectories(s.batch, order);
+  const ff::planner::FunnelWorld world{&s.checker, &s.road, &s.obstacles, &s.predictions, &s.verdicts};
+  ff::planner::FunnelSettings fs;
+  fs.ego_half_length = s.cost.ego_half_length, fs.ego_half_width = s.cost.ego_half_width;
+  for (auto _ : state) {
+    const auto result = ff::planner::run_funnel(s.batch, order, w.path.view(), w.evaluation, s.backend, world, fs);
+    benchmark::DoNotOptimize(result.stats.checked);
+  }
+  set_counters(state, s);
+}
+
+/// What a closed-loop cycle builds from its predictions: the kernels' obstacle table (validated, inverted) and the
+/// collision checker (boxes, screen disks).
+void BM_PredictionTables(benchmark::State& state) {
+  Scene s(state);
+  const std::size_t points = workload().evaluation.grid.points;
+  for (auto _ : state) {
+    ff::kernels::ObstacleSteps table = ff::planner::to_obstacle_steps(s.predictions, points);
+    const auto checker = ff::planner::CollisionChecker::from_predictions(s.predictions, points);
+    benchmark::DoNotOptimize(table.inv_xx.data());
+    benchmark::DoNotOptimize(&checker);
+  }
+  state.counters["obstacles"] = static_cast<double>(s.predictions.size());
+}
+
+void stage_args(benchmark::internal::Benchmark* b) {
+  for (int level : {0, 2, 5})
+    for (int k : {3, 30})
+      for (int precision : {0, 1}) b->Args({level, k, precision});
+  b->ArgNames({"level", "obstacles", "double"})->Unit(benchmark::kMicrosecond);
+}
+
+BENCHMARK(BM_ObstacleStage)->Apply(stage_args);
+BENCHMARK(BM_ObstacleTerms)->Apply(stage_args);
+BENCHMARK(BM_Screen)->Apply(stage_args);
+BENCHMARK(BM_Funnel)->Apply(stage_args);
+BENCHMARK(BM_PredictionTables)->Args({0, 3, 0})->Args({0, 30, 0})->Args({0, 60, 0})
+    ->ArgNames({"level", "obstacles", "double"})->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
