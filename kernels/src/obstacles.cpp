@@ -9,6 +9,7 @@
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacle_terms.hpp"
+#include "fastfrenet/kernels/owner_boxes.hpp"
 #include "kernel_table.hpp"
 
 namespace fastfrenet::kernels {
@@ -107,6 +108,14 @@ ScreenPointers screen_pointers(const soa::TrajectoryBatch& batch, const Evaluati
   // The screen's disks assume the box is longer than wide: swap the names for a wide box (same disks).
   sp.half_length = std::max(half_length, half_width), sp.half_width = std::min(half_length, half_width);
   sp.verdict = reinterpret_cast<std::uint8_t*>(verdict.data());
+  // Owners only when they are complete and name obstacles below `owners` (else the stage tests every disk).
+  const bool owned = disks.owners > 0 && disks.inner_owner.size() == disks.inner_x.size() &&
+                     disks.outer_owner.size() == disks.outer_x.size() &&
+                     std::all_of(disks.inner_owner.begin(), disks.inner_owner.end(), [&](std::uint32_t o) { return o < disks.owners; }) &&
+                     std::all_of(disks.outer_owner.begin(), disks.outer_owner.end(), [&](std::uint32_t o) { return o < disks.owners; });
+  sp.owners = owned ? disks.owners : 0;
+  sp.inner_owner = owned ? disks.inner_owner.data() : nullptr;
+  sp.outer_owner = owned ? disks.outer_owner.data() : nullptr;
   return sp;
 }
 
@@ -162,6 +171,9 @@ void run_obstacle_stage(soa::TrajectoryBatch& batch, const ReferencePathView& pa
   if (obstacles.obstacles == 0 && screen == nullptr) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
   const BatchPointers bp = batch_pointers(batch);
   op.screen = screen != nullptr ? &sp : nullptr;
+  OwnerBoxes boxes;  // once for every block of groups
+  boxes.build(&op, op.screen);
+  op.boxes = &boxes;
   const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
   detail::for_groups(batch.group_size(), executor,
                      [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, op, g0, g1); });
@@ -200,7 +212,10 @@ void screen_collisions(soa::TrajectoryBatch& batch, const ReferencePathView& pat
   validate(path, settings);
   require(batch.group_size() > 0 && batch.feasible.size() == batch.slot_size(),
           "collision screen: run evaluate() on a non-empty batch first");
-  const ScreenPointers sp = screen_pointers(batch, settings, disks, half_length, half_width, verdict);
+  ScreenPointers sp = screen_pointers(batch, settings, disks, half_length, half_width, verdict);
+  OwnerBoxes boxes;
+  boxes.build(nullptr, &sp);
+  sp.boxes = &boxes;
   const BatchPointers bp = batch_pointers(batch);
   const detail::ScreenKernel kernel = detail::kernel_set(backend).screen;
   detail::for_groups(batch.group_size(), executor,

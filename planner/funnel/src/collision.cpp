@@ -135,8 +135,11 @@ void CollisionChecker::add_obstacle(ElementId id, const std::vector<std::vector<
   const auto owner = static_cast<std::uint32_t>(ids_.size());
   ids_.push_back(id);
   finalized_ = false;
-  for (std::size_t i = 0; i < steps_; ++i)
+  for (std::size_t i = 0; i < steps_; ++i) {
+    const std::size_t first = inner_staged_[i].size();
     for (const RoundedConvex& p : per_step[i]) append_inner_disks(p, inner_staged_[i]);
+    for (std::size_t k = first; k < inner_staged_[i].size(); ++k) inner_staged_[i][k].owner = owner;
+  }
   if (steps_ == 1) {
     for (const RoundedConvex& p : per_step[0]) staged_[0].push_back({owner, p});
     return;
@@ -169,11 +172,14 @@ void CollisionChecker::finalize() {
   begin_[intervals_] = static_cast<std::uint32_t>(pieces_.size());
   disks_ = {};
   disks_.outer_begin.assign(begin_.begin(), begin_.end());
-  disks_.outer_x = cx_, disks_.outer_y = cy_, disks_.outer_r = r_;
+  disks_.outer_x = cx_, disks_.outer_y = cy_, disks_.outer_r = r_, disks_.outer_owner = owner_;
+  disks_.owners = static_cast<std::uint32_t>(ids_.size());
   disks_.inner_begin.push_back(0);
   for (std::size_t i = 0; i < steps_; ++i) {
-    for (const Disk& d : inner_staged_[i])
+    for (const Disk& d : inner_staged_[i]) {
       disks_.inner_x.push_back(d.centre.x), disks_.inner_y.push_back(d.centre.y), disks_.inner_r.push_back(d.radius);
+      disks_.inner_owner.push_back(d.owner);
+    }
     disks_.inner_begin.push_back(static_cast<std::uint32_t>(disks_.inner_x.size()));
   }
   finalized_ = true;

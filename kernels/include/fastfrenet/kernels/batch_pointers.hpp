@@ -61,6 +61,9 @@ struct ScreenPointers {
   std::size_t intervals, steps;
   double half_length, half_width;  ///< the ego box (half_length >= half_width)
   std::uint8_t* verdict;
+  std::uint32_t owners;                            ///< 0: no owners known
+  const std::uint32_t *outer_owner, *inner_owner;  ///< null without owners
+  const struct OwnerBoxes* boxes = nullptr;        ///< built once per call (host), or null: each block builds them
 };
 
 /// Plain pointers of a prepared ObstacleSteps and the obstacle stage's settings (what the per-ISA code sees).
@@ -74,6 +77,7 @@ struct ObstaclePointers {
   bool skip_infeasible;
   const ScreenPointers* screen;  ///< the collision screen in the same pass, or null
   ObstacleStageCounters* counters = nullptr;  ///< work counts (profiling, one thread), or null
+  const struct OwnerBoxes* boxes = nullptr;   ///< built once per call (host), or null: each block builds them
 };
 
 

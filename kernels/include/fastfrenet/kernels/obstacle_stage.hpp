@@ -13,6 +13,7 @@
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
 #include "fastfrenet/kernels/obstacle_terms.hpp"
+#include "fastfrenet/kernels/owner_boxes.hpp"
 #include "fastfrenet/kernels/pipeline.hpp"
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
@@ -64,73 +65,130 @@ struct GroupNear {
   std::vector<std::uint32_t> obstacle_begin, obstacle;  ///< per point i: [obstacle_begin[i], obstacle_begin[i + 1])
   std::vector<std::uint32_t> inner_begin, inner;        ///< per point i: indices of the screen's inner disks
   std::vector<std::uint32_t> outer_begin, outer;        ///< per interval: indices of the screen's outer disks
+  std::vector<std::uint32_t> near_owner;                ///< scratch: the owners near the group
 
   void reserve(std::size_t points, const ObstaclePointers* ob, const ScreenPointers* sp) {
     obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0);
-    if (ob != nullptr) obstacle.resize(points * ob->obstacles);
+    if (ob != nullptr) obstacle.resize(points * ob->obstacles), near_owner.reserve(ob->obstacles);
     if (sp != nullptr) {
       inner.resize(sp->inner_begin[sp->steps]);
       outer_begin.assign(sp->intervals + 1, 0), outer.resize(sp->outer_begin[sp->intervals]);
+      near_owner.reserve(std::max<std::size_t>(near_owner.capacity(), sp->owners));
     }
   }
 
-  /// The outer-disk lists of the screen for a group whose lanes satisfy |d| <= d_max and |d_i - d_{i-1}| <= step_max
-  /// at every point. A lane's interval test (ScreenAccumulator::add) is coarse-near a disk (centre q, radius r) only
-  /// if |m - q| <= r + half_move + box_r, with m the midpoint of its two centres c_{i-1}, c_i and half_move =
-  /// (|c_i - c_{i-1}| + o |h_i - h_{i-1}|) / 2 <= (|dc| + 2 o) / 2. As |m - q| >= |c_j - q| - |dc| / 2 >= |a_j| - |dc| / 2
-  /// for both ends j (a_j: q's position along the reference tangent at point j), the disk can be near only if
-  /// max |a_j| <= r + box_r + |dc| + o, where |dc| <= |p_r(i) - p_r(i-1)| + step_max + d_max |theta_r(i) - theta_r(i-1)|.
-  /// Without finite bounds (NaN lanes) every disk stays in the lists.
-  void build_outer(const GroupTable<T>& tab, std::size_t n, const ScreenPointers& sp, double d_max, double step_max) {
-    const double hl = sp.half_length, hw = sp.half_width;
-    const double box_r = std::sqrt(hl * hl + hw * hw), offset = 2.0 * hl / 3.0;
+  /// Builds the lists of a group whose table holds the reference pose (with_pose) and whose lanes satisfy
+  /// |d| <= d_max and |d_i - d_{i-1}| <= step_max at every point (lateral_bounds; infinite: no such bound).
+  ///
+  /// Obstacle terms at point i: kept where |a| <= reach + box_r (a: the mean's position along the reference tangent
+  /// at p_r(i), a lower bound of its distance to every lane's centre, which lies on the normal there).
+  /// Inner disks at step i: kept where |a| <= r + half_length (the capsule reaches no farther from the centre).
+  /// Outer disks of the interval [i-1, i]: a lane's test (ScreenAccumulator::add) is coarse-near a disk (centre q,
+  /// radius r) only if |m - q| <= r + half_move + box_r, with m the midpoint of its centres c_{i-1}, c_i and
+  /// half_move = (|dc| + o |h_i - h_{i-1}|) / 2 <= (|dc| + 2 o) / 2. As |m - q| >= |c_j - q| - |dc| / 2 >= |a_j| - |dc| / 2
+  /// for both ends j, it can be near only if max_j |a_j| <= r + box_r + |dc| + o, where
+  /// |dc| <= |p_r(i) - p_r(i-1)| + step_max + d_max |theta_r(i) - theta_r(i-1)|.
+  /// Before that, whole obstacles are dropped whose box (OwnerBoxes) lies farther than these radii from the box of
+  /// the group's corridor (p_r over the horizon grown by d_max): every lane centre lies in the corridor box.
+  void build(const GroupTable<T>& tab, std::size_t n, const ObstaclePointers* ob, const ScreenPointers* sp,
+             const OwnerBoxes& boxes, double d_max, double step_max) {
     const bool bounded = d_max < 1e300 && step_max < 1e300;  // false for NaN and inf
-    std::uint32_t no = 0;
-    for (std::size_t iv = 0; iv < sp.intervals; ++iv) {
-      outer_begin[iv] = no;
-      const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
-      const double dx = tab.x_r[i1] - tab.x_r[i0], dy = tab.y_r[i1] - tab.y_r[i0];
-      const double dth = tab.theta_r[i1] - tab.theta_r[i0];
-      const double dc = std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
-      const double slack = rounding_margin<T>(tab.x_r[i1], tab.y_r[i1]);
-      for (std::uint32_t k = sp.outer_begin[iv]; k < sp.outer_begin[iv + 1]; ++k) {
-        if (bounded) {
-          const double qx = sp.outer_x[k], qy = sp.outer_y[k];
-          const double a1 = (qx - tab.x_r[i1]) * tab.cos_r[i1] + (qy - tab.y_r[i1]) * tab.sin_r[i1];
-          const double a0 = (qx - tab.x_r[i0]) * tab.cos_r[i0] + (qy - tab.y_r[i0]) * tab.sin_r[i0];
-          const double a = std::max(a1 < 0 ? -a1 : a1, a0 < 0 ? -a0 : a0);
-          if (a > sp.outer_r[k] + box_r + dc + offset + slack) continue;
-        }
-        outer[no++] = k;
-      }
-    }
-    outer_begin[sp.intervals] = no;
-  }
-
-  /// Builds the lists for a group whose table holds the reference pose (with_pose).
-  void build(const GroupTable<T>& tab, std::size_t n, const ObstaclePointers* ob, const ScreenPointers* sp) {
-    std::uint32_t no = 0, ni = 0;
+    double cx0 = 1e300, cx1 = -1e300, cy0 = 1e300, cy1 = -1e300, slack = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      obstacle_begin[i] = no, inner_begin[i] = ni;
-      const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
-      const double slack = rounding_margin<T>(xr, yr);
-      if (ob != nullptr) {
-        const double box_r = std::sqrt(ob->half_length * ob->half_length + ob->half_width * ob->half_width);
-        for (std::size_t o = 0; o < ob->obstacles; ++o) {
+      cx0 = std::min(cx0, tab.x_r[i]), cx1 = std::max(cx1, tab.x_r[i]);
+      cy0 = std::min(cy0, tab.y_r[i]), cy1 = std::max(cy1, tab.y_r[i]);
+      slack = std::max(slack, rounding_margin<T>(tab.x_r[i], tab.y_r[i]));
+    }
+    if (bounded) cx0 -= d_max, cx1 += d_max, cy0 -= d_max, cy1 += d_max;
+    auto apart = [&](const OwnerBoxes::Box& b, double grow) { return bounded && b.apart(cx0, cx1, cy0, cy1, grow + slack); };
+
+    if (ob != nullptr) {
+      const double box_r = std::sqrt(ob->half_length * ob->half_length + ob->half_width * ob->half_width);
+      near_owner.clear();
+      for (std::size_t o = 0; o < ob->obstacles; ++o)
+        if (!apart(boxes.obstacle[o], box_r)) near_owner.push_back(static_cast<std::uint32_t>(o));
+      std::uint32_t no = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        obstacle_begin[i] = no;
+        const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
+        const double margin = rounding_margin<T>(xr, yr);
+        for (const std::uint32_t o : near_owner) {
           const std::size_t k = o * ob->steps + i;
           if (!ob->present[k]) continue;
           const double along = (ob->x[k] - xr) * cr + (ob->y[k] - yr) * sr;
-          if ((along < 0 ? -along : along) <= ob->reach[k] + box_r + slack) obstacle[no++] = static_cast<std::uint32_t>(o);
+          if ((along < 0 ? -along : along) <= ob->reach[k] + box_r + margin) obstacle[no++] = o;
         }
       }
-      if (sp != nullptr) {
-        for (std::uint32_t k = sp->inner_begin[i]; k < sp->inner_begin[i + 1]; ++k) {
-          const double along = (sp->inner_x[k] - xr) * cr + (sp->inner_y[k] - yr) * sr;
-          if ((along < 0 ? -along : along) <= sp->inner_r[k] + sp->half_length + slack) inner[ni++] = k;
+      obstacle_begin[n] = no;
+    }
+    if (sp == nullptr) return;
+    const double hl = sp->half_length, hw = sp->half_width;
+    const double box_r = std::sqrt(hl * hl + hw * hw), offset = 2.0 * hl / 3.0;
+    const bool owned = boxes.screen_owned();
+    // Inner disks.
+    if (owned) {
+      near_owner.clear();
+      for (std::uint32_t o = 0; o < sp->owners; ++o)
+        if (!apart(boxes.inner[o], hl)) near_owner.push_back(o);
+    }
+    std::uint32_t ni = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      inner_begin[i] = ni;
+      const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
+      const double margin = rounding_margin<T>(xr, yr);
+      auto test = [&](std::uint32_t k) {
+        const double along = (sp->inner_x[k] - xr) * cr + (sp->inner_y[k] - yr) * sr;
+        if ((along < 0 ? -along : along) <= sp->inner_r[k] + hl + margin) inner[ni++] = k;
+      };
+      if (owned) {
+        for (const std::uint32_t o : near_owner) {
+          const std::uint32_t* r = &boxes.inner_range[2 * (o * sp->steps + i)];
+          for (std::uint32_t k = r[0]; k < r[1]; ++k) test(k);
         }
+      } else {
+        for (std::uint32_t k = sp->inner_begin[i]; k < sp->inner_begin[i + 1]; ++k) test(k);
       }
     }
-    obstacle_begin[n] = no, inner_begin[n] = ni;
+    inner_begin[n] = ni;
+    // Outer disks.
+    auto dc_of = [&](std::size_t i0, std::size_t i1) {
+      const double dx = tab.x_r[i1] - tab.x_r[i0], dy = tab.y_r[i1] - tab.y_r[i0];
+      const double dth = tab.theta_r[i1] - tab.theta_r[i0];
+      return std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
+    };
+    if (owned) {
+      double dc_max = 0.0;
+      for (std::size_t iv = 0; iv < sp->intervals; ++iv) dc_max = std::max(dc_max, dc_of(n > 1 ? iv : 0, n > 1 ? iv + 1 : 0));
+      near_owner.clear();
+      for (std::uint32_t o = 0; o < sp->owners; ++o)
+        if (!apart(boxes.outer[o], box_r + dc_max + offset)) near_owner.push_back(o);
+    }
+    std::uint32_t nq = 0;
+    for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
+      outer_begin[iv] = nq;
+      const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
+      const double dc = dc_of(i0, i1);
+      const double margin = rounding_margin<T>(tab.x_r[i1], tab.y_r[i1]);
+      auto test = [&](std::uint32_t k) {
+        if (bounded) {
+          const double qx = sp->outer_x[k], qy = sp->outer_y[k];
+          const double a1 = (qx - tab.x_r[i1]) * tab.cos_r[i1] + (qy - tab.y_r[i1]) * tab.sin_r[i1];
+          const double a0 = (qx - tab.x_r[i0]) * tab.cos_r[i0] + (qy - tab.y_r[i0]) * tab.sin_r[i0];
+          const double a = std::max(a1 < 0 ? -a1 : a1, a0 < 0 ? -a0 : a0);
+          if (a > sp->outer_r[k] + box_r + dc + offset + margin) return;
+        }
+        outer[nq++] = k;
+      };
+      if (owned) {
+        for (const std::uint32_t o : near_owner) {
+          const std::uint32_t* r = &boxes.outer_range[2 * (o * sp->intervals + iv)];
+          for (std::uint32_t k = r[0]; k < r[1]; ++k) test(k);
+        }
+      } else {
+        for (std::uint32_t k = sp->outer_begin[iv]; k < sp->outer_begin[iv + 1]; ++k) test(k);
+      }
+    }
+    outer_begin[sp->intervals] = nq;
   }
 
   NearLists view(bool obstacles, bool screen) const {
@@ -460,6 +518,9 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
     points[k] = {static_cast<T>(ob.x[k]),      static_cast<T>(ob.y[k]),      static_cast<T>(ob.cov_xx[k]),
                  static_cast<T>(ob.cov_xy[k]), static_cast<T>(ob.cov_yy[k]), static_cast<T>(ob.inv_xx[k]),
                  static_cast<T>(ob.inv_xy[k]), static_cast<T>(ob.inv_yy[k]), static_cast<T>(ob.reach[k])};
+  OwnerBoxes local;  // once per call when the caller gives them (evaluate_obstacle_costs does)
+  if (ob.boxes == nullptr) local.build(&ob, ob.screen);
+  const OwnerBoxes& boxes = ob.boxes != nullptr ? *ob.boxes : local;
   GroupNear<T> near;
   near.reserve(st.grid.points, &ob, ob.screen);
   const NearLists lists = near.view(true, ob.screen != nullptr);
@@ -478,12 +539,9 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
       },
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
         if (ob.counters != nullptr) ++ob.counters->groups;
-        near.build(tab, st.grid.points, &ob, ob.screen);
-        if (ob.screen != nullptr) {
-          double d_max, step_max;
-          lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
-          near.build_outer(tab, st.grid.points, *ob.screen, d_max, step_max);
-        }
+        double d_max, step_max;
+        lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
+        near.build(tab, st.grid.points, &ob, ob.screen, boxes, d_max, step_max);
       });
 }
 
@@ -493,6 +551,9 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
                           const ScreenPointers& sp, std::size_t g0, std::size_t g1) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
+  OwnerBoxes local;
+  if (sp.boxes == nullptr) local.build(nullptr, &sp);
+  const OwnerBoxes& boxes = sp.boxes != nullptr ? *sp.boxes : local;
   GroupNear<T> near;
   near.reserve(st.grid.points, nullptr, &sp);
   const NearLists lists = near.view(false, true);
@@ -509,10 +570,9 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
         for (std::size_t j = 0; j < W; ++j) sp.verdict[base + j] = 2;
       },
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
-        near.build(tab, st.grid.points, nullptr, &sp);
         double d_max, step_max;
         lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
-        near.build_outer(tab, st.grid.points, sp, d_max, step_max);
+        near.build(tab, st.grid.points, nullptr, &sp, boxes, d_max, step_max);
       });
 }
 

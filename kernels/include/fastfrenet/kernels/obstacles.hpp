@@ -60,6 +60,11 @@ struct ObstacleCostSettings {
 struct CollisionScreenDisks {
   std::vector<std::uint32_t> outer_begin, inner_begin;
   std::vector<double> outer_x, outer_y, outer_r, inner_x, inner_y, inner_r;
+  /// Optional: the obstacle (0 .. owners - 1) each disk belongs to, with one obstacle's disks of a step (interval)
+  /// next to each other. The stage then skips whole obstacles far from a group of trajectories; without owners
+  /// (empty) it tests every disk.
+  std::uint32_t owners = 0;
+  std::vector<std::uint32_t> outer_owner, inner_owner;
 };
 
 /// Verdict of the collision screen per slot, exact about the collision check's yes/no where it is not `unknown`.

@@ -66,7 +66,8 @@ class CollisionChecker {
   std::optional<Hit> first_collision(const PoseSequence& ego, std::size_t first_interval = 0) const;
 
   /// Disks for kernels::screen_collisions: per interval the swept pieces' bounding circles, per step a disk inside
-  /// each piece (centroid and its distance to the nearest edge, plus the piece's radius). Needs finalize().
+  /// each piece (centroid and its distance to the nearest edge, plus the piece's radius), each with its obstacle's
+  /// index (in the order added). Needs finalize().
   const kernels::CollisionScreenDisks& screen_disks() const;
 
   std::size_t steps() const noexcept { return steps_; }
@@ -88,6 +89,7 @@ class CollisionChecker {
   struct Disk {
     Point2 centre;
     double radius;
+    std::uint32_t owner = 0;
   };
   std::vector<std::vector<Disk>> inner_staged_;  ///< per step, disks inside each piece
   static void append_inner_disks(const RoundedConvex& piece, std::vector<Disk>& out);

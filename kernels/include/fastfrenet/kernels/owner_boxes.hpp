@@ -1,0 +1,77 @@
+#pragma once
+/// \file
+/// Boxes around each obstacle's whole horizon, built once per obstacle-stage call and shared by every group of
+/// trajectories (obstacle_stage.hpp, GroupNear): a group far from an obstacle's box skips that obstacle at every
+/// point without looking at its steps.
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "fastfrenet/kernels/batch_pointers.hpp"
+
+namespace fastfrenet::kernels {
+
+/// Per call, shared by every group: a box around each obstacle's whole horizon (obstacle terms: the means grown by
+/// their reach; screen: the disks grown by their radii), and where each screen owner's disks of a step or interval
+/// lie (CollisionScreenDisks keeps one obstacle's disks of a step together). GroupNear first drops the obstacles
+/// whose box is away from the group's corridor, then tests the rest point by point.
+struct OwnerBoxes {
+  struct Box {
+    double x_lo = 1e300, x_hi = -1e300, y_lo = 1e300, y_hi = -1e300;
+    void add(double x, double y, double r) {
+      x_lo = std::min(x_lo, x - r), x_hi = std::max(x_hi, x + r), y_lo = std::min(y_lo, y - r), y_hi = std::max(y_hi, y + r);
+    }
+    /// Apart from [x0, x1] x [y0, y1] by more than `grow`.
+    bool apart(double x0, double x1, double y0, double y1, double grow) const {
+      return x_lo - grow > x1 || x_hi + grow < x0 || y_lo - grow > y1 || y_hi + grow < y0;
+    }
+  };
+  std::vector<Box> obstacle, inner, outer;          ///< per obstacle (terms) / per screen owner
+  std::vector<std::uint32_t> inner_range, outer_range;  ///< per (owner, step or interval): begin, end
+
+  void build(const ObstaclePointers* ob, const ScreenPointers* sp) {
+    if (ob != nullptr) {
+      obstacle.assign(ob->obstacles, Box{});
+      for (std::size_t o = 0; o < ob->obstacles; ++o)
+        for (std::size_t i = 0; i < ob->steps; ++i) {
+          const std::size_t k = o * ob->steps + i;
+          if (ob->present[k]) obstacle[o].add(ob->x[k], ob->y[k], ob->reach[k]);
+        }
+    }
+    if (sp != nullptr && sp->owners > 0) {
+      inner.assign(sp->owners, Box{}), outer.assign(sp->owners, Box{});
+      inner_range.assign(2 * sp->owners * sp->steps, 0), outer_range.assign(2 * sp->owners * sp->intervals, 0);
+      auto lay_out = [&](std::size_t slots, const std::uint32_t* begin, const std::uint32_t* owner, const double* x,
+                         const double* y, const double* r, std::vector<Box>& box, std::vector<std::uint32_t>& range) {
+        for (std::size_t i = 0; i < slots; ++i)
+          for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
+            const std::size_t at = 2 * (owner[k] * slots + i);
+            if (range[at + 1] == 0) range[at] = k;  // first disk of this owner here
+            range[at + 1] = k + 1;
+            box[owner[k]].add(x[k], y[k], r[k]);
+          }
+      };
+      lay_out(sp->steps, sp->inner_begin, sp->inner_owner, sp->inner_x, sp->inner_y, sp->inner_r, inner, inner_range);
+      lay_out(sp->intervals, sp->outer_begin, sp->outer_owner, sp->outer_x, sp->outer_y, sp->outer_r, outer, outer_range);
+      // An owner whose disks of a step are not next to each other: its range would hold other owners' disks
+      // and the lists could miss some; then every disk is tested.
+      auto contiguous = [&](std::size_t slots, std::uint32_t owners, const std::uint32_t* owner,
+                            const std::vector<std::uint32_t>& range) {
+        for (std::uint32_t o = 0; o < owners; ++o)
+          for (std::size_t i = 0; i < slots; ++i) {
+            const std::size_t at = 2 * (o * slots + i);
+            for (std::uint32_t j = range[at]; j < range[at + 1]; ++j)
+              if (owner[j] != o) return false;
+          }
+        return true;
+      };
+      if (!contiguous(sp->steps, sp->owners, sp->inner_owner, inner_range) ||
+          !contiguous(sp->intervals, sp->owners, sp->outer_owner, outer_range))
+        inner.clear(), outer.clear(), inner_range.clear(), outer_range.clear();
+    }
+  }
+  bool screen_owned() const { return !inner.empty(); }
+};
+
+}  // namespace fastfrenet::kernels
