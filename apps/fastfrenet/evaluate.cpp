@@ -59,13 +59,13 @@ void write_file(const std::filesystem::path& path, const std::string& content) {
 void write_cycles_csv(const std::string& path, const planner::SimulationResult& r) {
   std::ostringstream f;
   f << "step,outcome,trajectories,feasible,checked,target_speed,speed_reason,leader,total_ms,kernel_ms,obstacles_ms,"
-       "order_ms,funnel_ms,finer_sampling,phantoms,risk\n";
+       "order_ms,funnel_ms,finer_sampling,phantoms,risk,predictions_ms\n";
   for (const auto& c : r.cycles)
     f << c.step << ',' << planner::outcome_name(c.outcome) << ',' << c.trajectories << ',' << c.feasible << ','
       << c.checked << ',' << c.target_speed << ',' << planner::speed_reason_name(c.speed_reason) << ','
       << (c.leader ? std::to_string(*c.leader) : "") << ',' << c.total_ms << ',' << c.kernel_ms << ','
       << c.obstacles_ms << ',' << c.order_ms << ',' << c.funnel_ms << ',' << (c.finer_sampling ? 1 : 0) << ','
-      << c.phantoms << ',' << c.risk << '\n';
+      << c.phantoms << ',' << c.risk << ',' << c.predictions_ms << '\n';
   write_file(path, f.str());
 }
 
@@ -73,10 +73,10 @@ void write_cycles_csv(const std::string& path, const planner::SimulationResult& 
 
 std::string result_json(const ff::planner::Scenario& s, const std::string& file,
                         const ff::planner::PlanningProblem& problem, const ff::planner::SimulationResult& r) {
-  std::vector<double> total, kernel, obstacles, order, funnel;
+  std::vector<double> total, kernel, obstacles, order, funnel, predictions;
   for (const auto& c : r.cycles)
     total.push_back(c.total_ms), kernel.push_back(c.kernel_ms), obstacles.push_back(c.obstacles_ms),
-        order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
+        order.push_back(c.order_ms), funnel.push_back(c.funnel_ms), predictions.push_back(c.predictions_ms);
   const auto& last = r.ego.back();
   std::ostringstream o;
   o.precision(15);  // full metres-and-millimetres at UTM coordinates (6 digits lose 10 m)
@@ -92,6 +92,7 @@ std::string result_json(const ff::planner::Scenario& s, const std::string& file,
     << ", \"final_state\": {\"x\": " << last.position.x << ", \"y\": " << last.position.y
     << ", \"velocity\": " << last.velocity << "}, \"cycle_ms\": {\"total\": " << stats_json(total)
     << ", \"kernel\": " << stats_json(kernel) << ", \"obstacles\": " << stats_json(obstacles)
+    << ", \"predictions\": " << stats_json(predictions)
     << ", \"order\": " << stats_json(order) << ", \"funnel\": " << stats_json(funnel) << "}, \"outcomes\": {";
   // Cycles per funnel outcome: how often the planner fell back to an emergency or least-infeasible trajectory.
   std::map<std::string, std::size_t> outcomes;

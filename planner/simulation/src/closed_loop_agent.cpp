@@ -435,6 +435,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     if (speed.stop_line_s) checker.add_prediction(stop_wall(keeper_->frame(), *speed.stop_line_s, points));
     if (causal || !peers.empty() || speed.stop_line_s) checker.finalize();
     rec.obstacles_ms = ms_since(t1);
+    rec.predictions_ms = rec.obstacles_ms;
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
     // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.
     auto run_level = [&](int level, Evaluated& e) {

@@ -65,7 +65,8 @@ struct GroupNear {
   std::vector<std::uint32_t> obstacle_begin, obstacle;  ///< per point i: [obstacle_begin[i], obstacle_begin[i + 1])
   std::vector<std::uint32_t> inner_begin, inner;        ///< per point i: indices of the screen's inner disks
   std::vector<std::uint32_t> outer_begin, outer;        ///< per interval: indices of the screen's outer disks
-  std::vector<std::uint32_t> near_owner;                ///< scratch: the owners near the group
+  std::vector<std::uint32_t> near_owner;                ///< scratch: the owners near the group in a chunk
+  std::vector<OwnerBoxes::Box> corridor;                ///< scratch: the group's corridor box per chunk
 
   void reserve(std::size_t points, const ObstaclePointers* ob, const ScreenPointers* sp) {
     obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0);
@@ -88,27 +89,39 @@ struct GroupNear {
   /// half_move = (|dc| + o |h_i - h_{i-1}|) / 2 <= (|dc| + 2 o) / 2. As |m - q| >= |c_j - q| - |dc| / 2 >= |a_j| - |dc| / 2
   /// for both ends j, it can be near only if max_j |a_j| <= r + box_r + |dc| + o, where
   /// |dc| <= |p_r(i) - p_r(i-1)| + step_max + d_max |theta_r(i) - theta_r(i-1)|.
-  /// Before that, whole obstacles are dropped whose box (OwnerBoxes) lies farther than these radii from the box of
-  /// the group's corridor (p_r over the horizon grown by d_max): every lane centre lies in the corridor box.
+  /// Before that, per chunk of steps (OwnerBoxes), the obstacles are dropped whose box lies farther than these
+  /// radii from the box of the group's corridor in the chunk (p_r over its points, and the next one, grown by
+  /// d_max): every lane centre of those points lies in the corridor box.
   void build(const GroupTable<T>& tab, std::size_t n, const ObstaclePointers* ob, const ScreenPointers* sp,
              const OwnerBoxes& boxes, double d_max, double step_max) {
+    constexpr std::size_t C = OwnerBoxes::kChunk;
     const bool bounded = d_max < 1e300 && step_max < 1e300;  // false for NaN and inf
-    double cx0 = 1e300, cx1 = -1e300, cy0 = 1e300, cy1 = -1e300, slack = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      cx0 = std::min(cx0, tab.x_r[i]), cx1 = std::max(cx1, tab.x_r[i]);
-      cy0 = std::min(cy0, tab.y_r[i]), cy1 = std::max(cy1, tab.y_r[i]);
-      slack = std::max(slack, rounding_margin<T>(tab.x_r[i], tab.y_r[i]));
+    // The corridor box of chunk c: points [c C, (c + 1) C] (the last one closes the chunk's last interval).
+    const std::size_t chunks = OwnerBoxes::chunks_of(n);
+    corridor.assign(chunks, OwnerBoxes::Box{});
+    double slack = 0.0;
+    for (std::size_t c = 0; c < chunks; ++c) {
+      for (std::size_t i = c * C; i <= std::min((c + 1) * C, n - 1); ++i) {
+        corridor[c].add(tab.x_r[i], tab.y_r[i], bounded ? d_max : 0.0);
+        slack = std::max(slack, rounding_margin<T>(tab.x_r[i], tab.y_r[i]));
+      }
     }
-    if (bounded) cx0 -= d_max, cx1 += d_max, cy0 -= d_max, cy1 += d_max;
-    auto apart = [&](const OwnerBoxes::Box& b, double grow) { return bounded && b.apart(cx0, cx1, cy0, cy1, grow + slack); };
+    // The owners of a family whose chunk-c box comes within `grow` of the corridor there (every owner without
+    // finite lateral bounds).
+    auto near_in_chunk = [&](const std::vector<OwnerBoxes::Box>& box, std::size_t owner_chunks, std::size_t owners,
+                             std::size_t c, double grow) {
+      near_owner.clear();
+      const OwnerBoxes::Box& g = corridor[std::min(c, chunks - 1)];
+      for (std::size_t o = 0; o < owners; ++o)
+        if (!bounded || !box[o * owner_chunks + c].apart(g.x_lo, g.x_hi, g.y_lo, g.y_hi, grow + slack))
+          near_owner.push_back(static_cast<std::uint32_t>(o));
+    };
 
     if (ob != nullptr) {
       const double box_r = std::sqrt(ob->half_length * ob->half_length + ob->half_width * ob->half_width);
-      near_owner.clear();
-      for (std::size_t o = 0; o < ob->obstacles; ++o)
-        if (!apart(boxes.obstacle[o], box_r)) near_owner.push_back(static_cast<std::uint32_t>(o));
       std::uint32_t no = 0;
       for (std::size_t i = 0; i < n; ++i) {
+        if (i % C == 0) near_in_chunk(boxes.obstacle, boxes.obstacle_chunks, ob->obstacles, i / C, box_r);
         obstacle_begin[i] = no;
         const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
         const double margin = rounding_margin<T>(xr, yr);
@@ -126,13 +139,9 @@ struct GroupNear {
     const double box_r = std::sqrt(hl * hl + hw * hw), offset = 2.0 * hl / 3.0;
     const bool owned = boxes.screen_owned();
     // Inner disks.
-    if (owned) {
-      near_owner.clear();
-      for (std::uint32_t o = 0; o < sp->owners; ++o)
-        if (!apart(boxes.inner[o], hl)) near_owner.push_back(o);
-    }
     std::uint32_t ni = 0;
     for (std::size_t i = 0; i < n; ++i) {
+      if (owned && i % C == 0) near_in_chunk(boxes.inner, boxes.inner_chunks, sp->owners, i / C, hl);
       inner_begin[i] = ni;
       const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
       const double margin = rounding_margin<T>(xr, yr);
@@ -156,15 +165,15 @@ struct GroupNear {
       const double dth = tab.theta_r[i1] - tab.theta_r[i0];
       return std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
     };
-    if (owned) {
-      double dc_max = 0.0;
-      for (std::size_t iv = 0; iv < sp->intervals; ++iv) dc_max = std::max(dc_max, dc_of(n > 1 ? iv : 0, n > 1 ? iv + 1 : 0));
-      near_owner.clear();
-      for (std::uint32_t o = 0; o < sp->owners; ++o)
-        if (!apart(boxes.outer[o], box_r + dc_max + offset)) near_owner.push_back(o);
-    }
+    double dc_chunk = 0.0;
     std::uint32_t nq = 0;
     for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
+      if (owned && iv % C == 0) {
+        dc_chunk = 0.0;
+        for (std::size_t j = iv; j < std::min(iv + C, sp->intervals); ++j)
+          dc_chunk = std::max(dc_chunk, dc_of(n > 1 ? j : 0, n > 1 ? j + 1 : 0));
+        near_in_chunk(boxes.outer, boxes.outer_chunks, sp->owners, iv / C, box_r + dc_chunk + offset);
+      }
       outer_begin[iv] = nq;
       const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
       const double dc = dc_of(i0, i1);

@@ -12,10 +12,12 @@
 
 namespace fastfrenet::kernels {
 
-/// Per call, shared by every group: a box around each obstacle's whole horizon (obstacle terms: the means grown by
-/// their reach; screen: the disks grown by their radii), and where each screen owner's disks of a step or interval
-/// lie (CollisionScreenDisks keeps one obstacle's disks of a step together). GroupNear first drops the obstacles
-/// whose box is away from the group's corridor, then tests the rest point by point.
+/// Per call, shared by every group: for each obstacle and each chunk of kChunk time steps a box around what it
+/// occupies then (obstacle terms: the means grown by their reach; screen: the disks grown by their radii), and where
+/// each screen owner's disks of a step or interval lie (CollisionScreenDisks keeps one obstacle's disks of a step
+/// together). GroupNear drops, chunk by chunk, the obstacles whose box is away from the group's corridor in that
+/// chunk (a car that crosses the ego's road later than the ego passes, or that drives ahead), then tests the rest
+/// point by point.
 struct OwnerBoxes {
   struct Box {
     double x_lo = 1e300, x_hi = -1e300, y_lo = 1e300, y_hi = -1e300;
@@ -27,33 +29,43 @@ struct OwnerBoxes {
       return x_lo - grow > x1 || x_hi + grow < x0 || y_lo - grow > y1 || y_hi + grow < y0;
     }
   };
-  std::vector<Box> obstacle, inner, outer;          ///< per obstacle (terms) / per screen owner
+  static constexpr std::size_t kChunk = 4;
+  static std::size_t chunks_of(std::size_t slots) { return (slots + kChunk - 1) / kChunk; }
+  /// Per (obstacle, chunk): obstacle terms; per (screen owner, chunk): inner disks (chunks of steps), outer disks
+  /// (chunks of intervals). Index owner * chunks + chunk.
+  std::vector<Box> obstacle, inner, outer;
+  std::size_t obstacle_chunks = 0, inner_chunks = 0, outer_chunks = 0;
   std::vector<std::uint32_t> inner_range, outer_range;  ///< per (owner, step or interval): begin, end
 
   void build(const ObstaclePointers* ob, const ScreenPointers* sp) {
     if (ob != nullptr) {
-      obstacle.assign(ob->obstacles, Box{});
+      obstacle_chunks = chunks_of(ob->steps);
+      obstacle.assign(ob->obstacles * obstacle_chunks, Box{});
       for (std::size_t o = 0; o < ob->obstacles; ++o)
         for (std::size_t i = 0; i < ob->steps; ++i) {
           const std::size_t k = o * ob->steps + i;
-          if (ob->present[k]) obstacle[o].add(ob->x[k], ob->y[k], ob->reach[k]);
+          if (ob->present[k]) obstacle[o * obstacle_chunks + i / kChunk].add(ob->x[k], ob->y[k], ob->reach[k]);
         }
     }
     if (sp != nullptr && sp->owners > 0) {
-      inner.assign(sp->owners, Box{}), outer.assign(sp->owners, Box{});
+      inner_chunks = chunks_of(sp->steps), outer_chunks = chunks_of(sp->intervals);
+      inner.assign(sp->owners * inner_chunks, Box{}), outer.assign(sp->owners * outer_chunks, Box{});
       inner_range.assign(2 * sp->owners * sp->steps, 0), outer_range.assign(2 * sp->owners * sp->intervals, 0);
       auto lay_out = [&](std::size_t slots, const std::uint32_t* begin, const std::uint32_t* owner, const double* x,
-                         const double* y, const double* r, std::vector<Box>& box, std::vector<std::uint32_t>& range) {
+                         const double* y, const double* r, std::vector<Box>& box, std::size_t chunks,
+                         std::vector<std::uint32_t>& range) {
         for (std::size_t i = 0; i < slots; ++i)
           for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
             const std::size_t at = 2 * (owner[k] * slots + i);
             if (range[at + 1] == 0) range[at] = k;  // first disk of this owner here
             range[at + 1] = k + 1;
-            box[owner[k]].add(x[k], y[k], r[k]);
+            box[owner[k] * chunks + i / kChunk].add(x[k], y[k], r[k]);
           }
       };
-      lay_out(sp->steps, sp->inner_begin, sp->inner_owner, sp->inner_x, sp->inner_y, sp->inner_r, inner, inner_range);
-      lay_out(sp->intervals, sp->outer_begin, sp->outer_owner, sp->outer_x, sp->outer_y, sp->outer_r, outer, outer_range);
+      lay_out(sp->steps, sp->inner_begin, sp->inner_owner, sp->inner_x, sp->inner_y, sp->inner_r, inner, inner_chunks,
+              inner_range);
+      lay_out(sp->intervals, sp->outer_begin, sp->outer_owner, sp->outer_x, sp->outer_y, sp->outer_r, outer,
+              outer_chunks, outer_range);
       // An owner whose disks of a step are not next to each other: its range would hold other owners' disks
       // and the lists could miss some; then every disk is tested.
       auto contiguous = [&](std::size_t slots, std::uint32_t owners, const std::uint32_t* owner,

@@ -119,6 +119,7 @@ struct CycleRecord {
   double total_ms = 0.0;   ///< the whole cycle
   double kernel_ms = 0.0;     ///< behaviour, sampling and the fused kernel (with a batch stage: its whole call)
   double obstacles_ms = 0.0;  ///< predictions, the checker and the obstacle stage (with a batch stage: without it)
+  double predictions_ms = 0.0;  ///< of obstacles_ms: the predictions, the kernels' obstacle table and the checker
   double order_ms = 0.0, funnel_ms = 0.0;  ///< (the stage times add up both levels when the fallback level ran)
   double target_speed = 0.0;  ///< the behaviour planner's decision
   SpeedReason speed_reason = SpeedReason::cruise;
