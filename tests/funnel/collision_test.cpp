@@ -10,6 +10,7 @@
 #include <random>
 
 #include "fastfrenet/kernels/errors.hpp"
+#include "fixtures/shared_scenarios.hpp"
 
 namespace ff = fastfrenet;
 using ff::planner::Point2;
@@ -212,3 +213,74 @@ TEST(CollisionChecker, AgreesWithBruteForceAtTenTimesFinerTime) {
 }
 
 }  // namespace
+
+namespace {
+
+/// The checker built through an OccupancyCache must be the one built directly: same disks (what the screen sees)
+/// and the same exact answers (first collision) for poses near the obstacles.
+std::size_t expect_same_checkers(const ff::planner::Scenario& s, const std::string& name) {
+  std::size_t hits = 0;
+  ff::planner::OccupancyCache cache(s);
+  std::mt19937 rng(3);
+  // Forward in steps as a closed loop goes, then a jump back (the cache grows in front).
+  for (int first : {0, 1, 2, 7, 3, 40, 0}) {
+    SCOPED_TRACE(name + " from step " + std::to_string(first));
+    const std::size_t steps = 31;
+    const auto direct = ff::planner::CollisionChecker::from_scenario(s, first, steps);
+    const auto cached = ff::planner::CollisionChecker::from_scenario(s, first, steps, {}, cache);
+    EXPECT_EQ(direct.obstacle_count(), cached.obstacle_count());
+    EXPECT_EQ(direct.piece_count(), cached.piece_count());
+    const auto& a = direct.screen_disks();
+    const auto& b = cached.screen_disks();
+    EXPECT_EQ(a.outer_begin, b.outer_begin);
+    EXPECT_EQ(a.inner_begin, b.inner_begin);
+    EXPECT_EQ(a.outer_x, b.outer_x);
+    EXPECT_EQ(a.outer_r, b.outer_r);
+    EXPECT_EQ(a.inner_y, b.inner_y);
+    EXPECT_EQ(a.inner_r, b.inner_r);
+    EXPECT_EQ(a.inner_owner, b.inner_owner);
+    EXPECT_EQ(a.outer_owner, b.outer_owner);
+    // Straight drives through the disks' region.
+    if (a.outer_x.empty()) continue;
+    std::uniform_int_distribution<std::size_t> pick(0, a.outer_x.size() - 1);
+    std::uniform_real_distribution<double> angle(-3.14159, 3.14159);
+    for (int trial = 0; trial < 40; ++trial) {
+      const std::size_t k = pick(rng);
+      const double th = angle(rng), v = 8.0;
+      std::vector<double> x(steps), y(steps), h(steps, th);
+      for (std::size_t i = 0; i < steps; ++i) {
+        const double t = (static_cast<double>(i) - 15.0) * 0.1;
+        x[i] = a.outer_x[k] + v * t * std::cos(th), y[i] = a.outer_y[k] + v * t * std::sin(th);
+      }
+      const ff::planner::PoseSequence pose{x, y, h, 2.25, 0.9};
+      const auto ha = direct.first_collision(pose), hb = cached.first_collision(pose);
+      EXPECT_EQ(ha.has_value(), hb.has_value());
+      if (ha && hb) {
+        ++hits;
+        EXPECT_EQ(ha->interval, hb->interval);
+        EXPECT_EQ(ha->obstacle, hb->obstacle);
+      }
+    }
+  }
+  return hits;
+}
+
+}  // namespace
+
+TEST(OccupancyCache, BuildsTheSameCheckerOnTheProjectScenarios) {
+  for (const char* file : {"ZAM_FastFrenetTest-1_1_T-1.xml", "ZAM_Overtaking-1_1_T-1.xml", "ZAM_OvertakingOncoming-1_1_T-1.xml"}) {
+    const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SOURCE_DIR) + "/data/scenarios/" + file);
+    expect_same_checkers(s, file);
+  }
+}
+
+TEST(OccupancyCache, BuildsTheSameCheckerOnEverySharedScenario) {
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
+  std::size_t with_obstacles = 0, hits = 0;
+  ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
+    with_obstacles += s.obstacles.empty() ? 0 : 1;
+    hits += expect_same_checkers(s, name);
+  });
+  EXPECT_GT(with_obstacles, 200u);
+  EXPECT_GT(hits, 1000u) << "the test drives should hit obstacles often";
+}

@@ -1,5 +1,6 @@
 #include "fastfrenet/funnel/collision.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -144,17 +145,83 @@ void CollisionChecker::add_obstacle(ElementId id, const std::vector<std::vector<
     for (const RoundedConvex& p : per_step[0]) staged_[0].push_back({owner, p});
     return;
   }
+  std::vector<RoundedConvex> interval;
   for (std::size_t i = 0; i + 1 < steps_; ++i) {
-    const auto& a = per_step[i];
-    const auto& b = per_step[i + 1];
-    if (a.empty() && b.empty()) continue;
-    if (a.size() == b.size()) {  // the same pieces moved: sweep each
-      for (std::size_t k = 0; k < a.size(); ++k) staged_[i].push_back({owner, swept(a[k], b[k])});
-    } else {  // appearing, vanishing or changing shape: both ends, conservatively
-      for (const RoundedConvex& p : a) staged_[i].push_back({owner, p});
-      for (const RoundedConvex& p : b) staged_[i].push_back({owner, p});
+    interval.clear();
+    stage_interval(per_step[i], per_step[i + 1], interval);
+    for (const RoundedConvex& p : interval) staged_[i].push_back({owner, p});
+  }
+}
+
+void CollisionChecker::stage_interval(const std::vector<RoundedConvex>& a, const std::vector<RoundedConvex>& b,
+                                      std::vector<RoundedConvex>& out) {
+  if (a.empty() && b.empty()) return;
+  if (a.size() == b.size()) {  // the same pieces moved: sweep each
+    for (std::size_t k = 0; k < a.size(); ++k) out.push_back(swept(a[k], b[k]));
+  } else {  // appearing, vanishing or changing shape: both ends, conservatively
+    out.insert(out.end(), a.begin(), a.end());
+    out.insert(out.end(), b.begin(), b.end());
+  }
+}
+
+OccupancyCache::OccupancyCache(const Scenario& scenario)
+    : scenario_(&scenario), obstacles_(scenario.obstacles.size()) {}
+
+OccupancyCache::Step& OccupancyCache::slot(std::size_t index, int t) {
+  PerObstacle& o = obstacles_.at(index);
+  if (o.steps.empty()) o.base = t;
+  if (t < o.base) {  // earlier than anything cached: make room in front
+    o.steps.insert(o.steps.begin(), static_cast<std::size_t>(o.base - t), Step{});
+    o.base = t;
+  }
+  const auto at = static_cast<std::size_t>(t - o.base);
+  if (at >= o.steps.size()) o.steps.resize(at + 1);
+  return o.steps[at];
+}
+
+const OccupancyCache::Step& OccupancyCache::at(std::size_t index, int t, bool with_sweep) {
+  Step& s = slot(index, t);
+  if (!s.ready) {
+    for (const Shape& shape : scenario_->obstacles[index].occupancy_at(t)) append_pieces(shape, s.pieces);
+    std::vector<CollisionChecker::Disk> disks;
+    for (const RoundedConvex& p : s.pieces) CollisionChecker::append_inner_disks(p, disks);
+    for (const auto& d : disks) s.inner.push_back({d.centre, d.radius});
+    s.ready = true;
+  }
+  if (with_sweep && !s.swept_ready) {
+    const Step& next = at(index, t + 1, false);
+    Step& again = slot(index, t);  // `at` may have grown the vector
+    CollisionChecker::stage_interval(again.pieces, next.pieces, again.swept);
+    again.swept_ready = true;
+    return again;
+  }
+  return s;
+}
+
+CollisionChecker CollisionChecker::from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
+                                                 std::span<const ElementId> skip, OccupancyCache& cache) {
+  CollisionChecker c(steps);
+  for (std::size_t idx = 0; idx < scenario.obstacles.size(); ++idx) {
+    const Obstacle& o = scenario.obstacles[idx];
+    if (std::find(skip.begin(), skip.end(), o.id) != skip.end()) continue;
+    bool any = false;
+    for (std::size_t i = 0; i < steps && !any; ++i) any = !cache.at(idx, first_step + static_cast<int>(i), false).pieces.empty();
+    if (!any) continue;
+    const auto owner = static_cast<std::uint32_t>(c.ids_.size());
+    c.ids_.push_back(o.id);
+    c.finalized_ = false;
+    for (std::size_t i = 0; i < steps; ++i) {
+      const bool sweep = steps > 1 && i + 1 < steps;
+      const OccupancyCache::Step& st = cache.at(idx, first_step + static_cast<int>(i), sweep);
+      for (const auto& d : st.inner) c.inner_staged_[i].push_back({d.centre, d.radius, owner});
+      if (steps == 1)
+        for (const RoundedConvex& p : st.pieces) c.staged_[0].push_back({owner, p});
+      else if (sweep)
+        for (const RoundedConvex& p : st.swept) c.staged_[i].push_back({owner, p});
     }
   }
+  c.finalize();
+  return c;
 }
 
 void CollisionChecker::finalize() {

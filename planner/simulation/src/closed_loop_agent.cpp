@@ -171,6 +171,7 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
   }
   try {
     road_.emplace(RoadBoundary::from_scenario(scenario));
+    occupancy_.emplace(scenario);
   } catch (const InvalidInput& e) {
     stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
     return;
@@ -262,7 +263,8 @@ void ClosedLoopAgent::step(std::span<const Peer> peers, const CycleObserver& on_
   // Judge the state reached (the initial one included).
   const std::vector<double> px{ego_.x}, py{ego_.y}, ph{heading};
   const PoseSequence pose{px, py, ph, 0.5 * cfg_.vehicle.length, 0.5 * cfg_.vehicle.width};
-  CollisionChecker now = CollisionChecker::from_scenario(scenario, k, 1, skip_);
+  CollisionChecker now = occupancy_ ? CollisionChecker::from_scenario(scenario, k, 1, skip_, *occupancy_)
+                                    : CollisionChecker::from_scenario(scenario, k, 1, skip_);
   if (!peers.empty()) {  // the peers as they are now
     for (const Peer& p : peers) now.add_prediction(p.prediction);
     now.finalize();
@@ -426,7 +428,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     // The funnel's collision check: the recorded future of the obstacles, or, predicting from the present, the
     // predictions of the recorded drives (static shapes and given occupancy sets stay as they are).
     const bool causal = !unseen_drives_.empty();
-    CollisionChecker checker = CollisionChecker::from_scenario(*scenario_, k, points, causal ? checker_skip_ : skip_);
+    CollisionChecker checker =
+        CollisionChecker::from_scenario(*scenario_, k, points, causal ? checker_skip_ : skip_, *occupancy_);
     for (const PredictedObstacle& p : others)
       if (std::find(unseen_drives_.begin(), unseen_drives_.end(), p.id) != unseen_drives_.end()) checker.add_prediction(p);
     for (const Peer& p : peers) checker.add_prediction(p.prediction);  // what the other agents plan

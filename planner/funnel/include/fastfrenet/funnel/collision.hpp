@@ -31,6 +31,37 @@ void validate_poses(const PoseSequence& poses);
 /// The ego's box at every point of a pose sequence (oriented_box of each pose; validated first).
 std::vector<RoundedConvex> ego_boxes(const PoseSequence& poses);
 
+/// The scenario's obstacles as the collision checker stages them, per obstacle and absolute time step: the convex
+/// pieces, the disks inside them, and the pieces of the interval [t, t + 1] (sweeps, or both ends). Consecutive
+/// planning cycles share all but one step, so a closed loop that keeps one cache per scenario (from_scenario with
+/// it) computes each step's hulls once instead of once per cycle; the checker it builds is the same.
+class OccupancyCache {
+ public:
+  struct Disk {
+    Point2 centre;
+    double radius;
+  };
+  struct Step {
+    bool ready = false, swept_ready = false;
+    std::vector<RoundedConvex> pieces;  ///< at the step (empty: absent)
+    std::vector<Disk> inner;            ///< a disk inside each piece
+    std::vector<RoundedConvex> swept;   ///< staged for [t, t + 1]
+  };
+  /// For `scenario`, which must outlive the cache.
+  explicit OccupancyCache(const Scenario& scenario);
+  /// Obstacle `index` (in scenario.obstacles) at step t; with_sweep: also its pieces for [t, t + 1].
+  const Step& at(std::size_t index, int t, bool with_sweep);
+
+ private:
+  const Scenario* scenario_;
+  struct PerObstacle {
+    int base = 0;
+    std::vector<Step> steps;  ///< steps[t - base]
+  };
+  std::vector<PerObstacle> obstacles_;
+  Step& slot(std::size_t index, int t);
+};
+
 class CollisionChecker {
  public:
   /// An empty checker over `steps` time steps (>= 1).
@@ -41,6 +72,9 @@ class CollisionChecker {
   /// do not exist at a step are absent there. `skip` names obstacles to leave out (e.g. the ego itself).
   static CollisionChecker from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
                                         std::span<const ElementId> skip = {});
+  /// The same through `cache` (built for the same scenario): identical result, each step's pieces computed once.
+  static CollisionChecker from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
+                                        std::span<const ElementId> skip, OccupancyCache& cache);
 
   /// The predicted obstacles as boxes (length x width) at their predicted positions and orientations; steps
   /// without a prediction are absent. Every prediction must have `steps` entries.
@@ -93,6 +127,10 @@ class CollisionChecker {
   };
   std::vector<std::vector<Disk>> inner_staged_;  ///< per step, disks inside each piece
   static void append_inner_disks(const RoundedConvex& piece, std::vector<Disk>& out);
+  friend class OccupancyCache;
+  /// The pieces add_obstacle stages for an interval from the pieces at its two ends.
+  static void stage_interval(const std::vector<RoundedConvex>& a, const std::vector<RoundedConvex>& b,
+                             std::vector<RoundedConvex>& out);
   kernels::CollisionScreenDisks disks_;
 };
 
