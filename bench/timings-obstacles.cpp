@@ -111,6 +111,25 @@ void BM_Funnel(benchmark::State& state) {
   set_counters(state, s);
 }
 
+/// The stage's fixed cost: one obstacle 10 km away (nothing to integrate or screen; what remains is the group
+/// tables, the lateral bounds and the near lists).
+void BM_ObstacleStageFarAway(benchmark::State& state) {
+  const auto& w = workload();
+  Scene s(state);
+  auto far = s.predictions;
+  far.resize(1);
+  for (auto& st : far[0].states)
+    if (st) st->position.x += 1e4;
+  const auto table = ff::planner::to_obstacle_steps(far, w.evaluation.grid.points);
+  const auto checker = ff::planner::CollisionChecker::from_predictions(far, w.evaluation.grid.points);
+  for (auto _ : state) {
+    ff::kernels::evaluate_obstacle_costs(s.batch, w.path.view(), w.evaluation, table, s.cost, s.backend, nullptr,
+                                         &checker.screen_disks(), &s.verdicts);
+    benchmark::DoNotOptimize(s.batch.total_cost.data());
+  }
+  set_counters(state, s);
+}
+
 /// What a closed-loop cycle builds from its predictions: the kernels' obstacle table (validated, inverted) and the
 /// collision checker (boxes, screen disks).
 void BM_PredictionTables(benchmark::State& state) {
@@ -136,6 +155,8 @@ BENCHMARK(BM_ObstacleStage)->Apply(stage_args);
 BENCHMARK(BM_ObstacleTerms)->Apply(stage_args);
 BENCHMARK(BM_Screen)->Apply(stage_args);
 BENCHMARK(BM_Funnel)->Apply(stage_args);
+BENCHMARK(BM_ObstacleStageFarAway)->Args({0, 3, 0})->Args({2, 3, 0})->Args({5, 3, 0})
+    ->ArgNames({"level", "obstacles", "double"})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PredictionTables)->Args({0, 3, 0})->Args({0, 30, 0})->Args({0, 60, 0})
     ->ArgNames({"level", "obstacles", "double"})->Unit(benchmark::kMicrosecond);
 

@@ -67,6 +67,7 @@ struct GroupNear {
   std::vector<std::uint32_t> outer_begin, outer;        ///< per interval: indices of the screen's outer disks
   std::vector<std::uint32_t> near_owner;                ///< scratch: the owners near the group in a chunk
   std::vector<OwnerBoxes::Box> corridor;                ///< scratch: the group's corridor box per chunk
+  std::vector<double> margin, dc_bound;                 ///< scratch: per point, per interval
 
   void reserve(std::size_t points, const ObstaclePointers* ob, const ScreenPointers* sp) {
     obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0);
@@ -99,13 +100,12 @@ struct GroupNear {
     // The corridor box of chunk c: points [c C, (c + 1) C] (the last one closes the chunk's last interval).
     const std::size_t chunks = OwnerBoxes::chunks_of(n);
     corridor.assign(chunks, OwnerBoxes::Box{});
+    margin.resize(n);
     double slack = 0.0;
-    for (std::size_t c = 0; c < chunks; ++c) {
-      for (std::size_t i = c * C; i <= std::min((c + 1) * C, n - 1); ++i) {
+    for (std::size_t i = 0; i < n; ++i) margin[i] = rounding_margin<T>(tab.x_r[i], tab.y_r[i]), slack = std::max(slack, margin[i]);
+    for (std::size_t c = 0; c < chunks; ++c)
+      for (std::size_t i = c * C; i <= std::min((c + 1) * C, n - 1); ++i)
         corridor[c].add(tab.x_r[i], tab.y_r[i], bounded ? d_max : 0.0);
-        slack = std::max(slack, rounding_margin<T>(tab.x_r[i], tab.y_r[i]));
-      }
-    }
     // The owners of a family whose chunk-c box comes within `grow` of the corridor there (every owner without
     // finite lateral bounds).
     auto near_in_chunk = [&](const std::vector<OwnerBoxes::Box>& box, std::size_t owner_chunks, std::size_t owners,
@@ -123,13 +123,14 @@ struct GroupNear {
       for (std::size_t i = 0; i < n; ++i) {
         if (i % C == 0) near_in_chunk(boxes.obstacle, boxes.obstacle_chunks, ob->obstacles, i / C, box_r);
         obstacle_begin[i] = no;
+        if (near_owner.empty()) continue;
         const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
-        const double margin = rounding_margin<T>(xr, yr);
+        const double margin_i = margin[i];
         for (const std::uint32_t o : near_owner) {
           const std::size_t k = o * ob->steps + i;
           if (!ob->present[k]) continue;
           const double along = (ob->x[k] - xr) * cr + (ob->y[k] - yr) * sr;
-          if ((along < 0 ? -along : along) <= ob->reach[k] + box_r + margin) obstacle[no++] = o;
+          if ((along < 0 ? -along : along) <= ob->reach[k] + box_r + margin_i) obstacle[no++] = o;
         }
       }
       obstacle_begin[n] = no;
@@ -143,11 +144,12 @@ struct GroupNear {
     for (std::size_t i = 0; i < n; ++i) {
       if (owned && i % C == 0) near_in_chunk(boxes.inner, boxes.inner_chunks, sp->owners, i / C, hl);
       inner_begin[i] = ni;
+      if (owned && near_owner.empty()) continue;
       const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
-      const double margin = rounding_margin<T>(xr, yr);
+      const double margin_i = margin[i];
       auto test = [&](std::uint32_t k) {
         const double along = (sp->inner_x[k] - xr) * cr + (sp->inner_y[k] - yr) * sr;
-        if ((along < 0 ? -along : along) <= sp->inner_r[k] + hl + margin) inner[ni++] = k;
+        if ((along < 0 ? -along : along) <= sp->inner_r[k] + hl + margin_i) inner[ni++] = k;
       };
       if (owned) {
         for (const std::uint32_t o : near_owner) {
@@ -160,31 +162,33 @@ struct GroupNear {
     }
     inner_begin[n] = ni;
     // Outer disks.
-    auto dc_of = [&](std::size_t i0, std::size_t i1) {
+    // The bound on |dc| per interval (independent square roots: one pass).
+    dc_bound.resize(sp->intervals);
+    for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
+      const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
       const double dx = tab.x_r[i1] - tab.x_r[i0], dy = tab.y_r[i1] - tab.y_r[i0];
       const double dth = tab.theta_r[i1] - tab.theta_r[i0];
-      return std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
-    };
-    double dc_chunk = 0.0;
+      dc_bound[iv] = std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
+    }
     std::uint32_t nq = 0;
     for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
       if (owned && iv % C == 0) {
-        dc_chunk = 0.0;
-        for (std::size_t j = iv; j < std::min(iv + C, sp->intervals); ++j)
-          dc_chunk = std::max(dc_chunk, dc_of(n > 1 ? j : 0, n > 1 ? j + 1 : 0));
+        double dc_chunk = 0.0;
+        for (std::size_t j = iv; j < std::min(iv + C, sp->intervals); ++j) dc_chunk = std::max(dc_chunk, dc_bound[j]);
         near_in_chunk(boxes.outer, boxes.outer_chunks, sp->owners, iv / C, box_r + dc_chunk + offset);
       }
       outer_begin[iv] = nq;
+      if (owned && near_owner.empty()) continue;
       const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
-      const double dc = dc_of(i0, i1);
-      const double margin = rounding_margin<T>(tab.x_r[i1], tab.y_r[i1]);
+      const double dc = dc_bound[iv];
+      const double margin_i = margin[i1];
       auto test = [&](std::uint32_t k) {
         if (bounded) {
           const double qx = sp->outer_x[k], qy = sp->outer_y[k];
           const double a1 = (qx - tab.x_r[i1]) * tab.cos_r[i1] + (qy - tab.y_r[i1]) * tab.sin_r[i1];
           const double a0 = (qx - tab.x_r[i0]) * tab.cos_r[i0] + (qy - tab.y_r[i0]) * tab.sin_r[i0];
           const double a = std::max(a1 < 0 ? -a1 : a1, a0 < 0 ? -a0 : a0);
-          if (a > sp->outer_r[k] + box_r + dc + offset + margin) return;
+          if (a > sp->outer_r[k] + box_r + dc + offset + margin_i) return;
         }
         outer[nq++] = k;
       };
@@ -239,6 +243,31 @@ inline void lateral_bounds(const BatchPointers& b, const GroupShape& shape, cons
   d_max = ok ? static_cast<double>(reduce_max_lanes(dm)) : std::numeric_limits<double>::infinity();
   step_max = ok ? static_cast<double>(reduce_max_lanes(sm)) : std::numeric_limits<double>::infinity();
 }
+
+/// lateral_bounds of the last group asked for, reused by the next group on the same lateral slots with the same
+/// shape: in time mode every group of one t1 shares its lateral polynomials (fill_batch), so their bounds agree.
+struct LateralBoundsCache {
+  struct Bounds {
+    double d_max = 0.0, step_max = 0.0;
+  };
+  template <class L>
+  const Bounds& get(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+                    std::size_t g, std::size_t n) {
+    const std::size_t key[5] = {b.group_lateral_begin[g], b.group_count[g], shape.n_poly, shape.exact_end ? 1u : 0u,
+                                shape.arc_mode ? 1u : 0u};
+    if (!valid || !std::equal(key, key + 5, last)) {
+      lateral_bounds<L>(b, shape, tab, g, n, bounds.d_max, bounds.step_max);
+      std::copy(key, key + 5, last);
+      valid = !shape.arc_mode;  // arc mode: the basis is the group's own
+    }
+    return bounds;
+  }
+
+ private:
+  bool valid = false;
+  std::size_t last[5] = {};
+  Bounds bounds;
+};
 
 /// The collision screen of one vector of lanes (obstacles.hpp, screen_collisions). The ego box (half sizes
 /// hl >= hw) holds a capsule of radius hw along its heading (three disks of radius hw at 0, +-(hl - hw) and what lies
@@ -350,12 +379,26 @@ struct ScreenAccumulator {
 template <class L>
 struct ScreenWalk {
   using T = lane_value_t<L>;
+  static constexpr std::size_t kNone = ~std::size_t{0};
   ScreenAccumulator<L>& screen;
   const GroupShape& shape;
   const GroupTable<T>& tab;
   NearLists near;
   L last_d, last_du;
-  bool last_parallel = false, prev_valid = false;
+  bool last_parallel = false;
+  std::size_t last_i = kNone;       ///< the point whose lateral state last_* hold
+  std::size_t prev_pose_i = kNone;  ///< the point whose pose screen.prev holds
+
+  FASTFRENET_HD bool outer_listed(std::size_t iv) const { return near.outer_begin[iv] != near.outer_begin[iv + 1]; }
+  /// The points whose state a test needs: inner disks at i, outer disks of the interval ending at i, or of the one
+  /// starting at i (its pose is that interval's first).
+  FASTFRENET_HD bool wanted(std::size_t i, std::size_t n) const {
+    if (near.inner_begin[i] != near.inner_begin[i + 1]) return true;
+    const std::size_t intervals = screen.sp.intervals;
+    if (i > 0 && outer_listed(i - 1)) return true;
+    if (i < intervals && (i + 1 < n || intervals == screen.sp.steps) && outer_listed(i)) return true;
+    return false;
+  }
 
   FASTFRENET_HD FASTFRENET_INLINE void operator()(std::size_t i, L d, L du, L, bool parallel) {
     if (screen.all_hit) return;
@@ -365,12 +408,13 @@ struct ScreenWalk {
     const std::uint32_t *q0 = near.outer + near.outer_begin[iv], *q1 = near.outer + near.outer_begin[iv + 1];
     const bool outer_work = has_interval && q0 != q1 && screen.outer_needed();
     if (k0 == k1 && !outer_work) {  // nothing here can change a verdict: remember the lateral state only
-      last_d = d, last_du = du, last_parallel = parallel, prev_valid = false;
+      last_d = d, last_du = du, last_parallel = parallel, last_i = i;
       return;
     }
-    if (outer_work && i > 0 && !prev_valid) screen.prev = pose_at<L>(shape, tab, i - 1, last_d, last_du, last_parallel);
-    screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel), k0, k1, outer_work ? q0 : q0, outer_work ? q1 : q0);
-    last_d = d, last_du = du, last_parallel = parallel, prev_valid = true;
+    // The interval's first pose (wanted() visited that point).
+    if (outer_work && i > 0 && prev_pose_i != i - 1) screen.prev = pose_at<L>(shape, tab, i - 1, last_d, last_du, last_parallel);
+    screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel), k0, k1, q0, outer_work ? q1 : q0);
+    last_d = d, last_du = du, last_parallel = parallel, last_i = i, prev_pose_i = i;
   }
 };
 
@@ -400,7 +444,8 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
   if (ob.screen != nullptr) {
     if (near.inner != nullptr) {
       ScreenWalk<L> walk{screen, shape, tab, near, zero, zero};
-      visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, walk);
+      visit_points_where<L>(b, shape, *tab.lateral, n, lateral, lat, walk,
+                            [&](std::size_t i) { return !screen.all_hit && walk.wanted(i, n); });
     } else {
       auto screen_point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
         if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
@@ -458,7 +503,9 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     }
   };
   if (!stopped) {
-    visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
+    visit_points_where<L>(b, shape, *tab.lateral, n, lateral, lat, point, [&](std::size_t i) {
+      return every_obstacle || near.obstacle_begin[i] != near.obstacle_begin[i + 1];
+    });
     flush();
   }
 
@@ -531,6 +578,7 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
   if (ob.boxes == nullptr) local.build(&ob, ob.screen);
   const OwnerBoxes& boxes = ob.boxes != nullptr ? *ob.boxes : local;
   GroupNear<T> near;
+  LateralBoundsCache bounds;
   near.reserve(st.grid.points, &ob, ob.screen);
   const NearLists lists = near.view(true, ob.screen != nullptr);
   for_feasible_vectors<L>(
@@ -548,9 +596,8 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
       },
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
         if (ob.counters != nullptr) ++ob.counters->groups;
-        double d_max, step_max;
-        lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
-        near.build(tab, st.grid.points, &ob, ob.screen, boxes, d_max, step_max);
+        const LateralBoundsCache::Bounds& lb = bounds.get<L>(b, shape, tab, g, st.grid.points);
+        near.build(tab, st.grid.points, &ob, ob.screen, boxes, lb.d_max, lb.step_max);
       });
 }
 
@@ -564,6 +611,7 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
   if (sp.boxes == nullptr) local.build(nullptr, &sp);
   const OwnerBoxes& boxes = sp.boxes != nullptr ? *sp.boxes : local;
   GroupNear<T> near;
+  LateralBoundsCache bounds;
   near.reserve(st.grid.points, nullptr, &sp);
   const NearLists lists = near.view(false, true);
   for_feasible_vectors<L>(
@@ -572,16 +620,16 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
         const LateralLanes<L> lat = load_lateral<L>(b, lateral);
         ScreenAccumulator<L> screen(sp);
         ScreenWalk<L> walk{screen, shape, tab, lists, broadcast<L>(T(0)), broadcast<L>(T(0))};
-        visit_points<L>(b, shape, *tab.lateral, st.grid.points, lateral, lat, walk);
+        visit_points_where<L>(b, shape, *tab.lateral, st.grid.points, lateral, lat, walk,
+                              [&](std::size_t i) { return !screen.all_hit && walk.wanted(i, st.grid.points); });
         screen.write(base);
       },
       [&](std::size_t base) {
         for (std::size_t j = 0; j < W; ++j) sp.verdict[base + j] = 2;
       },
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
-        double d_max, step_max;
-        lateral_bounds<L>(b, shape, tab, g, st.grid.points, d_max, step_max);
-        near.build(tab, st.grid.points, nullptr, &sp, boxes, d_max, step_max);
+        const LateralBoundsCache::Bounds& lb = bounds.get<L>(b, shape, tab, g, st.grid.points);
+        near.build(tab, st.grid.points, nullptr, &sp, boxes, lb.d_max, lb.step_max);
       });
 }
 

@@ -235,15 +235,18 @@ FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchP
 /// polynomial covers every point (u clamped to [0, u1], where it equals the end state): u1 may exceed the arc
 /// length the trajectory covers (a lateral move from standstill spread over a minimum distance). Every stage that
 /// walks a trajectory's points goes through here, so they cannot disagree about where it is.
-template <class L, class F>
-FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
-                                           const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
-                                           std::size_t lateral, const LateralLanes<L>& lat, F& point) {
+/// `wanted(i)` (visit_points_where) leaves out the points it rejects (their lateral state is not computed).
+template <class L, class F, class Wanted>
+FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where(const BatchPointers& b, const GroupShape& shape,
+                                                 const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
+                                                 std::size_t lateral, const LateralLanes<L>& lat, F& point,
+                                                 const Wanted& wanted) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0));
   const L c3 = lat.c3, c4 = lat.c4, c5 = lat.c5, end_d = lat.end_d;
   const std::size_t n_lat = shape.arc_mode ? n : shape.n_poly;
   for (std::size_t i = 0; i < n_lat; ++i) {
+    if (!wanted(i)) continue;
     const L d = fmadd(c5, broadcast<L>(lb.p5[i]),
                       fmadd(c4, broadcast<L>(lb.p4[i]), fmadd(c3, broadcast<L>(lb.p3[i]), broadcast<L>(lb.base[i]))));
     const L du = fmadd(c5, broadcast<L>(lb.q5[i]),
@@ -254,10 +257,20 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b,
   }
   std::size_t i = n_lat;
   if (!shape.arc_mode && shape.exact_end && i < n) {  // the exact end state at t1
-    point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
+    if (wanted(i))
+      point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
     ++i;
   }
-  for (; i < n; ++i) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
+  for (; i < n; ++i)
+    if (wanted(i)) point(i, end_d, zero, zero, true);  // extension: d held, d' = d'' = 0
+}
+
+/// Every point (visit_points_where with every point wanted).
+template <class L, class F>
+FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
+                                           const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
+                                           std::size_t lateral, const LateralLanes<L>& lat, F& point) {
+  visit_points_where<L>(b, shape, lb, n, lateral, lat, point, [](std::size_t) { return true; });
 }
 
 /// The fused kernel for the lane_width<L> lateral variants of group g starting at slot `base`. Writes per-slot
