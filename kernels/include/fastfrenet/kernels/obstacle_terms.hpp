@@ -29,7 +29,7 @@ namespace fastfrenet::kernels::FASTFRENET_TARGET {
 /// error <= 3e-7). Branch-free and without exp, so it costs a dozen instructions per lane; the same formula in
 /// every backend (the collision probability needs 1e-4, see collision_probability).
 template <class L>
-FASTFRENET_HD inline L erf_lanes(L x) {
+FASTFRENET_HD FASTFRENET_INLINE inline L erf_lanes(L x) {
   using T = lane_value_t<L>;
   const L ax = min(abs(x), broadcast<L>(T(10)));  // beyond 10 the result is 1 in every precision
   L p = fmadd(broadcast<L>(static_cast<T>(0.0000430638)), ax, broadcast<L>(static_cast<T>(0.0002765672)));
@@ -61,6 +61,7 @@ struct ProbabilityQuadrature {
   L partial;                      ///< the result of the lanes that need no quadrature (clamped), 0 elsewhere
   lane_mask_t<L> needs;           ///< lanes whose result is the quadrature's
   int rule;                       ///< 0..3: 4, 6, 8 or 12 nodes
+  int ends;                       ///< 0: both ends of [-hl, hl] count; 1: only the lower one; 2: only the upper one
 };
 
 /// The setup of collision_probability: culls and closed forms. Returns false when no lane needs the quadrature
@@ -137,6 +138,11 @@ FASTFRENET_HD FASTFRENET_INLINE inline bool collision_probability_setup(L x, L y
            : any_lane<L>(ratio >= broadcast<L>(T(2))) ? 1
                                                       : 0;
   if (count != nullptr) ++count->quadrature[q.rule];
+  // Where, in every lane to integrate, u | v lies below the upper end (above the lower end) by 5.3 conditional
+  // standard deviations over the whole window, that end's erf is 1 (-1) to 1.2e-7, as for inner_one: one erf per
+  // node instead of two.
+  const auto upper_far = (half_length - max(m_a, m_b)) >= margin, lower_far = (min(m_a, m_b) + half_length) >= margin;
+  q.ends = all_lanes<L>(!needs_quadrature || upper_far) ? 1 : (all_lanes<L>(!needs_quadrature || lower_far) ? 2 : 0);
   q.mu = mu, q.mv = mv, q.beta = beta, q.inv_sigma_v = inv_sigma_v, q.half = half, q.mid = (a + b) * broadcast<L>(T(0.5));
   q.inv_s_sqrt2 = broadcast<L>(static_cast<T>(0.70710678118654752)) * inv_s;
   q.needs = needs_quadrature;
@@ -157,8 +163,10 @@ FASTFRENET_HD FASTFRENET_INLINE inline L collision_probability_quadrature(const 
         const L z = (v - q.mv) * q.inv_sigma_v;
         const L density = exp_lanes(broadcast<L>(T(-0.5)) * z * z);
         const L m = fmadd(q.beta, v - q.mv, q.mu);
-        const L g = erf_lanes((half_length - m) * q.inv_s_sqrt2) - erf_lanes((-half_length - m) * q.inv_s_sqrt2);
-        sum = fmadd(broadcast<L>(static_cast<T>(wk[k])) * density, g, sum);
+        const L one = broadcast<L>(T(1));
+        const L upper = q.ends == 1 ? one : erf_lanes((half_length - m) * q.inv_s_sqrt2);
+        const L lower = q.ends == 2 ? -one : erf_lanes((-half_length - m) * q.inv_s_sqrt2);
+        sum = fmadd(broadcast<L>(static_cast<T>(wk[k])) * density, upper - lower, sum);
       }
     }
   };
