@@ -141,7 +141,7 @@ void BM_PredictionTables(benchmark::State& state) {
     benchmark::DoNotOptimize(table.inv_xx.data());
     benchmark::DoNotOptimize(&checker);
   }
-  state.counters["obstacles"] = static_cast<double>(s.predictions.size());
+  // No counters: the CSV reporter needs the same counter names in every run (the obstacle count is an argument).
 }
 
 void stage_args(benchmark::internal::Benchmark* b) {

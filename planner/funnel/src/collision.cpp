@@ -145,22 +145,19 @@ void CollisionChecker::add_obstacle(ElementId id, const std::vector<std::vector<
     for (const RoundedConvex& p : per_step[0]) staged_[0].push_back({owner, p});
     return;
   }
-  std::vector<RoundedConvex> interval;
-  for (std::size_t i = 0; i + 1 < steps_; ++i) {
-    interval.clear();
-    stage_interval(per_step[i], per_step[i + 1], interval);
-    for (const RoundedConvex& p : interval) staged_[i].push_back({owner, p});
-  }
+  for (std::size_t i = 0; i + 1 < steps_; ++i)
+    stage_interval(per_step[i], per_step[i + 1], [&](const RoundedConvex& p) { staged_[i].push_back({owner, p}); });
 }
 
+template <class Out>
 void CollisionChecker::stage_interval(const std::vector<RoundedConvex>& a, const std::vector<RoundedConvex>& b,
-                                      std::vector<RoundedConvex>& out) {
+                                      const Out& out) {
   if (a.empty() && b.empty()) return;
   if (a.size() == b.size()) {  // the same pieces moved: sweep each
-    for (std::size_t k = 0; k < a.size(); ++k) out.push_back(swept(a[k], b[k]));
+    for (std::size_t k = 0; k < a.size(); ++k) out(swept(a[k], b[k]));
   } else {  // appearing, vanishing or changing shape: both ends, conservatively
-    out.insert(out.end(), a.begin(), a.end());
-    out.insert(out.end(), b.begin(), b.end());
+    for (const RoundedConvex& p : a) out(p);
+    for (const RoundedConvex& p : b) out(p);
   }
 }
 
@@ -191,7 +188,7 @@ const OccupancyCache::Step& OccupancyCache::at(std::size_t index, int t, bool wi
   if (with_sweep && !s.swept_ready) {
     const Step& next = at(index, t + 1, false);
     Step& again = slot(index, t);  // `at` may have grown the vector
-    CollisionChecker::stage_interval(again.pieces, next.pieces, again.swept);
+    CollisionChecker::stage_interval(again.pieces, next.pieces, [&](const RoundedConvex& p) { again.swept.push_back(p); });
     again.swept_ready = true;
     return again;
   }

@@ -128,9 +128,9 @@ class CollisionChecker {
   std::vector<std::vector<Disk>> inner_staged_;  ///< per step, disks inside each piece
   static void append_inner_disks(const RoundedConvex& piece, std::vector<Disk>& out);
   friend class OccupancyCache;
-  /// The pieces add_obstacle stages for an interval from the pieces at its two ends.
-  static void stage_interval(const std::vector<RoundedConvex>& a, const std::vector<RoundedConvex>& b,
-                             std::vector<RoundedConvex>& out);
+  /// The pieces add_obstacle stages for an interval from the pieces at its two ends, each passed to out(piece).
+  template <class Out>
+  static void stage_interval(const std::vector<RoundedConvex>& a, const std::vector<RoundedConvex>& b, const Out& out);
   kernels::CollisionScreenDisks disks_;
 };
 
