@@ -260,17 +260,19 @@ void bind_planner(nb::module_& m) {
       }, "dict of arrays, one entry per step from the initial state")
       .def_prop_ro("cycles", [](const SimulationResult& r) {
         std::vector<std::int64_t> step;
-        std::vector<double> total, kernel, obstacles, order, funnel, target;
+        std::vector<double> total, kernel, obstacles, predictions, order, funnel, target;
         nb::list outcome, reason;
         for (const auto& c : r.cycles) {
           step.push_back(c.step), total.push_back(c.total_ms), kernel.push_back(c.kernel_ms);
-          obstacles.push_back(c.obstacles_ms), order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
+          obstacles.push_back(c.obstacles_ms), predictions.push_back(c.predictions_ms);
+          order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
           target.push_back(c.target_speed), outcome.append(std::string(planner::outcome_name(c.outcome)));
           reason.append(std::string(planner::speed_reason_name(c.speed_reason)));
         }
         nb::dict d;
         d["step"] = owned(std::move(step)), d["total_ms"] = owned(std::move(total));
         d["kernel_ms"] = owned(std::move(kernel)), d["obstacles_ms"] = owned(std::move(obstacles));
+        d["predictions_ms"] = owned(std::move(predictions));  // the part of obstacles_ms before the obstacle stage
         d["order_ms"] = owned(std::move(order)), d["funnel_ms"] = owned(std::move(funnel));
         d["target_speed"] = owned(std::move(target)), d["outcome"] = outcome, d["speed_reason"] = reason;
         return d;

@@ -48,6 +48,9 @@ def test_on_cycle_sees_every_cycle_and_its_chosen_trajectory(data_dir):
     r = ff.simulate(s, on_cycle=on_cycle)
     assert [c["step"] for c in seen] == list(r.cycles["step"])
     assert all(c["outcome"] == o for c, o in zip(seen, r.cycles["outcome"]))
+    # the predictions' share is part of the obstacle time, and positive (the checker is built every cycle)
+    pred, obst = r.cycles["predictions_ms"], r.cycles["obstacles_ms"]
+    assert len(pred) == len(obst) and all(0.0 < p <= o for p, o in zip(pred, obst))
 
 
 def constant_velocity_predictor(s, calls):
