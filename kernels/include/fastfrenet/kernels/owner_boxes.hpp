@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Boxes around each obstacle's whole horizon, built once per obstacle-stage call and shared by every group of
-/// trajectories (obstacle_stage.hpp, GroupNear): a group far from an obstacle's box skips that obstacle at every
+/// trajectories (obstacle_near.hpp, GroupNear): a group far from an obstacle's box skips that obstacle at every
 /// point without looking at its steps.
 
 #include <algorithm>
