@@ -21,8 +21,8 @@
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
 /// The obstacle terms (and, with ob.screen, the collision screen) of one vector of lanes. With `near` (GroupNear)
-/// only the obstacles and inner disks that can matter at a point are tested, and the pose is not rebuilt where
-/// nothing can: the results are the same as without.
+/// only the obstacles and screen disks (inner and outer) that can matter at a point are tested, and the pose is not
+/// rebuilt where nothing can: the results are the same as without.
 template <class L>
 FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const ObstaclePointers& ob,
