@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -24,6 +25,7 @@
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/viz/chart.hpp"
 #include "fastfrenet/workload/reference_workload.hpp"
+#include <nlohmann/json.hpp>
 
 namespace ff = fastfrenet;
 using Clock = std::chrono::steady_clock;
@@ -42,6 +44,7 @@ struct Options {
   std::string json;
   std::string plot;               ///< --plot FILE.png: the scaling figure
   std::vector<double> peer_ms;    ///< --peer-ms: the peer's total ms per level of --levels (a dashed line)
+  std::vector<ff::viz::Series> peer_series;  ///< --peer-json: the peer's lines as given (trajectories, ms)
   ff::kernels::Isa isa = ff::kernels::best_isa();
   int obstacles = 0;  ///< the obstacle variant of BENCHMARK.md with K obstacles (0: none)
   bool cuda = false;  ///< --backend cuda: the GPU table (apps/bench_cuda.cpp) instead of the CPU one
@@ -71,9 +74,11 @@ void write_scaling_plot(const std::vector<struct Result>& results, const struct 
   std::cerr << "fastfrenet-bench: " << problem << "\n"
             << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
             << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--obstacles K] [--json FILE]\n"
-            << "                        [--backend cpu|cuda] [--plot FILE.png [--peer-ms MS,...]]\n"
+            << "                        [--backend cpu|cuda] [--plot FILE.png [--peer-ms MS,...] [--peer-json FILE]]\n"
             << "  --plot: the scaling figure (log-log time per cycle against trajectories); --peer-ms: the peer's\n"
-            << "          total ms per level of --levels, drawn beside it\n"
+            << "          total ms per level of --levels, drawn beside it; --peer-json FILE: the peer's lines from a\n"
+            << "          JSON file {\"label\": ..., \"series\": [{\"label\": ..., \"trajectories\": [...], \"ms\": [...]}]}\n"
+            << "          (bench/peer-frenetix-0.4.0.json: the figures of ../shared/reference/BENCHMARK.md)\n"
             << "  --backend cuda: the workload on the GPU (kernel, ordering and end-to-end times; float);\n"
             << "                 needs a build with the CUDA toolkit and a device\n"
             << "  --profile-obstacles: with --obstacles, also the obstacle stage's work per level (vectors,\n"
@@ -108,6 +113,42 @@ T parse_number(const std::string& s, const char* what) {
 }
 
 int parse_int(const std::string& s, const char* what) { return parse_number<int>(s, what); }
+
+/// The peer's figures for the scaling plot from a JSON file: {"label": NAME, "series": [{"label": ..., "trajectories":
+/// [N...], "ms": [MS...]}]}; every count and time positive and finite, one time per count. Errors name file and field.
+std::vector<ff::viz::Series> read_peer_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) usage("--peer-json: cannot read '" + path + "'");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    usage("--peer-json: '" + path + "' is not valid JSON: " + e.what());
+  }
+  if (!j.is_object() || !j.contains("series") || !j["series"].is_array() || j["series"].empty())
+    usage("--peer-json: '" + path + "' needs a non-empty 'series' array");
+  const std::string name = j.contains("label") && j["label"].is_string() ? j["label"].get<std::string>() : "peer";
+  std::vector<ff::viz::Series> out;
+  for (std::size_t k = 0; k < j["series"].size(); ++k) {
+    const auto& s = j["series"][k];
+    const std::string where = "--peer-json: '" + path + "' series[" + std::to_string(k) + "]";
+    if (!s.is_object() || !s.contains("trajectories") || !s.contains("ms") || !s["trajectories"].is_array() ||
+        !s["ms"].is_array() || s["ms"].size() != s["trajectories"].size() || s["ms"].empty())
+      usage(where + " needs arrays 'trajectories' and 'ms' of the same, non-zero length");
+    ff::viz::Series line;
+    line.label = name + (s.contains("label") && s["label"].is_string() ? ", " + s["label"].get<std::string>() : "");
+    line.dashed = true;
+    for (std::size_t i = 0; i < s["ms"].size(); ++i) {
+      const auto &n = s["trajectories"][i], &ms = s["ms"][i];
+      if (!n.is_number() || !ms.is_number() || !(n.get<double>() > 0) || !(ms.get<double>() > 0) ||
+          !std::isfinite(n.get<double>()) || !std::isfinite(ms.get<double>()))
+        usage(where + " point " + std::to_string(i) + ": trajectories and ms must be positive numbers");
+      line.x.push_back(n.get<double>()), line.y.push_back(ms.get<double>());
+    }
+    out.push_back(std::move(line));
+  }
+  return out;
+}
 
 Options parse(int argc, char** argv) {
   Options o;
@@ -177,6 +218,8 @@ Options parse(int argc, char** argv) {
         if (!(ms > 0.0)) usage("--peer-ms values must be > 0 ms");
         o.peer_ms.push_back(ms);
       }
+    } else if (a == "--peer-json") {
+      o.peer_series = read_peer_json(value());
     } else if (a == "--help" || a == "-h") {
       usage("help");
     } else {
@@ -321,6 +364,7 @@ void write_scaling_plot(const std::vector<Result>& results, const Options& o) {
     }
     series.push_back(std::move(s));
   }
+  series.insert(series.end(), o.peer_series.begin(), o.peer_series.end());
   ff::viz::ChartOptions c;
   c.title = "FastFrenet reference workload: time per planning cycle";
   c.x_label = "trajectories", c.y_label = "ms per cycle (median)";

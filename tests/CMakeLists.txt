@@ -12,7 +12,7 @@ add_executable(fastfrenet_tests
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels/cuda/src)
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}"
   FASTFRENET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner fastfrenet::viz pugixml::pugixml GTest::gtest_main fastfrenet_flags)
+target_link_libraries(fastfrenet_tests PRIVATE fastfrenet::planner fastfrenet::viz pugixml::pugixml yaml-cpp GTest::gtest_main fastfrenet_flags)
 gtest_discover_tests(fastfrenet_tests DISCOVERY_TIMEOUT 60)
 
 # The narrow phase against FCL's GJK (independent truth for the separating-axis test), when FCL is installed.
@@ -45,7 +45,7 @@ set_tests_properties(consumer_find_package PROPERTIES TIMEOUT 600)
 if(FASTFRENET_BUILD_BENCHMARKS)
   add_test(NAME bench_runner_json
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:fastfrenet-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench.json
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_runner_json.cmake)
+      -DPEER_JSON=${PROJECT_SOURCE_DIR}/bench/peer-frenetix-0.4.0.json -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_runner_json.cmake)
 endif()
 
 # The closed loop through the command line on the project's own scenario files.

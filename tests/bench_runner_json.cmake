@@ -39,3 +39,19 @@ execute_process(COMMAND ${BENCH} --levels 0-1 --repetitions 1 --plot ${OUT}.png 
 if(rc_bad EQUAL 0 OR NOT err_bad MATCHES "one value per level")
   message(FATAL_ERROR "--peer-ms with the wrong count must fail naming it: ${rc_bad} ${err_bad}")
 endif()
+# The peer's lines from a JSON file (the shipped figures of BENCHMARK.md); malformed files fail naming the field.
+file(REMOVE ${OUT}-peer.png)
+execute_process(COMMAND ${BENCH} --levels 0 --threads 1 --precision float --repetitions 1 --plot ${OUT}-peer.png
+                        --peer-json ${PEER_JSON} RESULT_VARIABLE rc_j OUTPUT_QUIET ERROR_VARIABLE err_j)
+if(NOT rc_j EQUAL 0 OR NOT EXISTS ${OUT}-peer.png)
+  message(FATAL_ERROR "fastfrenet-bench --peer-json ${PEER_JSON}: ${rc_j} ${err_j}")
+endif()
+foreach(bad "{\"series\": [" "{\"series\": []}" "{\"series\": [{\"trajectories\": [48], \"ms\": []}]}"
+            "{\"series\": [{\"trajectories\": [48], \"ms\": [-1]}]}")
+  file(WRITE ${OUT}-bad-peer.json "${bad}")
+  execute_process(COMMAND ${BENCH} --levels 0 --repetitions 1 --plot ${OUT}-peer.png --peer-json ${OUT}-bad-peer.json
+                  RESULT_VARIABLE rc_b OUTPUT_QUIET ERROR_VARIABLE err_b)
+  if(rc_b EQUAL 0 OR NOT err_b MATCHES "--peer-json: '.*bad-peer.json'")
+    message(FATAL_ERROR "--peer-json with ${bad} must fail naming the file: ${rc_b} ${err_b}")
+  endif()
+endforeach()

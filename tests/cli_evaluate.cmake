@@ -65,6 +65,39 @@ foreach(png ${OUT}-profile.png ${OUT}/summary.png)
     message(FATAL_ERROR "${png} is not a PNG")
   endif()
 endforeach()
+# fastfrenet summary: the table and summary.png read back from summary.json; with CommonRoad's verdicts merged
+# (as scripts/check-solutions --merge writes them) it counts the valid ones per status and of the reachable.
+execute_process(COMMAND ${CLI} summary ${OUT} RESULT_VARIABLE rc_s OUTPUT_VARIABLE out_s ERROR_VARIABLE err_s)
+if(NOT rc_s EQUAL 0 OR NOT out_s MATCHES "\\| goal_reached \\| 1 \\| 100.0 % \\|\n" OR out_s MATCHES "CommonRoad-valid")
+  message(FATAL_ERROR "fastfrenet summary of the run: ${rc_s} ${out_s} ${err_s}")
+endif()
+file(REMOVE_RECURSE ${OUT}-merged)
+file(MAKE_DIRECTORY ${OUT}-merged)
+file(WRITE ${OUT}-merged/summary.json [=[{"results": [
+  {"status": "goal_reached", "scenario_side": false, "official": {"valid": true, "check": "valid"}},
+  {"status": "goal_reached", "scenario_side": false, "official": {"valid": false, "check": "goal"}},
+  {"status": "collision", "scenario_side": true, "official": {"valid": false, "check": "no_solution"}},
+  {"status": "off_road", "scenario_side": false, "official": {"valid": false, "check": "no_solution"}}]}]=])
+execute_process(COMMAND ${CLI} summary ${OUT}-merged RESULT_VARIABLE rc_m OUTPUT_VARIABLE out_m ERROR_VARIABLE err_m)
+if(NOT rc_m EQUAL 0 OR NOT out_m MATCHES "\\| goal_reached \\| 2 \\| 50.0 % \\| 1 \\|"
+   OR NOT out_m MATCHES "\\| collision \\| 1 \\| 25.0 % \\| 0 \\|"
+   OR NOT out_m MATCHES "CommonRoad-valid solutions: 1 of the 3 reachable = 33.3 %"
+   OR NOT out_m MATCHES "success \\(goal region reached\\): 2 of 4 = 50.0 %; of the 3 reachable: 66.7 %"
+   OR NOT EXISTS ${OUT}-merged/summary.png)
+  message(FATAL_ERROR "fastfrenet summary with CommonRoad's verdicts: ${rc_m} ${out_m} ${err_m}")
+endif()
+foreach(bad "{\"results\": [{\"status\": \"goal_reached\"" "{\"results\": [{\"stat\": 1}]}"
+            "{\"results\": [{\"status\": \"a\", \"official\": {\"valid\": true}}, {\"status\": \"b\"}]}")
+  file(WRITE ${OUT}-merged/summary.json "${bad}")
+  execute_process(COMMAND ${CLI} summary ${OUT}-merged RESULT_VARIABLE rc_b OUTPUT_QUIET ERROR_VARIABLE err_b)
+  if(NOT rc_b EQUAL 1 OR NOT err_b MATCHES "summary.json")
+    message(FATAL_ERROR "fastfrenet summary of a malformed summary.json (${bad}) must fail naming it: ${rc_b} ${err_b}")
+  endif()
+endforeach()
+execute_process(COMMAND ${CLI} summary ${OUT}-missing RESULT_VARIABLE rc_n OUTPUT_QUIET ERROR_VARIABLE err_n)
+if(NOT rc_n EQUAL 1 OR NOT err_n MATCHES "cannot read .*summary.json")
+  message(FATAL_ERROR "fastfrenet summary of a folder without summary.json: ${rc_n} ${err_n}")
+endif()
 # plan --overview: a PNG of the whole run.
 file(REMOVE ${OUT}-overview.png)
 execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --overview ${OUT}-overview.png

@@ -18,8 +18,8 @@
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/executor.hpp"
 #include "fastfrenet/scenario/solution.hpp"
-#include "fastfrenet/viz/chart.hpp"
 #include "json.hpp"
+#include "summary.hpp"
 
 namespace ff = fastfrenet;
 
@@ -248,22 +248,10 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
   for (std::size_t t = 0; t < json.size(); ++t) o << "  " << json[t] << (t + 1 < json.size() ? ",\n" : "\n");
   o << "]}\n";
   write_file(fs::path(out_dir) / "summary.json", o.str());
-  if (!by_status.empty()) {  // the paper's success-rate figure: problems per status
-    viz::Series counts{.label = "problems"};
-    std::vector<std::string> names;
-    for (const auto& [k, v] : by_status) names.push_back(k), counts.y.push_back(static_cast<double>(v));
-    viz::ChartOptions chart;
-    chart.title = "fastfrenet evaluate: " + std::to_string(tasks.size()) + " planning problems";
-    chart.y_label = "problems";
-    char line[160];
-    std::snprintf(line, sizeof line, "success (goal_reached*) %.1f %% of all, %.1f %% of the %zu reachable",
-                  100.0 * static_cast<double>(successes) / static_cast<double>(tasks.size()), 100.0 * rate_reachable,
-                  reachable);
-    chart.caption = {line};
-    const auto tmp = (fs::path(out_dir) / "summary.png.tmp").string();
-    viz::write_png(viz::bar_chart(names, {counts}, chart), tmp);
-    fs::rename(tmp, fs::path(out_dir) / "summary.png");
-  }
+  EvaluationCounts counts;  // the paper's success-rate figure: problems per status
+  counts.problems.insert(by_status.begin(), by_status.end());
+  counts.total = tasks.size(), counts.successes = successes, counts.reachable = reachable;
+  write_summary_picture(out_dir, counts);
   std::printf("| status | count | share |\n|---|---|---|\n");
   for (const auto& [k, v] : by_status)
     std::printf("| %s | %zu | %.1f %% |\n", k.c_str(), v, 100.0 * static_cast<double>(v) / static_cast<double>(tasks.size()));

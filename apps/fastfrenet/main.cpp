@@ -4,6 +4,7 @@
 //                                                 closed-loop planning of every planning problem, one JSON line each
 //   fastfrenet evaluate FILES_OR_DIRS... [--jobs N] [--out DIR] [--config FILE] [--gpu]
 //                                                 the closed loop over many scenarios in parallel
+//   fastfrenet summary DIR                        an evaluation folder's table and summary.png, from its summary.json
 //   fastfrenet agents SCENARIO.xml [--obstacles ID...] [--no-ego] [--jobs N] [--config FILE] [--render DIR]
 //                                                 multi-agent simulation: recorded vehicles replaced by planning agents
 //   fastfrenet bench [ARGS...]                    the reference workload table (runs fastfrenet-bench beside it)
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "summary.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/simulation/config.hpp"
 #if defined(FASTFRENET_HAVE_CUDA)
@@ -107,6 +109,10 @@ int main(int argc, char** argv) {
   evaluate->add_option("--config", config, "planner configuration (YAML, docs/configuration.md)");
   evaluate->add_flag("--gpu", gpu, "evaluate each cycle's trajectories on the CUDA backend");
 
+  auto* summary = app.add_subcommand("summary", "an evaluation folder's status table and summary.png, read back from its "
+                                                "summary.json (with CommonRoad's verdicts once check-solutions --merge added them)");
+  summary->add_option("folder", out, "the --out folder of fastfrenet evaluate")->required();
+
   std::vector<ff::planner::ElementId> agent_ids;
   bool no_ego = false;
   auto* agents = app.add_subcommand("agents", "multi-agent simulation: the recorded vehicles drive as planning agents");
@@ -130,6 +136,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*bench_cmd) return bench(argv[0], bench_cmd->remaining());
+    if (*summary) return ff::app::summary(out);
     auto cfg = config.empty() ? ff::planner::PlannerConfig::defaults() : ff::planner::load_planner_config_file(config);
     if (gpu) cfg.batch_stage = gpu_stage();
     if (*info) return ff::app::info(scenario);

@@ -3,8 +3,12 @@
 #include "fastfrenet/simulation/config.hpp"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
+#include <map>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "fastfrenet/kernels/errors.hpp"
 
@@ -30,6 +34,15 @@ TEST(Config, EmptyDocumentGivesTheDefaults) {
   EXPECT_TRUE(c.funnel.least_infeasible_fallback);
 }
 
+/// The value planner_config_values gives for `key` ("" when there is none).
+std::string value_of(const ff::planner::PlannerConfig& c, const std::string& key) {
+  for (const auto& [k, v] : ff::planner::planner_config_values(c))
+    if (k == key) return v;
+  return "";
+}
+
+/// One document that sets keys of every section: each key set is read (asserted by name below), and the settings
+/// derived from them follow (the evaluation grid, the ego box, the kinematic limits).
 TEST(Config, ReadsEverySection) {
   const auto c = ff::planner::load_planner_config(R"(
 sampling: {level: 3, dt: 0.05, horizon: 4.0, t_min: 1.5, d_min: -2.5, d_max: 2.0, low_velocity_threshold: 1.0}
@@ -65,6 +78,17 @@ backend: {precision: double, isa: scalar}
   EXPECT_DOUBLE_EQ(c.uncertainty.sigma0, 0.5);
   EXPECT_EQ(c.backend.precision, ff::kernels::Precision::float64);
   EXPECT_EQ(c.backend.isa, ff::kernels::Isa::scalar);
+  const std::pair<const char*, const char*> read[] = {
+      {"sampling.level", "3"}, {"sampling.dt", "0.05"}, {"sampling.horizon", "4"}, {"sampling.t_min", "1.5"},
+      {"sampling.d_min", "-2.5"}, {"sampling.d_max", "2"}, {"sampling.low_velocity_threshold", "1"},
+      {"weights.lateral_jerk", "0.4"}, {"weights.collision_probability", "2"}, {"weights.mahalanobis", "0.1"},
+      {"vehicle.length", "5"}, {"vehicle.width", "2"}, {"vehicle.a_max", "8"}, {"behaviour.default_speed", "10"},
+      {"behaviour.time_limit_factor", "2"}, {"behaviour.max_steps", "300"}, {"behaviour.replan_interval", "3"},
+      {"behaviour.tracking", "single_track"}, {"behaviour.time_gap", "2"}, {"behaviour.overtake", "false"},
+      {"behaviour.stop_at_route_end", "false"}, {"funnel.least_infeasible_fallback", "false"}, {"funnel.chunk", "8"},
+      {"uncertainty.sigma0", "0.5"}, {"uncertainty.growth", "0.2"}, {"uncertainty.lateral_ratio", "0.3"},
+      {"backend.precision", "double"}, {"backend.isa", "scalar"}};
+  for (const auto& [key, value] : read) EXPECT_EQ(value_of(c, key), value) << key;
 }
 
 TEST(Config, ErrorsNameTheKey) {
@@ -107,23 +131,93 @@ TEST(Config, ReadsThePredictionSourceAndTracking) {
 
 namespace {
 
-/// The documented configuration file (data/config/planner.yaml) lists every key with its default.
+/// The documented configuration file (data/config/planner.yaml) lists every key, each with its default: the keys
+/// of the file (read with yaml-cpp, not through the loader) are exactly the configuration's keys, and every value it
+/// gives is the default's, key by key.
 TEST(Config, TheShippedFileIsTheDefaults) {
-  const auto c = ff::planner::load_planner_config_file(FASTFRENET_SOURCE_DIR "/data/config/planner.yaml");
-  const auto d = ff::planner::PlannerConfig::defaults();
-  EXPECT_EQ(c.level, d.level);
-  EXPECT_EQ(c.evaluation.weights.weight, d.evaluation.weights.weight);
-  EXPECT_DOUBLE_EQ(c.vehicle.length, d.vehicle.length);
-  EXPECT_DOUBLE_EQ(c.uncertainty.growth, d.uncertainty.growth);
-  EXPECT_EQ(c.max_steps, d.max_steps);
-  EXPECT_EQ(c.funnel.max_risk, d.funnel.max_risk);
-  EXPECT_EQ(c.occlusion.enabled, d.occlusion.enabled);
-  EXPECT_EQ(c.occlusion.rays, d.occlusion.rays);
-  EXPECT_DOUBLE_EQ(c.occlusion.sensor_range, d.occlusion.sensor_range);
-  EXPECT_DOUBLE_EQ(c.occlusion.vehicle_speed, d.occlusion.vehicle_speed);
-  EXPECT_DOUBLE_EQ(c.occlusion.margin, d.occlusion.margin);
-  EXPECT_EQ(c.backend.isa, d.backend.isa);
-  EXPECT_EQ(c.backend.precision, d.backend.precision);
+  const std::string path = FASTFRENET_SOURCE_DIR "/data/config/planner.yaml";
+  const auto defaults = ff::planner::planner_config_values(ff::planner::PlannerConfig::defaults());
+  const auto shipped = ff::planner::planner_config_values(ff::planner::load_planner_config_file(path));
+  ASSERT_EQ(shipped.size(), defaults.size());
+  for (std::size_t i = 0; i < defaults.size(); ++i) {
+    EXPECT_EQ(shipped[i].first, defaults[i].first);
+    EXPECT_EQ(shipped[i].second, defaults[i].second) << "planner.yaml's " << shipped[i].first << " is not the default";
+  }
+  std::set<std::string> in_file;
+  for (const auto& section : YAML::LoadFile(path))
+    for (const auto& key : section.second) in_file.insert(section.first.as<std::string>() + "." + key.first.as<std::string>());
+  std::set<std::string> known = {"adaptation.policy"};  // no default: the file names it in a comment only
+  for (const auto& [key, value] : defaults) known.insert(key);
+  for (const auto& key : known)
+    if (key != "adaptation.policy") EXPECT_TRUE(in_file.count(key)) << "planner.yaml does not document " << key;
+  for (const auto& key : in_file) EXPECT_TRUE(known.count(key)) << "planner.yaml has " << key << ", which no setting reads";
+  EXPECT_GE(defaults.size(), 88u);  // the whole schema (88 keys now), not a section of it
+}
+
+/// Every key is read into its own setting: for each key a YAML document that sets it to another valid value changes
+/// that key's value and no other one (a setter bound to the wrong field, or two keys to one field, fails here).
+TEST(Config, EveryKeySetsItsOwnSettingAndNoOther) {
+  const auto defaults = ff::planner::planner_config_values(ff::planner::PlannerConfig::defaults());
+  const std::map<std::string, std::vector<std::string>> choices = {
+      {"behaviour.tracking", {"perfect"}}, {"uncertainty.prediction", {"present"}},
+      {"backend.precision", {"double"}},   {"backend.isa", {"scalar"}},
+      {"funnel.max_risk", {"0.5"}}};
+  for (std::size_t i = 0; i < defaults.size(); ++i) {
+    const auto& [key, value] = defaults[i];
+    std::vector<std::string> candidates;
+    if (choices.count(key)) {
+      candidates = choices.at(key);
+    } else if (value == "true" || value == "false") {
+      candidates = {value == "true" ? "false" : "true"};
+    } else {
+      const double v = std::stod(value);
+      const bool whole = value.find_first_of(".e") == std::string::npos;
+      for (const double c : whole ? std::vector<double>{v + 1, v - 1, v * 2}
+                                  : std::vector<double>{v * 1.25 + 0.0625, v * 0.75, v + 0.5, v - 0.5, 0.5 * v})
+        candidates.push_back(whole ? std::to_string(static_cast<long long>(c)) : std::to_string(c));
+    }
+    const auto dot = key.find('.');
+    bool read = false;
+    for (const auto& candidate : candidates) {
+      ff::planner::PlannerConfig c;
+      try {
+        c = ff::planner::load_planner_config(key.substr(0, dot) + ": {" + key.substr(dot + 1) + ": " + candidate + "}");
+      } catch (const ff::InvalidInput&) {
+        continue;  // out of this key's range or inconsistent with the other defaults: try the next value
+      }
+      const auto changed = ff::planner::planner_config_values(c);
+      ASSERT_EQ(changed.size(), defaults.size());
+      for (std::size_t j = 0; j < defaults.size(); ++j)
+        if (j == i)
+          EXPECT_NE(changed[j].second, defaults[j].second) << key << ": " << candidate << " did not change it";
+        else
+          EXPECT_EQ(changed[j].second, defaults[j].second) << key << ": " << candidate << " changed " << defaults[j].first;
+      read = true;
+      break;
+    }
+    EXPECT_TRUE(read) << key << ": no other valid value found among the candidates";
+  }
+}
+
+/// planner_config_to_yaml writes a document that reads back to the same values, for a configuration far from the
+/// defaults (the EveryKey test's changes, all at once).
+TEST(Config, TheWrittenDocumentReadsBack) {
+  const auto c = ff::planner::load_planner_config(R"(
+sampling: {level: 4, dt: 0.05, horizon: 4.0, t_min: 1.5, d_min: -2.5, d_max: 2.0, fallback_level: -1}
+weights: {lateral_jerk: 0.4, collision_probability: 2.0, mahalanobis: 0.1, acceleration: 0.123456789012345}
+behaviour: {tracking: perfect, overtake: false, max_steps: 300, time_gap: 1.7}
+funnel: {max_risk: 0.7, chunk: 8}
+uncertainty: {prediction: present}
+backend: {precision: double, isa: scalar}
+)");
+  const std::string yaml = ff::planner::planner_config_to_yaml(c);
+  EXPECT_EQ(ff::planner::planner_config_values(ff::planner::load_planner_config(yaml)),
+            ff::planner::planner_config_values(c))
+      << yaml;
+  EXPECT_NE(yaml.find("  acceleration: 0.123456789012345\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("  max_risk: 0.7\n"), std::string::npos) << yaml;
+  EXPECT_NE(ff::planner::planner_config_to_yaml(ff::planner::PlannerConfig::defaults()).find("  max_risk: inf\n"),
+            std::string::npos);
 }
 
 }  // namespace

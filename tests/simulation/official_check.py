@@ -45,7 +45,7 @@ def main():
     subprocess.run([a.fastfrenet, "evaluate", *files, "--jobs", str(os.cpu_count() or 1), "--out", a.out],
                    check=True, stdout=subprocess.DEVNULL)
     check = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "check-solutions"), a.scenarios, a.out,
-                            "--merge"], capture_output=True, text=True)
+                            "--merge", "--bin", a.fastfrenet], capture_output=True, text=True)
     if check.returncode == 77:
         print(check.stderr.strip() + ": skipped")
         return 77
@@ -64,6 +64,16 @@ def main():
             failures.append(f"{name}: goal_reached, but the official check says {v['check']}: {v['message']}")
         if a.all_valid and not (r["status"] == "goal_reached" and v["valid"]):
             failures.append(f"{name}: {r['status']} ({r['message']}), official: {v['check']} {v['message']}")
+    # `fastfrenet summary` (run by --merge) read the merged summary.json back in C++: its valid count must be the
+    # one check-solutions computed, and the picture must have been redrawn.
+    redrawn = [l for l in check.stdout.splitlines() if l.startswith("CommonRoad-valid solutions: ")]
+    reachable = sum(1 for r in summary["results"] if not r.get("scenario_side"))
+    valid_reachable = sum(1 for r in summary["results"] if not r.get("scenario_side") and r["official"]["valid"])
+    if redrawn != [f"CommonRoad-valid solutions: {valid_reachable} of the {reachable} reachable = "
+                   f"{100.0 * valid_reachable / reachable if reachable else 0.0:.1f} %"]:
+        failures.append(f"fastfrenet summary disagrees with the merged verdicts: {redrawn}")
+    if not open(os.path.join(a.out, "summary.png"), "rb").read(4) == b"\x89PNG":
+        failures.append("summary.png is not a PNG after the merge")
     rate = summary["valid_rate_reachable"]
     print(f"official_check: {summary['valid_solutions']} valid solutions, {100 * rate:.1f} % of the reachable "
           f"problems; by check: {summary['official_by_check']}")
