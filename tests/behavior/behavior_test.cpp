@@ -154,12 +154,14 @@ TEST(Behavior, SlowsDownForCurvesAhead) {
   const auto before = bp.decide(0, at(80.0, 20.0));
   EXPECT_EQ(before.reason, SpeedReason::curve);
   // The full curvature is reached within a few metres after s = 100 (the fit rounds the junction).
+  // So at s = 80 the braking distance to the full curvature is 20 to 26 m (measured: 24.8 m).
   EXPECT_LE(before.target, std::sqrt(on_curve * on_curve + 2.0 * a * 26.0));
-  EXPECT_GT(before.target, on_curve);
+  EXPECT_GE(before.target, std::sqrt(on_curve * on_curve + 2.0 * a * 20.0));
   const auto in = bp.decide(0, at(130.0, 9.0));
   EXPECT_EQ(in.reason, SpeedReason::curve);
-  EXPECT_LE(in.target, on_curve * 1.05);
-  EXPECT_GT(in.target, 0.5 * on_curve);
+  // On the circle the fit's curvature is 1/20 to well under 0.2 % (tolerance 0.05 m), so the target is
+  // sqrt(a_lat R) to 0.1 % (measured: 10.9540 against 10.9545 m/s); the curvature rate does not bind here.
+  EXPECT_NEAR(in.target, on_curve, 1e-3 * on_curve);
 }
 
 TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {

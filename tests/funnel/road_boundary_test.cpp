@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <numbers>
 
@@ -99,6 +101,7 @@ TEST(RoadBoundary, RejectsAScenarioWithoutDrivableLanelets) {
 TEST(RoadBoundarySweep, SharedRouteCentreLinesAreOnTheRoadAndTheVergeIsNot) {
   if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
   std::size_t routes = 0, accepted = 0, verge_rejected = 0;
+  std::vector<std::string> verge_kept;
   ff::test::for_each_shared_scenario([&](const std::string& name, const ff::planner::Scenario& s) {
     if (s.lanelets.empty()) return;
     const auto rb = ff::planner::RoadBoundary::from_scenario(s);
@@ -118,14 +121,22 @@ TEST(RoadBoundarySweep, SharedRouteCentreLinesAreOnTheRoadAndTheVergeIsNot) {
       const double h = along.heading[0];
       const Path verge = line(c[0].x, c[0].y, c[0].x + 80 * std::cos(h - std::numbers::pi / 2),
                               c[0].y + 80 * std::sin(h - std::numbers::pi / 2), 161);
-      verge_rejected += rb.first_violation(verge.poses(0.4, 0.3)).has_value();
+      const bool rejected = rb.first_violation(verge.poses(0.4, 0.3)).has_value();
+      verge_rejected += rejected;
+      if (!rejected) verge_kept.push_back(name + " #" + std::to_string(p.id));
     }
   });
   std::printf("road boundary on shared maps: %zu routes, centre line on the road %zu, verge rejected %zu\n", routes,
               accepted, verge_rejected);
   EXPECT_GT(routes, 280u);
-  EXPECT_GE(accepted, routes * 95 / 100);  // measured: 296 of 296
-  EXPECT_GE(verge_rejected, routes * 95 / 100);  // measured: 291 of 296 (wide junction areas)
+  EXPECT_EQ(accepted, routes);  // every route's centre line lies on the road
+  // The routes whose 80 m line to the right of the start never leaves the road, by name (measured: five US-101
+  // problems of two multi-lane maps; a new one here means the boundary lost an edge).
+  std::sort(verge_kept.begin(), verge_kept.end());
+  const std::vector<std::string> known = {"USA_US101-3_3_S-1.xml #396", "USA_US101-3_3_T-1.xml #396",
+                                          "USA_US101-3_4_T-1.xml #396", "USA_US101-4_2_T-1.xml #458",
+                                          "USA_US101-4_3_T-1.xml #458"};
+  EXPECT_EQ(verge_kept, known);
 }
 
 }  // namespace

@@ -189,6 +189,43 @@ TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
               std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
 }
 
+TEST(ClosedLoop, KeepsTheFinerLevelsTrajectoryWhereOnlyItIsCollisionFree) {
+  // The same road at 8 m/s, the standing car 15 m (bumper to bumper) ahead, the car beside at the ego's speed: in
+  // the cycle where the coarse grid has no collision-free trajectory (an emergency one only) the finer grid has
+  // one, and the cycle keeps level 3's batch (3564 trajectories) with an optimal outcome (found by a sweep of gaps
+  // and speeds; most cycles that sample level 3 find nothing better there and keep level 2's).
+  auto s = two_lane_road();
+  auto blocker = s.obstacles.front();
+  blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
+  blocker.prediction = ff::planner::Obstacle::Prediction::none, blocker.trajectory.clear();
+  blocker.initial->position = {24.5, 1.75}, blocker.initial->velocity = 0.0;
+  auto beside = s.obstacles.front();
+  beside.id = 52;
+  beside.initial->position = {5.0, 5.25}, beside.initial->velocity = 8.0;
+  for (auto& st : beside.trajectory) st.position = {5.0 + 0.8 * st.time_step, 5.25}, st.velocity = 8.0;
+  s.obstacles = {blocker, beside};
+  auto problem = s.planning_problems.front();
+  problem.initial.velocity = 8.0;
+  for (const auto precision : {ff::kernels::Precision::float32, ff::kernels::Precision::float64}) {
+    auto cfg = ff::planner::PlannerConfig::defaults();
+    cfg.backend.precision = precision;
+    const auto r = ff::planner::simulate(s, problem, cfg);
+    EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
+    std::size_t kept = 0;
+    for (const auto& c : r.cycles) {
+      if (!c.finer_sampling) continue;
+      ASSERT_TRUE(c.trajectories == 800u || c.trajectories == 3564u) << c.trajectories;
+      if (c.trajectories == 3564u) {
+        ++kept;
+        EXPECT_EQ(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step << ": level 3 kept without gain";
+      } else {
+        EXPECT_NE(c.outcome, ff::planner::FunnelOutcome::optimal) << "step " << c.step;
+      }
+    }
+    EXPECT_GE(kept, 1u) << (precision == ff::kernels::Precision::float32 ? "float" : "double");
+  }
+}
+
 TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
   // A stage that does what the planner does by default (as the CUDA one must) gives the same run, state by state;
   // one that breaks the contract (no screen verdicts) is an error with a message, not a crash.

@@ -49,8 +49,8 @@ TEST(RouteFitSweep, SharedScenarioCentreLinesFitWithBoundedCurvature) {
   std::printf("route centre lines: %zu routes, %zu fitted, %zu within tolerance, %zu with |kappa| <= 1/m, largest %.3f\n",
               routes, fitted, within, bounded, worst_kappa);
   EXPECT_GT(routes, 280u);
-  EXPECT_GE(within, routes - routes / 100);
-  EXPECT_GE(bounded, routes - routes / 100);
+  EXPECT_EQ(within, routes);   // every fit meets its tolerance (measured: all 296)
+  EXPECT_EQ(bounded, routes);  // and has |kappa| <= 1/m (largest 0.93)
 }
 
 }  // namespace
