@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import collections
 import concurrent.futures
+import itertools
 import json
 import os
 import sys
@@ -33,9 +34,10 @@ class Task:
 
 
 def run_task(task: Task) -> dict:
-    """One closed-loop run; the C++ work releases the GIL. Never raises: a failure is a result with status error."""
+    """One closed-loop run; the C++ work releases the GIL. Never raises: a failure is a result with status error.
+    `worker` says where it ran (the process id; on Ray also the node): not part of the result's comparison."""
     result = {"key": task.key, "file": os.path.basename(task.file), "problem": task.problem,
-              "configuration": task.config_name}
+              "configuration": task.config_name, "worker": {"pid": os.getpid()}}
     try:
         scenario = _core.read_scenario(task.file)
         config = _core.load_config(task.config_text or None)
@@ -130,13 +132,31 @@ def _run_ray(todo: list[Task], address: str | None, on_result, retries: int = 3)
         raise _core.InvalidInput("--engine ray needs the package ray (pip install ray)") from e
     if not ray.is_initialized():
         ray.init(address=address if address else None, ignore_reinit_error=True, log_to_driver=False)
-    remote = ray.remote(max_retries=retries)(run_task)  # a worker that dies is retried by Ray
-    pending = {remote.remote(t): t for t in todo}
+    def run_on_ray(task: Task) -> dict:
+        result = run_task(task)
+        result["worker"]["node"] = ray.get_runtime_context().get_node_id()
+        return result
+
+    run_on_ray.__name__ = run_on_ray.__qualname__ = "run_task"  # the worker process title: ray::run_task
+    remote = ray.remote(max_retries=retries)(run_on_ray)  # a worker that dies is retried by Ray
+    # A bounded window of tasks in flight (4 per CPU of the cluster, at least 64): the driver's wait is over the
+    # window, not over every task of a 100,000-task sweep, and results are written while the rest run.
+    window = max(64, 4 * int(ray.cluster_resources().get("CPU", 1)))
+    queue = iter(todo)
+    pending = {}
+
+    def refill():
+        for t in itertools.islice(queue, window - len(pending)):
+            pending[remote.remote(t)] = t
+
+    refill()
     while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
+        ray.wait(list(pending), num_returns=1)  # block for one, then take every one that is ready
+        ready, _ = ray.wait(list(pending), num_returns=len(pending), timeout=0)
         for ref in ready:
             pending.pop(ref)
             on_result(ray.get(ref))
+        refill()
 
 
 def summarize(results: list[dict], unreadable: list[dict]) -> dict:

@@ -88,13 +88,4 @@ def test_bad_arguments_are_named(data_dir, tmp_path, capsys):
     with pytest.raises(ff.InvalidInput, match="no tasks/ folder"):
         scale.write_summary(str(tmp_path / "m"), [str(tmp_path / "nothing")])
 
-
-def test_ray_engine_gives_the_local_results(data_dir, tmp_path):
-    ray = pytest.importorskip("ray")
-    local = scale.evaluate([data_dir], str(tmp_path / "local"), jobs=2, progress=False)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    try:
-        remote = scale.evaluate([data_dir], str(tmp_path / "ray"), engine="ray", progress=False)
-    finally:
-        ray.shutdown()
-    assert comparable(remote["results"]) == comparable(local["results"])
+# The Ray engine's tests (a two-node cluster) are in python/tests_ray, run in a pytest process of their own.
