@@ -7,6 +7,7 @@ option(FASTFRENET_BUILD_BENCHMARKS "Build Google Benchmark timings and fastfrene
 option(FASTFRENET_BUILD_APPS "Build the fastfrenet and fastfrenet-bench programs and the pictures library (cairo)" ON)
 option(FASTFRENET_PYTHON "Build the Python extension module fastfrenet._core (nanobind; pip install . sets it)" OFF)
 option(FASTFRENET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FASTFRENET_FUZZ "Build the libFuzzer targets (tests/fuzz; clang, with ASan + UBSan): scripts/fuzz" OFF)
 option(FASTFRENET_SIMD_AVX2 "Compile the AVX2+FMA kernel translation unit (chosen at run time)" ON)
 option(FASTFRENET_SIMD_AVX512 "Compile the AVX-512 kernel translation unit (chosen at run time)" ON)
 set(FASTFRENET_CUDA "AUTO" CACHE STRING "Build the CUDA backend: AUTO (when the toolkit is found), ON, OFF")
@@ -78,6 +79,10 @@ endif()
 if(FASTFRENET_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(FASTFRENET_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(FASTFRENET_BUILD_TESTS)

@@ -66,6 +66,9 @@ if(NOT FASTFRENET_SANITIZE)
   add_test(NAME cli_evaluate_interrupt
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-interrupt -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate_interrupt.cmake)
+  add_test(NAME cli_plan_interrupt
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-plan-interrupt -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_interrupt.cmake)
   add_test(NAME cli_evaluate_deterministic
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fastfrenet> -DSCENARIOS=${PROJECT_SOURCE_DIR}/data/scenarios
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-deterministic -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_deterministic.cmake)

@@ -2,7 +2,9 @@
 // JSON line per problem; optionally the pictures of every cycle and an animated GIF of the run.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -57,9 +59,35 @@ viz::Image profile_chart(const planner::Scenario& s, const planner::PlanningProb
 
 }  // namespace
 
+namespace {
+
+/// Set by SIGINT/SIGTERM while a GIF is being rendered: the next cycle stops the run and the GIF is finished.
+std::atomic<bool> g_render_interrupted{false};
+extern "C" void on_render_interrupt(int) { g_render_interrupted = true; }
+struct RenderInterrupted {};
+
+/// SIGINT and SIGTERM set the flag for the lifetime of this object (then the previous handlers again).
+class InterruptGuard {
+ public:
+  InterruptGuard() : int_(std::signal(SIGINT, on_render_interrupt)), term_(std::signal(SIGTERM, on_render_interrupt)) {}
+  ~InterruptGuard() { std::signal(SIGINT, int_), std::signal(SIGTERM, term_); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*int_)(int);
+  void (*term_)(int);
+};
+
+}  // namespace
+
 int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::string& render_dir, int png_every,
          const std::string& overview, const std::string& profile) {
   namespace fs = std::filesystem;
+  // While a GIF is written an interrupt ends the run at the next cycle and the file is closed validly (a process
+  // killed by the signal would leave a GIF without its trailer).
+  std::optional<InterruptGuard> guard;
+  if (!render_dir.empty()) guard.emplace();
   const planner::Scenario s = planner::read_commonroad_file(path);
   if (s.planning_problems.empty()) throw InvalidInput("plan: " + path + " has no planning problem");
   for (const auto& problem : s.planning_problems) {
@@ -76,6 +104,7 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
       gif.emplace((fs::path(render_dir) / (name + ".gif")).string(), options.width / 2, options.height / 2,
                   static_cast<int>(std::lround(200.0 * s.dt)));
       observer = [&](const planner::CycleView& view) {
+        if (g_render_interrupted) throw RenderInterrupted{};
         const bool png = png_every > 0 && cycle % static_cast<std::size_t>(png_every) == 0;
         const bool frame = cycle % 2 == 0;
         if (png || frame) {
@@ -101,7 +130,16 @@ int plan(const std::string& path, const planner::PlannerConfig& cfg, const std::
         }
         if (observer) observer(view);
       };
-    const auto r = planner::simulate(s, problem, cfg, both);
+    planner::SimulationResult r;
+    try {
+      r = planner::simulate(s, problem, cfg, both);
+    } catch (const RenderInterrupted&) {
+      gif->close();
+      std::cerr << "fastfrenet plan: interrupted after " << cycle << " cycles of problem " << problem.id << "; "
+                << (fs::path(render_dir) / (name + ".gif")).string() << " holds " << gif->frames()
+                << " frames (nothing else of this run or later problems was written)\n";
+      return 130;
+    }
     if (gif) gif->close();
     if (!overview.empty()) {
       const viz::RenderOptions o;

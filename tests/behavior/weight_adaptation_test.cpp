@@ -100,6 +100,12 @@ TEST(WeightAdaptation, ThePolicyFileIsCheckedAndNamesWhatIsWrong) {
   EXPECT_NE(message(inputs + "outputs: [jerk]\nmax_factor: 0.5\n" + layer).find("max_factor"), std::string::npos);
   EXPECT_NE(message(inputs + "outputs: [jerk]\nlayer: []\n").find("unknown key 'layer'"), std::string::npos);
   EXPECT_THROW(ff::planner::WeightPolicy::from_file("/nonexistent/policy.yaml"), ff::InvalidInput);
+  // YAML that is valid but not names where names belong (found by the config fuzzer for the configuration: a map
+  // as a key threw yaml-cpp's own exception): errors that name it, not yaml-cpp's exceptions.
+  EXPECT_NE(message("? [inputs]\n: 1\n").find("not a plain name"), std::string::npos);
+  EXPECT_NE(message("inputs: [[ego_speed]]\n").find("'inputs' must be a list of names"), std::string::npos);
+  EXPECT_NE(message(inputs + "outputs: [jerk]\nlayers:\n  - {weights: [[0, 0, 0, 0, 0, 0, 0, 0, 0, 1]], bias: [0], "
+                             "activation: {a: 1}}\n").find("activation must be tanh or linear"), std::string::npos);
 }
 
 TEST(WeightAdaptation, TheClosedLoopPlansEveryCycleWithTheAdaptedWeights) {

@@ -105,6 +105,12 @@ TEST(Config, ErrorsNameTheKey) {
   EXPECT_NE(error_of("sampling: [1, 2]").find("'sampling' must be a map"), std::string::npos);
   EXPECT_NE(error_of("sampling: {level: 2").find("not valid YAML"), std::string::npos);
   EXPECT_NE(error_of("- a\n- b").find("must be a map of sections"), std::string::npos);
+  // Found by scripts/fuzz (config target): a map or a list as a key threw yaml-cpp's own exception.
+  EXPECT_NE(error_of("sampling:\n  ? {d_min: 1}\n  : 2\n").find("a key in 'sampling' is not a plain name (line 2)"),
+            std::string::npos);
+  EXPECT_NE(error_of("sampling:\n? d_min: -3.5\n  x: 1\n").find("a key in the document is not a plain name"),
+            std::string::npos);  // the fuzzer's own input
+  EXPECT_NE(error_of("? [sampling]\n: {level: 2}\n").find("a key in the document is not a plain name"), std::string::npos);
   EXPECT_THROW(ff::planner::load_planner_config_file("/nonexistent/planner.yaml"), ff::InvalidInput);
   EXPECT_NE(error_of("uncertainty: {prediction: future}").find("'uncertainty.prediction' must be recorded or present"),
             std::string::npos);
@@ -187,11 +193,13 @@ TEST(Config, EveryKeySetsItsOwnSettingAndNoOther) {
       }
       const auto changed = ff::planner::planner_config_values(c);
       ASSERT_EQ(changed.size(), defaults.size());
-      for (std::size_t j = 0; j < defaults.size(); ++j)
-        if (j == i)
+      for (std::size_t j = 0; j < defaults.size(); ++j) {
+        if (j == i) {
           EXPECT_NE(changed[j].second, defaults[j].second) << key << ": " << candidate << " did not change it";
-        else
+        } else {
           EXPECT_EQ(changed[j].second, defaults[j].second) << key << ": " << candidate << " changed " << defaults[j].first;
+        }
+      }
       read = true;
       break;
     }

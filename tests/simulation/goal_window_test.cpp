@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
+#include <utility>
 #include <string>
 
 #include "fastfrenet/scenario/goal.hpp"
@@ -93,6 +95,44 @@ TEST(GoalWindow, TheInitialStateIsNotJudgedAgainstTheGoal) {
   const auto r = ff::planner::simulate(s, p, ff::planner::PlannerConfig::defaults());
   EXPECT_EQ(r.status, AgentStatus::goal_reached) << r.message;
   EXPECT_EQ(r.final_step, 1);
+}
+
+TEST(GoalWindow, AGoalNothingCanMeetIsScenarioSide) {
+  // Issue 18: goals in the past, at unreachable velocities or none at all ran to the time limit. Each ends at the
+  // initial step as a scenario-side error that names the reason; a problem with one such goal and one that can be
+  // met still runs and reaches the other.
+  const auto base = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto run = [&](const std::function<void(ff::planner::PlanningProblem&)>& edit) {
+    auto s = base;
+    edit(s.planning_problems.front());
+    return ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  };
+  const std::pair<std::function<void(ff::planner::PlanningProblem&)>, std::string> cases[] = {
+      {[](auto& p) { p.goals.clear(); }, "has no goal state"},
+      {[](auto& p) {
+         p.initial.time_step = 40;
+         for (auto& g : p.goals) g.time_step = ff::planner::Interval{10, 30};
+       },
+       "goal 1: its time interval [10, 30] ends before the initial time step 40; goal 2: its time interval"},
+      {[](auto& p) {
+         for (auto& g : p.goals) g.velocity = ff::planner::Interval{60, 70};
+       },
+       "goal 1: its velocity interval [60, 70] m/s lies above the vehicle's top speed 50.8 m/s"},
+      {[](auto& p) {
+         for (auto& g : p.goals) g.velocity = ff::planner::Interval{-5, -1};
+       },
+       "lies below 0"}};
+  for (const auto& [edit, reason] : cases) {
+    const auto r = run(edit);
+    EXPECT_EQ(r.status, AgentStatus::error) << reason;
+    EXPECT_TRUE(r.scenario_side) << reason;
+    EXPECT_NE(r.message.find(reason), std::string::npos) << r.message;
+    EXPECT_EQ(r.cycles.size(), 0u) << reason;
+  }
+  const auto one_left = run([](auto& p) { p.goals.front().velocity = ff::planner::Interval{60, 70}; });
+  EXPECT_FALSE(one_left.scenario_side) << one_left.message;
+  EXPECT_EQ(one_left.status, AgentStatus::goal_reached) << one_left.message;
 }
 
 }  // namespace

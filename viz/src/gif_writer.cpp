@@ -1,6 +1,11 @@
 #include "fastfrenet/viz/gif_writer.hpp"
 
+#include <fcntl.h>
 #include <gif_lib.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <vector>
@@ -22,8 +27,15 @@ GifWriter::GifWriter(const std::string& path, int width, int height, int delay_c
   if (width <= 0 || height <= 0 || width > 65535 || height > 65535 || delay_cs < 0)
     throw InvalidInput("gif: bad size or delay for " + path);
   int error = 0;
-  gif_ = EGifOpenFileName(path.c_str(), false, &error);
-  if (!gif_) throw InvalidInput("gif: cannot create " + path + " (" + GifErrorString(error) + ")");
+  // open() ourselves: giflib's EGifOpenFileName creates the file with mode 0600; this one gets 0666 less the umask,
+  // as every other output file. giflib owns (and closes) the descriptor from here on.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+  if (fd < 0) throw InvalidInput("gif: cannot create " + path + " (" + std::strerror(errno) + ")");
+  gif_ = EGifOpenFileHandle(fd, &error);
+  if (!gif_) {
+    ::close(fd);
+    throw InvalidInput("gif: cannot create " + path + " (" + GifErrorString(error) + ")");
+  }
   EGifSetGifVersion(gif_, true);
   std::vector<GifColorType> colours(256, GifColorType{0, 0, 0});
   for (int r = 0; r < kR; ++r)

@@ -70,7 +70,7 @@ void lanelet_path(cairo_t* cr, const planner::Lanelet& l) {
 std::vector<Point2> box_corners(const planner::State& st, double length, double width) {
   const double c = std::cos(st.orientation), s = std::sin(st.orientation), hl = 0.5 * length, hw = 0.5 * width;
   std::vector<Point2> out;
-  for (const auto [a, b] : {std::pair{hl, hw}, std::pair{hl, -hw}, std::pair{-hl, -hw}, std::pair{-hl, hw}})
+  for (const auto& [a, b] : {std::pair{hl, hw}, std::pair{hl, -hw}, std::pair{-hl, -hw}, std::pair{-hl, hw}})
     out.push_back({st.position.x + a * c - b * s, st.position.y + a * s + b * c});
   return out;
 }

@@ -26,7 +26,10 @@ double finite(const YAML::Node& n, const std::string& where) {
 std::vector<std::string> strings(const YAML::Node& n, const std::string& key) {
   if (!n || !n.IsSequence()) fail("'" + key + "' must be a list of names");
   std::vector<std::string> out;
-  for (const auto& v : n) out.push_back(v.as<std::string>());
+  for (const auto& v : n) {
+    if (!v.IsScalar()) fail("'" + key + "' must be a list of names");
+    out.push_back(v.Scalar());
+  }
   return out;
 }
 
@@ -63,7 +66,9 @@ WeightPolicy::WeightPolicy(std::vector<Layer> layers, std::vector<soa::CostTerm>
     fail("the last layer gives " + std::to_string(inputs) + " outputs for " + std::to_string(terms_.size()) + " terms");
 }
 
-WeightPolicy WeightPolicy::from_yaml(std::string_view text) {
+namespace {
+
+WeightPolicy policy_from_yaml(std::string_view text) {
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
@@ -72,7 +77,8 @@ WeightPolicy WeightPolicy::from_yaml(std::string_view text) {
   }
   if (!root.IsMap()) fail("the document must be a map (inputs, outputs, max_factor, layers)");
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) fail("a key of the document is not a plain name");
+    const std::string key = kv.first.Scalar();
     if (key != "inputs" && key != "outputs" && key != "max_factor" && key != "layers")
       fail("unknown key '" + key + "' (known: inputs, outputs, max_factor, layers)");
   }
@@ -91,13 +97,13 @@ WeightPolicy WeightPolicy::from_yaml(std::string_view text) {
   const double max_factor = root["max_factor"] ? finite(root["max_factor"], "'max_factor'") : 10.0;
   const YAML::Node layers = root["layers"];
   if (!layers || !layers.IsSequence()) fail("'layers' must be a list");
-  std::vector<Layer> out;
+  std::vector<WeightPolicy::Layer> out;
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const YAML::Node n = layers[l];
     const std::string where = "layer " + std::to_string(l + 1);
     if (!n.IsMap() || !n["weights"] || !n["weights"].IsSequence() || !n["bias"] || !n["bias"].IsSequence())
       fail(where + " needs 'weights' (a list of rows) and 'bias'");
-    Layer L;
+    WeightPolicy::Layer L;
     L.outputs = n["weights"].size();
     for (std::size_t r = 0; r < L.outputs; ++r) {
       const YAML::Node row = n["weights"][r];
@@ -107,12 +113,23 @@ WeightPolicy WeightPolicy::from_yaml(std::string_view text) {
       for (const auto& v : row) L.weights.push_back(finite(v, where + " weights"));
     }
     for (const auto& v : n["bias"]) L.bias.push_back(finite(v, where + " bias"));
-    const std::string act = n["activation"] ? n["activation"].as<std::string>() : "tanh";
+    if (n["activation"] && !n["activation"].IsScalar()) fail(where + ": activation must be tanh or linear");
+    const std::string act = n["activation"] ? n["activation"].Scalar() : "tanh";
     if (act != "tanh" && act != "linear") fail(where + ": activation must be tanh or linear, got '" + act + "'");
     L.tanh = act == "tanh";
     out.push_back(std::move(L));
   }
   return WeightPolicy(std::move(out), std::move(terms), max_factor);
+}
+
+}  // namespace
+
+WeightPolicy WeightPolicy::from_yaml(std::string_view text) {
+  try {
+    return policy_from_yaml(text);
+  } catch (const YAML::Exception& e) {  // what the checks above do not name yet: still an error, not a crash
+    fail(std::string("malformed document: ") + e.what());
+  }
 }
 
 WeightPolicy WeightPolicy::from_file(const std::string& path) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 namespace fastfrenet::planner {
 namespace {
@@ -126,6 +127,31 @@ std::vector<Point2> shape_samples(const Shape& sh) {
 }
 
 }  // namespace
+
+std::optional<std::string> unreachable_goal(const PlanningProblem& p, double v_max) {
+  if (p.goals.empty()) return "the planning problem has no goal state (nothing can be reached)";
+  std::string reasons;
+  const auto number = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  for (std::size_t i = 0; i < p.goals.size(); ++i) {
+    const GoalState& g = p.goals[i];
+    std::string why;
+    if (g.time_step && g.time_step->hi < static_cast<double>(p.initial.time_step))
+      why = "its time interval [" + number(g.time_step->lo) + ", " + number(g.time_step->hi) +
+            "] ends before the initial time step " + std::to_string(p.initial.time_step);
+    else if (g.velocity && g.velocity->lo > v_max)
+      why = "its velocity interval [" + number(g.velocity->lo) + ", " + number(g.velocity->hi) +
+            "] m/s lies above the vehicle's top speed " + number(v_max) + " m/s";
+    else if (g.velocity && g.velocity->hi < 0.0)
+      why = "its velocity interval [" + number(g.velocity->lo) + ", " + number(g.velocity->hi) + "] m/s lies below 0";
+    if (why.empty()) return std::nullopt;  // this goal may be met
+    reasons += (reasons.empty() ? "" : "; ") + ("goal " + std::to_string(i + 1) + ": ") + why;
+  }
+  return "no goal state can be met: " + reasons;
+}
 
 bool goal_on_road(const PlanningProblem& p, const Scenario& scenario) {
   if (p.goals.empty()) return true;

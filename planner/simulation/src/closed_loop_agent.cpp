@@ -159,7 +159,11 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
                                  std::to_string(cfg_.sampling.dt) + " s");
     return;
   }
-  // Preprocessing: route, reference path, frame, road.
+  // Preprocessing: route, reference path, frame, road. A goal nothing can meet is the scenario's, not a time limit.
+  if (const auto why = unreachable_goal(problem, cfg_.vehicle.v_max)) {
+    stop(AgentStatus::error, *why, true);
+    return;
+  }
   if (!goal_on_road(problem, scenario)) {
     stop(AgentStatus::error, "the goal region lies outside the lanelet network (reaching it leaves the road)", true);
     return;

@@ -52,12 +52,18 @@ std::string text_of(double v) {
   return std::string(buf, r.ptr);
 }
 
+/// A key of the document: a plain name (YAML allows maps and lists as keys, which name nothing here).
+std::string name_of(const YAML::Node& key, const std::string& where) {
+  if (!key.IsScalar()) fail("a key in " + where + " is not a plain name (line " + std::to_string(key.Mark().line + 1) + ")");
+  return key.Scalar();
+}
+
 void apply(const YAML::Node& root, const std::string& name, const Keys& keys) {
   const YAML::Node s = root[name];
   if (!s) return;
   if (!s.IsMap()) fail("'" + name + "' must be a map of keys");
   for (const auto& kv : s) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = name_of(kv.first, "'" + name + "'");
     const auto it = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
     if (it == keys.end()) {
       std::vector<std::string> names;
@@ -261,7 +267,9 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
 
 }  // namespace
 
-PlannerConfig load_planner_config(std::string_view text, const std::string& base_dir) {
+namespace {
+
+PlannerConfig load_document(std::string_view text, const std::string& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
@@ -273,7 +281,7 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
   if (!root.IsMap()) fail("the document must be a map of sections");
   const Schema keys = schema(c, base_dir);
   for (const auto& kv : root) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = name_of(kv.first, "the document");
     if (std::none_of(keys.begin(), keys.end(), [&](const auto& sec) { return sec.first == name; })) {
       std::string known;
       for (const auto& sec : keys) known += (known.empty() ? "" : ", ") + sec.first;
@@ -295,6 +303,16 @@ PlannerConfig load_planner_config(std::string_view text, const std::string& base
   c.evaluation.limits = kinematic_limits(c.vehicle);
   c.funnel.ego_half_length = 0.5 * c.vehicle.length, c.funnel.ego_half_width = 0.5 * c.vehicle.width;
   return c;
+}
+
+}  // namespace
+
+PlannerConfig load_planner_config(std::string_view text, const std::string& base_dir) {
+  try {
+    return load_document(text, base_dir);
+  } catch (const YAML::Exception& e) {  // what the checks above do not name yet: still an error, not a crash
+    fail(std::string("malformed document: ") + e.what());
+  }
 }
 
 std::vector<std::pair<std::string, std::string>> planner_config_values(const PlannerConfig& config) {

@@ -4,7 +4,9 @@
 /// geometry/shape.py): closed intervals, wrap-safe angle intervals, boundary-inclusive shapes, the vehicle centre
 /// as the position, OR over the goal states of a planning problem.
 
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "fastfrenet/scenario/scenario.hpp"
@@ -35,5 +37,12 @@ bool goal_reached(const PlanningProblem& problem, const Scenario& scenario, cons
 /// vertices, and interior points at most 0.5 m apart). False means every goal region lies outside the lanelet
 /// network (a parking bay drawn beside the lanes): under CommonRoad's road compliance it cannot be reached.
 bool goal_on_road(const PlanningProblem& problem, const Scenario& scenario);
+
+/// Why no state of any run can meet a goal of `problem`, or nullopt when one may: no goal state at all, or every
+/// goal state has a condition no state at or after the initial one meets (its time interval ends before the
+/// initial time step; its velocity interval lies above `v_max`, the vehicle's top speed, or below 0). The message
+/// names each goal's reason (goal 1, goal 2, ... in the file's order). The closed loop ends such a problem at once
+/// as scenario-side.
+std::optional<std::string> unreachable_goal(const PlanningProblem& problem, double v_max);
 
 }  // namespace fastfrenet::planner
