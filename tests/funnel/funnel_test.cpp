@@ -180,6 +180,42 @@ TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {
     }
   }
   {
+    // On a one-lane road (the middle lane, |d| <= 1.75 m) two oncoming cars side by side fill it (|d| <= 1.5 m,
+    // closing from 34 m at 10 m/s): every candidate that stays on the road collides, braking or not; some that
+    // leave it pass the cars unhurt. Without the road such a one is optimal; with it, the emergency trajectory is
+    // the least risky one that stays on the road (the risk counts obstacles only: before, it was a zero-risk one
+    // that leaves the road).
+    auto one_lane = ff::planner::reference_road(s.w);
+    one_lane.lanelets = {one_lane.lanelets[1]};
+    one_lane.lanelets[0].adjacent_left.reset(), one_lane.lanelets[0].adjacent_right.reset();
+    const auto road = ff::planner::RoadBoundary::from_scenario(one_lane);
+    std::vector<ff::planner::PredictedObstacle> pair;
+    for (const double d : {-0.5, 0.5}) {
+      ff::planner::PredictedObstacle o;
+      o.id = 70 + static_cast<int>(pair.size()), o.type = "car", o.length = 4.5, o.width = 2.0;
+      ff::planner::type_properties(o.type, o.mass, o.vulnerable);
+      for (std::size_t i = 0; i < steps; ++i) {
+        const double along = s.w.state.s + 34.0 - 10.0 * s.w.evaluation.grid.dt * static_cast<double>(i);
+        const auto r = ff::kernels::scalar::sample_reference(s.w.path.view(), along, true);
+        ff::planner::PredictedState p;
+        p.position = {r.x - d * r.sin_theta, r.y + d * r.cos_theta};
+        p.orientation = r.theta + 3.14159265;
+        p.cov_xx = p.cov_yy = 0.09;
+        o.states.push_back(p);
+      }
+      pair.push_back(o);
+    }
+    const auto pair_checker = ff::planner::CollisionChecker::from_predictions(pair, steps);
+    const auto pair_steps = ff::planner::to_obstacle_steps(pair, steps);
+    const auto free = s.run({&pair_checker, nullptr, &pair_steps, &pair}, s.fs);
+    ASSERT_EQ(free.outcome, ff::planner::FunnelOutcome::optimal);
+    ASSERT_TRUE(road.first_violation(s.poses(free.states, 0)).has_value()) << "the way past the cars leaves the road";
+    const auto kept = s.run({&pair_checker, &road, &pair_steps, &pair}, s.fs);
+    ASSERT_EQ(kept.outcome, ff::planner::FunnelOutcome::emergency_risk);
+    EXPECT_FALSE(road.first_violation(s.poses(kept.states, 0)).has_value());
+    EXPECT_GT(kept.risk, 0.0);
+  }
+  {
     const ff::planner::FunnelWorld world{&checker, nullptr, nullptr, nullptr};
     const auto r = s.run(world, s.fs);
     ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::emergency_stopping);

@@ -229,17 +229,22 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
     }
     return finish_emergency(FunnelOutcome::least_infeasible, best);
   }
-  // 3. Feasible candidates exist but all collide or leave the road: least risk where predictions exist.
+  // 3. Feasible candidates exist but all collide or leave the road: least risk where predictions exist, among
+  // those that stay on the road when there are any (the risk counts obstacles only: the least risky candidate was
+  // often one that leaves the road, and the run ended off the road a few steps later).
   if (world.predictions && world.predictions->obstacles > 0) {
     const std::size_t n = o.max_risk_candidates == 0 ? feasible.size() : std::min(o.max_risk_candidates, feasible.size());
     double best_risk = std::numeric_limits<double>::infinity();
+    bool best_off = true;
     std::uint32_t best = feasible.front();
     for (std::size_t first = 0; first < n; first += o.chunk) {
       const std::span<const std::uint32_t> chunk(feasible.data() + first, std::min(o.chunk, n - first));
       fetch(chunk);
       for (std::size_t k = 0; k < chunk.size(); ++k) {
         const double risk = trajectory_risk(ps, k, *world.predictions, *world.obstacles, settings.grid.dt, o);
-        if (risk < best_risk) best_risk = risk, best = chunk[k];
+        if (!best_off && risk >= best_risk) continue;  // cannot beat an on-road candidate of less risk
+        const bool off = world.road && world.road->first_violation(poses_of(ps, k, o, body)).has_value();
+        if ((!off && best_off) || (off == best_off && risk < best_risk)) best_risk = risk, best_off = off, best = chunk[k];
       }
     }
     r.risk = best_risk;
