@@ -114,3 +114,51 @@ def test_install_puts_the_facade_in_place_of_frenetix(monkeypatch):
     import frenetix
     import frenetix.trajectory_functions.feasability_functions as feas
     assert frenetix is fx and feas.CheckAccelerationConstraint is fx.trajectory_functions.feasability_functions.CheckAccelerationConstraint
+
+
+def test_the_initial_state_matches_the_peer_core():
+    # The peer's ComputeInitialState on initial-state samples (Frenetix-Motion-Planner's first cycle): poses on and
+    # beside the reference workload's road, heading offsets, speeds, accelerations and steering angles, in both
+    # modes. The peer's reference heading is its polyline's segment direction, FastFrenet's the smooth path's; they
+    # differ by about kappa ds / 2 = 0.002 rad here, hence the heading and d_dot tolerances.
+    frenetix = pytest.importorskip("frenetix")
+    points, _ = road()
+    first = lambda q: float(np.asarray(q).ravel()[0])  # the peer's fields are numpy scalars or length-1 arrays
+    cores = {c: c.CoordinateSystemWrapper(points) for c in (frenetix, fx)}
+    compared = 0
+    for i, dx, dh, v, a, steer, low in itertools.product([40, 60, 90], [-1.0, 0.0, 0.5], [-0.2, 0.0, 0.1],
+                                                          [1.0, 8.0, 15.0], [-0.5, 1.0], [-0.1, 0.05], [False, True]):
+        x, y = points[i]
+        th = float(np.arctan2(*(points[i + 1] - points[i])[::-1]))
+        out = {}
+        for core, cs in cores.items():
+            t = core.TrajectorySample(x0=x - dx * np.sin(th), y0=y + dx * np.cos(th), orientation0=th + dh,
+                                      acceleration0=a, velocity0=v)
+            core.trajectory_functions.ComputeInitialState(coordinateSystem=cs, wheelBase=2.578, steeringAngle=steer,
+                                                          lowVelocityMode=low).evaluate_trajectory(t)
+            c = t.curvilinear
+            out[core] = {k: first(getattr(c, k)) for k in ("s", "s_dot", "s_ddot", "d", "d_dot", "d_ddot", "theta")}
+        p, f = out[frenetix], out[fx]
+        where = f"point {i}, offset {dx}, heading {dh}, v {v}, a {a}, steering {steer}, low {low}: {p} vs {f}"
+        assert abs(f["s"] - p["s"]) < 0.002 and abs(f["d"] - p["d"]) < 0.002, where
+        assert abs(f["theta"] - p["theta"]) < 0.005, where
+        assert abs(f["s_dot"] - p["s_dot"]) <= 0.005 * abs(p["s_dot"]) + 1e-6, where
+        rate = 0.005 if low else 0.005 * v  # d' = tan(theta), d_dot = v sin(theta): the heading difference times that
+        assert abs(f["d_dot"] - p["d_dot"]) <= rate + 1e-3, where
+        # the heading difference also turns that share of the lateral acceleration into the longitudinal one
+        lateral = abs(p["d_ddot"]) * (p["s_dot"] ** 2 if low else 1.0)
+        assert abs(f["s_ddot"] - p["s_ddot"]) <= 0.03 * abs(p["s_ddot"]) + 0.005 * lateral + 0.02, where
+        assert abs(f["d_ddot"] - p["d_ddot"]) <= 0.02 * abs(p["d_ddot"]) + (0.001 if low else 0.01), where
+        compared += 1
+    assert compared == 3 * 3 * 3 * 3 * 2 * 2 * 2
+
+
+def test_an_initial_state_sample_is_checked():
+    with pytest.raises(ff.InvalidInput, match="must be finite"):
+        fx.TrajectorySample(x0=0.0, y0=float("nan"), orientation0=0.0, acceleration0=0.0, velocity0=1.0)
+    t = fx.TrajectorySample(x0=1.0, y0=2.0, orientation0=0.1, acceleration0=0.5, velocity0=3.0)
+    assert not t.curvilinear.is_initialized and (t.cartesian.x, t.cartesian.v, t.cartesian.a) == (1.0, 3.0, 0.5)
+    cs = fx.CoordinateSystemWrapper(road()[0])
+    with pytest.raises(ff.InvalidInput, match="wheelBase"):
+        fx.trajectory_functions.ComputeInitialState(coordinateSystem=cs, wheelBase=0.0, steeringAngle=0.0,
+                                                    lowVelocityMode=False)

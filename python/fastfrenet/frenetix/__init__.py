@@ -73,18 +73,53 @@ class CurviLinearSample:
         self.is_initialized = True
 
 
-class TrajectorySample:
-    """One trajectory; its states are computed on first access (by the same fused kernel as the verdicts)."""
+class InitialCartesianSample:
+    """The Cartesian start state of an initial-state TrajectorySample (scalars, as the peer's)."""
 
-    def __init__(self, handler: "TrajectoryHandler", slot: int, index: int):
-        self._h, self._slot, self.uniqueId = handler, int(slot), int(index)
-        self.sampling_parameters = handler._matrix[index].copy()
-        self.dt = handler.dt
-        self.valid = True
+    def __init__(self, x, y, theta, v, a):
+        self.x, self.y, self.theta, self.v, self.a = float(x), float(y), float(theta), float(v), float(a)
+        self.kappa = self.kappa_dot = 0.0
+        self.is_initialized = True
+
+
+class InitialCurviLinearSample:
+    """The Frenet start state ComputeInitialState fills in (zeros and not initialized before)."""
+
+    def __init__(self):
+        self.s = self.s_dot = self.s_ddot = self.d = self.d_dot = self.d_ddot = self.theta = 0.0
+        self.is_initialized = False
+
+
+class TrajectorySample:
+    """One trajectory; its states are computed on first access (by the same fused kernel as the verdicts).
+
+    `TrajectorySample(x0, y0, orientation0, acceleration0, velocity0)` is the peer's initial-state sample: a
+    Cartesian start state whose `curvilinear` state `trajectory_functions.ComputeInitialState` fills in."""
+
+    def __init__(self, x0: float, y0: float, orientation0: float, acceleration0: float, velocity0: float):
+        values = [x0, y0, orientation0, acceleration0, velocity0]
+        if not all(np.isfinite(float(v)) for v in values):
+            raise _ff.InvalidInput(f"TrajectorySample: the initial state must be finite, got {values}")
+        self._h, self._slot, self.uniqueId = None, 0, 0
+        self._initial_cartesian = InitialCartesianSample(x0, y0, orientation0, velocity0, acceleration0)
+        self._initial_curvilinear = InitialCurviLinearSample()
+        self.sampling_parameters = np.zeros(13)
+        self.dt, self.valid, self.feasible, self.cost = 0.0, True, True, 0.0
         self._coll_detected = False
         self._states = None
-        self.feasible = bool(handler._feasible_of(slot))
-        self.cost = float(handler._batch.total_cost[slot])
+
+    @classmethod
+    def _of_batch(cls, handler: "TrajectoryHandler", slot: int, index: int) -> "TrajectorySample":
+        t = cls.__new__(cls)
+        t._h, t._slot, t.uniqueId = handler, int(slot), int(index)
+        t.sampling_parameters = handler._matrix[index].copy()
+        t.dt = handler.dt
+        t.valid = True
+        t._coll_detected = False
+        t._states = None
+        t.feasible = bool(handler._feasible_of(slot))
+        t.cost = float(handler._batch.total_cost[slot])
+        return t
 
     def _st(self):
         if self._states is None:
@@ -93,20 +128,28 @@ class TrajectorySample:
 
     @property
     def cartesian(self) -> CartesianSample:
+        if self._h is None:
+            return self._initial_cartesian
         return CartesianSample(self._st())
 
     @property
     def curvilinear(self) -> CurviLinearSample:
+        if self._h is None:
+            return self._initial_curvilinear
         return CurviLinearSample(self._st(), self._h._coordinates.coordinate_system)
 
     @property
     def costMap(self) -> dict:
+        if self._h is None:
+            return {}
         return {f.function_name: (float(self._h._batch.cost(f.term)[self._slot]),
                                   float(f.cost_weight * self._h._batch.cost(f.term)[self._slot]))
                 for f in self._h._costs.values()}
 
     @property
     def feasabilityMap(self) -> dict:
+        if self._h is None:
+            return {}
         return {f.name: float(self._h._batch.first_violation(f.check)[self._slot] >= 0)
                 for f in self._h._feasibility.values() if f.check}
 
@@ -251,7 +294,7 @@ class TrajectoryHandler:
         if self._order is None:
             self.sort()
         traj = self._batch.trajectory
-        return (TrajectorySample(self, s, int(traj[s])) for s in self._order)
+        return (TrajectorySample._of_batch(self, s, int(traj[s])) for s in self._order)
 
     def get_feasible_count(self) -> int:
         b = self._require()
