@@ -103,6 +103,23 @@ ff::planner::Scenario two_lane_road() {
   return s;
 }
 
+/// two_lane_road() with the ego at `speed`, a car standing in its lane (lane A) with its centre at x = `blocker_x`
+/// and another driving beside the ego in lane B at the same speed, from the same x: the ego cannot change lanes.
+ff::planner::Scenario blocked_lane(double blocker_x, double speed) {
+  auto s = two_lane_road();
+  auto blocker = s.obstacles.front();
+  blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
+  blocker.prediction = ff::planner::Obstacle::Prediction::none, blocker.trajectory.clear();
+  blocker.initial->position = {blocker_x, 1.75}, blocker.initial->velocity = 0.0;
+  auto beside = s.obstacles.front();
+  beside.id = 52;
+  beside.initial->position = {5.0, 5.25}, beside.initial->velocity = speed;
+  for (auto& st : beside.trajectory) st.position = {5.0 + s.dt * speed * st.time_step, 5.25}, st.velocity = speed;
+  s.obstacles = {blocker, beside};
+  s.planning_problems.front().initial.velocity = speed;
+  return s;
+}
+
 TEST(ClosedLoop, APermanentRedLightIsNeverPassed) {
   // Issue 18: a permanently red light was driven through at 13 m/s and the run counted as success. Stop lines at
   // x = 60 on both lanes (the ends of lanelets 2 and 12), the goal beyond them: from 0, 10 and 20 m/s the ego stops
@@ -157,16 +174,7 @@ TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
   // FunnelSettings::collision_margin the planner stopped at the bumper, braked too late and hit it).
   // The cycles that find no collision-free trajectory at level 2 sample level 3 as well (and none other does);
   // the ego stops short of the car, then passes it once the lane beside is free and reaches the goal.
-  auto s = two_lane_road();
-  auto blocker = s.obstacles.front();
-  blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
-  blocker.prediction = ff::planner::Obstacle::Prediction::none, blocker.trajectory.clear();
-  blocker.initial->position = {21.0, 1.75}, blocker.initial->velocity = 0.0;
-  auto beside = s.obstacles.front();
-  beside.id = 52;
-  for (auto* st : {&*beside.initial}) st->position = {5.0, 5.25}, st->velocity = 10.0;
-  for (auto& st : beside.trajectory) st.position = {5.0 + 1.0 * st.time_step, 5.25}, st.velocity = 10.0;
-  s.obstacles = {blocker, beside};
+  const auto s = blocked_lane(21.0, 10.0);
   auto cfg = ff::planner::PlannerConfig::defaults();
   ASSERT_EQ(cfg.fallback_level, 3);
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
@@ -194,18 +202,8 @@ TEST(ClosedLoop, KeepsTheFinerLevelsTrajectoryWhereOnlyItIsCollisionFree) {
   // the cycle where the coarse grid has no collision-free trajectory (an emergency one only) the finer grid has
   // one, and the cycle keeps level 3's batch (3564 trajectories) with an optimal outcome (found by a sweep of gaps
   // and speeds; most cycles that sample level 3 find nothing better there and keep level 2's).
-  auto s = two_lane_road();
-  auto blocker = s.obstacles.front();
-  blocker.id = 51, blocker.role = ff::planner::Obstacle::Role::static_obstacle;
-  blocker.prediction = ff::planner::Obstacle::Prediction::none, blocker.trajectory.clear();
-  blocker.initial->position = {24.5, 1.75}, blocker.initial->velocity = 0.0;
-  auto beside = s.obstacles.front();
-  beside.id = 52;
-  beside.initial->position = {5.0, 5.25}, beside.initial->velocity = 8.0;
-  for (auto& st : beside.trajectory) st.position = {5.0 + 0.8 * st.time_step, 5.25}, st.velocity = 8.0;
-  s.obstacles = {blocker, beside};
-  auto problem = s.planning_problems.front();
-  problem.initial.velocity = 8.0;
+  const auto s = blocked_lane(24.5, 8.0);
+  const auto& problem = s.planning_problems.front();
   for (const auto precision : {ff::kernels::Precision::float32, ff::kernels::Precision::float64}) {
     auto cfg = ff::planner::PlannerConfig::defaults();
     cfg.backend.precision = precision;
