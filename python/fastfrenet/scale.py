@@ -138,7 +138,9 @@ def _run_ray(todo: list[Task], address: str | None, on_result, retries: int = 3)
         return result
 
     run_on_ray.__name__ = run_on_ray.__qualname__ = "run_task"  # the worker process title: ray::run_task
-    remote = ray.remote(max_retries=retries)(run_on_ray)  # a worker that dies is retried by Ray
+    # A worker that dies is retried by Ray; SPREAD hands the tasks to every node (the default keeps short tasks on
+    # the driver's node while its workers keep up, so a second node could stay idle).
+    remote = ray.remote(max_retries=retries, scheduling_strategy="SPREAD")(run_on_ray)
     # A bounded window of tasks in flight (4 per CPU of the cluster, at least 64): the driver's wait is over the
     # window, not over every task of a 100,000-task sweep, and results are written while the rest run.
     window = max(64, 4 * int(ray.cluster_resources().get("CPU", 1)))
