@@ -113,7 +113,8 @@ Key integer(Int& target, int lo, int hi) {
           [&target] { return std::optional<std::string>(std::to_string(target)); }};
 }
 
-/// A key with named values: `names[i]` sets `values[i]`.
+/// A key with named values: each (name, value) of `names`; the name read sets the value, the value written back
+/// is its name.
 template <class Enum>
 Key choice(Enum& target, std::vector<std::pair<std::string, Enum>> names) {
   return {[&target, names](const YAML::Node& n, const std::string& key) {
