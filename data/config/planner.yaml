@@ -64,6 +64,7 @@ behaviour:
   route_candidates: 3           # candidate routes the lane choice compares behind a slower leader (1: none)
   route_choice_hold: 3.0        # s a chosen route is kept
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there
+  lane_change_time: 4.0         # s at the ego's speed (>= 30 m) a planned lane change crosses over in (0: the whole lanelet pair)
 reference:                      # the route's centre line as a smoothing spline (frame/spline_fit.hpp)
   fit_tolerance: 0.2            # m: the largest distance of the reference from the centre line's points
   knot_spacing: 1.0             # m between spline knots (refined where the tolerance needs it)

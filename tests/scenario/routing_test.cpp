@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <set>
 
@@ -48,6 +49,40 @@ TEST(Routing, ChangesLaneToASameDirectionNeighbour) {
   EXPECT_LT((c[1].y - c[0].y) / (c[1].x - c[0].x), 0.01);  // tangential at both ends
   EXPECT_LT((c.back().y - c[c.size() - 2].y) / (c.back().x - c[c.size() - 2].x), 0.01);
   EXPECT_FALSE(ff::planner::shortest_route(s, 3, goal));  // no way back from lanelet 3
+}
+
+TEST(Routing, ALaneChangeFromTheStartCrossesOverInItsLength) {
+  // Two 400 m lanes side by side (centres y 1.75 and 5.25), the route from x = 100 in lane 1 to lane 2: with
+  // lane_change_length 60 m the reference keeps lane 1's centre up to the start, crosses over by the smoothstep
+  // between x = 100 and 160 and keeps lane 2's centre after; later lane changes and length 0 still cross over
+  // along the whole pair (ChangesLaneToASameDirectionNeighbour).
+  ff::planner::Scenario s;
+  for (int lane = 0; lane < 2; ++lane) {
+    ff::planner::Lanelet l;
+    l.id = 1 + lane;
+    const double y0 = 3.5 * lane;
+    l.right = {{0.0, y0}, {400.0, y0}}, l.left = {{0.0, y0 + 3.5}, {400.0, y0 + 3.5}};
+    l.center = {{0.0, y0 + 1.75}, {400.0, y0 + 1.75}};
+    if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{2, true};
+    else l.adjacent_right = ff::planner::Lanelet::Neighbour{1, true};
+    s.lanelets.push_back(l);
+  }
+  const std::vector<ElementId> goal{2};
+  ff::planner::RouteOptions o;
+  o.lane_change_length = 60.0, o.start = ff::planner::Point2{100.0, 1.75};
+  const auto r = ff::planner::shortest_route(s, 1, goal, o);
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->lanelets, (std::vector<ElementId>{1, 2}));
+  for (const auto& p : r->centre_line) {
+    const double u = std::clamp((p.x - 100.0) / 60.0, 0.0, 1.0);
+    EXPECT_NEAR(p.y, 1.75 + 3.5 * u * u * (3 - 2 * u), 1e-9) << "at x = " << p.x;
+  }
+  // Along the whole pair without a length: half way (y 3.5) at x = 200.
+  o.lane_change_length = 0.0;
+  const auto whole = ff::planner::shortest_route(s, 1, goal, o);
+  ASSERT_TRUE(whole);
+  for (const auto& p : whole->centre_line)
+    if (std::abs(p.x - 200.0) < 1e-9) EXPECT_NEAR(p.y, 3.5, 1e-9);
 }
 
 TEST(Routing, LaneletsUnderAPointIncludeSharedBoundaries) {

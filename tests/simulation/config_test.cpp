@@ -157,7 +157,7 @@ TEST(Config, TheShippedFileIsTheDefaults) {
   for (const auto& key : known)
     if (key != "adaptation.policy") EXPECT_TRUE(in_file.count(key)) << "planner.yaml does not document " << key;
   for (const auto& key : in_file) EXPECT_TRUE(known.count(key)) << "planner.yaml has " << key << ", which no setting reads";
-  EXPECT_GE(defaults.size(), 88u);  // the whole schema (88 keys now), not a section of it
+  EXPECT_GE(defaults.size(), 89u);  // the whole schema (89 keys now), not a section of it
 }
 
 /// Every key is read into its own setting: for each key a YAML document that sets it to another valid value changes

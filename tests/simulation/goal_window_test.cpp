@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <functional>
 #include <utility>
 #include <string>
@@ -133,6 +134,44 @@ TEST(GoalWindow, AGoalNothingCanMeetIsScenarioSide) {
   const auto one_left = run([](auto& p) { p.goals.front().velocity = ff::planner::Interval{60, 70}; });
   EXPECT_FALSE(one_left.scenario_side) << one_left.message;
   EXPECT_EQ(one_left.status, AgentStatus::goal_reached) << one_left.message;
+}
+
+TEST(GoalWindow, AGoalInTheNeighbourLaneIsReachedInTimeByAnEarlyLaneChange) {
+  // Two 400 m lanes; the ego at 30 m/s in lane 1, the goal: lane 2 by step 50 (5 s). The route's lane change
+  // crosses over within behaviour.lane_change_time (4 s at 30 m/s = 120 m) from the ego: the run ends goal_reached
+  // inside the window. Crossing along the whole pair (lane_change_time 0, as before) the ego's centre reaches lane 2
+  // only near the pair's middle, after the window (as DEU_A9-2_1 of the shared set, step 52 for a window to 50).
+  ff::planner::Scenario s;
+  s.dt = 0.1;
+  for (int lane = 0; lane < 2; ++lane) {
+    ff::planner::Lanelet l;
+    l.id = 1 + lane;
+    const double y0 = 3.5 * lane;
+    l.right = {{0.0, y0}, {400.0, y0}}, l.left = {{0.0, y0 + 3.5}, {400.0, y0 + 3.5}};
+    l.center = {{0.0, y0 + 1.75}, {400.0, y0 + 1.75}};
+    if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{2, true};
+    else l.adjacent_right = ff::planner::Lanelet::Neighbour{1, true};
+    s.lanelets.push_back(l);
+  }
+  ff::planner::PlanningProblem p;
+  p.id = 1;
+  p.initial.position = {20.0, 1.75}, p.initial.velocity = 30.0;
+  p.goals.resize(1);
+  p.goals[0].lanelets = {2};
+  p.goals[0].time_step = ff::planner::Interval{0, 50};
+  s.planning_problems = {p};
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  ASSERT_EQ(cfg.lane_change_time, 4.0);
+  const auto early = ff::planner::simulate(s, p, cfg);
+  EXPECT_EQ(early.status, AgentStatus::goal_reached) << early.message;
+  EXPECT_LE(early.final_step, 50);
+  expect_first_goal_state_is_last(s, early);
+  cfg.lane_change_time = 0.0;
+  const auto whole = ff::planner::simulate(s, p, cfg);
+  EXPECT_EQ(whole.status, AgentStatus::goal_reached_out_of_time) << whole.message;
+  EXPECT_GT(whole.final_step, 50);
+  std::printf("goal in the neighbour lane by step 50: step %d with the early lane change, %d (%s) along the pair\n",
+              early.final_step, whole.final_step, std::string(ff::planner::status_name(whole.status)).c_str());
 }
 
 }  // namespace

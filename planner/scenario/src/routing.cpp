@@ -82,7 +82,22 @@ class FractionWalker {
   std::size_t i_ = 0;
 };
 
-Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost) {
+/// The arc-length fraction (0..1) of the point of polyline `c` nearest to p.
+double fraction_at(const std::vector<Point2>& c, Point2 p) {
+  const double total = polyline_length(c);
+  if (c.size() < 2 || !(total > 0.0)) return 0.0;
+  double run = 0.0, best_run = 0.0, best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < c.size(); ++k) {
+    const double dx = c[k + 1].x - c[k].x, dy = c[k + 1].y - c[k].y, seg = std::hypot(dx, dy);
+    const double t = seg > 0.0 ? std::clamp(((p.x - c[k].x) * dx + (p.y - c[k].y) * dy) / (seg * seg), 0.0, 1.0) : 0.0;
+    const double d = std::hypot(c[k].x + t * dx - p.x, c[k].y + t * dy - p.y);
+    if (d < best) best = d, best_run = run + t * seg;
+    run += seg;
+  }
+  return std::clamp(best_run / total, 0.0, 1.0);
+}
+
+Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost, const RouteOptions& o) {
   Route r;
   r.cost = cost;
   auto& line = r.centre_line;
@@ -130,9 +145,16 @@ Route make_route(const Scenario& s, std::vector<ElementId> ids, double cost) {
       const double len = std::max(polyline_length(from), polyline_length(to));
       const std::size_t n = std::max<std::size_t>(
           {from.size(), to.size(), 3, static_cast<std::size_t>(std::min(std::ceil(len), 10000.0)) + 1});
+      // The crossing runs over [u0, u1] of the pair: where the route's first lanelet is left, from the start over
+      // lane_change_length; every later one (a return after passing, say) along its whole pair, as when
+      // lane_change_length is 0.
+      const bool from_start = i == 0 && o.start && o.lane_change_length > 0.0 && len > 0.0;
+      const double u0 = from_start ? fraction_at(from, *o.start) : 0.0;
+      const double u1 = from_start ? std::min(1.0, u0 + std::max(o.lane_change_length, 1.0) / len) : 1.0;
       FractionWalker walk_from(from), walk_to(to);
       for (std::size_t k = 0; k < n; ++k) {
-        const double u = static_cast<double>(k) / static_cast<double>(n - 1), w = u * u * (3.0 - 2.0 * u);
+        const double u = static_cast<double>(k) / static_cast<double>(n - 1);
+        const double f = u1 > u0 ? std::clamp((u - u0) / (u1 - u0), 0.0, 1.0) : 1.0, w = f * f * (3.0 - 2.0 * f);
         const Point2 a = walk_from.at(u), b = walk_to.at(u);
         append({a.x + w * (b.x - a.x), a.y + w * (b.y - a.y)});
       }
@@ -291,7 +313,7 @@ Route longest_continuation(const Scenario& s, ElementId start) {
     if (!extended && len > best_len) best_len = len, best = path;
   };
   dfs(polyline_length(s.lanelet(start)->center));
-  return make_route(s, best, best_len);
+  return make_route(s, best, best_len, {});
 }
 
 }  // namespace
@@ -353,7 +375,7 @@ std::vector<Route> shortest_routes(const Scenario& s, ElementId start, std::span
   for (const Path& p : accepted) {
     std::vector<ElementId> ids;
     for (std::uint32_t n : p.nodes) ids.push_back(g.ids[n]);
-    out.push_back(make_route(s, std::move(ids), p.cost));
+    out.push_back(make_route(s, std::move(ids), p.cost, o));
   }
   return out;
 }
@@ -365,8 +387,10 @@ std::optional<Route> plan_route(const Scenario& s, const PlanningProblem& p, con
 }
 
 std::vector<Route> candidate_routes(const Scenario& s, const PlanningProblem& p, std::size_t k,
-                                    const RouteOptions& o) {
+                                    const RouteOptions& options) {
   if (k == 0) throw InvalidInput("candidate_routes: k must be at least 1");
+  RouteOptions o = options;
+  if (!o.start) o.start = p.initial.position;
   const std::vector<ElementId> starts = start_lanelets(s, p.initial, o);
   if (starts.empty()) return {};
   bool positionless = false;

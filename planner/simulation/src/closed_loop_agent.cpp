@@ -168,7 +168,7 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
     stop(AgentStatus::error, "the goal region lies outside the lanelet network (reaching it leaves the road)", true);
     return;
   }
-  std::optional<Route> route = plan_route(scenario, problem);
+  std::optional<Route> route = plan_route(scenario, problem, route_options(cfg_, problem.initial.velocity));
   if (!route || route->centre_line.size() < 2) {
     stop(AgentStatus::error, "no route from the initial state to a goal", true);
     return;

@@ -9,6 +9,12 @@
 
 namespace fastfrenet::planner {
 
+RouteOptions route_options(const PlannerConfig& cfg, double speed) {
+  RouteOptions o;
+  if (cfg.lane_change_time > 0.0) o.lane_change_length = std::max(60.0, cfg.lane_change_time * std::max(0.0, speed));
+  return o;
+}
+
 RouteKeeper::RouteKeeper(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config,
                          Route route, double cruise, double cap, std::vector<ElementId> skip)
     : scenario_(&scenario), problem_(&problem), config_(&config), cruise_(cruise), cap_(cap),

@@ -14,6 +14,10 @@
 
 namespace fastfrenet::planner {
 
+/// The route planner's options of the closed loop: a planned lane change crosses over within cfg.lane_change_time
+/// seconds at `speed` (at least 30 m) from the ego's position.
+RouteOptions route_options(const PlannerConfig& cfg, double speed);
+
 class RouteKeeper {
  public:
   /// Fits `route`'s reference path and builds its behaviour planner (cruise / cap: the run's, kept through every

@@ -14,6 +14,13 @@ namespace fastfrenet::planner {
 struct RouteOptions {
   double lane_change_cost = 30.0;    ///< cost of a lane change, in metres of driving
   double max_start_distance = 5.0;   ///< m: the initial state may lie this far outside every lanelet
+  /// m over which the reference line crosses over where the route leaves its first lanelet by a lane change
+  /// (at least 1 m; capped by the lanelets' length), from `start`. 0, and every later lane change: along the whole
+  /// lanelet pair (on a 400 m highway pair the crossing then takes the whole pair, and a goal in the neighbour
+  /// lane is reached only in its middle).
+  double lane_change_length = 0.0;
+  /// Where the driving starts (plan_route and candidate_routes set it to the initial position when it is unset).
+  std::optional<Point2> start;
 };
 
 struct Route {

@@ -98,6 +98,9 @@ struct PlannerConfig {
   /// decision, and one that lets the ego go faster without following becomes the route (1: the planned route only).
   int route_candidates = 3;
   double route_choice_hold = 3.0;  ///< s a chosen route is kept before the next choice
+  /// s of driving at the ego's speed (at least 30 m) over which the route's reference crosses over in a planned
+  /// lane change, from the ego's position (RouteOptions::lane_change_length; 0: along the whole lanelet pair).
+  double lane_change_time = 4.0;
   /// How the ego follows the plan: by CommonRoad's kinematic single-track model (KS, vehicle type 2 by default)
   /// under the inputs that bring its centre closest to the plan's next pose (single_track: the states are the
   /// model's, so a KS solution file holds them and CommonRoad's feasibility check accepts them), or exactly through
