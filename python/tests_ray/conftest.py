@@ -8,6 +8,8 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(ROOT, "data", "scenarios")
 SHARED = os.environ.get("FASTFRENET_SHARED_SCENARIOS", os.path.join(ROOT, "..", "shared", "scenarios"))
+if not os.path.isdir(SHARED) and os.path.isdir("/work/shared/scenarios"):
+    SHARED = "/work/shared/scenarios"  # clean clones elsewhere on the development machines (as CMakeLists.txt)
 # Shared scenarios that end in different ways (goal_reached, collision, time_limit, off_road), 0.03-0.15 s each.
 SAMPLE = ["ZAM_Tjunction-1_1_T-1.xml", "USA_US101-14_1_T-1.xml", "DEU_Moelln-12_1_T-1.xml",
           "FRA_MoissyCramayel-2_1_T-1.xml", "DEU_Lohmar-38_1_T-1.xml", "DEU_Flensburg-29_1_T-1.xml",

@@ -14,6 +14,7 @@ from fastfrenet import __main__ as cli
 from fastfrenet import scale
 
 ray = pytest.importorskip("ray", reason="ray is not installed (scripts/setup installs it into .venv)")
+DATA = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "data", "scenarios")
 
 
 def comparable(results):
@@ -46,12 +47,25 @@ def local(sample, tmp_path_factory):
     return scale.evaluate(sample, str(tmp_path_factory.mktemp("local")), jobs=2, progress=False)
 
 
-def test_both_nodes_give_the_local_engines_results(cluster, sample, local, tmp_path):
+def test_the_cluster_gives_the_local_engines_results(cluster, sample, local, tmp_path):
     assert len([n for n in ray.nodes() if n["Alive"]]) == 2
     remote = scale.evaluate(sample, str(tmp_path / "ray"), engine="ray", progress=False)
     assert comparable(remote["results"]) == comparable(local["results"])
     assert remote["by_status"] == local["by_status"]
-    assert len({r["worker"]["node"] for r in remote["results"]}) == 2, "tasks ran on both nodes"
+
+
+def test_a_sweep_runs_on_both_nodes(cluster, sample, tmp_path):
+    # Twelve tasks of 0.2-2 s (the project's three scenarios at level 3 under four configurations): more than one
+    # node's CPU can take, so both nodes run some (a handful of short tasks may all run on one).
+    configs = []
+    for i, weight in enumerate([0.1, 0.2, 0.4, 0.8]):
+        c = tmp_path / f"sweep{i}.yaml"
+        c.write_text(f"sampling: {{level: 3}}\nweights: {{lateral_jerk: {weight}}}\n")
+        configs.append(str(c))
+    project = sorted(os.path.join(DATA, f) for f in os.listdir(DATA) if f.endswith(".xml"))
+    s = scale.evaluate(project, str(tmp_path / "sweep"), configs=configs, engine="ray", progress=False)
+    assert len(project) == 3 and s["scenarios"] == 12
+    assert len({r["worker"]["node"] for r in s["results"]}) == 2, "tasks ran on both nodes"
 
 
 def test_a_killed_worker_is_retried_and_every_result_is_written_once(cluster, sample, tmp_path, monkeypatch):
