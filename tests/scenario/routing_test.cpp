@@ -9,6 +9,7 @@
 
 #include "fastfrenet/kernels/errors.hpp"
 
+#include "fixtures/road.hpp"
 #include "fixtures/scenario.hpp"
 
 namespace ff = fastfrenet;
@@ -56,17 +57,7 @@ TEST(Routing, ALaneChangeFromTheStartCrossesOverInItsLength) {
   // lane_change_length 60 m the reference keeps lane 1's centre up to the start, crosses over by the smoothstep
   // between x = 100 and 160 and keeps lane 2's centre after; later lane changes and length 0 still cross over
   // along the whole pair (ChangesLaneToASameDirectionNeighbour).
-  ff::planner::Scenario s;
-  for (int lane = 0; lane < 2; ++lane) {
-    ff::planner::Lanelet l;
-    l.id = 1 + lane;
-    const double y0 = 3.5 * lane;
-    l.right = {{0.0, y0}, {400.0, y0}}, l.left = {{0.0, y0 + 3.5}, {400.0, y0 + 3.5}};
-    l.center = {{0.0, y0 + 1.75}, {400.0, y0 + 1.75}};
-    if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{2, true};
-    else l.adjacent_right = ff::planner::Lanelet::Neighbour{1, true};
-    s.lanelets.push_back(l);
-  }
+  const auto s = ff::test::two_parallel_lanes(400.0);
   const std::vector<ElementId> goal{2};
   ff::planner::RouteOptions o;
   o.lane_change_length = 60.0, o.start = ff::planner::Point2{100.0, 1.75};

@@ -12,6 +12,7 @@
 
 #include "fastfrenet/scenario/goal.hpp"
 #include "fastfrenet/simulation/closed_loop.hpp"
+#include "fixtures/road.hpp"
 #include "fixtures/scenario.hpp"
 
 namespace ff = fastfrenet;
@@ -141,18 +142,7 @@ TEST(GoalWindow, AGoalInTheNeighbourLaneIsReachedInTimeByAnEarlyLaneChange) {
   // crosses over within behaviour.lane_change_time (4 s at 30 m/s = 120 m) from the ego: the run ends goal_reached
   // inside the window. Crossing along the whole pair (lane_change_time 0, as before) the ego's centre reaches lane 2
   // only near the pair's middle, after the window (as DEU_A9-2_1 of the shared set, step 52 for a window to 50).
-  ff::planner::Scenario s;
-  s.dt = 0.1;
-  for (int lane = 0; lane < 2; ++lane) {
-    ff::planner::Lanelet l;
-    l.id = 1 + lane;
-    const double y0 = 3.5 * lane;
-    l.right = {{0.0, y0}, {400.0, y0}}, l.left = {{0.0, y0 + 3.5}, {400.0, y0 + 3.5}};
-    l.center = {{0.0, y0 + 1.75}, {400.0, y0 + 1.75}};
-    if (lane == 0) l.adjacent_left = ff::planner::Lanelet::Neighbour{2, true};
-    else l.adjacent_right = ff::planner::Lanelet::Neighbour{1, true};
-    s.lanelets.push_back(l);
-  }
+  auto s = ff::test::two_parallel_lanes(400.0);
   ff::planner::PlanningProblem p;
   p.id = 1;
   p.initial.position = {20.0, 1.75}, p.initial.velocity = 30.0;
