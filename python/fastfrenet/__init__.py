@@ -27,6 +27,7 @@ from ._core import (  # noqa: F401
     TrajectoryBatch,
     best_isa,
     evaluate,
+    evaluate_obstacles,
     isa_supported,
     load_config,
     parse_scenario,

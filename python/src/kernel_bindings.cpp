@@ -15,6 +15,7 @@
 #include "fastfrenet/frame/curvilinear_frame.hpp"
 #include "fastfrenet/frame/spline_fit.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
+#include "fastfrenet/kernels/obstacles.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/motion/sampling.hpp"
 #include "fastfrenet/motion/vehicle.hpp"
@@ -74,6 +75,7 @@ struct PyBatch {
   kernels::OrderingWorkspace ordering;
   std::unique_ptr<kernels::Executor> executor;
   bool evaluated = false;
+  bool obstacles_added = false;  ///< evaluate_obstacles ran since the last evaluate
 
   const kernels::Executor* executor_for(int threads) {
     if (threads == 1) return nullptr;
@@ -425,10 +427,62 @@ void bind_kernel(nb::module_& m) {
       kernels::evaluate(b.batch, path, settings, backend, ex);
     }
     b.settings = settings, b.backend = backend, b.frame = nb::borrow(frame_obj), b.evaluated = true;
+    b.obstacles_added = false;
   }, nb::arg("batch"), nb::arg("path"), nb::arg("settings"), nb::arg("precision") = "float", nb::arg("isa") = "best",
      nb::arg("threads") = 1,
      "Runs the fused kernel along `path` (a CurvilinearFrame or a ReferencePath) (Frenet -> Cartesian -> feasibility -> costs) over the batch; the GIL is released.\n"
      "threads: 1 (this thread), 0 (every core) or a count.");
+
+  m.def("evaluate_obstacles", [](nb::handle batch, const nb::ndarray<nb::ro>& predictions, double ego_length,
+                                 double ego_width, std::optional<std::vector<std::int64_t>> ids, bool skip_infeasible,
+                                 int threads) {
+    auto& b = nb::cast<PyBatch&>(batch);
+    b.require_evaluated("evaluate_obstacles");
+    if (b.obstacles_added) throw InvalidInput("evaluate_obstacles already ran on this evaluation (evaluate again first)");
+    if (predictions.device_type() != nb::device::cpu::value || predictions.dtype() != nb::dtype<double>() ||
+        predictions.ndim() != 3 || predictions.shape(2) != 5)
+      throw InvalidInput("predictions must be a float64 (obstacles, steps, 5) array of x, y, cov_xx, cov_xy, cov_yy");
+    const std::size_t k = predictions.shape(0), steps = predictions.shape(1);
+    const bool contiguous = predictions.stride(2) == 1 && predictions.stride(1) == 5 &&
+                            (k <= 1 || predictions.stride(0) == static_cast<std::int64_t>(5 * steps));
+    if (k > 0 && steps > 0 && !contiguous) throw InvalidInput("predictions must be C-contiguous (numpy.ascontiguousarray)");
+    if (ids && ids->size() != k)
+      throw InvalidInput("ids has " + std::to_string(ids->size()) + " entries for " + std::to_string(k) + " obstacles");
+    kernels::ObstacleSteps table;
+    table.resize(k, steps);
+    if (ids) table.ids = *ids;
+    const double* v = static_cast<const double*>(predictions.data());
+    for (std::size_t o = 0; o < k; ++o)
+      for (std::size_t i = 0; i < steps; ++i) {
+        const double* r = v + 5 * (o * steps + i);
+        int finite = 0;
+        for (int c = 0; c < 5; ++c) finite += std::isfinite(r[c]) ? 1 : 0;
+        if (finite == 0) continue;  // all NaN: the obstacle has no prediction at this step
+        if (finite != 5)
+          throw InvalidInput("predictions of obstacle " + std::to_string(ids ? (*ids)[o] : static_cast<std::int64_t>(o)) +
+                             " at step " + std::to_string(i) + " mix finite and non-finite values (NaN in all five marks "
+                             "a step without prediction)");
+        table.set(o, i, r[0], r[1], r[2], r[3], r[4]);
+      }
+    if (k > 0) table.prepare();
+    kernels::ObstacleCostSettings cs;
+    cs.ego_half_length = ego_length / 2.0, cs.ego_half_width = ego_width / 2.0;
+    cs.skip_infeasible = skip_infeasible;
+    const kernels::ReferencePathView path = path_view(b.frame);
+    const kernels::Executor* ex = b.executor_for(threads);
+    {
+      nb::gil_scoped_release release;
+      kernels::evaluate_obstacle_costs(b.batch, path, b.settings, table, cs, b.backend, ex);
+    }
+    b.obstacles_added = true;
+  }, nb::arg("batch"), nb::arg("predictions"), nb::arg("ego_length"), nb::arg("ego_width"), nb::arg("ids") = nb::none(),
+     nb::arg("skip_infeasible") = true, nb::arg("threads") = 1,
+     "Adds the obstacle cost terms (collision_probability, distance_to_obstacles, mahalanobis; weights from the\n"
+     "settings of the last evaluate) to an evaluated batch, as the planner's obstacle stage: `predictions` is an\n"
+     "(obstacles, points, 5) float64 array of Gaussian positions on the batch's time grid (x, y, cov_xx, cov_xy,\n"
+     "cov_yy; all five NaN where an obstacle has no prediction), the ego a length x width rectangle centred on the\n"
+     "planned point along its heading. Their unweighted values are then cost(term); total_cost includes them.\n"
+     "skip_infeasible: leave the terms of vectors of infeasible trajectories at 0. The GIL is released.");
 }
 
 }  // namespace fastfrenet::python

@@ -162,3 +162,133 @@ def test_an_initial_state_sample_is_checked():
     with pytest.raises(ff.InvalidInput, match="wheelBase"):
         fx.trajectory_functions.ComputeInitialState(coordinateSystem=cs, wheelBase=0.0, steeringAngle=0.0,
                                                     lowVelocityMode=False)
+
+
+def predicted_object(core, object_id, xy, heading, cov):
+    """A PredictedObject (the 0.1.3 two-argument form) with one pose per step from the next one on."""
+    path = []
+    for (x, y), c in zip(xy, cov):
+        q = np.array([0.0, 0.0, np.sin(heading / 2), np.cos(heading / 2)])
+        c6 = np.zeros((6, 6))
+        c6[:2, :2] = c
+        path.append(core.PoseWithCovariance(np.array([x, y, 0.0]), q, c6))
+    return core.PredictedObject(object_id, path)
+
+
+def rectangle_probability(mean, cov, centre, heading, length, width):
+    """P(X in the rectangle) for X ~ N(mean, cov): in the rectangle's frame Y = R^T (X - centre) is Gaussian; the
+    box's probability by inclusion-exclusion of scipy's bivariate normal CDF (an independent computation)."""
+    from scipy.stats import multivariate_normal
+    c, s = np.cos(heading), np.sin(heading)
+    r = np.array([[c, -s], [s, c]])
+    m = r.T @ (np.asarray(mean) - np.asarray(centre))
+    cov_box = r.T @ np.asarray(cov) @ r
+    hl, hw = length / 2, width / 2
+
+    def cdf(x, y):
+        return multivariate_normal.cdf([x, y], mean=m, cov=cov_box, abseps=1e-12, releps=1e-10)
+    return cdf(hl, hw) - cdf(-hl, hw) - cdf(hl, -hw) + cdf(-hl, -hw)
+
+
+def test_collision_probability_is_the_gaussian_mass_in_the_ego_box_summed_over_steps():
+    # Frenetix-Motion-Planner's prediction cost (weight 200 by default): CalculateCollisionProbabilityFast(name, w,
+    # {id: PredictedObject(id, poses)}, 2.5 L, 2 W). Two obstacles, one ahead in the ego's lane and one beside it,
+    # with growing covariance; the facade's value per trajectory against the sum over steps 1..N of the
+    # rectangle probability by scipy at the facade's own trajectory points (the last step counts half: trapezoid).
+    pytest.importorskip("scipy")
+    points, state = road()
+    m = matrix(state)
+    cs = fx.CoordinateSystemWrapper(points)
+    s_ref = np.array(cs.ref_pos)
+    steps = 30
+    objects, truth_inputs = {}, []
+    for oid, (s0, d0, v) in {7: (state.s + 12.0, 0.0, 6.0), 9: (state.s + 5.0, 3.0, 9.0)}.items():
+        s = s0 + v * 0.1 * np.arange(1, steps + 1)
+        th = np.interp(s, s_ref, np.array(cs.ref_theta))
+        st = [cs.frame.to_cartesian(ff.FrenetState(s=float(si), s_dot=v, s_ddot=0.0, d=d0, d_dot=0.0, d_ddot=0.0))
+              for si in s]
+        xy = [(c.x, c.y) for c in st]
+        cov = [np.diag([0.2 + 0.05 * i, 0.1 + 0.02 * i]) + 0.01 for i in range(steps)]
+        objects[oid] = predicted_object(fx, oid, xy, float(th[0]), cov)
+        truth_inputs.append((xy, cov))
+    length, width = 2.5 * 4.508, 2 * 1.61
+    tf = fx.trajectory_functions
+    h = fx.TrajectoryHandler(0.1)
+    h.generate_trajectories(m, False)
+    theta0 = float(np.interp(m[0, 2], s_ref, np.array(cs.ref_theta)))
+    h.add_function(tf.FillCoordinates(False, theta0, cs, 3.0))
+    h.add_cost_function(tf.cost_functions.CalculateCollisionProbabilityFast("prediction", 200.0, objects, length, width))
+    h.evaluate_all_current_functions(True)
+    samples = list(h.get_sorted_trajectories())
+    checked = 0
+    for t in samples[::7]:
+        c = t.cartesian
+        truth = 0.0
+        for xy, cov in truth_inputs:
+            for i in range(1, steps + 1):
+                p = rectangle_probability(xy[i - 1], cov[i - 1], (c.x[i], c.y[i]), c.theta[i], length, width)
+                truth += p * (0.5 if i == steps else 1.0)
+        raw, weighted = t.costMap["prediction"]
+        # the kernel's documented error per evaluation (obstacle_terms.hpp): below 3e-5, plus the 6.8e-6 outside
+        # its +-4.5 sigma window; 60 obstacle-steps here (seen: at most 2e-4)
+        assert raw == pytest.approx(truth, rel=1e-4, abs=60 * 3.7e-5), t.uniqueId
+        assert weighted == pytest.approx(200.0 * raw)
+        checked += truth > 0.1
+    assert checked >= 3  # the sample includes trajectories that come near the obstacles
+    costs = [t.cost for t in samples if t.feasible]
+    assert costs == sorted(costs)  # the probability is part of the total the handler sorts by
+
+
+def test_collision_probability_inputs_are_checked():
+    cf = fx.trajectory_functions.cost_functions
+    with pytest.raises(NotImplementedError, match="0.4.0"):
+        cf.CalculateCollisionProbabilityFast("prediction", 1.0, {}, 4.5, 1.6, 1.4, 0.5)
+    with pytest.raises(ff.InvalidInput, match="length and width"):
+        cf.CalculateCollisionProbabilityFast("prediction", 1.0, {}, 0.0, 1.6)
+    with pytest.raises(ff.InvalidInput, match="PoseWithCovariance needs"):
+        fx.PoseWithCovariance(np.zeros(2), np.zeros(4), np.eye(6))
+    with pytest.raises(TypeError, match="predictedPath"):
+        fx.PredictedObject(3, [None])
+    # a covariance that is not positive definite names the obstacle and the step
+    points, state = road()
+    cs = fx.CoordinateSystemWrapper(points)
+    bad = predicted_object(fx, 42, [(0.0, 0.0)] * 3, 0.0, [np.eye(2), np.zeros((2, 2)), np.eye(2)])
+    h = fx.TrajectoryHandler(0.1)
+    h.generate_trajectories(matrix(state)[:4], False)
+    h.add_function(fx.trajectory_functions.FillCoordinates(False, 0.0, cs, 3.0))
+    h.add_cost_function(cf.CalculateCollisionProbabilityFast("prediction", 1.0, {42: bad}, 4.5, 1.6))
+    with pytest.raises(ff.InvalidInput, match="42"):
+        h.evaluate_all_current_functions(True)
+
+
+def test_low_velocity_mode_reports_arc_length_derivatives_as_the_peer():
+    # In low-velocity mode the peer's curvilinear d_dot / d_ddot are d' and d'' (Frenetix-Motion-Planner passes them
+    # back as the next cycle's dd0 / ddd0, which generate_trajectories reads as d' and d'' in that mode): the start
+    # values are the matrix's, and along the trajectory they are the derivatives of d over s (finite differences).
+    x = np.linspace(0, 100, 1001)
+    cs = fx.CoordinateSystemWrapper(np.stack([x, np.zeros_like(x)], 1))
+    h = fx.TrajectoryHandler(0.1)
+    m = np.array([[0.0, 2.0, 10.0, 1.5, 0.0, v1, 0.0, 0.5, 0.1, 0.05, 0.0, 0.0, 0.0] for v1 in (1.0, 1.5, 2.0)])
+    h.generate_trajectories(m, True)
+    h.add_function(fx.trajectory_functions.FillCoordinates(True, 0.0, cs, 3.0))
+    h.evaluate_all_current_functions(True)
+    for t in h.get_sorted_trajectories():
+        c = t.curvilinear
+        s, d, d_s, d_ss = (np.asarray(v) for v in (c.s, c.d, c.d_dot, c.d_ddot))
+        assert d_s[0] == pytest.approx(0.1, abs=1e-9) and d_ss[0] == pytest.approx(0.05, abs=1e-9)
+        before = np.arange(len(s)) * 0.1 < 2.0 - 1e-9
+        mid = (s[2:] - s[:-2]) > 1e-3
+        fd = (d[2:] - d[:-2]) / np.where(mid, s[2:] - s[:-2], 1.0)
+        np.testing.assert_allclose(d_s[1:-1][mid & before[1:-1]], fd[mid & before[1:-1]], atol=1e-2)  # central differences: d''' h^2 / 6 ~ 8e-3 here
+        fd2 = (d_s[2:] - d_s[:-2]) / np.where(mid, s[2:] - s[:-2], 1.0)
+        np.testing.assert_allclose(d_ss[1:-1][mid & before[1:-1]], fd2[mid & before[1:-1]], atol=3e-2)  # a time derivative instead would be off by s_dot^2 = 2.25x
+    peer = pytest.importorskip("frenetix")
+    hp = peer.TrajectoryHandler(dt=0.1)
+    hp.generate_trajectories(m, True)
+    hp.add_function(peer.trajectory_functions.FillCoordinates(True, 0.0, peer.CoordinateSystemWrapper(
+        np.stack([x, np.zeros_like(x)], 1)), 3))
+    hp.evaluate_all_current_functions(True)
+    ours = {tuple(t.sampling_parameters): np.asarray(t.curvilinear.d_dot) for t in h.get_sorted_trajectories()}
+    for t in hp.get_sorted_trajectories():
+        np.testing.assert_allclose(ours[tuple(t.sampling_parameters)][:20], np.asarray(t.curvilinear.d_dot)[:20],
+                                   atol=2e-3)

@@ -134,3 +134,65 @@ def test_frame_projects_its_own_points(workload):
     assert abs(path.length - 20.0) < 1e-9
     assert path.x.__array_interface__["data"][0] == path.x.__array_interface__["data"][0]
     np.testing.assert_allclose(path.kappa, 0.0, atol=1e-12)
+
+
+def obstacle_predictions(workload, points):
+    """Two obstacles on the reference path: one ahead in the lane (all steps), one beside it from step 10 on."""
+    frame = ff.CurvilinearFrame(workload["path"])
+    s0 = workload["state"].s
+    pred = np.full((2, points, 5), np.nan)
+    for i in range(points):
+        a = frame.to_cartesian(ff.FrenetState(s=s0 + 15.0 + 0.8 * i, s_dot=8.0, s_ddot=0.0, d=0.0, d_dot=0.0, d_ddot=0.0))
+        pred[0, i] = (a.x, a.y, 0.3 + 0.02 * i, 0.05, 0.2 + 0.01 * i)
+        if i >= 10:
+            b = frame.to_cartesian(ff.FrenetState(s=s0 + 5.0 + 1.2 * i, s_dot=12.0, s_ddot=0.0, d=3.0, d_dot=0.0, d_ddot=0.0))
+            pred[1, i] = (b.x, b.y, 0.5, 0.0, 0.5)
+    return pred
+
+
+def test_obstacle_stage_adds_its_weighted_terms_on_every_backend(workload):
+    settings = workload["settings"]
+    weights = settings.weights
+    weights.update(collision_probability=2.0, distance_to_obstacles=0.5)
+    settings.weights = weights
+    ref = None
+    for precision, isa in [("double", "scalar"), ("double", "best"), ("float", "best")]:
+        frame = ff.CurvilinearFrame(workload["path"])
+        batch = ff.sample(2, workload["state"], workload["sampling"])
+        ff.evaluate(batch, frame, settings, precision=precision, isa=isa)
+        before = batch.total_cost.copy()
+        ff.evaluate_obstacles(batch, obstacle_predictions(workload, settings.points), 4.5, 1.8, ids=[5, 6],
+                              skip_infeasible=False)
+        real = batch.real_slots()
+        prob, dist = batch.cost("collision_probability")[real], batch.cost("distance_to_obstacles")[real]
+        assert prob.max() > 0.05 and dist.min() > 0.0 and np.all(prob >= 0)
+        np.testing.assert_allclose(batch.total_cost[real], before[real] + 2.0 * prob + 0.5 * dist, rtol=1e-5, atol=1e-6)
+        if ref is None:
+            ref = prob.astype(float)
+        else:
+            np.testing.assert_allclose(prob, ref, rtol=1e-3, atol=1e-4)
+        with pytest.raises(ff.InvalidInput, match="already ran"):
+            ff.evaluate_obstacles(batch, obstacle_predictions(workload, settings.points), 4.5, 1.8)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda p: p[:, :, :4].copy(), r"\(obstacles, steps, 5\)"),
+    (lambda p: p.astype(np.float32), "float64"),
+    (lambda p: p[:, :-1].copy(), "steps, the time grid has"),
+    (lambda p: np.asfortranarray(p), "C-contiguous"),
+    (lambda p: p.__setitem__((0, 3, 2), np.nan) or p, "obstacle 5 at step 3 mix"),
+    (lambda p: p.__setitem__((1, 12, 2), -1.0) or p, "6"),
+])
+def test_bad_obstacle_predictions(workload, change, message):
+    settings = workload["settings"]
+    frame = ff.CurvilinearFrame(workload["path"])
+    batch = ff.sample(0, workload["state"], workload["sampling"])
+    with pytest.raises(ff.InvalidInput, match="evaluated batch"):
+        ff.evaluate_obstacles(batch, obstacle_predictions(workload, settings.points), 4.5, 1.8)
+    ff.evaluate(batch, frame, settings)
+    with pytest.raises(ff.InvalidInput, match=message):
+        ff.evaluate_obstacles(batch, change(obstacle_predictions(workload, settings.points)), 4.5, 1.8, ids=[5, 6])
+    with pytest.raises(ff.InvalidInput, match="ids has 1"):
+        ff.evaluate_obstacles(batch, obstacle_predictions(workload, settings.points), 4.5, 1.8, ids=[5])
+    with pytest.raises(ff.InvalidInput, match="half length"):
+        ff.evaluate_obstacles(batch, obstacle_predictions(workload, settings.points), 0.0, 1.8)

@@ -46,13 +46,29 @@ class CoordinateSystemWrapper:
 
 
 class PoseWithCovariance:
+    """A predicted pose: position (x, y, z), orientation as a quaternion (x, y, z, w), 6 x 6 covariance (the first
+    two rows and columns are the position's)."""
+
     def __init__(self, position, orientation, covariance):
-        self.position, self.orientation, self.covariance = np.asarray(position), np.asarray(orientation), np.asarray(covariance)
+        self.position = np.asarray(position, dtype=float).reshape(-1)
+        self.orientation = np.asarray(orientation, dtype=float).reshape(-1)
+        self.covariance = np.asarray(covariance, dtype=float)
+        if self.position.shape != (3,) or self.orientation.shape != (4,) or self.covariance.shape != (6, 6):
+            raise _ff.InvalidInput(f"PoseWithCovariance needs a position of 3, an orientation of 4 and a 6 x 6 "
+                                   f"covariance, got {self.position.shape}, {self.orientation.shape}, "
+                                   f"{self.covariance.shape}")
 
 
 class PredictedObject:
-    def __init__(self, object_id: int, predictedPath, length: float, width: float):
-        self.object_id, self.predictedPath, self.length, self.width = object_id, list(predictedPath), length, width
+    """An obstacle's predicted path (PoseWithCovariance per step from the next one on). frenetix 0.1.3 takes
+    (object_id, predictedPath), 0.4.0 also length and width (kept; the collision probability uses the ego box)."""
+
+    def __init__(self, object_id: int, predictedPath, length: float = 0.0, width: float = 0.0):
+        self.object_id, self.predictedPath = int(object_id), list(predictedPath)
+        self.length, self.width = float(length), float(width)
+        for i, p in enumerate(self.predictedPath):
+            if not isinstance(p, PoseWithCovariance):
+                raise TypeError(f"PredictedObject {object_id}: predictedPath[{i}] is not a PoseWithCovariance")
 
 
 class CartesianSample:
@@ -63,10 +79,30 @@ class CartesianSample:
         self.is_initialized = True
 
 
+def _arc_length_derivatives(d_dot, d_ddot, s_dot, s_ddot):
+    """d' = d_dot / s_dot and d'' = (d_ddot - d' s_ddot) / s_dot^2, exact where the car moves; where it stands
+    (|s_dot| < 1e-6) the last moving point's values are kept."""
+    moving = np.abs(s_dot) >= 1e-6
+    safe = np.where(moving, s_dot, 1.0)
+    d_s = np.where(moving, d_dot / safe, np.nan)
+    d_ss = np.where(moving, (d_ddot - d_s * s_ddot) / (safe * safe), np.nan)
+    for v in (d_s, d_ss):
+        idx = np.where(moving, np.arange(len(v)), 0)
+        np.maximum.accumulate(idx, out=idx)
+        v[:] = np.where(np.isnan(v[idx]), 0.0, v[idx])
+    return d_s, d_ss
+
+
 class CurviLinearSample:
-    def __init__(self, st, cs: CoordinateSystemWrapper):
+    """The Frenet states of a trajectory. In low-velocity mode d_dot and d_ddot are the derivatives along the arc
+    length, d' and d'' (as the peer stores them, and as a planner passes them back as the next start state: dd0,
+    ddd0 of the sampling matrix); otherwise time derivatives."""
+
+    def __init__(self, st, cs: CoordinateSystemWrapper, low_velocity: bool = False):
         self.s, self.s_dot, self.s_ddot = st["s"][0], st["s_dot"][0], st["s_ddot"][0]
         self.d, self.d_dot, self.d_ddot = st["d"][0], st["d_dot"][0], st["d_ddot"][0]
+        if low_velocity:
+            self.d_dot, self.d_ddot = _arc_length_derivatives(self.d_dot, self.d_ddot, self.s_dot, self.s_ddot)
         # heading relative to the reference direction at s
         ref = np.interp(self.s, cs.ref_pos, cs.ref_theta)
         self.theta = np.angle(np.exp(1j * (st["heading"][0] - ref)))
@@ -100,58 +136,90 @@ class TrajectorySample:
         values = [x0, y0, orientation0, acceleration0, velocity0]
         if not all(np.isfinite(float(v)) for v in values):
             raise _ff.InvalidInput(f"TrajectorySample: the initial state must be finite, got {values}")
-        self._h, self._slot, self.uniqueId = None, 0, 0
+        self._ev, self._slot, self.uniqueId = None, 0, 0
         self._initial_cartesian = InitialCartesianSample(x0, y0, orientation0, velocity0, acceleration0)
         self._initial_curvilinear = InitialCurviLinearSample()
-        self.sampling_parameters = np.zeros(13)
+        self._initial_parameters = np.zeros(13)
         self.dt, self.valid, self.feasible, self.cost = 0.0, True, True, 0.0
         self._coll_detected = False
         self._states = None
 
     @classmethod
-    def _of_batch(cls, handler: "TrajectoryHandler", slot: int, index: int) -> "TrajectorySample":
+    def _of_batch(cls, ev: "_Evaluation", slot: int, index: int, feasible: bool, cost: float) -> "TrajectorySample":
         t = cls.__new__(cls)
-        t._h, t._slot, t.uniqueId = handler, int(slot), int(index)
-        t.sampling_parameters = handler._matrix[index].copy()
-        t.dt = handler.dt
+        t._ev, t._slot, t.uniqueId = ev, slot, index
+        t.dt = ev.dt
         t.valid = True
         t._coll_detected = False
         t._states = None
-        t.feasible = bool(handler._feasible_of(slot))
-        t.cost = float(handler._batch.total_cost[slot])
+        t.feasible, t.cost = feasible, cost
         return t
+
+    @property
+    def sampling_parameters(self) -> np.ndarray:
+        if self._ev is None:
+            return self._initial_parameters
+        return self._ev.matrix[self.uniqueId].copy()
 
     def _st(self):
         if self._states is None:
-            self._states = self._h._batch.states(np.array([self._slot], dtype=np.int64))
+            self._states = self._ev.batch.states(np.array([self._slot], dtype=np.int64))
         return self._states
 
     @property
     def cartesian(self) -> CartesianSample:
-        if self._h is None:
+        if self._ev is None:
             return self._initial_cartesian
         return CartesianSample(self._st())
 
     @property
     def curvilinear(self) -> CurviLinearSample:
-        if self._h is None:
+        if self._ev is None:
             return self._initial_curvilinear
-        return CurviLinearSample(self._st(), self._h._coordinates.coordinate_system)
+        return CurviLinearSample(self._st(), self._ev.coordinate_system, self._ev.low_velocity)
 
     @property
     def costMap(self) -> dict:
-        if self._h is None:
+        if self._ev is None:
             return {}
-        return {f.function_name: (float(self._h._batch.cost(f.term)[self._slot]),
-                                  float(f.cost_weight * self._h._batch.cost(f.term)[self._slot]))
-                for f in self._h._costs.values()}
+        return {name: (float(raw[self._slot]), float(weighted[self._slot]))
+                for name, raw, weighted in self._ev.cost_columns()}
 
     @property
     def feasabilityMap(self) -> dict:
-        if self._h is None:
+        if self._ev is None:
             return {}
-        return {f.name: float(self._h._batch.first_violation(f.check)[self._slot] >= 0)
-                for f in self._h._feasibility.values() if f.check}
+        return {name: float(violated[self._slot]) for name, violated in self._ev.violation_columns()}
+
+
+class _Evaluation:
+    """What one evaluate_all_current_functions computed, as its trajectory samples need it: they stay valid (and
+    lazy) after the handler moves on to the next cycle. The per-slot columns of the cost and feasibility maps are
+    made once, on the first sample that asks (a planner that logs every infeasible trajectory's map pays a dict
+    per trajectory, not a pass over the batch)."""
+    __slots__ = ("batch", "matrix", "coordinate_system", "costs", "feasibility", "dt", "low_velocity", "_cost_cols",
+                 "_violation_cols")
+
+    def __init__(self, batch, matrix, coordinate_system, costs, feasibility, dt, low_velocity):
+        self.batch, self.matrix, self.coordinate_system = batch, matrix, coordinate_system
+        self.costs, self.feasibility, self.dt = list(costs), list(feasibility), dt
+        self.low_velocity = low_velocity
+        self._cost_cols = self._violation_cols = None
+
+    def cost_columns(self):
+        if self._cost_cols is None:
+            cols = []
+            for f in self.costs:
+                raw = f.scale(self.dt) * self.batch.cost(f.term).astype(float)
+                cols.append((f.function_name, raw, f.cost_weight * raw))
+            self._cost_cols = cols
+        return self._cost_cols
+
+    def violation_columns(self):
+        if self._violation_cols is None:
+            self._violation_cols = [(f.name, (self.batch.first_violation(f.check) >= 0).astype(float))
+                                    for f in self.feasibility if f.check]
+        return self._violation_cols
 
 
 class TrajectoryHandler:
@@ -243,7 +311,7 @@ class TrajectoryHandler:
         e.check_whole_horizon = any(f.whole for f in self._feasibility.values())
         weights = {t: 0.0 for t in _ff.COST_TERMS}
         for f in self._costs.values():
-            weights[f.term] = f.cost_weight
+            weights[f.term] = f.cost_weight * f.scale(self.dt)
             if f.term == "velocity_offset":
                 e.desired_velocity = f.desired_speed
         e.weights = weights
@@ -271,6 +339,10 @@ class TrajectoryHandler:
         self._batch = self._sample()
         _ff.evaluate(self._batch, self._coordinates.coordinate_system.frame, settings, precision=self.precision,
                      isa=self.isa, threads=threads)
+        for f in self._costs.values():
+            if f.term == "collision_probability":
+                _ff.evaluate_obstacles(self._batch, f.predictions_on_grid(settings.points), f.length, f.width,
+                                       ids=f.ids, skip_infeasible=not calculateAllCosts, threads=threads)
         b = self._batch
         ok = b.first_violation("frenet_validity") < 0  # per slot: only the added functions' checks count
         for f in self._feasibility.values():
@@ -278,12 +350,11 @@ class TrajectoryHandler:
                 ok &= b.first_violation(f.check) < 0
         self._feasible = ok
         self._order = None
+        self._evaluation = _Evaluation(b, self._matrix, self._coordinates.coordinate_system, self._costs.values(),
+                                       self._feasibility.values(), self.dt, self._low_velocity)
 
     def evaluate_all_current_functions_concurrent(self, calculateAllCosts: bool = False):
         self.evaluate_all_current_functions(calculateAllCosts, threads=0)
-
-    def _feasible_of(self, slot):
-        return bool(self._feasible[slot])
 
     def sort(self):
         b = self._require()
@@ -293,8 +364,11 @@ class TrajectoryHandler:
     def get_sorted_trajectories(self):
         if self._order is None:
             self.sort()
-        traj = self._batch.trajectory
-        return (TrajectorySample._of_batch(self, s, int(traj[s])) for s in self._order)
+        order = self._order
+        rows = zip(order.tolist(), self._batch.trajectory[order].tolist(), self._feasible[order].tolist(),
+                   self._batch.total_cost[order].astype(float).tolist())
+        ev = self._evaluation
+        return (TrajectorySample._of_batch(ev, s, i, f, c) for s, i, f, c in rows)
 
     def get_feasible_count(self) -> int:
         b = self._require()
