@@ -269,6 +269,18 @@ void bind_kernel(nb::module_& m) {
       .def_prop_rw("kappa_max", [](const ES& s) { return s.limits.kappa_max; }, [](ES& s, double v) { s.limits.kappa_max = v; })
       .def_prop_rw("kappa_dot_max", [](const ES& s) { return s.limits.kappa_dot_max; }, [](ES& s, double v) { s.limits.kappa_dot_max = v; })
       .def_prop_rw("desired_velocity", [](const ES& s) { return s.weights.desired_velocity; }, [](ES& s, double v) { s.weights.desired_velocity = v; })
+      .def_prop_rw("velocity_offset_form",
+                   [](const ES& s) {
+                     return std::string(s.weights.velocity_offset_form == kernels::VelocityOffsetForm::integral
+                                            ? "integral" : "frenetix_tail_norm");
+                   },
+                   [](ES& s, const std::string& f) {
+                     if (f == "integral") s.weights.velocity_offset_form = kernels::VelocityOffsetForm::integral;
+                     else if (f == "frenetix_tail_norm") s.weights.velocity_offset_form = kernels::VelocityOffsetForm::frenetix_tail_norm;
+                     else throw InvalidInput("velocity_offset_form must be 'integral' or 'frenetix_tail_norm', got '" + f + "'");
+                   },
+                   "'integral': int |v - v_des| dt + (v(T) - v_des)^2 (FastFrenet's); 'frenetix_tail_norm': the L2 norm of\n"
+                   "v - v_des over the last points // 2 points + (v(T) - v_des)^2 (the frenetix 0.1.3 core's)")
       .def_prop_rw("desired_offset", [](const ES& s) { return s.weights.desired_offset; }, [](ES& s, double v) { s.weights.desired_offset = v; })
       .def_rw("check_whole_horizon", &ES::check_whole_horizon)
       .def_prop_rw("weights", [](const ES& s) { return weights_dict(s.weights); },

@@ -292,3 +292,31 @@ def test_low_velocity_mode_reports_arc_length_derivatives_as_the_peer():
     for t in hp.get_sorted_trajectories():
         np.testing.assert_allclose(ours[tuple(t.sampling_parameters)][:20], np.asarray(t.curvilinear.d_dot)[:20],
                                    atol=2e-3)
+
+
+def test_velocity_offset_has_the_peer_form_in_its_three_argument_form():
+    # frenetix 0.1.3's CalculateVelocityOffsetCost(name, weight, v_des), whose weights Frenetix-Motion-Planner's
+    # defaults are tuned to: the L2 norm of v - v_des over the last points // 2 points plus (v(T) - v_des)^2, from
+    # the facade's own velocities; the 0.4.0 arguments give FastFrenet's integral form.
+    points, state = road()
+    m = matrix(state)
+    cf = fx.trajectory_functions.cost_functions
+    for function, expected in [(cf.CalculateVelocityOffsetCost("velocity_offset", 1.0, 9.0), "tail"),
+                               (cf.CalculateVelocityOffsetCost("velocity_offset", 1.0, 9.0, 0.1, 1.1, False, 1), "integral")]:
+        cs = fx.CoordinateSystemWrapper(points)
+        h = fx.TrajectoryHandler(0.1)
+        h.generate_trajectories(m, False)
+        h.add_function(fx.trajectory_functions.FillCoordinates(False, 0.0, cs, 3.0))
+        h.add_cost_function(function)
+        h.evaluate_all_current_functions(True)
+        for t in list(h.get_sorted_trajectories())[::9]:
+            v = np.asarray(t.cartesian.v)
+            n = len(v)
+            if expected == "tail":
+                want = np.sqrt(np.sum((v[n - n // 2:] - 9.0) ** 2)) + (v[-1] - 9.0) ** 2
+            else:
+                e = np.abs(v - 9.0)
+                want = 0.1 * (e.sum() - 0.5 * (e[0] + e[-1])) + (v[-1] - 9.0) ** 2
+            assert t.costMap["velocity_offset"][0] == pytest.approx(want, rel=2e-5, abs=1e-5), (expected, t.uniqueId)
+    with pytest.raises(TypeError, match="unexpected"):
+        cf.CalculateVelocityOffsetCost("velocity_offset", 1.0, 9.0, speed=3)

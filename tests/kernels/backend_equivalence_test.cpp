@@ -179,6 +179,43 @@ TEST(BackendEquivalence, DistanceTermMeasuresFromTheDesiredOffset) {
   }
 }
 
+TEST(BackendEquivalence, VelocityOffsetTermInBothForms) {
+  // The velocity-offset term against its definition on the kept velocities, on every backend: FastFrenet's
+  // trapezoid integral of |v - v_des| plus the end term, and the frenetix 0.1.3 core's form (the L2 norm of
+  // v - v_des over the last floor(points / 2) points plus the end term); nothing else changes.
+  const auto w = ff::planner::reference_workload();
+  auto integral_settings = w.evaluation;
+  integral_settings.weights.desired_velocity = 9.0;
+  auto tail_settings = integral_settings;
+  tail_settings.weights.velocity_offset_form = ff::kernels::VelocityOffsetForm::frenetix_tail_norm;
+  const std::vector<std::uint32_t> slots{0, 1, 3, 17};
+  const auto term = static_cast<std::size_t>(ff::soa::CostTerm::velocity_offset);
+  for (const ff::kernels::Backend backend : ff::test::supported_backends()) {
+    ff::soa::TrajectoryBatch integral = ff::test::make_variant_batch(w, {"", 1, 10.0, 0.2, false});
+    ff::soa::TrajectoryBatch tail = integral;
+    ff::kernels::evaluate(integral, w.path.view(), integral_settings, backend);
+    ff::kernels::evaluate(tail, w.path.view(), tail_settings, backend);
+    ff::soa::PointStates ps;
+    ff::kernels::evaluate_states(tail, slots, w.path.view(), tail_settings, backend, ps);
+    const std::size_t n = ps.points();
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      double trapezoid = 0.0, squares = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double e = ps.value(ff::soa::PointQuantity::velocity, k, i) - 9.0;
+        trapezoid += (i == 0 || i + 1 == n ? 0.5 : 1.0) * w.evaluation.grid.dt * std::abs(e);
+        if (i >= n - n / 2) squares += e * e;
+      }
+      const double end = ps.value(ff::soa::PointQuantity::velocity, k, n - 1) - 9.0;
+      const std::string where = std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                                std::string(ff::kernels::precision_name(backend.precision));
+      EXPECT_NEAR(integral.cost[term][slots[k]], trapezoid + end * end, 2e-5 * std::max(1.0, trapezoid)) << where;
+      EXPECT_NEAR(tail.cost[term][slots[k]], std::sqrt(squares) + end * end, 2e-5 * std::max(1.0, squares)) << where;
+      for (std::size_t c = 0; c < ff::soa::kNumChecks; ++c)
+        EXPECT_EQ(tail.first_violation[c][slots[k]], integral.first_violation[c][slots[k]]);
+    }
+  }
+}
+
 }  // namespace
 
 namespace {

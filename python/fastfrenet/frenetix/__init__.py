@@ -314,6 +314,7 @@ class TrajectoryHandler:
             weights[f.term] = f.cost_weight * f.scale(self.dt)
             if f.term == "velocity_offset":
                 e.desired_velocity = f.desired_speed
+                e.velocity_offset_form = f.form
         e.weights = weights
         return e
 

@@ -299,6 +299,8 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
     for (std::size_t j = 0; j < W; ++j) rows[j] = sink->row(base + j);
   KinematicChecker<L> checks(st.limits, dt, n);
   CostAccumulator<L> costs(st.weights.desired_velocity, st.weights.desired_offset);
+  const bool tail_norm = st.weights.velocity_offset_form == VelocityOffsetForm::frenetix_tail_norm;
+  const std::size_t tail_first = n - n / 2;  // the frenetix form's tail: the last floor(n / 2) points
   L prev_kappa = zero, prev_a = zero, prev_d_tt = zero;
   L first_d = zero, first_v = zero, first_a = zero, last_d = zero, last_v = zero;
 
@@ -327,6 +329,7 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
     validity = min_where(m.one_krd <= min_one_krd, validity, idx);
     if (i <= shape.check_last) checks.update(idx, i > 0, m.kappa, prev_kappa, m.v, m.a);
     costs.add(d, m.v, m.a, i > 0 ? m.a - prev_a : zero);
+    if (tail_norm && i >= tail_first) costs.add_tail_velocity(m.v);
     if (i == 0) first_d = d, first_v = m.v, first_a = m.a;
     last_d = d, last_v = m.v;
     if (shape.arc_mode) {
@@ -341,7 +344,7 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
 
   // Per-trajectory results: the kernel's cost terms and their weighted sum (obstacle terms are the obstacle
   // stage's, see TrajectoryBatch::cost).
-  const SampledCosts<L> sc = costs.finish(dt, first_d, first_v, first_a, last_d, last_v, prev_a);
+  const SampledCosts<L> sc = costs.finish(dt, first_d, first_v, first_a, last_d, last_v, prev_a, tail_norm);
   const Coefficients<L> lat_c{zero, zero, zero, lat.c3, lat.c4, lat.c5};
   const L lat_jerk =
       shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));

@@ -47,11 +47,22 @@ struct KinematicLimits {
   double kappa_dot_max = 0.4;     ///< 1/(m s)
 };
 
+/// The form of the velocity-offset term (docs/math.md).
+enum class VelocityOffsetForm : std::uint8_t {
+  /// int_0^T |v - v_des| dt + (v(T) - v_des)^2: FastFrenet's.
+  integral = 0,
+  /// sqrt(sum over the last floor(points / 2) points of (v_i - v_des)^2) + (v(T) - v_des)^2: the definition of the
+  /// frenetix 0.1.3 core, whose weights Frenetix-Motion-Planner's defaults are tuned to (fastfrenet.frenetix uses it
+  /// for CalculateVelocityOffsetCost's three-argument form).
+  frenetix_tail_norm = 1,
+};
+
 /// Weights of the cost terms (index = soa::CostTerm), the desired velocity of the velocity-offset term and the
 /// lateral offset the distance-to-reference term measures from.
 struct CostWeights {
   std::array<double, soa::kNumCostTerms> weight{};
   double desired_velocity = 0.0;
+  VelocityOffsetForm velocity_offset_form = VelocityOffsetForm::integral;
   /// m: distance_to_reference integrates (d - desired_offset)^2; 0 keeps the reference path itself. The closed
   /// loop sets it to steer into a goal region beside the reference.
   double desired_offset = 0.0;

@@ -42,14 +42,20 @@ class CalculateDistanceToReferencePathCost(CostStrategy):
 
 
 class CalculateVelocityOffsetCost(CostStrategy):
-    """FastFrenet's velocity offset: int_0^T |v - v_des| dt + (v(T) - v_des)^2 (the peer's dT, t_min,
-    limit_to_t_min and norm_order are accepted; only norm_order 1 over the whole horizon is FastFrenet's)."""
+    """The velocity offset. The three-argument form (frenetix 0.1.3, what Frenetix-Motion-Planner 2024.1.1 passes,
+    its weights tuned to it) is the peer's definition, computed by the kernel (VelocityOffsetForm::
+    frenetix_tail_norm): the L2 norm of v - v_des over the last points // 2 points + (v(T) - v_des)^2. With the
+    0.4.0 arguments (dT, t_min, limit_to_t_min, norm_order; the peer's L1 or L2 norm over all or the first points,
+    without the end term) it is FastFrenet's int_0^T |v - v_des| dt + (v(T) - v_des)^2 (docs/math.md)."""
     term = "velocity_offset"
 
-    def __init__(self, function_name: str, cost_weight: float, desiredSpeed: float, dT: float = 0.1,
-                 t_min: float = 0.0, limit_to_t_min: bool = False, norm_order: int = 1):
+    def __init__(self, function_name: str, cost_weight: float, desiredSpeed: float, *rest, **kwargs):
         super().__init__(function_name, cost_weight)
         self.desired_speed = float(desiredSpeed)
+        known = {"dT", "t_min", "limit_to_t_min", "norm_order"}
+        if len(rest) > 4 or set(kwargs) - known:
+            raise TypeError(f"CalculateVelocityOffsetCost: unexpected arguments {rest[4:]} {sorted(set(kwargs) - known)}")
+        self.form = "integral" if (rest or kwargs) else "frenetix_tail_norm"
 
 
 class CalculateCollisionProbabilityFast(CostStrategy):
