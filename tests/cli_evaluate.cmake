@@ -38,6 +38,17 @@ endif()
 if(NOT EXISTS ${OUT}/ZAM_FastFrenetTest-1_1_T-1-30.json OR NOT EXISTS ${OUT}/ZAM_FastFrenetTest-1_1_T-1-30.solution.xml)
   message(FATAL_ERROR "missing per-problem result or solution file in ${OUT}")
 endif()
+# The same folder again with perfect tracking (which writes no solution file): the first run's solution file must
+# not stay beside the new result (CommonRoad's check would judge it as this run's).
+file(WRITE ${OUT}-perfect.yaml "behaviour:\n  tracking: perfect\n")
+execute_process(COMMAND ${CLI} evaluate ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --out ${OUT} --config ${OUT}-perfect.yaml
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT EXISTS ${OUT}/ZAM_FastFrenetTest-1_1_T-1-30.json)
+  message(FATAL_ERROR "fastfrenet evaluate with perfect tracking failed: ${err}")
+endif()
+if(EXISTS ${OUT}/ZAM_FastFrenetTest-1_1_T-1-30.solution.xml)
+  message(FATAL_ERROR "a solution file of the earlier run stayed in ${OUT}")
+endif()
 # plan --render: a PNG per cycle and the GIF.
 file(REMOVE_RECURSE ${OUT}-render)
 execute_process(COMMAND ${CLI} plan ${SCENARIOS}/ZAM_FastFrenetTest-1_1_T-1.xml --render ${OUT}-render --png-every 10

@@ -171,6 +171,10 @@ int evaluate(const std::vector<std::string>& inputs, int jobs, const std::string
       // Each task on its own: whatever it throws (a file gone since it was listed, memory, a fault of the
       // simulation) ends that problem with status error and the reason; the others complete.
       const std::string name = output_stem.at(tasks[t].file) + "-" + std::to_string(tasks[t].id);
+      // A solution file of an earlier run into the same folder must not stand beside this run's result (the
+      // official check would judge it as this run's): only a run that writes one leaves one.
+      std::error_code stale;
+      fs::remove(fs::path(out_dir) / (name + ".solution.xml"), stale);
       try {
       const auto s = ff::planner::read_commonroad_file(tasks[t].file);
       const auto& problem = s.planning_problems[tasks[t].problem];

@@ -100,8 +100,11 @@ def _write(path: str, text: str):
 
 def _save(out: str, result: dict):
     xml = result.pop("solution_xml", None)
+    solution = os.path.join(out, "tasks", result["key"] + ".solution.xml")
     if xml is not None:
-        _write(os.path.join(out, "tasks", result["key"] + ".solution.xml"), xml)
+        _write(solution, xml)
+    elif os.path.exists(solution):
+        os.remove(solution)  # an earlier run's: only a task that writes a solution leaves one
     _write(os.path.join(out, "tasks", result["key"] + ".json"), json.dumps(result) + "\n")
 
 

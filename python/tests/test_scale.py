@@ -89,3 +89,17 @@ def test_bad_arguments_are_named(data_dir, tmp_path, capsys):
         scale.write_summary(str(tmp_path / "m"), [str(tmp_path / "nothing")])
 
 # The Ray engine's tests (a two-node cluster) are in python/tests_ray, run in a pytest process of their own.
+
+
+def test_a_task_without_a_solution_leaves_no_stale_solution_file(tmp_path):
+    # A re-run task that writes no solution (it did not reach its goal, or perfect tracking) removes the solution
+    # file an earlier run left under its key: CommonRoad's check would judge that file as this run's.
+    out = str(tmp_path)
+    os.makedirs(os.path.join(out, "tasks"))
+    stale = os.path.join(out, "tasks", "a-1@default.solution.xml")
+    open(stale, "w").write("<CommonRoadSolution/>")
+    scale._save(out, {"key": "a-1@default", "status": "collision"})
+    assert not os.path.exists(stale)
+    assert json.load(open(os.path.join(out, "tasks", "a-1@default.json")))["status"] == "collision"
+    scale._save(out, {"key": "b-1@default", "status": "goal_reached", "solution_xml": "<x/>"})
+    assert open(os.path.join(out, "tasks", "b-1@default.solution.xml")).read() == "<x/>"
