@@ -331,7 +331,7 @@ void bind_kernel(nb::module_& m) {
         b.require_evaluated("cost");
         const auto& c = b.batch.cost[static_cast<std::size_t>(cost_term_of(term))];
         if (c.size() != b.batch.slot_size())
-          throw InvalidInput("cost term " + term + " is an obstacle term: the kernel alone does not compute it");
+          throw InvalidInput("cost term " + term + " is an obstacle term: the kernel alone does not compute it (run evaluate_obstacles)");
         return view(c.data(), c.size(), self);
       }, nb::arg("term"), "unweighted cost term per slot (float32 view)")
       .def("first_violation", [](nb::handle self, const std::string& check) {

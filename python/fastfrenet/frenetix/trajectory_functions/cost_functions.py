@@ -54,7 +54,8 @@ class CalculateVelocityOffsetCost(CostStrategy):
         self.desired_speed = float(desiredSpeed)
         known = {"dT", "t_min", "limit_to_t_min", "norm_order"}
         if len(rest) > 4 or set(kwargs) - known:
-            raise TypeError(f"CalculateVelocityOffsetCost: unexpected arguments {rest[4:]} {sorted(set(kwargs) - known)}")
+            unexpected = sorted(set(kwargs) - known)
+            raise TypeError(f"CalculateVelocityOffsetCost: unexpected arguments {rest[4:]} {unexpected}")
         self.form = "integral" if (rest or kwargs) else "frenetix_tail_norm"
 
 
@@ -62,9 +63,9 @@ class CalculateCollisionProbabilityFast(CostStrategy):
     """The peer's collision probability: per predicted obstacle and step i >= 1 (pose predictedPath[i - 1]), the
     Gaussian probability that the obstacle's position lies in the ego rectangle (vehicleLength x vehicleWidth,
     centred on the trajectory point, along its heading), summed. FastFrenet's obstacle stage integrates the same
-    probability over time (trapezoid rule, exact to 3e-7 per point, docs/math.md); the facade reports that
-    integral / dt, which is the peer's sum except that the last point counts half. Only the frenetix 0.1.3 form
-    (five arguments, what Frenetix-Motion-Planner 2024.1.1 passes) is supported: the 0.4.0 form with
+    probability over time (trapezoid rule; below 3.7e-5 per obstacle and point, obstacle_terms.hpp); the facade
+    reports that integral / dt, which is the peer's sum except that the last point counts half. Only the frenetix
+    0.1.3 form (five arguments, what Frenetix-Motion-Planner 2024.1.1 passes) is supported: the 0.4.0 form with
     wheelbase_rear and off_center_weight evaluates five obstacle points x 1e3, another quantity."""
     term = "collision_probability"
 
@@ -92,7 +93,8 @@ class CalculateCollisionProbabilityFast(CostStrategy):
         return 1.0 / dt
 
     def predictions_on_grid(self, points: int) -> np.ndarray:
-        """(obstacles, points, 5) for fastfrenet.evaluate_obstacles: point 0 has no prediction (the peer starts at 1)."""
+        """(obstacles, points, 5) for fastfrenet.evaluate_obstacles; point 0 has no prediction (the peer starts
+        at 1)."""
         grid = np.full((len(self.ids), points, 5), np.nan)
         n = min(points - 1, self._poses.shape[1])
         grid[:, 1:1 + n] = self._poses[:, :n]
