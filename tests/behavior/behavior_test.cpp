@@ -176,7 +176,14 @@ TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
   EXPECT_NEAR(*bp.goal_s(), w.frame->project({500.0, 1.75}).s, 1e-6);  // the rectangle's centre
   const auto d = bp.decide(0, at(15.0, 13.0));
   EXPECT_EQ(d.reason, SpeedReason::goal_window);
-  EXPECT_NEAR(d.target, (*bp.goal_s() - 15.0) / 31.0, 1e-9);
+  // The pace v covers the distance D in 31 s with the speed-up from 13 m/s at the comfortable 3 m/s^2:
+  // D / v + (v - 13)^2 / (2 * 3 * v) = 31, i.e. v^2 - 212 v + 169 + 6 D = 0 (the pace search is to 1e-3 m/s).
+  auto pace = [](double dist, double t, double v0, double a) {  // the smaller root of the quadratic above
+    const double b = 2.0 * v0 + 2.0 * a * t, c = v0 * v0 + 2.0 * a * dist;
+    return 0.5 * (b - std::sqrt(b * b - 4.0 * c));
+  };
+  EXPECT_NEAR(d.target, pace(*bp.goal_s() - 15.0, 31.0, 13.0, 3.0), 2e-3);
+  EXPECT_GT(d.target, (*bp.goal_s() - 15.0) / 31.0);
   // Late: cruise (20 m/s) would arrive after the window, so faster (with a tenth of the time left as margin), up to
   // the cap (25 m/s).
   w.scenario.traffic_signs.clear();  // no limit on the lanelet: the cap bounds the hurry
@@ -185,8 +192,42 @@ TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {
   const ff::planner::BehaviorPlanner hurry(w.scenario, late, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {});
   const auto h = hurry.decide(0, at(15.0, 13.0));
   EXPECT_EQ(h.reason, SpeedReason::goal_window);
-  EXPECT_NEAR(h.target, (*bp.goal_s() - 15.0) / 22.5, 1e-9);
+  EXPECT_NEAR(h.target, pace(*bp.goal_s() - 15.0, 22.5, 13.0, 3.0), 2e-3);
   EXPECT_DOUBLE_EQ(hurry.decide(100, at(15.0, 13.0)).target, 25.0);  // 15 s left: capped
+}
+
+TEST(Behavior, TheGoalWindowsPacePaysForASlowCurveOnTheStraightBeforeIt) {
+  // 100 m straight, then a circle of radius 20 m (curve speed sqrt(6 * 20) = 10.95 m/s) with the goal at its end,
+  // 12 s ahead (window [110, 150] steps: aim 11 + 2 s, less the 1 s lead). The distance over the time (13.3 m/s)
+  // would arrive late, as the curve holds the ego below it; the pace v with 100 / v + L / 10.95 = 12 arrives in time.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  w.scenario.traffic_signs.clear();
+  std::vector<ff::planner::Point2> road;
+  for (int i = 0; i <= 200; ++i) road.push_back({0.5 * i, 0.0});
+  for (int i = 1; i <= 60; ++i) {
+    const double phi = i * 3.0 / 60.0;
+    road.push_back({100.0 + 20.0 * std::sin(phi), 20.0 - 20.0 * std::cos(phi)});
+  }
+  w.frame.emplace(ff::planner::fit_reference_path(road, {.tolerance = 0.05}).path);
+  auto problem = w.scenario.planning_problems.front();
+  ff::planner::GoalState& goal = problem.goals.front();
+  goal.lanelets.clear();
+  goal.position.front().center = road.back();
+  goal.position.front().length = 4.0;
+  goal.time_step = ff::planner::Interval{110, 150};
+  ff::planner::BehaviorSettings settings;
+  settings.stop_at_route_end = false;
+  const ff::planner::BehaviorPlanner bp(w.scenario, problem, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings,
+                                        0.155);
+  ASSERT_TRUE(bp.goal_s().has_value());
+  const double on_curve = std::sqrt(settings.lateral_acceleration_max * 20.0);
+  const double curve_length = *bp.goal_s() - 100.0;  // the fit rounds the junction over a few metres
+  const double expected = 100.0 / (12.0 - curve_length / on_curve);
+  const auto d = bp.decide(0, at(0.0, 16.0));  // faster than the pace: no speed-up loss
+  EXPECT_EQ(d.reason, SpeedReason::goal_window);
+  EXPECT_NEAR(d.target, expected, 0.03 * expected);  // measured: 0.5 % below (the rounded junction)
+  EXPECT_GT(d.target, 1.1 * *bp.goal_s() / 12.0);
 }
 
 TEST(Behavior, ApproachesASmallGoalBoxBesideTheReference) {

@@ -112,6 +112,60 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
       if (dk > 1e-9) v = std::min(v, settings_.curve_rate_share * kappa_dot_max / dk);
       curve_speed_[i] = v;
     }
+  pace_cap_ = curve_speed_;
+  for (const LimitZone& z : limits_) {
+    const double first = std::ceil((z.s_begin - path.s_begin()) / path.spacing());
+    const double last = std::floor((z.s_end - path.s_begin()) / path.spacing());
+    for (double i = std::max(0.0, first); i <= last && i < static_cast<double>(path.knots()); i += 1.0)
+      pace_cap_[static_cast<std::size_t>(i)] = std::min(pace_cap_[static_cast<std::size_t>(i)], z.limit);
+  }
+}
+
+std::optional<double> BehaviorPlanner::pace_for(double s0, double s1, double t, double v0) const {
+  const ReferencePath& path = frame_->path();
+  if (s1 <= s0) return 0.0;
+  if (t <= 0.0) return std::nullopt;
+  const double h = path.spacing(), sb = path.s_begin();
+  const std::size_t segments = path.knots() - 1;
+  // Each knot interval's share of [s0, s1] with the lower cap of its two knots; distance beyond the tabulated path
+  // (a goal past its end) is driven at the pace itself.
+  const auto first = static_cast<std::size_t>(std::clamp(std::floor((s0 - sb) / h), 0.0, static_cast<double>(segments)));
+  const auto last = static_cast<std::size_t>(std::clamp(std::ceil((s1 - sb) / h), 0.0, static_cast<double>(segments)));
+  const double free_distance = std::max(0.0, std::min(s1, sb) - s0) + std::max(0.0, s1 - std::max(s0, path.s_end()));
+  const double a = settings_.comfortable_deceleration;
+  auto duration = [&](double v) {
+    double time = free_distance / v;
+    for (std::size_t i = first; i < last; ++i) {
+      const double from = std::max(s0, sb + h * static_cast<double>(i));
+      const double to = std::min(s1, sb + h * static_cast<double>(i + 1));
+      if (to > from) time += (to - from) / std::min(v, std::min(pace_cap_[i], pace_cap_[i + 1]));
+    }
+    // Speeding up from v0 to v at the comfortable rate: the time lost against driving at v all the way (slowing
+    // down gains some, left out: the ego then arrives a little early, which the wait inside the region absorbs).
+    if (a > 0.0 && v > v0) time += (v - v0) * (v - v0) / (2.0 * a * v);
+    return time;
+  };
+  double lo = 1e-3, hi = cap_;
+  if (duration(hi) > t) {
+    // The duration is convex in v (falling travel time plus a rising speed-up loss): the quickest pace may lie
+    // below the cap. Find it; the pace wanted is the slowest that still arrives in time, below it.
+    double a_lo = lo, a_hi = hi;
+    for (int it = 0; it < 40 && a_hi - a_lo > 1e-3; ++it) {
+      const double m1 = a_lo + (a_hi - a_lo) / 3.0, m2 = a_hi - (a_hi - a_lo) / 3.0;
+      if (duration(m1) <= duration(m2))
+        a_hi = m2;
+      else
+        a_lo = m1;
+    }
+    hi = 0.5 * (a_lo + a_hi);
+    if (duration(hi) > t) return std::nullopt;
+  }
+  if (duration(lo) <= t) return lo;
+  for (int it = 0; it < 40 && hi - lo > 1e-3; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (duration(mid) <= t ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 void BehaviorPlanner::goal_extent(const std::vector<Shape>& shapes) {
@@ -252,10 +306,13 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     const bool may_wait = !goal_time_velocity_ || goal_time_velocity_->lo <= 0.0;
     const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin - (may_wait ? settings_.goal_early_lead : 0.0);
     const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
-    if (to_go > 0.0 && t_mid > 0.5) lower(to_go / t_mid, SpeedReason::goal_window);
+    if (to_go > 0.0 && t_mid > 0.5)
+      if (const std::optional<double> pace = pace_for(x.s, *goal_s_, t_mid, x.s_dot)) lower(*pace, SpeedReason::goal_window);
     // Cruise would arrive after the window: faster, up to the cap.
-    if (to_go > 0.0 && t_end > 0.1 && to_go / t_end > cruise_)
-      out.target = std::min(to_go / t_end, cap_), out.reason = SpeedReason::goal_window;
+    if (to_go > 0.0 && t_end > 0.1) {
+      const double hurry = pace_for(x.s, *goal_s_, t_end, x.s_dot).value_or(cap_);
+      if (hurry > cruise_) out.target = hurry, out.reason = SpeedReason::goal_window;
+    }
   }
   // Speed limits: the one here, and lower ones ahead braked for.
   for (const LimitZone& z : limits_) {

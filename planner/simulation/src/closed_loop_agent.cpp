@@ -135,6 +135,9 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
   if (given.fallback_level < -1 || given.fallback_level > 7)
     throw InvalidInput("planner: fallback sampling level must be in 0..7, or -1 for none");
   if (given.replan_interval < 1) throw InvalidInput("planner: replan_interval must be >= 1 step");
+  if (!(given.emergency_deceleration >= 0.0 && given.emergency_deceleration <= 30.0))
+    throw InvalidInput("planner: emergency_deceleration must be in [0, 30] m/s^2 (0: off), got " +
+                       std::to_string(given.emergency_deceleration));
   if (given.occlusion.enabled) validate(given.occlusion);
   if (std::abs(given.evaluation.grid.dt - given.sampling.dt) > 1e-12 ||
       given.evaluation.grid.points != static_cast<std::size_t>(std::lround(given.sampling.horizon / given.sampling.dt)) + 1)
@@ -445,11 +448,9 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     rec.predictions_ms = rec.obstacles_ms;
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
     // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.
-    auto run_level = [&](int level, Evaluated& e) {
+    auto run_batch = [&](Evaluated& e, auto&& fill) {
       const auto t_sample = Clock::now();
-      SamplingGrid grid = reference_grid(level, x0, cfg_.sampling);
-      if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg_.sampling);
-      fill_batch(grid, x0, cfg_.sampling, e.batch);
+      fill(e.batch);
       const kernels::ReferencePathView path = keeper_->frame().view();
       if (cfg_.batch_stage) {
         cfg_.batch_stage(e.batch, path, settings_, table, cost_settings_, checker.screen_disks(), e.verdicts);
@@ -469,6 +470,13 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       e.funnel = run_funnel(e.batch, e.order, path, settings_, cfg_.backend, world, funnel_settings_);
       rec.funnel_ms += e.funnel.stats.total_ms;
     };
+    auto run_level = [&](int level, Evaluated& e) {
+      run_batch(e, [&](soa::TrajectoryBatch& batch) {
+        SamplingGrid grid = reference_grid(level, x0, cfg_.sampling);
+        if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg_.sampling);
+        fill_batch(grid, x0, cfg_.sampling, batch);
+      });
+    };
     run_level(cfg_.level, primary_);
     // Nothing passed the funnel: look again with the finer grid, and keep what it finds if that is better
     // (an optimal trajectory where the coarse grid had only an emergency one, or a feasible one for none).
@@ -477,13 +485,55 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       rec.finer_sampling = true;
       if (static_cast<int>(finer_.funnel.outcome) < static_cast<int>(primary_.funnel.outcome)) chosen = &finer_;
     }
+    // Still nothing: the last optimal plan, continued from here (its end state, reached in the time it had left).
+    // The grid's end times and speeds move with the ego, so the way the last cycle found may not be among them;
+    // an ego that the last plan took past a standing obstacle then finds every sampled candidate colliding.
+    const int frame_key = keeper_->replans() + keeper_->switches();
+    if (chosen->funnel.outcome != FunnelOutcome::optimal && last_end_ && last_end_frame_ == frame_key) {
+      EndState end = *last_end_;
+      end.t1 = std::max(end.t1 - static_cast<double>(since_plan_) * cfg_.sampling.dt, cfg_.sampling.t_min);
+      run_batch(continuation_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), x0, cfg_.sampling, batch); });
+      if (continuation_.funnel.outcome == FunnelOutcome::optimal) chosen = &continuation_, rec.continued_plan = true;
+    }
+    // Still nothing: braking along the current offset at a constant deceleration from now (CommonRoad's KS model
+    // takes the acceleration as its input: no ramp is needed), 30 %, 60 % or all of emergency_deceleration, the
+    // gentlest that passes (harder first changed no status on the shared set).
+    // The sampled stops all start at the current acceleration: at speed none stops as short. The lateral motion
+    // runs on (half the current lateral speed times the stop's duration): holding the offset was infeasible
+    // (the curvature rate) whenever the ego was moving sideways.
+    // Stops shorter than half a second (slow driving) are left to the sampled ones.
+    if (chosen->funnel.outcome != FunnelOutcome::optimal && cfg_.emergency_deceleration > 0.0)
+      for (const double share : {0.3, 0.6, 1.0}) {
+        const double decel = std::min(share * cfg_.emergency_deceleration, settings_.limits.a_max);
+        const double t_stop = x0.s_dot / decel;
+        if (!(t_stop >= 0.5 && t_stop <= cfg_.sampling.horizon)) continue;
+        kernels::FrenetState from = x0;
+        from.s_ddot = -decel;
+        const EndState end{.t1 = t_stop, .mode = LongitudinalMode::velocity, .v1 = 0.0, .a1 = -decel, .d1 = x0.d + 0.5 * x0.d_dot * t_stop};
+        run_batch(braking_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), from, cfg_.sampling, batch); });
+        if (braking_.funnel.outcome == FunnelOutcome::optimal) {
+          chosen = &braking_, rec.emergency_braking = decel;
+          break;
+        }
+      }
+    last_end_.reset();
+    if (chosen->funnel.outcome == FunnelOutcome::optimal) {
+      const soa::TrajectoryBatch& b = chosen->batch;
+      const std::uint32_t slot = chosen->funnel.slot, g = b.slot_group[slot];
+      const std::size_t lat = b.lateral_slot(slot);
+      last_end_ = EndState{.t1 = b.group_t1[g], .mode = LongitudinalMode::velocity, .v1 = b.group_v1[g],
+                           .a1 = b.group_a1[g], .d1 = b.lat_d1[lat]};
+      last_end_frame_ = frame_key;
+    }
   } catch (const InvalidInput& e) {
     stop(AgentStatus::error, at_step(k) + ": " + e.what());
     return false;
   }
   const FunnelResult& fr = chosen->funnel;
   rec.outcome = fr.outcome, rec.risk = fr.risk;
-  rec.trajectories = chosen->batch.trajectory_count, rec.feasible = fr.stats.feasible, rec.checked = fr.stats.checked;
+  const Evaluated& counted = chosen == &continuation_ || chosen == &braking_ ? primary_ : *chosen;  // the sampled level's
+  rec.trajectories = counted.batch.trajectory_count, rec.feasible = counted.funnel.stats.feasible;
+  rec.checked = counted.funnel.stats.checked;
   rec.total_ms = ms_since(t0);
   if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {
     result_.cycles.push_back(rec);

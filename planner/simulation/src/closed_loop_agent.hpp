@@ -72,7 +72,12 @@ class ClosedLoopAgent {
   kernels::ObstacleCostSettings cost_settings_;
   kernels::Executor executor_{1};
   kernels::OrderingWorkspace ordering_;
-  Evaluated primary_, finer_;
+  Evaluated primary_, finer_, continuation_, braking_;
+  /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
+  /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since
+  /// taken off its end time) before an emergency trajectory. Empty after an emergency or on another frame.
+  std::optional<EndState> last_end_;
+  int last_end_frame_ = 0;
   int k_ = 0;
   CartesianState ego_;
   std::optional<double> s_hint_;

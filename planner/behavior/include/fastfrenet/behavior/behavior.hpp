@@ -5,7 +5,10 @@
 ///  - the cruise speed: the highest speed limit on the route (or a default), raised to the goal's velocity;
 ///  - each route lanelet's own speed limit where the ego is on it, and lower ones ahead braked for in time;
 ///  - the goal window: reach the first timed goal's entry a little after its time interval opens, not before (this
-///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late);
+///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late). The pace is the
+///    speed that arrives at that time where the curve speeds and speed limits between the ego and the goal hold it
+///    below the pace (and the change from the current speed at the comfortable rate), so a slow curve before the
+///    goal is paid for on the straight before it, not by arriving late;
 ///  - following: the vehicle ahead in the ego's corridor, kept at a time gap (unless overtaking is allowed: a lane
 ///    beside it, left or right, exists and stays free of other traffic, oncoming included, for the whole manoeuvre;
 ///    a standing obstacle is waited behind only while moving traffic blocks its passing lane);
@@ -129,6 +132,9 @@ class BehaviorPlanner {
   /// too long), busy_standing (only standing obstacles are in the way) or busy_moving (other traffic, oncoming
   /// included, would be met before the ego is past the leader); or free (one of them).
   PassingLane passing_lane(const Other& leader, const std::vector<Other>& others, const kernels::FrenetState& x) const;
+  /// The lowest pace v in (0, cap] at which the ego, starting at speed v0 and held below each knot's cap (pace_cap_)
+  /// on the way, covers [s0, s1] in at most t seconds; nullopt where not even the cap does.
+  std::optional<double> pace_for(double s0, double s1, double t, double v0) const;
   /// Sets approach_s_ / approach_d_ from a goal's shapes (nothing where an outline point is not cleanly on the frame).
   void goal_extent(const std::vector<Shape>& shapes);
 
@@ -158,6 +164,7 @@ class BehaviorPlanner {
   };
   std::vector<LimitZone> limits_;     ///< route lanelets with a speed limit, along the frame
   std::vector<double> curve_speed_;   ///< per knot of the frame's path: the curve speed there (m/s)
+  std::vector<double> pace_cap_;      ///< per knot: the lower of the curve speed and the speed limit there (m/s)
 };
 
 /// Half extents (along, across the heading) of an obstacle's shape (a group: the union's bounding box about the

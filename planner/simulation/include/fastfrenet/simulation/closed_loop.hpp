@@ -58,6 +58,13 @@ struct PlannerConfig {
   /// When no candidate of `level` passes the funnel (only an emergency or least-infeasible trajectory), the cycle
   /// samples again at this finer level and keeps its result if that is better (-1 or <= level: never).
   int fallback_level = 3;
+  /// m/s^2: when neither level nor the last plan's continuation passes, the cycle tries braking straight at a
+  /// constant deceleration of 30 %, 60 %, then all of this (at most the vehicle's a_max), before an emergency
+  /// trajectory (0: never, the default). Off by default: on the shared set 10 m/s^2 turned 4 collisions into
+  /// 1 goal reached, 2 late arrivals and 1 time limit, but on the project's ZAM_FastFrenetTest-1_1 the ego, which
+  /// starts too close behind its leader for any sampled candidate, then stops at step 0 and arrives late
+  /// (docs/evaluation.md, session 11).
+  double emergency_deceleration = 0.0;
   SamplingSettings sampling;
   kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
   VehicleParameters vehicle;
@@ -129,6 +136,11 @@ struct CycleRecord {
   std::optional<ElementId> leader;
   std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
   bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
+  /// No sampled candidate passed, and the last plan's continuation (its end state from the current state) did:
+  /// it is the chosen trajectory (the record's counts are those of the configured level's batch).
+  bool continued_plan = false;
+  /// m/s^2: nothing sampled passed, and braking straight at this constant deceleration did (0: not used).
+  double emergency_braking = 0.0;
   std::size_t phantoms = 0;     ///< phantom road users added to the predictions (occlusion-aware planning)
   double risk = 0.0;            ///< the chosen trajectory's risk (collision probability x harm, module M5)
   std::array<double, soa::kNumCostTerms> weights{};  ///< the cost weights this cycle used (after any adaptation)
