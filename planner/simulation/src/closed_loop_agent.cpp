@@ -1,6 +1,7 @@
 #include "closed_loop_agent.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -495,22 +496,29 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       run_batch(continuation_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), x0, cfg_.sampling, batch); });
       if (continuation_.funnel.outcome == FunnelOutcome::optimal) chosen = &continuation_, rec.continued_plan = true;
     }
-    // Still nothing: braking along the current offset at a constant deceleration from now (CommonRoad's KS model
-    // takes the acceleration as its input: no ramp is needed), 30 %, 60 % or all of emergency_deceleration, the
-    // gentlest that passes (harder first changed no status on the shared set).
-    // The sampled stops all start at the current acceleration: at speed none stops as short. The lateral motion
-    // runs on (half the current lateral speed times the stop's duration): holding the offset was infeasible
-    // (the curvature rate) whenever the ego was moving sideways.
-    // Stops shorter than half a second (slow driving) are left to the sampled ones.
+    // Still nothing: braking at a constant deceleration from now (CommonRoad's KS model takes the acceleration as
+    // its input: no ramp is needed), 30 %, 60 % or all of emergency_deceleration, the gentlest that passes. Each
+    // deceleration is sampled twice: down to half the current speed (then held), and down to a stop (or through
+    // the horizon where the stop lies beyond it); the funnel takes the cheaper that passes. The sampled stops all
+    // start at the current acceleration: at speed none stops as short. The lateral motion runs on (half the
+    // current lateral speed times the braking's duration): holding the offset was infeasible (the curvature rate)
+    // whenever the ego was moving sideways. Braking shorter than half a second is left to the sampled candidates.
     if (chosen->funnel.outcome != FunnelOutcome::optimal && cfg_.emergency_deceleration > 0.0)
       for (const double share : {0.3, 0.6, 1.0}) {
         const double decel = std::min(share * cfg_.emergency_deceleration, settings_.limits.a_max);
-        const double t_stop = x0.s_dot / decel;
-        if (!(t_stop >= 0.5 && t_stop <= cfg_.sampling.horizon)) continue;
         kernels::FrenetState from = x0;
         from.s_ddot = -decel;
-        const EndState end{.t1 = t_stop, .mode = LongitudinalMode::velocity, .v1 = 0.0, .a1 = -decel, .d1 = x0.d + 0.5 * x0.d_dot * t_stop};
-        run_batch(braking_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), from, cfg_.sampling, batch); });
+        std::array<EndState, 2> ends;
+        std::size_t n = 0;
+        for (const double v1 : {0.5 * x0.s_dot, 0.0}) {
+          const double t1 = std::min((x0.s_dot - v1) / decel, cfg_.sampling.horizon);
+          if (!(t1 >= 0.5)) continue;
+          ends[n++] = {.t1 = t1, .mode = LongitudinalMode::velocity, .v1 = x0.s_dot - decel * t1, .a1 = -decel,
+                       .d1 = x0.d + 0.5 * x0.d_dot * t1};
+          if (t1 == cfg_.sampling.horizon) break;  // half the speed is not reached within the horizon either
+        }
+        if (n == 0) continue;
+        run_batch(braking_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(ends.data(), n), from, cfg_.sampling, batch); });
         if (braking_.funnel.outcome == FunnelOutcome::optimal) {
           chosen = &braking_, rec.emergency_braking = decel;
           break;
