@@ -230,6 +230,37 @@ TEST(Behavior, TheGoalWindowsPacePaysForASlowCurveOnTheStraightBeforeIt) {
   EXPECT_GT(d.target, 1.1 * *bp.goal_s() / 12.0);
 }
 
+TEST(Behavior, WaitsInsideALaneletGoalEnteredBeforeItsWindow) {
+  // A lanelet goal (the route's last lanelet) whose window opens at step 300: an ego in its middle at step 50 slows
+  // so as to be still inside (goal_hold_margin before its end) when the window opens; before, only goals with a
+  // shape had a region to wait in, and the ego drove through a lanelet goal early (DEU_Flensburg-22_1, -33_1).
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  auto problem = w.scenario.planning_problems.front();
+  ff::planner::GoalState& goal = problem.goals.front();
+  goal.position.clear();
+  goal.lanelets = {w.route.lanelets.back()};
+  goal.time_step = ff::planner::Interval{300, 400};
+  ff::planner::BehaviorSettings settings;
+  const ff::planner::BehaviorPlanner bp(w.scenario, problem, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings);
+  const ff::planner::Lanelet* lane = w.scenario.lanelet(goal.lanelets.front());
+  ASSERT_NE(lane, nullptr);
+  double s_lo = INFINITY, s_hi = -INFINITY;
+  for (const auto* bound : {&lane->left, &lane->right})
+    for (const auto& q : *bound) {
+      const auto p = w.frame->project(q);
+      s_lo = std::min(s_lo, p.s), s_hi = std::max(s_hi, p.s);
+    }
+  const double inside = 0.5 * (s_lo + s_hi);
+  const auto d = bp.decide(50, at(inside, 10.0));
+  EXPECT_EQ(d.reason, SpeedReason::goal_window);
+  const double hold = (s_hi - inside - settings.goal_hold_margin) / (250 * w.scenario.dt);
+  ASSERT_LT(hold, 20.0);  // below cruise: the hold decides
+  EXPECT_NEAR(d.target, hold, 1e-6);
+  // Once the window is open, no hold: the ego may drive on (the run ends there).
+  EXPECT_NE(bp.decide(300, at(inside, 10.0)).reason, SpeedReason::route_end);
+}
+
 TEST(Behavior, ApproachesASmallGoalBoxBesideTheReference) {
   // A recorded-highway goal: a car-sized box whose centre lies 1.15 m right of the lane's centre line, entered at
   // 15..18 m/s.

@@ -84,6 +84,20 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
     if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
     if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step, goal_time_velocity_ = g.velocity;
     if (!approach_s_ && !g.position.empty()) goal_extent(g.position);
+    // A lanelet goal's region is its lanelets' outlines (the ego waits in them for the window, approaches their
+    // velocity interval and, where the reference runs beside them, their centre).
+    if (!approach_s_ && g.position.empty() && !g.lanelets.empty()) {
+      std::vector<Shape> outlines;
+      for (ElementId id : g.lanelets)
+        if (const Lanelet* l = scenario.lanelet(id); l && !l->left.empty() && !l->right.empty()) {
+          Shape sh;
+          sh.kind = Shape::Kind::polygon;
+          sh.vertices = l->left;
+          sh.vertices.insert(sh.vertices.end(), l->right.rbegin(), l->right.rend());
+          outlines.push_back(std::move(sh));
+        }
+      if (!outlines.empty()) goal_extent(outlines);
+    }
   }
   // Speed limits per route lanelet, where they lie along the frame.
   for (ElementId id : route_lanelets_) {

@@ -150,8 +150,8 @@ class BehaviorPlanner {
   std::optional<Interval> goal_time_velocity_;  ///< the velocity interval of the first timed goal
   std::optional<double> arrival_s_;       ///< entry of the first goal with a position on the route
   std::optional<Interval> arrival_velocity_;
-  /// The first goal with a shape on the route: its extent along the frame and, where the reference misses it, the
-  /// offset of its centre.
+  /// The first goal with a shape (or, without one, lanelets: their outlines) on the route: its extent along the
+  /// frame and, where the reference misses it, the offset of its centre.
   std::optional<Interval> approach_s_;
   std::optional<double> approach_d_;
   struct StopLine {
