@@ -73,7 +73,7 @@ funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call
   collision_margin: 1.0         # m added to the ego box's half length in the exact collision check after the first point
-  emergency_deceleration: 0.0   # m/s^2: braking straight at 30/60/100 % of it when nothing sampled passes; 0 = off
+  emergency_deceleration: 10.0  # m/s^2: braking at 30/60/100 % of it when nothing sampled passes; 0 = off
   max_risk: inf                 # risk validity check (collision probability x harm, 0..2): inf = off
 uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
   sigma0: 0.3

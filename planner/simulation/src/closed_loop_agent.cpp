@@ -503,7 +503,10 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     // start at the current acceleration: at speed none stops as short. The lateral motion runs on (half the
     // current lateral speed times the braking's duration): holding the offset was infeasible (the curvature rate)
     // whenever the ego was moving sideways. Braking shorter than half a second is left to the sampled candidates.
-    if (chosen->funnel.outcome != FunnelOutcome::optimal && cfg_.emergency_deceleration > 0.0)
+    // Not in the first cycle: nothing was planned before it, and an initial state that no candidate can leave
+    // within the collision margin is more often the margin than a danger (the project's ZAM_FastFrenetTest-1_1
+    // starts 1.5 m behind a faster leader; braking there made the ego late); the least risky candidate is kept.
+    if (chosen->funnel.outcome != FunnelOutcome::optimal && cfg_.emergency_deceleration > 0.0 && !result_.cycles.empty())
       for (const double share : {0.3, 0.6, 1.0}) {
         const double decel = std::min(share * cfg_.emergency_deceleration, settings_.limits.a_max);
         kernels::FrenetState from = x0;

@@ -58,13 +58,11 @@ struct PlannerConfig {
   /// When no candidate of `level` passes the funnel (only an emergency or least-infeasible trajectory), the cycle
   /// samples again at this finer level and keeps its result if that is better (-1 or <= level: never).
   int fallback_level = 3;
-  /// m/s^2: when neither level nor the last plan's continuation passes, the cycle tries braking straight at a
-  /// constant deceleration of 30 %, 60 %, then all of this (at most the vehicle's a_max), before an emergency
-  /// trajectory (0: never, the default). Off by default: on the shared set 10 m/s^2 turned 4 collisions into
-  /// 1 goal reached, 2 late arrivals and 1 time limit, but on the project's ZAM_FastFrenetTest-1_1 the ego, which
-  /// starts too close behind its leader for any sampled candidate, then stops at step 0 and arrives late
-  /// (docs/evaluation.md, session 11).
-  double emergency_deceleration = 0.0;
+  /// m/s^2: when neither level nor the last plan's continuation passes (after the first cycle), the cycle tries
+  /// braking at a constant deceleration of 30 %, 60 %, then all of this (at most the vehicle's a_max), before an
+  /// emergency trajectory (0: never). On the shared set 10 m/s^2 turned 4 collisions into 1 goal reached, 2 time
+  /// limits and 1 late arrival (docs/evaluation.md, session 11).
+  double emergency_deceleration = 10.0;
   SamplingSettings sampling;
   kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
   VehicleParameters vehicle;
