@@ -128,18 +128,24 @@ TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
   EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - 590.0)), 1e-6);
 }
 
-TEST(Behavior, SlowsDownForCurvesAhead) {
-  // The reference: 100 m straight, then a circle of radius 20 m (about 180 degrees). The curve speed on the circle
-  // is sqrt(a_lat R) (6 m/s^2 by default: 11 m/s, or less where the curvature rate limits); before it the target
-  // brakes towards it at the comfortable deceleration.
-  World w("ZAM_Overtaking-1_1_T-1");
-  w.scenario.obstacles.clear();
+/// 100 m straight along x, then a circle of radius 20 m over 3 rad (to the left), every 0.5 m / 0.05 rad.
+std::vector<ff::planner::Point2> straight_then_curve() {
   std::vector<ff::planner::Point2> road;
   for (int i = 0; i <= 200; ++i) road.push_back({0.5 * i, 0.0});
   for (int i = 1; i <= 60; ++i) {
     const double phi = i * 3.0 / 60.0;
     road.push_back({100.0 + 20.0 * std::sin(phi), 20.0 - 20.0 * std::cos(phi)});
   }
+  return road;
+}
+
+TEST(Behavior, SlowsDownForCurvesAhead) {
+  // The reference: 100 m straight, then a circle of radius 20 m (about 180 degrees). The curve speed on the circle
+  // is sqrt(a_lat R) (6 m/s^2 by default: 11 m/s, or less where the curvature rate limits); before it the target
+  // brakes towards it at the comfortable deceleration.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  const std::vector<ff::planner::Point2> road = straight_then_curve();
   w.frame.emplace(ff::planner::fit_reference_path(road, {.tolerance = 0.05}).path);
   ff::planner::BehaviorSettings settings;
   settings.stop_at_route_end = false;
@@ -203,12 +209,7 @@ TEST(Behavior, TheGoalWindowsPacePaysForASlowCurveOnTheStraightBeforeIt) {
   World w("ZAM_Overtaking-1_1_T-1");
   w.scenario.obstacles.clear();
   w.scenario.traffic_signs.clear();
-  std::vector<ff::planner::Point2> road;
-  for (int i = 0; i <= 200; ++i) road.push_back({0.5 * i, 0.0});
-  for (int i = 1; i <= 60; ++i) {
-    const double phi = i * 3.0 / 60.0;
-    road.push_back({100.0 + 20.0 * std::sin(phi), 20.0 - 20.0 * std::cos(phi)});
-  }
+  const std::vector<ff::planner::Point2> road = straight_then_curve();
   w.frame.emplace(ff::planner::fit_reference_path(road, {.tolerance = 0.05}).path);
   auto problem = w.scenario.planning_problems.front();
   ff::planner::GoalState& goal = problem.goals.front();
