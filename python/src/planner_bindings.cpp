@@ -260,9 +260,11 @@ void bind_planner(nb::module_& m) {
       }, "dict of arrays, one entry per step from the initial state")
       .def_prop_ro("cycles", [](const SimulationResult& r) {
         std::vector<std::int64_t> step;
-        std::vector<double> total, kernel, obstacles, predictions, order, funnel, target;
+        std::vector<double> total, kernel, obstacles, predictions, order, funnel, target, braking;
+        std::vector<std::uint8_t> continued;
         nb::list outcome, reason;
         for (const auto& c : r.cycles) {
+          continued.push_back(c.continued_plan ? 1 : 0), braking.push_back(c.emergency_braking);
           step.push_back(c.step), total.push_back(c.total_ms), kernel.push_back(c.kernel_ms);
           obstacles.push_back(c.obstacles_ms), predictions.push_back(c.predictions_ms);
           order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
@@ -275,9 +277,11 @@ void bind_planner(nb::module_& m) {
         d["predictions_ms"] = owned(std::move(predictions));  // the part of obstacles_ms before the obstacle stage
         d["order_ms"] = owned(std::move(order)), d["funnel_ms"] = owned(std::move(funnel));
         d["target_speed"] = owned(std::move(target)), d["outcome"] = outcome, d["speed_reason"] = reason;
+        d["continued_plan"] = owned(std::move(continued)), d["emergency_braking"] = owned(std::move(braking));
         return d;
       }, "per planning cycle: step, outcome, speed reason (red_light_passed: a red light driven through that could not\n"
-         "be stopped for), target speed and the stage times (ms)")
+         "be stopped for), target speed, the stage times (ms), continued_plan (1: nothing sampled passed, the last\n"
+         "plan's continuation did) and emergency_braking (m/s^2 of the straight braking chosen, 0: none)")
       .def("solution_xml", [](const SimulationResult& r, const Scenario& s, planner::ElementId problem) {
         planner::SolutionTrajectory traj{problem, {}};
         for (std::size_t i = 0; i < r.ego.size(); ++i)

@@ -31,6 +31,9 @@ def test_the_test_scenario_reaches_its_goal_with_ks_states(data_dir):
     assert "KS2:SM1:" in xml and 'planningProblem="30"' in xml
     c = r.cycles
     assert len(c["step"]) == r.final_step and np.all(c["total_ms"] > 0)
+    # the fallbacks after the sampled levels: one entry per cycle, braking only at the configured shares of 10 m/s^2
+    assert len(c["continued_plan"]) == len(c["step"]) and set(c["continued_plan"].tolist()) <= {0, 1}
+    assert set(c["emergency_braking"].tolist()) <= {0.0, 3.0, 6.0, 10.0}
 
 
 def test_on_cycle_sees_every_cycle_and_its_chosen_trajectory(data_dir):
@@ -137,6 +140,8 @@ def test_configs_from_dicts_files_and_text(data_dir):
     assert shipped.weights == ff.load_config().weights and shipped.tracking == "single_track"
     s = scenario(data_dir)
     assert ff.simulate(s, config={"sampling": {"level": 1}}).status == "goal_reached"
+    with pytest.raises(ff.InvalidInput, match="emergency_deceleration"):
+        ff.load_config({"funnel": {"emergency_deceleration": -1.0}})
     with pytest.raises(ff.InvalidInput, match="no planning problem 99"):
         ff.simulate(s, problem=99)
 
