@@ -229,10 +229,11 @@ TEST(ClosedLoop, BrakesAtAConstantDecelerationWhereNoSampledStopIsShortEnough) {
   // time, but every sampled stop starts at the current acceleration and none of them passes the funnel. Without
   // the constant-deceleration candidates (emergency_deceleration 0) the ego hits the car at step 11; with the
   // default 10 m/s^2 it brakes (the gentlest of 3, 6 and 10 m/s^2 that passes) and stands behind the car.
-  // Not solved (measured, a sweep of gaps 7-11 m at 10 and 14 m/s): pulling out around the car from a standstill
-  // within a few metres of it later ends in a collision (step 45 here); at 14 m/s the first cycles already find
-  // even 10 m/s^2 too late for gaps up to 10 m; at 11 m and 10 m/s the run that does not brake hard passes the
-  // car and reaches the goal, the one that brakes stands too close to pull out.
+  // Not solved (measured with this build, gaps 7-11 m at 10 and 14 m/s): pulling out around the car from a
+  // standstill a few metres behind it later ends in a collision (step 179 here; 42 and 52 at 9 and 10 m); at 7 m
+  // and at 14 m/s no braking candidate passes in time (the first cycle, where they are not tried, is already too
+  // late) and the ego hits the car as without them; at 11 m and 10 m/s the run without them passes the car and
+  // reaches the goal, the one that brakes stands behind it until the time limit.
   const auto s = blocked_lane(5.0 + 4.5 + 8.0, 10.0);
   auto cfg = ff::planner::PlannerConfig::defaults();
   ASSERT_EQ(cfg.emergency_deceleration, 10.0);

@@ -126,13 +126,16 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
       if (dk > 1e-9) v = std::min(v, settings_.curve_rate_share * kappa_dot_max / dk);
       curve_speed_[i] = v;
     }
-  pace_cap_ = curve_speed_;
-  for (const LimitZone& z : limits_) {
-    const double first = std::ceil((z.s_begin - path.s_begin()) / path.spacing());
-    const double last = std::floor((z.s_end - path.s_begin()) / path.spacing());
-    for (double i = std::max(0.0, first); i <= last && i < static_cast<double>(path.knots()); i += 1.0)
-      pace_cap_[static_cast<std::size_t>(i)] = std::min(pace_cap_[static_cast<std::size_t>(i)], z.limit);
+  // The pace's cap per knot interval: the lower curve speed of its two knots, and the speed limit of a zone that
+  // contains either knot.
+  std::vector<double> knot_cap = curve_speed_;
+  for (std::size_t i = 0; i < knot_cap.size(); ++i) {
+    const double s = path.s_begin() + static_cast<double>(i) * path.spacing();
+    for (const LimitZone& z : limits_)
+      if (s >= z.s_begin && s <= z.s_end) knot_cap[i] = std::min(knot_cap[i], z.limit);
   }
+  pace_cap_.resize(knot_cap.size() - 1);
+  for (std::size_t i = 0; i < pace_cap_.size(); ++i) pace_cap_[i] = std::min(knot_cap[i], knot_cap[i + 1]);
 }
 
 std::optional<double> BehaviorPlanner::pace_for(double s0, double s1, double t, double v0) const {
@@ -140,11 +143,12 @@ std::optional<double> BehaviorPlanner::pace_for(double s0, double s1, double t, 
   if (s1 <= s0) return 0.0;
   if (t <= 0.0) return std::nullopt;
   const double h = path.spacing(), sb = path.s_begin();
-  const std::size_t segments = path.knots() - 1;
-  // Each knot interval's share of [s0, s1] with the lower cap of its two knots; distance beyond the tabulated path
-  // (a goal past its end) is driven at the pace itself.
-  const auto first = static_cast<std::size_t>(std::clamp(std::floor((s0 - sb) / h), 0.0, static_cast<double>(segments)));
-  const auto last = static_cast<std::size_t>(std::clamp(std::ceil((s1 - sb) / h), 0.0, static_cast<double>(segments)));
+  const std::size_t segments = pace_cap_.size();
+  // Each knot interval's share of [s0, s1] at its cap; distance beyond the tabulated path (a goal past its end) is
+  // driven at the pace itself.
+  const double n = static_cast<double>(segments);
+  const auto first = static_cast<std::size_t>(std::clamp(std::floor((s0 - sb) / h), 0.0, n));
+  const auto last = static_cast<std::size_t>(std::clamp(std::ceil((s1 - sb) / h), 0.0, n));
   const double free_distance = std::max(0.0, std::min(s1, sb) - s0) + std::max(0.0, s1 - std::max(s0, path.s_end()));
   const double a = settings_.comfortable_deceleration;
   auto duration = [&](double v) {
@@ -152,7 +156,7 @@ std::optional<double> BehaviorPlanner::pace_for(double s0, double s1, double t, 
     for (std::size_t i = first; i < last; ++i) {
       const double from = std::max(s0, sb + h * static_cast<double>(i));
       const double to = std::min(s1, sb + h * static_cast<double>(i + 1));
-      if (to > from) time += (to - from) / std::min(v, std::min(pace_cap_[i], pace_cap_[i + 1]));
+      if (to > from) time += (to - from) / std::min(v, pace_cap_[i]);
     }
     // Speeding up from v0 to v at the comfortable rate: the time lost against driving at v all the way (slowing
     // down gains some, left out: the ego then arrives a little early, which the wait inside the region absorbs).
@@ -321,7 +325,8 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin - (may_wait ? settings_.goal_early_lead : 0.0);
     const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
     if (to_go > 0.0 && t_mid > 0.5)
-      if (const std::optional<double> pace = pace_for(x.s, *goal_s_, t_mid, x.s_dot)) lower(*pace, SpeedReason::goal_window);
+      if (const std::optional<double> pace = pace_for(x.s, *goal_s_, t_mid, x.s_dot))
+        lower(*pace, SpeedReason::goal_window);
     // Cruise would arrive after the window: faster, up to the cap.
     if (to_go > 0.0 && t_end > 0.1) {
       const double hurry = pace_for(x.s, *goal_s_, t_end, x.s_dot).value_or(cap_);

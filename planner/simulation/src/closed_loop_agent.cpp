@@ -493,7 +493,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     if (chosen->funnel.outcome != FunnelOutcome::optimal && last_end_ && last_end_frame_ == frame_key) {
       EndState end = *last_end_;
       end.t1 = std::max(end.t1 - static_cast<double>(since_plan_) * cfg_.sampling.dt, cfg_.sampling.t_min);
-      run_batch(continuation_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), x0, cfg_.sampling, batch); });
+      run_batch(continuation_,
+                [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), x0, cfg_.sampling, batch); });
       if (continuation_.funnel.outcome == FunnelOutcome::optimal) chosen = &continuation_, rec.continued_plan = true;
     }
     // Still nothing: braking at a constant deceleration from now (CommonRoad's KS model takes the acceleration as
@@ -506,7 +507,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     // Not in the first cycle: nothing was planned before it, and an initial state that no candidate can leave
     // within the collision margin is more often the margin than a danger (the project's ZAM_FastFrenetTest-1_1
     // starts 1.5 m behind a faster leader; braking there made the ego late); the least risky candidate is kept.
-    if (chosen->funnel.outcome != FunnelOutcome::optimal && cfg_.emergency_deceleration > 0.0 && !result_.cycles.empty())
+    const bool first_cycle = result_.cycles.empty();
+    if (chosen->funnel.outcome != FunnelOutcome::optimal && cfg_.emergency_deceleration > 0.0 && !first_cycle)
       for (const double share : {0.3, 0.6, 1.0}) {
         const double decel = std::min(share * cfg_.emergency_deceleration, settings_.limits.a_max);
         kernels::FrenetState from = x0;
@@ -521,7 +523,9 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
           if (t1 == cfg_.sampling.horizon) break;  // half the speed is not reached within the horizon either
         }
         if (n == 0) continue;
-        run_batch(braking_, [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(ends.data(), n), from, cfg_.sampling, batch); });
+        run_batch(braking_, [&](soa::TrajectoryBatch& batch) {
+          fill_batch(std::span(ends.data(), n), from, cfg_.sampling, batch);
+        });
         if (braking_.funnel.outcome == FunnelOutcome::optimal) {
           chosen = &braking_, rec.emergency_braking = decel;
           break;
@@ -542,7 +546,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   }
   const FunnelResult& fr = chosen->funnel;
   rec.outcome = fr.outcome, rec.risk = fr.risk;
-  const Evaluated& counted = chosen == &continuation_ || chosen == &braking_ ? primary_ : *chosen;  // the sampled level's
+  // The counts are the sampled level's, also where a continuation or a braking candidate was chosen.
+  const Evaluated& counted = chosen == &continuation_ || chosen == &braking_ ? primary_ : *chosen;
   rec.trajectories = counted.batch.trajectory_count, rec.feasible = counted.funnel.stats.feasible;
   rec.checked = counted.funnel.stats.checked;
   rec.total_ms = ms_since(t0);

@@ -132,8 +132,8 @@ class BehaviorPlanner {
   /// too long), busy_standing (only standing obstacles are in the way) or busy_moving (other traffic, oncoming
   /// included, would be met before the ego is past the leader); or free (one of them).
   PassingLane passing_lane(const Other& leader, const std::vector<Other>& others, const kernels::FrenetState& x) const;
-  /// The lowest pace v in (0, cap] at which the ego, starting at speed v0 and held below each knot's cap (pace_cap_)
-  /// on the way, covers [s0, s1] in at most t seconds; nullopt where not even the cap does.
+  /// The lowest pace v in (0, cap] at which the ego, starting at speed v0 and held below each knot interval's cap
+  /// (pace_cap_) on the way, covers [s0, s1] in at most t seconds; nullopt where not even the cap does.
   std::optional<double> pace_for(double s0, double s1, double t, double v0) const;
   /// Sets approach_s_ / approach_d_ from a goal's shapes (nothing where an outline point is not cleanly on the frame).
   void goal_extent(const std::vector<Shape>& shapes);
@@ -164,7 +164,7 @@ class BehaviorPlanner {
   };
   std::vector<LimitZone> limits_;     ///< route lanelets with a speed limit, along the frame
   std::vector<double> curve_speed_;   ///< per knot of the frame's path: the curve speed there (m/s)
-  std::vector<double> pace_cap_;      ///< per knot: the lower of the curve speed and the speed limit there (m/s)
+  std::vector<double> pace_cap_;      ///< per knot interval: the lower of the curve speeds and limits at its ends
 };
 
 /// Half extents (along, across the heading) of an obstacle's shape (a group: the union's bounding box about the
