@@ -49,6 +49,9 @@ struct Options {
   int obstacles = 0;  ///< the obstacle variant of BENCHMARK.md with K obstacles (0: none)
   bool cuda = false;  ///< --backend cuda: the GPU table (apps/bench_cuda.cpp) instead of the CPU one
   bool profile_obstacles = false;  ///< --profile-obstacles: the obstacle stage's work counts per level
+  /// --search: with obstacles, the planner's best-first search (the obstacle stage on demand) or the full stages
+  /// one after the other (obstacle stage over the batch, ordering, funnel).
+  bool best_first = true;
 };
 
 
@@ -62,6 +65,7 @@ struct Result {
   std::size_t feasible;
   std::string outcome = {};  // of the funnel (obstacle variant only)
   std::size_t checked = 0, rejected_collision = 0, rejected_road = 0, screened_hits = 0, screened_clear = 0;
+  std::size_t blocks = 0, blocks_evaluated = 0;  // of kLanePadding slots (best-first search: those it ran)
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0;  // of the last repetition
   ff::kernels::ObstacleStageProfile profile = {};  // --profile-obstacles only
 };
@@ -83,6 +87,8 @@ void write_scaling_plot(const std::vector<struct Result>& results, const struct 
             << "                 needs a build with the CUDA toolkit and a device\n"
             << "  --profile-obstacles: with --obstacles, also the obstacle stage's work per level (vectors,\n"
             << "          calls per obstacle culled / closed form / quadrature by node count; one thread)\n"
+            << "  --search best-first|full: with --obstacles, the planner's search (obstacle terms of the\n"
+            << "          candidates the choice needs, in rounds) or every stage over the whole batch (default best-first)\n"
             << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
             << "                 adds the obstacle cost stage and the funnel (collision and road checks to the\n"
             << "                 first valid candidate, or the emergency trajectory)\n";
@@ -206,6 +212,10 @@ Options parse(int argc, char** argv) {
     } else if (a == "--obstacles") {
       o.obstacles = parse_int(value(), "obstacle count");
       if (o.obstacles < 0 || o.obstacles > 1000) usage("--obstacles must be in 0..1000");
+    } else if (a == "--search") {
+      const std::string v = value();
+      if (v != "best-first" && v != "full") usage("--search must be best-first or full, got '" + v + "'");
+      o.best_first = v == "best-first";
     } else if (a == "--profile-obstacles") {
       o.profile_obstacles = true;
     } else if (a == "--json") {
@@ -272,15 +282,28 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
   ff::planner::FunnelSettings funnel_settings;
   funnel_settings.ego_half_length = 0.5 * w.vehicle.length, funnel_settings.ego_half_width = 0.5 * w.vehicle.width;
   ff::planner::FunnelResult funnel;
-  auto funnel_stage = [&] {
-    if (o.obstacles > 0) funnel = ff::planner::run_funnel(batch, order, path, w.evaluation, backend, world, funnel_settings);
-  };
   const ff::kernels::ObstacleCostSettings obstacle_settings{.ego_half_length = 0.5 * w.vehicle.length,
                                                             .ego_half_width = 0.5 * w.vehicle.width};
+  ff::kernels::ObstacleStage stage;
+  const bool best_first = o.obstacles > 0 && o.best_first;
+  // Best first, the obstacle stage and the ordering run inside the funnel's search (their times are its stats).
+  auto funnel_stage = [&] {
+    if (best_first)
+      funnel = ff::planner::run_funnel_best_first(batch, stage, order, path, w.evaluation, backend, world,
+                                                  funnel_settings, &executor, &ws);
+    else if (o.obstacles > 0)
+      funnel = ff::planner::run_funnel(batch, order, path, w.evaluation, backend, world, funnel_settings);
+  };
   auto obstacle_stage = [&] {
-    if (o.obstacles > 0)
+    if (best_first)
+      stage.begin(batch, path, w.evaluation, obstacles, obstacle_settings, backend, &executor, &checker.screen_disks(),
+                  &verdicts);
+    else if (o.obstacles > 0)
       ff::kernels::evaluate_obstacle_costs(batch, path, w.evaluation, obstacles, obstacle_settings, backend, &executor,
                                            &checker.screen_disks(), &verdicts);
+  };
+  auto order_stage = [&] {
+    if (!best_first) ff::kernels::order_trajectories(batch, order, &executor, &ws);
   };
   reset_peak_rss();
   // Warm-up: at least 5 cycles and 100 ms, so that fresh memory (page faults) and clocks settle first.
@@ -289,7 +312,7 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
     ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
     obstacle_stage();
-    ff::kernels::order_trajectories(batch, order, &executor, &ws);
+    order_stage();
     funnel_stage();
   }
   for (int r = 0; r < o.repetitions; ++r) {
@@ -301,15 +324,21 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     const auto t2 = Clock::now();
     obstacle_stage();
     const auto t2b = Clock::now();
-    ff::kernels::order_trajectories(batch, order, &executor, &ws);
+    order_stage();
     const auto t3 = Clock::now();
     funnel_stage();
     const auto t4 = Clock::now();
     t_sample.push_back(ms(t1 - t0));
     t_eval.push_back(ms(t2 - t1));
-    t_obst.push_back(ms(t2b - t2));
-    t_order.push_back(ms(t3 - t2b));
-    t_funnel.push_back(ms(t4 - t3));
+    if (best_first) {  // the search's own split of its time
+      t_obst.push_back(ms(t2b - t2) + funnel.stats.obstacles_ms);
+      t_order.push_back(funnel.stats.order_ms);
+      t_funnel.push_back(ms(t4 - t3) - funnel.stats.obstacles_ms - funnel.stats.order_ms);
+    } else {
+      t_obst.push_back(ms(t2b - t2));
+      t_order.push_back(ms(t3 - t2b));
+      t_funnel.push_back(ms(t4 - t3));
+    }
     t_total.push_back(ms(t4 - t0));
   }
   std::size_t feasible = 0;
@@ -323,6 +352,8 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     r.screened_hits = funnel.stats.screened_hits, r.screened_clear = funnel.stats.screened_clear;
     r.screen_ms = funnel.stats.screen_ms, r.states_ms = funnel.stats.states_ms;
     r.collision_ms = funnel.stats.collision_ms, r.road_ms = funnel.stats.road_ms;
+    r.blocks = batch.slot_size() / ff::soa::kLanePadding;
+    r.blocks_evaluated = best_first ? funnel.stats.blocks_evaluated : r.blocks;
   }
   if (o.profile_obstacles) {
     ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
@@ -436,9 +467,10 @@ int main(int argc, char** argv) {
     const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
     std::vector<Result> results;
     std::printf("FastFrenet reference workload (docs/benchmarks.md): ISA %s, %u hardware threads, %d repetitions, "
-                "%d obstacles, medians\n\n",
+                "%d obstacles%s, medians\n\n",
                 std::string(ff::kernels::isa_name(o.isa)).c_str(), std::thread::hardware_concurrency(),
-                o.repetitions, o.obstacles);
+                o.repetitions, o.obstacles,
+                o.obstacles == 0 ? "" : o.best_first ? " (best-first search)" : " (full stages)");
     std::printf("| level | trajectories | feasible | precision | threads | sample ms | evaluate ms | obstacles ms | "
                 "order ms | funnel ms | total ms | ns/traj | peak RSS MB |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -473,7 +505,9 @@ int main(int argc, char** argv) {
             << ", \"rejected_collision\": " << r.rejected_collision << ", \"rejected_road\": " << r.rejected_road
             << ", \"screened_hits\": " << r.screened_hits << ", \"screened_clear\": " << r.screened_clear
             << ", \"last_ms\": {\"screen\": " << r.screen_ms << ", \"states\": " << r.states_ms
-            << ", \"collision\": " << r.collision_ms << ", \"road\": " << r.road_ms << "}}";
+            << ", \"collision\": " << r.collision_ms << ", \"road\": " << r.road_ms << "}, \"search\": \""
+            << (o.best_first ? "best-first" : "full") << "\", \"blocks\": " << r.blocks
+            << ", \"blocks_evaluated\": " << r.blocks_evaluated << "}";
         f << "}";
       }
       f << "\n]}\n";

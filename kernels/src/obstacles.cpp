@@ -155,37 +155,123 @@ ObstaclePointers obstacle_pointers(const soa::TrajectoryBatch& batch, const Refe
   return op;
 }
 
-namespace {
-
-void run_obstacle_stage(soa::TrajectoryBatch& batch, const ReferencePathView& path,
-                        const EvaluationSettings& settings, const ObstacleSteps& obstacles,
-                        const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
-                        const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict,
-                        ObstacleStageCounters* counters) {
-  require((screen == nullptr) == (verdict == nullptr), "obstacle stage: a screen needs a verdict vector and back");
-  ObstaclePointers op = obstacle_pointers(batch, path, settings, obstacles, cs, screen != nullptr);
-  op.counters = counters;
-  batch.enable_obstacle_terms();
+struct ObstacleStage::Impl {
+  soa::TrajectoryBatch* batch = nullptr;
+  ReferencePathView path{};
+  const EvaluationSettings* settings = nullptr;
+  const Executor* executor = nullptr;
+  detail::ObstacleKernel kernel = nullptr;
+  ObstaclePointers op{};
   ScreenPointers sp{};
-  if (screen != nullptr) sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
-  if (obstacles.obstacles == 0 && screen == nullptr) return;  // the terms are 0 (enable_obstacle_terms zero-fills)
-  const BatchPointers bp = batch_pointers(batch);
-  op.screen = screen != nullptr ? &sp : nullptr;
-  OwnerBoxes boxes;  // once for every block of groups
-  boxes.build(&op, op.screen);
-  op.boxes = &boxes;
-  const detail::ObstacleKernel kernel = detail::kernel_set(backend).obstacles;
-  detail::for_groups(batch.group_size(), executor,
-                     [&](std::size_t g0, std::size_t g1) { kernel(bp, path, settings, op, g0, g1); });
+  BatchPointers bp{};
+  OwnerBoxes boxes;
+  std::vector<std::uint8_t> done, run_now, group_listed;  // per block of kLanePadding slots; per group
+  std::vector<std::uint32_t> groups, blocks_now;
+  std::size_t count = 0;
+
+  /// The kernel over `groups` (ascending), the blocks of run_now only, or over the whole batch (`all`).
+  void run(bool all) {
+    op.groups = all ? nullptr : groups.data();
+    op.blocks = all ? nullptr : run_now.data();
+    const std::size_t n = all ? batch->group_size() : groups.size();
+    const ObstaclePointers& o = op;
+    detail::for_groups(n, executor, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, *settings, o, g0, g1); });
+  }
+  void list_block(std::size_t block) {
+    done[block] = 1, run_now[block] = 1, blocks_now.push_back(static_cast<std::uint32_t>(block));
+    const std::uint32_t g = batch->slot_group[block * soa::kLanePadding];  // a block lies in one group
+    if (!group_listed[g]) group_listed[g] = 1, groups.push_back(g);
+  }
+  void run_listed() {
+    count += blocks_now.size();
+    std::sort(groups.begin(), groups.end());  // ascending: neighbouring groups share their lateral bounds
+    run(false);
+    for (std::uint32_t k : blocks_now) run_now[k] = 0;
+    for (std::uint32_t g : groups) group_listed[g] = 0;
+  }
+};
+
+ObstacleStage::ObstacleStage() : impl_(std::make_unique<Impl>()) {}
+ObstacleStage::~ObstacleStage() = default;
+ObstacleStage::ObstacleStage(ObstacleStage&&) noexcept = default;
+ObstacleStage& ObstacleStage::operator=(ObstacleStage&&) noexcept = default;
+
+void ObstacleStage::begin(soa::TrajectoryBatch& batch, const ReferencePathView& path,
+                          const EvaluationSettings& settings, const ObstacleSteps& obstacles,
+                          const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
+                          const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict,
+                          ObstacleStageCounters* counters) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  Impl& m = *impl_;
+  m.batch = nullptr;  // not usable until begin() succeeds
+  require((screen == nullptr) == (verdict == nullptr), "obstacle stage: a screen needs a verdict vector and back");
+  m.op = obstacle_pointers(batch, path, settings, obstacles, cs, screen != nullptr);
+  m.op.counters = counters;
+  batch.enable_obstacle_terms();
+  m.sp = ScreenPointers{};
+  if (screen != nullptr) m.sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
+  // Without obstacles and screen there is nothing to run: the terms are 0 (enable_obstacle_terms zero-fills).
+  const bool nothing_to_do = obstacles.obstacles == 0 && screen == nullptr;
+  m.kernel = detail::kernel_set(backend).obstacles;
+  m.bp = batch_pointers(batch);
+  m.op.screen = screen != nullptr ? &m.sp : nullptr;
+  if (!nothing_to_do) m.boxes.build(&m.op, m.op.screen);  // once for every block of groups
+  m.op.boxes = &m.boxes;
+  m.path = path, m.settings = &settings, m.executor = executor;
+  const std::size_t blocks = batch.slot_size() / soa::kLanePadding;
+  m.done.assign(blocks, nothing_to_do ? 1 : 0);
+  m.run_now.assign(blocks, 0);
+  m.group_listed.assign(batch.group_size(), 0);
+  m.count = nothing_to_do ? blocks : 0;
+  m.batch = &batch;
 }
 
-}  // namespace
+void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran) {
+  Impl& m = *impl_;
+  require(m.batch != nullptr, "obstacle stage: begin() first");
+  m.groups.clear(), m.blocks_now.clear();
+  for (std::uint32_t s : slots) {
+    require_lazy(s < m.batch->slot_size(), [&] {
+      return "obstacle stage: slot " + std::to_string(s) + " is not in the batch (" +
+             std::to_string(m.batch->slot_size()) + " slots)";
+    });
+    if (!m.done[s / soa::kLanePadding]) m.list_block(s / soa::kLanePadding);
+  }
+  if (ran != nullptr)
+    for (std::uint32_t k : m.blocks_now) ran->push_back(k * static_cast<std::uint32_t>(soa::kLanePadding));
+  if (!m.blocks_now.empty()) m.run_listed();
+}
+
+void ObstacleStage::evaluate_rest() {
+  Impl& m = *impl_;
+  require(m.batch != nullptr, "obstacle stage: begin() first");
+  if (m.count == m.done.size()) return;
+  if (m.count == 0) {  // the whole batch in one pass, as evaluate_obstacle_costs
+    std::fill(m.done.begin(), m.done.end(), 1);
+    m.count = m.done.size();
+    m.run(true);
+    return;
+  }
+  m.groups.clear(), m.blocks_now.clear();
+  for (std::size_t k = 0; k < m.done.size(); ++k)
+    if (!m.done[k]) m.list_block(k);
+  m.run_listed();
+}
+
+bool ObstacleStage::evaluated(std::uint32_t slot) const noexcept {
+  return impl_ && slot / soa::kLanePadding < impl_->done.size() && impl_->done[slot / soa::kLanePadding] != 0;
+}
+
+std::size_t ObstacleStage::evaluated_blocks() const noexcept { return impl_ ? impl_->count : 0; }
+std::size_t ObstacleStage::blocks() const noexcept { return impl_ ? impl_->done.size() : 0; }
 
 void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
                              const EvaluationSettings& settings, const ObstacleSteps& obstacles,
                              const ObstacleCostSettings& cs, Backend backend, const Executor* executor,
                              const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
-  run_obstacle_stage(batch, path, settings, obstacles, cs, backend, executor, screen, verdict, nullptr);
+  ObstacleStage stage;
+  stage.begin(batch, path, settings, obstacles, cs, backend, executor, screen, verdict);
+  stage.evaluate_rest();
 }
 
 ObstacleStageProfile profile_obstacle_stage(soa::TrajectoryBatch& batch, const ReferencePathView& path,
@@ -199,7 +285,9 @@ ObstacleStageProfile profile_obstacle_stage(soa::TrajectoryBatch& batch, const R
   profile.obstacle.assign(obstacles.obstacles, ProbabilityCounters{});
   ObstacleStageCounters counters;
   counters.obstacle = profile.obstacle.data();
-  run_obstacle_stage(batch, path, settings, obstacles, cs, backend, nullptr, screen, verdict, &counters);
+  ObstacleStage stage;
+  stage.begin(batch, path, settings, obstacles, cs, backend, nullptr, screen, verdict, &counters);
+  stage.evaluate_rest();
   profile.stage = counters;
   profile.stage.obstacle = nullptr;
   return profile;

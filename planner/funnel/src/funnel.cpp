@@ -86,182 +86,297 @@ std::string_view outcome_name(FunnelOutcome o) noexcept {
   return "?";
 }
 
-FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> order,
-                        const kernels::ReferencePathView& path, const kernels::EvaluationSettings& settings,
-                        kernels::Backend backend, const FunnelWorld& world, const FunnelSettings& o) {
-  const auto t_start = Clock::now();
-  if (o.chunk == 0) throw InvalidInput("funnel: chunk must be >= 1");
+namespace {
+
+/// One funnel over an evaluated batch: the lazy checks of candidates in cost order (walk, possibly in several
+/// parts, as run_funnel_best_first hands them over) and, when none passes, the emergency choice.
+class Funnel {
+ public:
+  Funnel(soa::TrajectoryBatch& batch, const kernels::ReferencePathView& path, const kernels::EvaluationSettings& settings,
+         kernels::Backend backend, const FunnelWorld& world, const FunnelSettings& o)
+      : batch_(batch), path_(path), settings_(settings), backend_(backend), world_(world), o_(o) {
+    if (o.chunk == 0) throw InvalidInput("funnel: chunk must be >= 1");
+    if (world.predictions && world.predictions->obstacles > 0) {
+      if (world.predictions->steps != settings.grid.points || !world.predictions->prepared())
+        throw InvalidInput("funnel: predictions must be prepared and have one step per time-grid point");
+      if (!world.obstacles || world.obstacles->size() != world.predictions->obstacles)
+        throw InvalidInput("funnel: predictions need their obstacles (mass, vulnerability), one per prediction row");
+    }
+    if (!(std::isfinite(o.rear_axle_offset) && o.rear_axle_offset >= 0.0))
+      throw InvalidInput("funnel: rear_axle_offset must be finite and >= 0");
+    if (!(std::isfinite(o.road_margin) && o.road_margin >= 0.0)) throw InvalidInput("funnel: road_margin must be finite and >= 0");
+    if (!(std::isfinite(o.collision_margin) && o.collision_margin >= 0.0))
+      throw InvalidInput("funnel: collision_margin must be finite and >= 0");
+    if (!(o.max_risk >= 0.0)) throw InvalidInput("funnel: max_risk must be >= 0 (or +inf: off)");
+    if (world.verdicts && world.verdicts->size() != batch.slot_size())
+      throw InvalidInput("funnel: the screen verdicts do not match the batch");
+    with_risk_ = world.predictions && world.obstacles && world.predictions->obstacles > 0;
+  }
+
+  FunnelResult& result() { return r_; }
+  void set_total_time() { r_.stats.total_ms = ms_since(t_start_); }
+
+  /// The screen's verdicts for the walk: the world's, or (with a checker and none given) the screen run here over
+  /// the batch.
+  void screen_if_needed(bool any_feasible) {
+    if (world_.collisions && !world_.verdicts && any_feasible) {
+      const auto t0 = Clock::now();
+      kernels::screen_collisions(batch_, path_, settings_, world_.collisions->screen_disks(), o_.ego_half_length,
+                                 o_.ego_half_width, backend_, own_verdict_);
+      r_.stats.screen_ms = ms_since(t0);
+    }
+  }
+
+  /// The lazy checks of `feasible` (feasible candidates, in cost order, after every candidate an earlier walk
+  /// got): candidates the screen finds colliding are rejected at once, the others are checked a chunk at a time
+  /// (cleared ones skip the exact collision check). True when one passed (then result() holds it).
+  bool walk(std::span<const std::uint32_t> feasible) {
+    const std::vector<kernels::ScreenVerdict>& verdict = world_.verdicts ? *world_.verdicts : own_verdict_;
+    auto screened_hit = [&](std::uint32_t s) { return !verdict.empty() && verdict[s] == kernels::ScreenVerdict::hit; };
+    std::size_t accounted = 0;  // feasible[0, accounted) are counted in the statistics
+    auto account_hits_until = [&](std::size_t position) {
+      for (; accounted < position; ++accounted)
+        if (screened_hit(feasible[accounted])) ++r_.stats.checked, ++r_.stats.rejected_collision, ++r_.stats.screened_hits;
+    };
+    for (std::size_t next = 0; next < feasible.size();) {
+      pending_.clear(), pending_position_.clear();
+      for (; next < feasible.size() && pending_.size() < o_.chunk; ++next)
+        if (!screened_hit(feasible[next])) pending_.push_back(feasible[next]), pending_position_.push_back(next);
+      if (pending_.empty()) break;
+      const std::span<const std::uint32_t> chunk(pending_);
+      fetch(chunk);
+      for (std::size_t k = 0; k < chunk.size(); ++k) {
+        account_hits_until(pending_position_[k]);
+        accounted = pending_position_[k] + 1;
+        const PoseSequence poses = poses_of(ps_, k, o_, body_);
+        ++r_.stats.checked;
+        const bool cleared = o_.rear_axle_offset == 0.0 && !verdict.empty() && verdict[chunk[k]] == kernels::ScreenVerdict::clear;
+        r_.stats.screened_clear += cleared;
+        if (world_.collisions && !cleared) {
+          const auto t0 = Clock::now();
+          bool hit = world_.collisions->first_collision(poses).has_value();
+          if (!hit && o_.collision_margin > 0.0 && poses.size() > 2) {
+            const PoseSequence longer{poses.x, poses.y, poses.heading, poses.half_length + o_.collision_margin,
+                                      poses.half_width};
+            hit = world_.collisions->first_collision(longer, 1).has_value();
+          }
+          r_.stats.collision_ms += ms_since(t0);
+          if (hit) {
+            ++r_.stats.rejected_collision;
+            continue;
+          }
+        }
+        if (world_.road) {
+          const auto t0 = Clock::now();
+          bool off = world_.road->first_violation(poses).has_value();
+          if (!off && o_.road_margin > 0.0 && poses.size() > 1) {
+            const PoseSequence later{poses.x.subspan(1), poses.y.subspan(1), poses.heading.subspan(1),
+                                     poses.half_length + o_.road_margin, poses.half_width + o_.road_margin};
+            off = world_.road->first_violation(later).has_value();
+          }
+          r_.stats.road_ms += ms_since(t0);
+          if (off) {
+            ++r_.stats.rejected_road;
+            continue;
+          }
+        }
+        if (with_risk_) {
+          r_.risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_);
+          if (r_.risk > o_.max_risk) {
+            ++r_.stats.rejected_risk;
+            continue;
+          }
+        }
+        choose(FunnelOutcome::optimal, chunk[k]);
+        return true;
+      }
+    }
+    account_hits_until(feasible.size());
+    return false;
+  }
+
+  /// Nothing passed: the fallbacks over every candidate (`order`: all of them in cost order, `feasible`: its
+  /// feasible ones).
+  FunnelResult& emergency(std::span<const std::uint32_t> order, std::span<const std::uint32_t> feasible) {
+    const auto t_emergency = Clock::now();
+    auto finish = [&](FunnelOutcome outcome, std::uint32_t slot) -> FunnelResult& {
+      r_.stats.emergency_ms = ms_since(t_emergency);
+      choose(outcome, slot);
+      return r_;
+    };
+    // Nothing feasible: optionally the least infeasible (latest first violation; the order breaks ties by cost).
+    if (feasible.empty()) {
+      if (!o_.least_infeasible_fallback || order.empty()) {
+        set_total_time();
+        return r_;
+      }
+      std::uint32_t best = order.front();
+      int best_first = -1;
+      for (std::uint32_t s : order) {
+        int first_violation = std::numeric_limits<int>::max();
+        for (std::size_t c = 0; c < soa::kNumChecks; ++c) {
+          const int v = batch_.first_violation[c][s];
+          if (v != soa::kNoViolation) first_violation = std::min(first_violation, v);
+        }
+        if (first_violation > best_first) best_first = first_violation, best = s;
+      }
+      return finish(FunnelOutcome::least_infeasible, best);
+    }
+    // Feasible candidates exist but all collide or leave the road: least risk where predictions exist, among
+    // those that stay on the road when there are any (the risk counts obstacles only: the least risky candidate
+    // was often one that leaves the road, and the run ended off the road a few steps later).
+    if (world_.predictions && world_.predictions->obstacles > 0) {
+      const std::size_t n = o_.max_risk_candidates == 0 ? feasible.size() : std::min(o_.max_risk_candidates, feasible.size());
+      double best_risk = std::numeric_limits<double>::infinity();
+      bool best_off = true;
+      std::uint32_t best = feasible.front();
+      for (std::size_t first = 0; first < n; first += o_.chunk) {
+        const std::span<const std::uint32_t> chunk(feasible.data() + first, std::min(o_.chunk, n - first));
+        fetch(chunk);
+        for (std::size_t k = 0; k < chunk.size(); ++k) {
+          const double risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_);
+          if (!best_off && risk >= best_risk) continue;  // cannot beat an on-road candidate of less risk
+          const bool off = world_.road && world_.road->first_violation(poses_of(ps_, k, o_, body_)).has_value();
+          if ((!off && best_off) || (off == best_off && risk < best_risk)) best_risk = risk, best_off = off, best = chunk[k];
+        }
+      }
+      r_.risk = best_risk;
+      return finish(FunnelOutcome::emergency_risk, best);
+    }
+    // No predictions: the stopping trajectory, keeping the current lateral offset (the sampled end offset nearest
+    // to it), braking hardest (shortest distance travelled), cheapest among equals.
+    const double d_now = batch_.lat_initial[0];
+    std::uint32_t best = feasible.front();
+    double best_offset = std::numeric_limits<double>::infinity(), best_s1 = best_offset;
+    for (std::uint32_t s : feasible) {
+      const double offset = std::abs(batch_.lateral_end(s)[0] - d_now);
+      const double s1 = batch_.group_s1[batch_.slot_group[s]];
+      if (offset < best_offset - 1e-9 || (std::abs(offset - best_offset) <= 1e-9 && s1 < best_s1 - 1e-9))
+        best_offset = offset, best_s1 = s1, best = s;
+    }
+    return finish(FunnelOutcome::emergency_stopping, best);
+  }
+
+ private:
+  void fetch(std::span<const std::uint32_t> slots) {
+    static constexpr Q kPoses[] = {Q::x, Q::y, Q::heading, Q::velocity};  // velocity: for the risk search
+    static constexpr Q kBodyPoses[] = {Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
+    const auto t0 = Clock::now();
+    if (o_.rear_axle_offset > 0.0)
+      kernels::evaluate_states(batch_, slots, path_, settings_, backend_, ps_, kBodyPoses);
+    else
+      kernels::evaluate_states(batch_, slots, path_, settings_, backend_, ps_, kPoses);
+    r_.stats.states_ms += ms_since(t0);
+  }
+  void choose(FunnelOutcome outcome, std::uint32_t slot) {
+    r_.outcome = outcome;
+    r_.slot = slot;
+    kernels::evaluate_states(batch_, std::span(&slot, 1), path_, settings_, backend_, r_.states);
+    set_total_time();
+  }
+
+  soa::TrajectoryBatch& batch_;
+  const kernels::ReferencePathView& path_;
+  const kernels::EvaluationSettings& settings_;
+  kernels::Backend backend_;
+  const FunnelWorld& world_;
+  const FunnelSettings& o_;
+  const Clock::time_point t_start_ = Clock::now();
+  bool with_risk_ = false;
+  FunnelResult r_;
+  soa::PointStates ps_;
+  std::vector<double> body_;
+  std::vector<kernels::ScreenVerdict> own_verdict_;
+  std::vector<std::uint32_t> pending_;
+  std::vector<std::size_t> pending_position_;
+};
+
+void check_order(const soa::TrajectoryBatch& batch, std::span<const std::uint32_t> order) {
   for (std::uint32_t s : order)
     if (s >= batch.slot_size() || batch.is_padding(s))
       throw InvalidInput("funnel: order names slot " + std::to_string(s) + ", which is not a trajectory of the batch");
-  if (world.predictions && world.predictions->obstacles > 0) {
-    if (world.predictions->steps != settings.grid.points || !world.predictions->prepared())
-      throw InvalidInput("funnel: predictions must be prepared and have one step per time-grid point");
-    if (!world.obstacles || world.obstacles->size() != world.predictions->obstacles)
-      throw InvalidInput("funnel: predictions need their obstacles (mass, vulnerability), one per prediction row");
-  }
-  FunnelResult r;
+}
+
+}  // namespace
+
+FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> order,
+                        const kernels::ReferencePathView& path, const kernels::EvaluationSettings& settings,
+                        kernels::Backend backend, const FunnelWorld& world, const FunnelSettings& o) {
+  Funnel funnel(batch, path, settings, backend, world, o);
+  check_order(batch, order);
   std::vector<std::uint32_t> feasible;
   for (std::uint32_t s : order)
     if (batch.feasible[s]) feasible.push_back(s);
-  r.stats.feasible = feasible.size();
-  soa::PointStates ps;
-  if (!(std::isfinite(o.rear_axle_offset) && o.rear_axle_offset >= 0.0))
-    throw InvalidInput("funnel: rear_axle_offset must be finite and >= 0");
-  if (!(std::isfinite(o.road_margin) && o.road_margin >= 0.0)) throw InvalidInput("funnel: road_margin must be finite and >= 0");
-  if (!(std::isfinite(o.collision_margin) && o.collision_margin >= 0.0))
-    throw InvalidInput("funnel: collision_margin must be finite and >= 0");
-  static constexpr Q kPoses[] = {Q::x, Q::y, Q::heading, Q::velocity};  // velocity: for the risk search
-  static constexpr Q kBodyPoses[] = {Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
-  std::vector<double> body;
-  auto fetch = [&](std::span<const std::uint32_t> slots) {
-    const auto t0 = Clock::now();
-    if (o.rear_axle_offset > 0.0)
-      kernels::evaluate_states(batch, slots, path, settings, backend, ps, kBodyPoses);
-    else
-      kernels::evaluate_states(batch, slots, path, settings, backend, ps, kPoses);
-    r.stats.states_ms += ms_since(t0);
-  };
-  auto choose = [&](FunnelOutcome outcome, std::uint32_t slot) {
-    r.outcome = outcome;
-    r.slot = slot;
-    kernels::evaluate_states(batch, std::span(&slot, 1), path, settings, backend, r.states);
-    r.stats.total_ms = ms_since(t_start);
-    return r;
-  };
+  funnel.result().stats.feasible = feasible.size();
+  funnel.screen_if_needed(!feasible.empty());
+  if (funnel.walk(feasible)) return std::move(funnel.result());
+  return std::move(funnel.emergency(order, feasible));
+}
 
-  // 1. The screen, then lazy checks in cost order: candidates the screen finds colliding are rejected at once, the
-  // others are checked a chunk at a time (cleared ones skip the exact collision check).
-  std::vector<kernels::ScreenVerdict> own_verdict;
-  if (world.verdicts && world.verdicts->size() != batch.slot_size())
-    throw InvalidInput("funnel: the screen verdicts do not match the batch");
-  if (world.collisions && !world.verdicts && !feasible.empty()) {
+FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::ObstacleStage& stage,
+                                   std::vector<std::uint32_t>& order, const kernels::ReferencePathView& path,
+                                   const kernels::EvaluationSettings& settings, kernels::Backend backend,
+                                   const FunnelWorld& world, const FunnelSettings& o, const kernels::Executor* executor,
+                                   kernels::OrderingWorkspace* ordering) {
+  Funnel funnel(batch, path, settings, backend, world, o);
+  FunnelStatistics& stats = funnel.result().stats;
+  auto timed = [](double& into, auto&& f) {
     const auto t0 = Clock::now();
-    kernels::screen_collisions(batch, path, settings, world.collisions->screen_disks(), o.ego_half_length,
-                               o.ego_half_width, backend, own_verdict);
-    r.stats.screen_ms = ms_since(t0);
-  }
-  const std::vector<kernels::ScreenVerdict>& verdict = world.verdicts ? *world.verdicts : own_verdict;
-  auto screened_hit = [&](std::uint32_t s) { return !verdict.empty() && verdict[s] == kernels::ScreenVerdict::hit; };
-  std::size_t accounted = 0;  // feasible[0, accounted) are counted in the statistics
-  auto account_hits_until = [&](std::size_t position) {
-    for (; accounted < position; ++accounted)
-      if (screened_hit(feasible[accounted])) ++r.stats.checked, ++r.stats.rejected_collision, ++r.stats.screened_hits;
+    f();
+    into += ms_since(t0);
   };
-  const bool with_risk = world.predictions && world.obstacles && world.predictions->obstacles > 0;
-  if (!(o.max_risk >= 0.0)) throw InvalidInput("funnel: max_risk must be >= 0 (or +inf: off)");
-  std::vector<std::uint32_t> pending;
-  std::vector<std::size_t> pending_position;
-  for (std::size_t next = 0; next < feasible.size();) {
-    pending.clear(), pending_position.clear();
-    for (; next < feasible.size() && pending.size() < o.chunk; ++next)
-      if (!screened_hit(feasible[next])) pending.push_back(feasible[next]), pending_position.push_back(next);
-    if (pending.empty()) break;
-    const std::span<const std::uint32_t> chunk(pending);
-    fetch(chunk);
-    for (std::size_t k = 0; k < chunk.size(); ++k) {
-      account_hits_until(pending_position[k]);
-      accounted = pending_position[k] + 1;
-      const PoseSequence poses = poses_of(ps, k, o, body);
-      ++r.stats.checked;
-      const bool cleared = o.rear_axle_offset == 0.0 && !verdict.empty() && verdict[chunk[k]] == kernels::ScreenVerdict::clear;
-      r.stats.screened_clear += cleared;
-      if (world.collisions && !cleared) {
-        const auto t0 = Clock::now();
-        bool hit = world.collisions->first_collision(poses).has_value();
-        if (!hit && o.collision_margin > 0.0 && poses.size() > 2) {
-          const PoseSequence longer{poses.x, poses.y, poses.heading, poses.half_length + o.collision_margin,
-                                    poses.half_width};
-          hit = world.collisions->first_collision(longer, 1).has_value();
-        }
-        r.stats.collision_ms += ms_since(t0);
-        if (hit) {
-          ++r.stats.rejected_collision;
-          continue;
-        }
-      }
-      if (world.road) {
-        const auto t0 = Clock::now();
-        bool off = world.road->first_violation(poses).has_value();
-        if (!off && o.road_margin > 0.0 && poses.size() > 1) {
-          const PoseSequence later{poses.x.subspan(1), poses.y.subspan(1), poses.heading.subspan(1),
-                                   poses.half_length + o.road_margin, poses.half_width + o.road_margin};
-          off = world.road->first_violation(later).has_value();
-        }
-        r.stats.road_ms += ms_since(t0);
-        if (off) {
-          ++r.stats.rejected_road;
-          continue;
-        }
-      }
-      if (with_risk) {
-        r.risk = trajectory_risk(ps, k, *world.predictions, *world.obstacles, settings.grid.dt, o);
-        if (r.risk > o.max_risk) {
-          ++r.stats.rejected_risk;
-          continue;
-        }
-      }
-      return choose(FunnelOutcome::optimal, chunk[k]);
-    }
-  }
-
-  account_hits_until(feasible.size());
-  const auto t_emergency = Clock::now();
-  auto finish_emergency = [&](FunnelOutcome outcome, std::uint32_t slot) {
-    r.stats.emergency_ms = ms_since(t_emergency);
-    return choose(outcome, slot);
+  timed(stats.order_ms, [&] { kernels::order_trajectories(batch, order, executor, ordering); });
+  std::size_t feasible = 0;
+  while (feasible < order.size() && batch.feasible[order[feasible]]) ++feasible;
+  stats.feasible = feasible;
+  // The lower bounds in their order (the stage overwrites total_cost group by group).
+  std::vector<double> bound(feasible);
+  for (std::size_t i = 0; i < feasible; ++i) bound[i] = batch.total_cost[order[i]];
+  auto before = [&](std::uint32_t a, std::uint32_t b) {  // order_trajectories' order: cost (NaN last), then slot
+    const double ca = batch.total_cost[a], cb = batch.total_cost[b];
+    if (std::isnan(ca) != std::isnan(cb)) return std::isnan(cb);
+    return ca < cb || (!(cb < ca) && a < b);
   };
-  // 2. Nothing feasible: optionally the least infeasible (latest first violation; the order breaks ties by cost).
-  if (feasible.empty()) {
-    if (!o.least_infeasible_fallback || order.empty()) {
-      r.stats.total_ms = ms_since(t_start);
-      return r;
+  std::vector<std::uint32_t> wanted, ran, pool, ready, tail;  // tail: +inf (proven collisions) and NaN, checked last
+  std::size_t next = 0, want = std::max<std::size_t>(4 * o.chunk, 64);
+  for (;;) {
+    // The next `want` candidates by bound: their blocks of slots run now.
+    wanted.clear(), ran.clear();
+    for (; next < feasible && wanted.size() < want; ++next)
+      if (!stage.evaluated(order[next])) wanted.push_back(order[next]);
+    if (!wanted.empty()) {
+      timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran); });
+      ++stats.rounds;
     }
-    std::uint32_t best = order.front();
-    int best_first = -1;
-    for (std::uint32_t s : order) {
-      int first_violation = std::numeric_limits<int>::max();
-      for (std::size_t c = 0; c < soa::kNumChecks; ++c) {
-        const int v = batch.first_violation[c][s];
-        if (v != soa::kNoViolation) first_violation = std::min(first_violation, v);
-      }
-      if (first_violation > best_first) best_first = first_violation, best = s;
+    for (std::uint32_t first : ran)
+      for (std::uint32_t s = first; s < first + soa::kLanePadding; ++s)
+        if (!batch.is_padding(s) && batch.feasible[s]) (std::isfinite(batch.total_cost[s]) ? pool : tail).push_back(s);
+    while (next < feasible && stage.evaluated(order[next])) ++next;
+    // Every candidate that has not run costs at least `limit`: cheaper exact costs are final in the order.
+    const double limit = next < feasible ? bound[next] : std::numeric_limits<double>::infinity();
+    ready.clear();
+    std::size_t kept = 0;
+    for (std::uint32_t s : pool) {
+      if (next >= feasible || batch.total_cost[s] < limit) ready.push_back(s);
+      else pool[kept++] = s;
     }
-    return finish_emergency(FunnelOutcome::least_infeasible, best);
+    pool.resize(kept);
+    if (next >= feasible) ready.insert(ready.end(), tail.begin(), tail.end());
+    std::sort(ready.begin(), ready.end(), before);
+    if (funnel.walk(ready)) break;
+    if (next >= feasible) break;
+    want *= 2;
   }
-  // 3. Feasible candidates exist but all collide or leave the road: least risk where predictions exist, among
-  // those that stay on the road when there are any (the risk counts obstacles only: the least risky candidate was
-  // often one that leaves the road, and the run ended off the road a few steps later).
-  if (world.predictions && world.predictions->obstacles > 0) {
-    const std::size_t n = o.max_risk_candidates == 0 ? feasible.size() : std::min(o.max_risk_candidates, feasible.size());
-    double best_risk = std::numeric_limits<double>::infinity();
-    bool best_off = true;
-    std::uint32_t best = feasible.front();
-    for (std::size_t first = 0; first < n; first += o.chunk) {
-      const std::span<const std::uint32_t> chunk(feasible.data() + first, std::min(o.chunk, n - first));
-      fetch(chunk);
-      for (std::size_t k = 0; k < chunk.size(); ++k) {
-        const double risk = trajectory_risk(ps, k, *world.predictions, *world.obstacles, settings.grid.dt, o);
-        if (!best_off && risk >= best_risk) continue;  // cannot beat an on-road candidate of less risk
-        const bool off = world.road && world.road->first_violation(poses_of(ps, k, o, body)).has_value();
-        if ((!off && best_off) || (off == best_off && risk < best_risk)) best_risk = risk, best_off = off, best = chunk[k];
-      }
-    }
-    r.risk = best_risk;
-    return finish_emergency(FunnelOutcome::emergency_risk, best);
-  }
-  // 4. No predictions: the stopping trajectory, keeping the current lateral offset (the sampled end offset
-  // nearest to it), braking hardest (shortest distance travelled), cheapest among equals.
-  const double d_now = batch.lat_initial[0];
-  std::uint32_t best = feasible.front();
-  double best_offset = std::numeric_limits<double>::infinity(), best_s1 = best_offset;
-  for (std::uint32_t s : feasible) {
-    const double offset = std::abs(batch.lateral_end(s)[0] - d_now);
-    const double s1 = batch.group_s1[batch.slot_group[s]];
-    if (offset < best_offset - 1e-9 || (std::abs(offset - best_offset) <= 1e-9 && s1 < best_s1 - 1e-9))
-      best_offset = offset, best_s1 = s1, best = s;
-  }
-  return finish_emergency(FunnelOutcome::emergency_stopping, best);
+  stats.blocks_evaluated = stage.evaluated_blocks(), stats.blocks = stage.blocks();
+  if (funnel.result().outcome == FunnelOutcome::optimal) return std::move(funnel.result());
+  // Nothing passed: the emergency choice over every exact cost.
+  timed(stats.obstacles_ms, [&] { stage.evaluate_rest(); });
+  stats.blocks_evaluated = stage.evaluated_blocks();
+  timed(stats.order_ms, [&] { kernels::order_trajectories(batch, order, executor, ordering); });
+  std::vector<std::uint32_t> all_feasible;
+  for (std::uint32_t s : order)
+    if (batch.feasible[s]) all_feasible.push_back(s);
+  return std::move(funnel.emergency(order, all_feasible));
 }
 
 }  // namespace fastfrenet::planner

@@ -401,6 +401,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   rec.lateral_target = speed.lateral_target;
   std::vector<PredictedObstacle> others;
   Evaluated* chosen = &primary_;
+  double observer_ms = 0.0;  // completing the chosen batch for the cycle observer
   try {
     settings_.limits = kinematic_limits(cfg_.vehicle, ego_.curvature);
     // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
@@ -460,14 +461,28 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
         kernels::evaluate(e.batch, path, settings_, cfg_.backend, &executor_);
         rec.kernel_ms += ms_since(t_sample);
         const auto t_obst = Clock::now();
-        kernels::evaluate_obstacle_costs(e.batch, path, settings_, table, cost_settings_, cfg_.backend, &executor_,
-                                         &checker.screen_disks(), &e.verdicts);
+        if (cfg_.best_first)
+          e.stage.begin(e.batch, path, settings_, table, cost_settings_, cfg_.backend, &executor_,
+                        &checker.screen_disks(), &e.verdicts);
+        else
+          kernels::evaluate_obstacle_costs(e.batch, path, settings_, table, cost_settings_, cfg_.backend, &executor_,
+                                           &checker.screen_disks(), &e.verdicts);
         rec.obstacles_ms += ms_since(t_obst);
+      }
+      const FunnelWorld world{&checker, &*road_, &table, &others, &e.verdicts};
+      e.partial = false;
+      if (cfg_.best_first && !cfg_.batch_stage) {
+        e.funnel = run_funnel_best_first(e.batch, e.stage, e.order, path, settings_, cfg_.backend, world,
+                                         funnel_settings_, &executor_, &ordering_);
+        const FunnelStatistics& fs = e.funnel.stats;
+        e.partial = fs.blocks_evaluated < fs.blocks;
+        rec.obstacles_ms += fs.obstacles_ms, rec.order_ms += fs.order_ms;
+        rec.funnel_ms += fs.total_ms - fs.obstacles_ms - fs.order_ms;
+        return;
       }
       const auto t2 = Clock::now();
       kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
       rec.order_ms += ms_since(t2);
-      const FunnelWorld world{&checker, &*road_, &table, &others, &e.verdicts};
       e.funnel = run_funnel(e.batch, e.order, path, settings_, cfg_.backend, world, funnel_settings_);
       rec.funnel_ms += e.funnel.stats.total_ms;
     };
@@ -540,6 +555,15 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
                            .a1 = b.group_a1[g], .d1 = b.lat_d1[lat]};
       last_end_frame_ = frame_key;
     }
+    // A cycle observer sees every candidate's exact cost and their order: the blocks the search left out run now
+    // (here, while the cycle's obstacles exist; not counted in the cycle's time: the choice is made).
+    if (on_cycle && chosen->partial) {
+      const auto t_rest = Clock::now();
+      chosen->stage.evaluate_rest();
+      kernels::order_trajectories(chosen->batch, chosen->order, &executor_, &ordering_);
+      chosen->partial = false;
+      observer_ms = ms_since(t_rest);
+    }
   } catch (const InvalidInput& e) {
     stop(AgentStatus::error, at_step(k) + ": " + e.what());
     return false;
@@ -550,7 +574,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   const Evaluated& counted = chosen == &continuation_ || chosen == &braking_ ? primary_ : *chosen;
   rec.trajectories = counted.batch.trajectory_count, rec.feasible = counted.funnel.stats.feasible;
   rec.checked = counted.funnel.stats.checked;
-  rec.total_ms = ms_since(t0);
+  rec.total_ms = ms_since(t0) - observer_ms;
   if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {
     result_.cycles.push_back(rec);
     stop(AgentStatus::error, at_step(k) + ": no kinematically feasible trajectory");

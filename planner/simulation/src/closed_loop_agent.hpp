@@ -51,6 +51,8 @@ class ClosedLoopAgent {
     std::vector<std::uint32_t> order;
     std::vector<kernels::ScreenVerdict> verdicts;
     FunnelResult funnel;
+    kernels::ObstacleStage stage;  ///< the best-first search's (PlannerConfig::best_first)
+    bool partial = false;          ///< the search left blocks out: their costs are the kernel's lower bounds
   };
   void stop(AgentStatus status, std::string message, bool scenario_side = false);
   /// The planning cycle at step k from x0; false when the run ended in it.

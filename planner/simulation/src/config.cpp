@@ -237,6 +237,7 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
         {"chunk", integer(c.funnel.chunk, 1, 4096)},
         {"collision_margin", real(c.funnel.collision_margin, 0.0, 10.0)},
         {"emergency_deceleration", real(c.emergency_deceleration, 0.0, 30.0)},
+        {"best_first", boolean(c.best_first)},
         {"max_risk", max_risk}}},
       {"uncertainty",
        {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},

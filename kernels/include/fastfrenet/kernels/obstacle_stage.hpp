@@ -133,21 +133,26 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
 
 /// Runs `lanes(base, lateral)` for every vector of groups [g0, g1) that holds a feasible lane (the table of a
 /// group is filled on its first such vector, then `table_ready(shape, tab, g)` runs) and `skipped(base)` for the others.
+/// With `groups`, [g0, g1) index that list of groups instead; with `blocks`, only the vectors in blocks of
+/// soa::kLanePadding slots whose entry is nonzero run (the others are left as they are).
 template <class L, class Lanes, class Skipped, class TableReady>
 inline void for_feasible_vectors(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                                  bool skip_infeasible, std::size_t g0, std::size_t g1, Lanes&& lanes,
-                                 Skipped&& skipped, TableReady&& table_ready) {
+                                 Skipped&& skipped, TableReady&& table_ready, const std::uint32_t* groups = nullptr,
+                                 const std::uint8_t* blocks = nullptr) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   LateralBasis<T> time_basis;
   fill_time_basis(b, st, time_basis);
   GroupTable<T> tab;
-  for (std::size_t g = g0; g < g1; ++g) {
+  for (std::size_t k = g0; k < g1; ++k) {
+    const std::size_t g = groups != nullptr ? groups[k] : k;
     const std::size_t begin = b.group_slot_begin[g];
     const std::size_t end = begin + b.group_count[g];
     bool table_filled = false;
     GroupShape shape{};
     for (std::size_t base = begin; base < end; base += W) {
+      if (blocks != nullptr && blocks[base / soa::kLanePadding] == 0) continue;
       bool any_feasible = !skip_infeasible;
       for (std::size_t j = 0; j < W && !any_feasible; ++j) any_feasible = b.feasible[base + j] != 0;
       if (!any_feasible) {
@@ -164,7 +169,8 @@ inline void for_feasible_vectors(const BatchPointers& b, const ReferencePathView
   }
 }
 
-/// The obstacle stage (and the screen, when ob.screen is set) for groups [g0, g1) with lane type L.
+/// The obstacle stage (and the screen, when ob.screen is set) for groups [g0, g1) (of ob.groups when set) with lane
+/// type L.
 template <class L>
 inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                             const ObstaclePointers& ob, std::size_t g0, std::size_t g1) {
@@ -200,7 +206,8 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
         if (ob.counters != nullptr) ++ob.counters->groups;
         const LateralBoundsCache::Bounds& lb = bounds.get<L>(b, shape, tab, g, st.grid.points);
         near.build(tab, st.grid.points, &ob, ob.screen, boxes, lb.d_max, lb.step_max);
-      });
+      },
+      ob.groups, ob.blocks);
 }
 
 /// The collision screen alone for groups [g0, g1).

@@ -5,6 +5,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <vector>
 
 #include "fastfrenet/kernels/executor.hpp"
@@ -93,6 +95,42 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
                              const ObstacleCostSettings& cost_settings, Backend backend,
                              const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
                              std::vector<ScreenVerdict>* verdict = nullptr);
+
+/// The obstacle stage in parts: the trajectories a search asks for, when it asks (planner::run_funnel_best_first
+/// needs the exact costs of the cheapest candidates only, and the kernel's total_cost is a lower bound of the
+/// rest: the obstacle terms are >= 0). begin() does what evaluate_obstacle_costs does before its pass (the same
+/// validation, zero-filled term columns, every verdict `unknown`, the obstacles' boxes); evaluate_slots() runs that
+/// pass over the blocks of soa::kLanePadding slots that hold the slots asked for and have not run yet. Every slot
+/// of a block that ran then holds exactly what evaluate_obstacle_costs writes (the same code over the same
+/// vectors); the other slots keep the kernel's total_cost and terms 0. The batch, path, settings, obstacles, screen
+/// disks and verdict vector must outlive the stage's use; begin() again starts over (a stage reused across cycles
+/// does not allocate once warm).
+class ObstacleStage {
+ public:
+  ObstacleStage();
+  ~ObstacleStage();
+  ObstacleStage(ObstacleStage&&) noexcept;
+  ObstacleStage& operator=(ObstacleStage&&) noexcept;
+
+  /// Throws InvalidInput as evaluate_obstacle_costs does. `counters` (one thread only): work counts.
+  void begin(soa::TrajectoryBatch& batch, const ReferencePathView& path, const EvaluationSettings& settings,
+             const ObstacleSteps& obstacles, const ObstacleCostSettings& cost_settings, Backend backend,
+             const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
+             std::vector<ScreenVerdict>* verdict = nullptr, ObstacleStageCounters* counters = nullptr);
+  /// Runs the blocks of `slots` that have not run (any order, repeats allowed); `ran` (optional) receives the first
+  /// slot of each block that ran now. Throws InvalidInput for a slot outside the batch or before begin().
+  void evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran = nullptr);
+  /// Runs every block that has not run: the batch then holds what evaluate_obstacle_costs gives.
+  void evaluate_rest();
+  /// Whether the block of `slot` has run (or needs no pass: no obstacles and no screen).
+  bool evaluated(std::uint32_t slot) const noexcept;
+  std::size_t evaluated_blocks() const noexcept;
+  std::size_t blocks() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// What the obstacle stage does on a batch, counted: evaluate_obstacle_costs on one thread with work counters (its
 /// results are the same as without them). `stage.obstacle` is null; `obstacle[o]` holds obstacle o's counts.

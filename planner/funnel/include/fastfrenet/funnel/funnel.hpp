@@ -18,6 +18,7 @@
 #include "fastfrenet/funnel/road_boundary.hpp"
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/obstacles.hpp"
+#include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/soa/point_states.hpp"
 
 namespace fastfrenet::planner {
@@ -79,6 +80,10 @@ struct FunnelStatistics {
   std::size_t screened_hits = 0;       ///< collisions decided by the screen alone (no states, no exact check)
   std::size_t screened_clear = 0;      ///< candidates the screen cleared of collisions (exact check skipped)
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0, emergency_ms = 0, total_ms = 0;
+  // run_funnel_best_first only (included in total_ms):
+  double obstacles_ms = 0, order_ms = 0;  ///< in the obstacle stage and the ordering
+  std::size_t blocks_evaluated = 0, blocks = 0;  ///< blocks of soa::kLanePadding slots the obstacle stage ran, of all
+  std::size_t rounds = 0;                        ///< obstacle-stage passes
 };
 
 struct FunnelResult {
@@ -109,5 +114,23 @@ struct FunnelWorld {
 FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32_t> order,
                         const kernels::ReferencePathView& path, const kernels::EvaluationSettings& settings,
                         kernels::Backend backend, const FunnelWorld& world, const FunnelSettings& options = {});
+
+/// The obstacle stage, the ordering and the funnel of a batch after evaluate(), best first: only as far as the
+/// choice needs. The kernel's total cost is a lower bound of each candidate's (the obstacle terms are >= 0), so
+/// candidates are taken in the order of that bound, their blocks of slots go through the obstacle stage (`stage`, begun on
+/// this batch: kernels::ObstacleStage) in growing rounds, and a candidate with its exact cost enters the funnel's
+/// lazy checks once that cost is below the bound of every candidate whose group has not run. The funnel therefore
+/// checks the same candidates in the same order as evaluate_obstacle_costs + order_trajectories + run_funnel and
+/// makes the same choice (up to exact ties of total cost), having computed the obstacle terms of the cheap part of
+/// the batch only: in a cycle that finds an optimal trajectory, the slots of blocks that did not run keep the
+/// kernel's total_cost and obstacle terms 0, and `order` holds the kernel-cost order. When no candidate passes,
+/// every block runs and `order` is order_trajectories' (the emergency choice sees every exact cost). Throws
+/// InvalidInput as run_funnel; `stage` must have been begun on this batch after evaluate().
+FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::ObstacleStage& stage,
+                                   std::vector<std::uint32_t>& order, const kernels::ReferencePathView& path,
+                                   const kernels::EvaluationSettings& settings, kernels::Backend backend,
+                                   const FunnelWorld& world, const FunnelSettings& options = {},
+                                   const kernels::Executor* executor = nullptr,
+                                   kernels::OrderingWorkspace* ordering = nullptr);
 
 }  // namespace fastfrenet::planner

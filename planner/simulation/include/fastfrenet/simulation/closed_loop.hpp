@@ -63,6 +63,11 @@ struct PlannerConfig {
   /// emergency trajectory (0: never). On the shared set 10 m/s^2 turned 4 collisions into 1 goal reached, 2 time
   /// limits and 1 late arrival (docs/evaluation.md, session 11).
   double emergency_deceleration = 10.0;
+  /// The obstacle stage, the ordering and the funnel as a best-first search (planner::run_funnel_best_first): the
+  /// obstacle terms of the candidates the choice needs only, the same choice as the whole-batch stages. A cycle
+  /// observer still sees every candidate's exact cost (the rest runs before it is called). false: every stage over
+  /// the whole batch.
+  bool best_first = true;
   SamplingSettings sampling;
   kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
   VehicleParameters vehicle;

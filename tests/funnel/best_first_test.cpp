@@ -1,0 +1,229 @@
+// The obstacle stage in parts (kernels::ObstacleStage) and the best-first search over it
+// (planner::run_funnel_best_first), against the whole-batch stages they replace: the same columns for every block
+// that ran, the same choice, the same candidates checked.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "fastfrenet/funnel/funnel.hpp"
+#include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/path_lookup.hpp"
+#include "fastfrenet/workload/reference_workload.hpp"
+#include "test_support.hpp"
+
+namespace ff = fastfrenet;
+
+namespace {
+
+/// The reference workload at one level with `count` obstacles placed as BENCHMARK.md's (or a given set), its
+/// checker, road and the kernel's evaluation of the batch.
+struct Scene {
+  ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
+  std::vector<ff::planner::PredictedObstacle> predictions;
+  ff::kernels::ObstacleSteps obstacles;
+  ff::planner::CollisionChecker checker;
+  ff::planner::RoadBoundary road;
+  ff::kernels::ObstacleCostSettings cost;
+  ff::planner::FunnelSettings fs;
+  ff::kernels::Backend backend;
+  int level;
+
+  Scene(std::vector<ff::planner::PredictedObstacle> given, ff::kernels::Backend b, int lvl)
+      : predictions(std::move(given)),
+        obstacles(ff::planner::to_obstacle_steps(predictions, w.evaluation.grid.points)),
+        checker(ff::planner::CollisionChecker::from_predictions(predictions, w.evaluation.grid.points)),
+        road(ff::planner::RoadBoundary::from_scenario(ff::planner::reference_road(w))),
+        backend(b),
+        level(lvl) {
+    cost = {.ego_half_length = 0.5 * w.vehicle.length, .ego_half_width = 0.5 * w.vehicle.width};
+    fs.ego_half_length = cost.ego_half_length, fs.ego_half_width = cost.ego_half_width;
+  }
+  Scene(std::size_t count, ff::kernels::Backend b, int lvl)
+      : Scene(ff::planner::reference_predictions(ff::planner::reference_workload(), count), b, lvl) {}
+
+  void evaluate(ff::soa::TrajectoryBatch& batch) const {
+    ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
+    ff::kernels::evaluate(batch, w.path.view(), w.evaluation, backend);
+  }
+  ff::planner::FunnelWorld world(const std::vector<ff::kernels::ScreenVerdict>& verdicts) const {
+    return {&checker, &road, &obstacles, &predictions, &verdicts};
+  }
+  /// The whole-batch stages: obstacle terms with the screen, ordering, funnel.
+  ff::planner::FunnelResult full(ff::soa::TrajectoryBatch& batch, std::vector<ff::kernels::ScreenVerdict>& verdicts,
+                                 const ff::planner::FunnelSettings& settings) const {
+    evaluate(batch);
+    ff::kernels::evaluate_obstacle_costs(batch, w.path.view(), w.evaluation, obstacles, cost, backend, nullptr,
+                                         &checker.screen_disks(), &verdicts);
+    std::vector<std::uint32_t> order;
+    ff::kernels::order_trajectories(batch, order);
+    return ff::planner::run_funnel(batch, order, w.path.view(), w.evaluation, backend, world(verdicts), settings);
+  }
+  ff::planner::FunnelResult best_first(ff::soa::TrajectoryBatch& batch, ff::kernels::ObstacleStage& stage,
+                                       std::vector<ff::kernels::ScreenVerdict>& verdicts,
+                                       const ff::planner::FunnelSettings& settings) const {
+    evaluate(batch);
+    stage.begin(batch, w.path.view(), w.evaluation, obstacles, cost, backend, nullptr, &checker.screen_disks(),
+                &verdicts);
+    std::vector<std::uint32_t> order;
+    return ff::planner::run_funnel_best_first(batch, stage, order, w.path.view(), w.evaluation, backend,
+                                              world(verdicts), settings);
+  }
+};
+
+std::string name(const ff::kernels::Backend& b) {
+  return std::string(ff::kernels::isa_name(b.isa)) + " " + std::string(ff::kernels::precision_name(b.precision));
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void expect_same_slot(const ff::soa::TrajectoryBatch& a, const ff::soa::TrajectoryBatch& b,
+                      const std::vector<ff::kernels::ScreenVerdict>& va,
+                      const std::vector<ff::kernels::ScreenVerdict>& vb, std::uint32_t s) {
+  EXPECT_TRUE(same_bits(a.total_cost[s], b.total_cost[s])) << "slot " << s << ": " << a.total_cost[s] << " vs " << b.total_cost[s];
+  for (std::size_t t = ff::soa::kNumKernelCostTerms; t < ff::soa::kNumCostTerms; ++t)
+    EXPECT_EQ(a.cost[t][s], b.cost[t][s]) << "slot " << s << " term " << t;
+  EXPECT_EQ(va[s], vb[s]) << "slot " << s;
+}
+
+}  // namespace
+
+TEST(ObstacleStage, PartsGiveWhatTheWholeBatchPassGives) {
+  for (const auto& backend : ff::test::supported_backends()) {
+    SCOPED_TRACE(name(backend));
+    const Scene scene(6, backend, 3);
+    ff::soa::TrajectoryBatch whole, parts;
+    std::vector<ff::kernels::ScreenVerdict> v_whole, v_parts;
+    scene.evaluate(whole);
+    ff::kernels::evaluate_obstacle_costs(whole, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost,
+                                         backend, nullptr, &scene.checker.screen_disks(), &v_whole);
+    scene.evaluate(parts);
+    const std::vector<double> kernel_cost(parts.total_cost.begin(), parts.total_cost.end());
+    ff::kernels::ObstacleStage stage;
+    stage.begin(parts, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost, backend, nullptr,
+                &scene.checker.screen_disks(), &v_parts);
+    // Three rounds of random slots (repeats and slots of blocks that already ran included), then the rest.
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<std::uint32_t> any(0, static_cast<std::uint32_t>(parts.slot_size() - 1));
+    for (int round = 0; round < 3; ++round) {
+      std::vector<std::uint32_t> slots(40), ran;
+      for (auto& s : slots) s = any(rng);
+      slots.push_back(slots.front());
+      const std::size_t before = stage.evaluated_blocks();
+      stage.evaluate_slots(slots, &ran);
+      EXPECT_EQ(stage.evaluated_blocks(), before + ran.size());
+      for (std::uint32_t s : slots) EXPECT_TRUE(stage.evaluated(s));
+      for (std::uint32_t s = 0; s < parts.slot_size(); ++s) {
+        if (parts.is_padding(s)) continue;
+        if (stage.evaluated(s)) {
+          expect_same_slot(whole, parts, v_whole, v_parts, s);
+        } else {
+          EXPECT_EQ(parts.total_cost[s], kernel_cost[s]) << "slot " << s << " has not run: the kernel's cost stays";
+          EXPECT_EQ(v_parts[s], ff::kernels::ScreenVerdict::unknown);
+        }
+      }
+      if (HasFailure()) return;
+    }
+    EXPECT_LT(stage.evaluated_blocks(), stage.blocks());
+    stage.evaluate_rest();
+    EXPECT_EQ(stage.evaluated_blocks(), stage.blocks());
+    for (std::uint32_t s = 0; s < parts.slot_size(); ++s)
+      if (!parts.is_padding(s)) expect_same_slot(whole, parts, v_whole, v_parts, s);
+  }
+}
+
+TEST(ObstacleStage, RejectsBadUse) {
+  const Scene scene(3, ff::test::kReference, 1);
+  ff::kernels::ObstacleStage stage;
+  const std::uint32_t slot = 0;
+  EXPECT_THROW(stage.evaluate_slots(std::span(&slot, 1)), ff::InvalidInput) << "before begin()";
+  EXPECT_THROW(stage.evaluate_rest(), ff::InvalidInput);
+  ff::soa::TrajectoryBatch batch;
+  scene.evaluate(batch);
+  stage.begin(batch, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost, scene.backend);
+  const std::uint32_t outside = static_cast<std::uint32_t>(batch.slot_size());
+  EXPECT_THROW(stage.evaluate_slots(std::span(&outside, 1)), ff::InvalidInput);
+  std::vector<ff::kernels::ScreenVerdict> verdicts;
+  EXPECT_THROW(stage.begin(batch, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost, scene.backend,
+                           nullptr, &scene.checker.screen_disks(), nullptr),
+               ff::InvalidInput)
+      << "a screen without a verdict vector";
+}
+
+TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
+  std::size_t cases = 0, fewer = 0;
+  for (const auto& backend : ff::test::supported_backends())
+    for (int level : {0, 2, 3})
+      for (std::size_t count : {1u, 3u, 6u, 30u})
+        for (double max_risk : {std::numeric_limits<double>::infinity(), 0.02}) {
+          SCOPED_TRACE(name(backend) + ", level " + std::to_string(level) + ", " + std::to_string(count) +
+                       " obstacles, max_risk " + std::to_string(max_risk));
+          const Scene scene(count, backend, level);
+          auto settings = scene.fs;
+          settings.max_risk = max_risk;
+          ff::soa::TrajectoryBatch a, b;
+          std::vector<ff::kernels::ScreenVerdict> va, vb;
+          ff::kernels::ObstacleStage stage;
+          const auto full = scene.full(a, va, settings);
+          const auto best = scene.best_first(b, stage, vb, settings);
+          ASSERT_EQ(full.outcome, best.outcome);
+          EXPECT_EQ(full.slot, best.slot);
+          EXPECT_EQ(full.stats.feasible, best.stats.feasible);
+          EXPECT_EQ(full.stats.checked, best.stats.checked);
+          EXPECT_EQ(full.stats.rejected_collision, best.stats.rejected_collision);
+          EXPECT_EQ(full.stats.rejected_road, best.stats.rejected_road);
+          EXPECT_EQ(full.stats.rejected_risk, best.stats.rejected_risk);
+          EXPECT_EQ(full.stats.screened_hits, best.stats.screened_hits);
+          EXPECT_EQ(full.stats.screened_clear, best.stats.screened_clear);
+          EXPECT_TRUE(same_bits(full.risk, best.risk));
+          if (full.slot != ff::soa::TrajectoryBatch::kPaddingSlot) {
+            EXPECT_TRUE(same_bits(a.total_cost[full.slot], b.total_cost[best.slot]));
+            ASSERT_EQ(best.states.size(), 1u);
+            EXPECT_EQ(best.states.slot(0), best.slot);
+          }
+          EXPECT_EQ(best.stats.blocks, b.slot_size() / ff::soa::kLanePadding);
+          ++cases, fewer += best.stats.blocks_evaluated < best.stats.blocks;
+        }
+  std::printf("%zu cases, %zu with part of the batch through the obstacle stage\n", cases, fewer);
+  EXPECT_GT(fewer, cases / 3) << "the search should usually stop before the whole batch";
+}
+
+/// A wall of parked cars across the road 6 m ahead: every candidate collides, the search runs every block and
+/// makes the whole-batch funnel's emergency choice.
+TEST(BestFirst, FallsBackToTheWholeBatchWhenNothingPasses) {
+  const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
+  std::vector<ff::planner::PredictedObstacle> wall;
+  for (int k = 0; k < 5; ++k) {
+    ff::planner::PredictedObstacle o;
+    o.id = 50 + k, o.type = "parkedVehicle", o.length = 4.5, o.width = 2.2;
+    ff::planner::type_properties(o.type, o.mass, o.vulnerable);
+    const auto r = ff::kernels::scalar::sample_reference(w.path.view(), w.state.s + 6.0, true);
+    for (std::size_t i = 0; i < w.evaluation.grid.points; ++i) {
+      ff::planner::PredictedState p;
+      const double d = -4.4 + 2.2 * k;
+      p.position = {r.x - d * r.sin_theta, r.y + d * r.cos_theta};
+      p.orientation = r.theta + 1.5707963;
+      p.cov_xx = p.cov_yy = 0.09;
+      o.states.push_back(p);
+    }
+    wall.push_back(o);
+  }
+  for (const auto& backend : ff::test::supported_backends()) {
+    SCOPED_TRACE(name(backend));
+    const Scene scene(wall, backend, 2);
+    ff::soa::TrajectoryBatch a, b;
+    std::vector<ff::kernels::ScreenVerdict> va, vb;
+    ff::kernels::ObstacleStage stage;
+    const auto full = scene.full(a, va, scene.fs);
+    const auto best = scene.best_first(b, stage, vb, scene.fs);
+    ASSERT_EQ(full.outcome, ff::planner::FunnelOutcome::emergency_risk);
+    EXPECT_EQ(best.outcome, full.outcome);
+    EXPECT_EQ(best.slot, full.slot);
+    EXPECT_EQ(best.stats.checked, full.stats.checked);
+    EXPECT_EQ(best.stats.rejected_collision, full.stats.rejected_collision);
+    EXPECT_TRUE(same_bits(best.risk, full.risk));
+    EXPECT_EQ(best.stats.blocks_evaluated, best.stats.blocks);
+  }
+}
