@@ -295,6 +295,56 @@ TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
   EXPECT_EQ(b.status, ff::planner::AgentStatus::error) << b.message;
 }
 
+TEST(ClosedLoop, TheBestFirstSearchDrivesAsTheWholeBatchStagesAndObserversSeeEveryCost) {
+  // funnel.best_first (the default) against every stage over the whole batch: the same run, state by state, on the
+  // project's scenario (a leader ahead) and on one with a parked car in the lane; an observer sees the same batch
+  // (exact costs of every candidate, the same order) in both.
+  for (const bool parked : {false, true}) {
+    SCOPED_TRACE(parked ? "parked car" : "leader");
+    // The blocked lane: a car standing 12 m ahead at 10 m/s (the run brakes, stands, then passes it).
+    const auto s = parked ? blocked_lane(5.0 + 4.5 + 12.0, 10.0) : ff::planner::read_commonroad(ff::test::kScenario);
+    auto cfg = ff::planner::PlannerConfig::defaults();
+    ASSERT_TRUE(cfg.best_first);
+    struct Seen {
+      std::vector<double> costs;
+      std::vector<std::uint32_t> order;
+    };
+    auto record = [](std::vector<Seen>& into) {
+      return [&into](const ff::planner::CycleView& v) {
+        Seen seen;
+        for (std::uint32_t slot : v.order) seen.costs.push_back(v.batch.total_cost[slot]);
+        seen.order.assign(v.order.begin(), v.order.end());
+        into.push_back(std::move(seen));
+      };
+    };
+    std::vector<Seen> best_seen, full_seen;
+    const auto best = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+    const auto best_observed = ff::planner::simulate(s, s.planning_problems.front(), cfg, record(best_seen));
+    auto full_cfg = cfg;
+    full_cfg.best_first = false;
+    const auto full = ff::planner::simulate(s, s.planning_problems.front(), full_cfg, record(full_seen));
+    EXPECT_EQ(best.status, full.status);
+    ASSERT_EQ(best.ego.size(), full.ego.size());
+    ASSERT_EQ(best_observed.ego.size(), full.ego.size());
+    for (std::size_t i = 0; i < best.ego.size(); ++i) {
+      EXPECT_EQ(best.ego[i].position.x, full.ego[i].position.x) << i;
+      EXPECT_EQ(best.ego[i].position.y, full.ego[i].position.y) << i;
+      EXPECT_EQ(best.ego[i].velocity, full.ego[i].velocity) << i;
+      EXPECT_EQ(best_observed.ego[i].position.x, full.ego[i].position.x) << i;
+    }
+    for (std::size_t c = 0; c < best.cycles.size(); ++c) {
+      EXPECT_EQ(best.cycles[c].checked, full.cycles[c].checked) << "cycle " << c;
+      EXPECT_EQ(best.cycles[c].outcome, full.cycles[c].outcome) << "cycle " << c;
+    }
+    ASSERT_EQ(best_seen.size(), full_seen.size());
+    for (std::size_t c = 0; c < best_seen.size(); ++c) {
+      EXPECT_EQ(best_seen[c].order, full_seen[c].order) << "cycle " << c;
+      EXPECT_EQ(best_seen[c].costs, full_seen[c].costs) << "cycle " << c;
+      if (HasFailure()) return;
+    }
+  }
+}
+
 TEST(ClosedLoop, ScenarioSideProblemsEndWithAStatusNotACrash) {
   auto s = ff::planner::read_commonroad(ff::test::kScenario);
   const auto cfg = ff::planner::PlannerConfig::defaults();

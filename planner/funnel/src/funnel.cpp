@@ -337,34 +337,49 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     if (std::isnan(ca) != std::isnan(cb)) return std::isnan(cb);
     return ca < cb || (!(cb < ca) && a < b);
   };
-  std::vector<std::uint32_t> wanted, ran, pool, ready, tail;  // tail: +inf (proven collisions) and NaN, checked last
+  // Rounds of a doubling number of candidates by bound (64 first), but none whose bound is not below the cheapest
+  // exact cost not yet walked (that one comes first) beyond a chunk (a round has a fixed cost); then every exact
+  // cost below the bound of all that have not run is final in the order.
+  auto after = [&](std::uint32_t a, std::uint32_t b) { return before(b, a); };  // heap: the first in order on top
+  std::vector<std::uint32_t> wanted, ran, heap, ready, tail;  // tail: +inf (proven collisions) and NaN, last
   std::size_t next = 0, want = std::max<std::size_t>(4 * o.chunk, 64);
   for (;;) {
-    // The next `want` candidates by bound: their blocks of slots run now.
     wanted.clear(), ran.clear();
-    for (; next < feasible && wanted.size() < want; ++next)
-      if (!stage.evaluated(order[next])) wanted.push_back(order[next]);
+    const double cheapest = heap.empty() ? std::numeric_limits<double>::infinity() : batch.total_cost[heap.front()];
+    for (; next < feasible && wanted.size() < want; ++next) {
+      if (stage.evaluated(order[next])) continue;
+      if (wanted.size() >= o.chunk && !(bound[next] < cheapest)) break;
+      wanted.push_back(order[next]);
+    }
     if (!wanted.empty()) {
       timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran); });
       ++stats.rounds;
     }
     for (std::uint32_t first : ran)
-      for (std::uint32_t s = first; s < first + soa::kLanePadding; ++s)
-        if (!batch.is_padding(s) && batch.feasible[s]) (std::isfinite(batch.total_cost[s]) ? pool : tail).push_back(s);
+      for (std::uint32_t s = first; s < first + soa::kLanePadding; ++s) {
+        if (batch.is_padding(s) || !batch.feasible[s]) continue;
+        if (!std::isfinite(batch.total_cost[s])) {
+          tail.push_back(s);
+        } else {
+          heap.push_back(s);
+          std::push_heap(heap.begin(), heap.end(), after);
+        }
+      }
     while (next < feasible && stage.evaluated(order[next])) ++next;
     // Every candidate that has not run costs at least `limit`: cheaper exact costs are final in the order.
-    const double limit = next < feasible ? bound[next] : std::numeric_limits<double>::infinity();
+    const bool all_ran = next >= feasible;
+    const double limit = all_ran ? std::numeric_limits<double>::infinity() : bound[next];
     ready.clear();
-    std::size_t kept = 0;
-    for (std::uint32_t s : pool) {
-      if (next >= feasible || batch.total_cost[s] < limit) ready.push_back(s);
-      else pool[kept++] = s;
+    while (!heap.empty() && (all_ran || batch.total_cost[heap.front()] < limit)) {
+      std::pop_heap(heap.begin(), heap.end(), after);
+      ready.push_back(heap.back());
+      heap.pop_back();
     }
-    pool.resize(kept);
-    if (next >= feasible) ready.insert(ready.end(), tail.begin(), tail.end());
-    std::sort(ready.begin(), ready.end(), before);
-    if (funnel.walk(ready)) break;
-    if (next >= feasible) break;
+    if (all_ran) {
+      std::sort(tail.begin(), tail.end(), before);
+      ready.insert(ready.end(), tail.begin(), tail.end());
+    }
+    if (funnel.walk(ready) || all_ran) break;
     want *= 2;
   }
   stats.blocks_evaluated = stage.evaluated_blocks(), stats.blocks = stage.blocks();
