@@ -1,7 +1,8 @@
 // Google Benchmark timings of the obstacle side of a planning cycle on the reference workload's obstacle variant
 // (BENCHMARK.md "3 obstacles", more placed the same way; docs/benchmarks.md): the obstacle stage with and without
 // the collision screen, the screen alone, the funnel, and what a closed-loop cycle rebuilds from the predictions
-// (the kernels' obstacle table and the collision checker).
+// (the kernels' obstacle table and the collision checker), and the whole cycle after sampling with every stage over
+// the batch or the best-first search (BM_Cycle).
 // Arguments: level (0..5), obstacles K, precision (0 = float, 1 = double); one thread.
 
 #include <benchmark/benchmark.h>
@@ -111,6 +112,41 @@ void BM_Funnel(benchmark::State& state) {
   set_counters(state, s);
 }
 
+/// The cycle after sampling: kernel, obstacle stage, ordering and funnel, either every stage over the whole batch
+/// (search 0) or the planner's best-first search (search 1: planner::run_funnel_best_first); one thread, float.
+void BM_Cycle(benchmark::State& state) {
+  const auto& w = workload();
+  Scene s(state);
+  const bool best_first = state.range(3) == 1;
+  std::vector<std::uint32_t> order;
+  ff::kernels::OrderingWorkspace ws;
+  ff::kernels::ObstacleStage stage;
+  const ff::planner::FunnelWorld world{&s.checker, &s.road, &s.obstacles, &s.predictions, &s.verdicts};
+  ff::planner::FunnelSettings fs;
+  fs.ego_half_length = s.cost.ego_half_length, fs.ego_half_width = s.cost.ego_half_width;
+  std::size_t blocks = 0;
+  for (auto _ : state) {
+    ff::kernels::evaluate(s.batch, w.path.view(), w.evaluation, s.backend, nullptr);
+    ff::planner::FunnelResult result;
+    if (best_first) {
+      stage.begin(s.batch, w.path.view(), w.evaluation, s.obstacles, s.cost, s.backend, nullptr,
+                  &s.checker.screen_disks(), &s.verdicts);
+      result = ff::planner::run_funnel_best_first(s.batch, stage, order, w.path.view(), w.evaluation, s.backend,
+                                                  world, fs, nullptr, &ws);
+      blocks = result.stats.blocks_evaluated;
+    } else {
+      ff::kernels::evaluate_obstacle_costs(s.batch, w.path.view(), w.evaluation, s.obstacles, s.cost, s.backend,
+                                           nullptr, &s.checker.screen_disks(), &s.verdicts);
+      ff::kernels::order_trajectories(s.batch, order, nullptr, &ws);
+      result = ff::planner::run_funnel(s.batch, order, w.path.view(), w.evaluation, s.backend, world, fs);
+      blocks = s.batch.slot_size() / ff::soa::kLanePadding;
+    }
+    benchmark::DoNotOptimize(result.slot);
+  }
+  set_counters(state, s);
+  state.counters["blocks_evaluated"] = static_cast<double>(blocks);
+}
+
 /// The stage's fixed cost: one obstacle 10 km away (nothing to integrate or screen; what remains is the group
 /// tables, the lateral bounds and the near lists).
 void BM_ObstacleStageFarAway(benchmark::State& state) {
@@ -155,6 +191,8 @@ BENCHMARK(BM_ObstacleStage)->Apply(stage_args);
 BENCHMARK(BM_ObstacleTerms)->Apply(stage_args);
 BENCHMARK(BM_Screen)->Apply(stage_args);
 BENCHMARK(BM_Funnel)->Apply(stage_args);
+BENCHMARK(BM_Cycle)->ArgsProduct({{0, 2, 5}, {3, 30}, {0}, {0, 1}})
+    ->ArgNames({"level", "obstacles", "double", "best_first"})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ObstacleStageFarAway)->Args({0, 3, 0})->Args({2, 3, 0})->Args({5, 3, 0})
     ->ArgNames({"level", "obstacles", "double"})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PredictionTables)->Args({0, 3, 0})->Args({0, 30, 0})->Args({0, 60, 0})
