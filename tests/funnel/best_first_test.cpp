@@ -7,6 +7,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include "fastfrenet/funnel/funnel.hpp"
 #include "fastfrenet/kernels/errors.hpp"
@@ -153,16 +154,19 @@ TEST(ObstacleStage, RejectsBadUse) {
 }
 
 TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
-  std::size_t cases = 0, fewer = 0;
+  // chunk 1: rounds that the cheapest exact cost cuts to single candidates.
+  std::size_t cases = 0, fewer = 0, most_rounds = 0;
   for (const auto& backend : ff::test::supported_backends())
     for (int level : {0, 2, 3})
       for (std::size_t count : {1u, 3u, 6u, 30u})
-        for (double max_risk : {std::numeric_limits<double>::infinity(), 0.02}) {
+        for (double max_risk : {std::numeric_limits<double>::infinity(), 0.02})
+          for (std::size_t chunk : {16u, 1u}) {
           SCOPED_TRACE(name(backend) + ", level " + std::to_string(level) + ", " + std::to_string(count) +
-                       " obstacles, max_risk " + std::to_string(max_risk));
+                       " obstacles, max_risk " + std::to_string(max_risk) + ", chunk " + std::to_string(chunk));
           const Scene scene(count, backend, level);
           auto settings = scene.fs;
           settings.max_risk = max_risk;
+          settings.chunk = chunk;
           ff::soa::TrajectoryBatch a, b;
           std::vector<ff::kernels::ScreenVerdict> va, vb;
           ff::kernels::ObstacleStage stage;
@@ -185,8 +189,10 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
           }
           EXPECT_EQ(best.stats.blocks, b.slot_size() / ff::soa::kLanePadding);
           ++cases, fewer += best.stats.blocks_evaluated < best.stats.blocks;
+          most_rounds = std::max(most_rounds, best.stats.rounds);
         }
-  std::printf("%zu cases, %zu with part of the batch through the obstacle stage\n", cases, fewer);
+  std::printf("%zu cases, %zu with part of the batch through the obstacle stage, up to %zu rounds\n", cases, fewer,
+              most_rounds);
   EXPECT_GT(fewer, cases / 3) << "the search should usually stop before the whole batch";
 }
 
@@ -210,14 +216,19 @@ TEST(BestFirst, FallsBackToTheWholeBatchWhenNothingPasses) {
     }
     wall.push_back(o);
   }
-  for (const auto& backend : ff::test::supported_backends()) {
-    SCOPED_TRACE(name(backend));
-    const Scene scene(wall, backend, 2);
+  // Also with chunk 1 at level 3 (rounds of single candidates).
+  for (const auto& [backend, level, chunk] : {std::tuple{ff::test::kReference, 2, std::size_t{16}},
+                                              std::tuple{ff::test::supported_backends().back(), 2, std::size_t{16}},
+                                              std::tuple{ff::test::kReference, 3, std::size_t{1}}}) {
+    SCOPED_TRACE(name(backend) + ", level " + std::to_string(level) + ", chunk " + std::to_string(chunk));
+    const Scene scene(wall, backend, level);
+    auto settings = scene.fs;
+    settings.chunk = chunk;
     ff::soa::TrajectoryBatch a, b;
     std::vector<ff::kernels::ScreenVerdict> va, vb;
     ff::kernels::ObstacleStage stage;
-    const auto full = scene.full(a, va, scene.fs);
-    const auto best = scene.best_first(b, stage, vb, scene.fs);
+    const auto full = scene.full(a, va, settings);
+    const auto best = scene.best_first(b, stage, vb, settings);
     ASSERT_EQ(full.outcome, ff::planner::FunnelOutcome::emergency_risk);
     EXPECT_EQ(best.outcome, full.outcome);
     EXPECT_EQ(best.slot, full.slot);

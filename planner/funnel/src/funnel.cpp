@@ -337,12 +337,12 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     if (std::isnan(ca) != std::isnan(cb)) return std::isnan(cb);
     return ca < cb || (!(cb < ca) && a < b);
   };
-  // Rounds of a doubling number of candidates by bound (64 first), but none whose bound is not below the cheapest
+  // Rounds of a doubling number of candidates by bound (16 first), but none whose bound is not below the cheapest
   // exact cost not yet walked (that one comes first) beyond a chunk (a round has a fixed cost); then every exact
   // cost below the bound of all that have not run is final in the order.
   auto after = [&](std::uint32_t a, std::uint32_t b) { return before(b, a); };  // heap: the first in order on top
   std::vector<std::uint32_t> wanted, ran, heap, ready, tail;  // tail: +inf (proven collisions) and NaN, last
-  std::size_t next = 0, want = std::max<std::size_t>(4 * o.chunk, 64);
+  std::size_t next = 0, want = std::max<std::size_t>(o.chunk, 16);
   for (;;) {
     wanted.clear(), ran.clear();
     const double cheapest = heap.empty() ? std::numeric_limits<double>::infinity() : batch.total_cost[heap.front()];
@@ -380,7 +380,9 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
       ready.insert(ready.end(), tail.begin(), tail.end());
     }
     if (funnel.walk(ready) || all_ran) break;
-    want *= 2;
+    // Grows only while rounds are cut by it, and never past the batch (a round cut by the cheapest exact cost
+    // leaves it: doubling every round overflowed after 64 of them).
+    if (wanted.size() >= want) want = std::min(2 * want, feasible);
   }
   stats.blocks_evaluated = stage.evaluated_blocks(), stats.blocks = stage.blocks();
   if (funnel.result().outcome == FunnelOutcome::optimal) return std::move(funnel.result());
