@@ -227,8 +227,8 @@ void ObstacleStage::begin(soa::TrajectoryBatch& batch, const ReferencePathView& 
 }
 
 void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran) {
+  require(impl_ && impl_->batch != nullptr, "obstacle stage: begin() first");
   Impl& m = *impl_;
-  require(m.batch != nullptr, "obstacle stage: begin() first");
   m.groups.clear(), m.blocks_now.clear();
   for (std::uint32_t s : slots) {
     require_lazy(s < m.batch->slot_size(), [&] {
@@ -243,8 +243,8 @@ void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::ve
 }
 
 void ObstacleStage::evaluate_rest() {
+  require(impl_ && impl_->batch != nullptr, "obstacle stage: begin() first");  // also after a move
   Impl& m = *impl_;
-  require(m.batch != nullptr, "obstacle stage: begin() first");
   if (m.count == m.done.size()) return;
   if (m.count == 0) {  // the whole batch in one pass, as evaluate_obstacle_costs
     std::fill(m.done.begin(), m.done.end(), 1);

@@ -141,6 +141,9 @@ TEST(ObstacleStage, RejectsBadUse) {
   const std::uint32_t slot = 0;
   EXPECT_THROW(stage.evaluate_slots(std::span(&slot, 1)), ff::InvalidInput) << "before begin()";
   EXPECT_THROW(stage.evaluate_rest(), ff::InvalidInput);
+  ff::kernels::ObstacleStage moved_to(std::move(stage));
+  EXPECT_THROW(stage.evaluate_rest(), ff::InvalidInput) << "a moved-from stage";  // NOLINT(bugprone-use-after-move)
+  stage = std::move(moved_to);
   ff::soa::TrajectoryBatch batch;
   scene.evaluate(batch);
   stage.begin(batch, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost, scene.backend);
