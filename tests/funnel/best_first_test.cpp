@@ -52,25 +52,25 @@ struct Scene {
   ff::planner::FunnelWorld world(const std::vector<ff::kernels::ScreenVerdict>& verdicts) const {
     return {&checker, &road, &obstacles, &predictions, &verdicts};
   }
-  /// The whole-batch stages: obstacle terms with the screen, ordering, funnel.
-  ff::planner::FunnelResult full(ff::soa::TrajectoryBatch& batch, std::vector<ff::kernels::ScreenVerdict>& verdicts,
-                                 const ff::planner::FunnelSettings& settings) const {
-    evaluate(batch);
-    ff::kernels::evaluate_obstacle_costs(batch, w.path.view(), w.evaluation, obstacles, cost, backend, nullptr,
-                                         &checker.screen_disks(), &verdicts);
+  /// Both searches on fresh evaluations of the batch: `full` the whole-batch stages (obstacle terms with the
+  /// screen, ordering, funnel) into `a`, `best` the best-first search into `b`.
+  struct Compared {
+    ff::soa::TrajectoryBatch a, b;
+    std::vector<ff::kernels::ScreenVerdict> va, vb;
+    ff::kernels::ObstacleStage stage;
+    ff::planner::FunnelResult full, best;
+  };
+  void compare(const ff::planner::FunnelSettings& settings, Compared& c) const {
+    evaluate(c.a);
+    ff::kernels::evaluate_obstacle_costs(c.a, w.path.view(), w.evaluation, obstacles, cost, backend, nullptr,
+                                         &checker.screen_disks(), &c.va);
     std::vector<std::uint32_t> order;
-    ff::kernels::order_trajectories(batch, order);
-    return ff::planner::run_funnel(batch, order, w.path.view(), w.evaluation, backend, world(verdicts), settings);
-  }
-  ff::planner::FunnelResult best_first(ff::soa::TrajectoryBatch& batch, ff::kernels::ObstacleStage& stage,
-                                       std::vector<ff::kernels::ScreenVerdict>& verdicts,
-                                       const ff::planner::FunnelSettings& settings) const {
-    evaluate(batch);
-    stage.begin(batch, w.path.view(), w.evaluation, obstacles, cost, backend, nullptr, &checker.screen_disks(),
-                &verdicts);
-    std::vector<std::uint32_t> order;
-    return ff::planner::run_funnel_best_first(batch, stage, order, w.path.view(), w.evaluation, backend,
-                                              world(verdicts), settings);
+    ff::kernels::order_trajectories(c.a, order);
+    c.full = ff::planner::run_funnel(c.a, order, w.path.view(), w.evaluation, backend, world(c.va), settings);
+    evaluate(c.b);
+    c.stage.begin(c.b, w.path.view(), w.evaluation, obstacles, cost, backend, nullptr, &checker.screen_disks(), &c.vb);
+    c.best = ff::planner::run_funnel_best_first(c.b, c.stage, order, w.path.view(), w.evaluation, backend,
+                                                world(c.vb), settings);
   }
 };
 
@@ -170,11 +170,10 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
           auto settings = scene.fs;
           settings.max_risk = max_risk;
           settings.chunk = chunk;
-          ff::soa::TrajectoryBatch a, b;
-          std::vector<ff::kernels::ScreenVerdict> va, vb;
-          ff::kernels::ObstacleStage stage;
-          const auto full = scene.full(a, va, settings);
-          const auto best = scene.best_first(b, stage, vb, settings);
+          Scene::Compared c;
+          scene.compare(settings, c);
+          const auto &full = c.full, &best = c.best;
+          const auto &a = c.a, &b = c.b;
           ASSERT_EQ(full.outcome, best.outcome);
           EXPECT_EQ(full.slot, best.slot);
           EXPECT_EQ(full.stats.feasible, best.stats.feasible);
@@ -227,11 +226,9 @@ TEST(BestFirst, FallsBackToTheWholeBatchWhenNothingPasses) {
     const Scene scene(wall, backend, level);
     auto settings = scene.fs;
     settings.chunk = chunk;
-    ff::soa::TrajectoryBatch a, b;
-    std::vector<ff::kernels::ScreenVerdict> va, vb;
-    ff::kernels::ObstacleStage stage;
-    const auto full = scene.full(a, va, settings);
-    const auto best = scene.best_first(b, stage, vb, settings);
+    Scene::Compared c;
+    scene.compare(settings, c);
+    const auto &full = c.full, &best = c.best;
     ASSERT_EQ(full.outcome, ff::planner::FunnelOutcome::emergency_risk);
     EXPECT_EQ(best.outcome, full.outcome);
     EXPECT_EQ(best.slot, full.slot);
