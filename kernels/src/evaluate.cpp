@@ -44,7 +44,8 @@ bool cpu_has(Isa isa) noexcept {
 
 GroupKernel pick_kernel(Backend backend) { return detail::kernel_set(backend).evaluate; }
 
-void require(bool ok, const std::string& message) {
+/// Literal messages: nothing is built unless the check fails (validation runs every call).
+void require(bool ok, const char* message) {
   if (!ok) throw InvalidInput(message);
 }
 

@@ -24,6 +24,9 @@ constexpr std::size_t kLargeFrom = 16384;
 constexpr std::size_t kBuckets = std::size_t{1} << 11;  // per pass, enough for either plan
 constexpr std::size_t kMaxPasses = 4;
 constexpr std::size_t kParallelThreshold = 16384;
+// Below this many keys a comparison sort is faster: the radix passes' 4 x 256 counters cost ~2 us however few
+// the keys (level 0: 48).
+constexpr std::size_t kComparisonSortBelow = 256;
 
 inline std::size_t digit(std::uint64_t key, const RadixPlan& plan, std::size_t pass) {
   return (key >> plan.shift[pass]) & ((std::size_t{1} << plan.bits[pass]) - 1);
@@ -64,39 +67,10 @@ void histograms(const std::uint64_t* keys, std::size_t n, const RadixPlan& plan,
     for (std::size_t p = 0; p < plan.passes; ++p) ++h[p * kBuckets + digit(keys[i], plan, p)];
 }
 
-}  // namespace
-
-void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order,
-                        const Executor* executor, OrderingWorkspace* workspace) {
-  OrderingWorkspace local;
-  OrderingWorkspace& ws = workspace ? *workspace : local;
-  const std::size_t n = batch.trajectory_count;
-  const bool parallel = executor != nullptr && executor->threads() > 1 && n >= kParallelThreshold;
-  ws.keys.resize(n);
-  ws.scratch.resize(n);
-  order.resize(n);
-
-  // Keys in slot order, group by group (a group's real slots are contiguous and the groups are in slot order, so
-  // a group's keys start at the running count of real slots before it).
-  const std::size_t groups = batch.group_size();
-  ws.first_key.resize(groups + 1);
-  std::uint32_t* first_key = ws.first_key.data();
-  first_key[0] = 0;
-  for (std::size_t g = 0; g < groups; ++g) first_key[g + 1] = first_key[g] + batch.group_count[g];
-  if (first_key[groups] != n) throw InvalidInput("order_trajectories: trajectory_count does not match the groups");
-  auto make_keys = [&](std::size_t g0, std::size_t g1) {
-    for (std::size_t g = g0; g < g1; ++g) {
-      const std::size_t begin = batch.group_slot_begin[g];
-      std::uint64_t* out = ws.keys.data() + first_key[g];
-      for (std::uint32_t j = 0; j < batch.group_count[g]; ++j) {
-        const std::size_t s = begin + j;
-        out[j] = (std::uint64_t{order_key(batch.feasible[s] != 0, batch.total_cost[s])} << 32) | s;
-      }
-    }
-  };
-  if (parallel) executor->for_blocks(groups, 64, make_keys);
-  else make_keys(0, groups);
-
+/// Sorts keys[0, n) ascending (radix passes between keys and scratch); returns where the sorted keys are.
+std::uint64_t* radix_sort(std::uint64_t* keys, std::uint64_t* scratch, std::size_t n, const Executor* executor,
+                          OrderingWorkspace& ws) {
+  const bool parallel = executor != nullptr;
   // Serial: one read of the keys counts the digits of all passes. Parallel: a chunk holds other keys after each
   // pass, so each pass counts its own digit per chunk on the current order.
   const RadixPlan& plan = n >= kLargeFrom ? kLargePlan : kSmallPlan;
@@ -106,8 +80,8 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
   ws.offsets.resize(chunks * kBuckets);
   std::uint32_t* hist = ws.counts.data();
   std::uint32_t* offsets = ws.offsets.data();
-  std::uint64_t* src = ws.keys.data();
-  std::uint64_t* dst = ws.scratch.data();
+  std::uint64_t* src = keys;
+  std::uint64_t* dst = scratch;
   if (!parallel) histograms(src, n, plan, hist);
   for (std::size_t pass = 0; pass < plan.passes; ++pass) {
     if (parallel) {
@@ -146,15 +120,19 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
     else scatter(0, chunks);
     std::swap(src, dst);
   }
+  return src;
+}
 
-  // Slots out; runs of equal float keys get the exact double order (runs are short).
+/// Slots out of the sorted keys; runs of equal float keys get the exact double order (runs are short).
+void slots_in_exact_order(const soa::TrajectoryBatch& batch, const std::uint64_t* sorted, std::size_t n,
+                          std::vector<std::uint32_t>& order) {
   const ExactLess less{batch};
   std::size_t i = 0;
   while (i < n) {
-    const std::uint64_t key = src[i] >> 32;
+    const std::uint64_t key = sorted[i] >> 32;
     std::size_t j = i;
-    while (j < n && (src[j] >> 32) == key) {
-      order[j] = static_cast<std::uint32_t>(src[j]);
+    while (j < n && (sorted[j] >> 32) == key) {
+      order[j] = static_cast<std::uint32_t>(sorted[j]);
       ++j;
     }
     // Runs are usually short, but one key can be shared by many (every trajectory the collision screen proved
@@ -163,6 +141,46 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
     if (j - i > 1 && !std::is_sorted(first, last, less)) std::sort(first, last, less);
     i = j;
   }
+}
+
+}  // namespace
+
+void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order,
+                        const Executor* executor, OrderingWorkspace* workspace) {
+  OrderingWorkspace local;
+  OrderingWorkspace& ws = workspace ? *workspace : local;
+  const std::size_t n = batch.trajectory_count;
+  const bool parallel = executor != nullptr && executor->threads() > 1 && n >= kParallelThreshold;
+  ws.keys.resize(n);
+  ws.scratch.resize(n);
+  order.resize(n);
+
+  // Keys in slot order, group by group (a group's real slots are contiguous and the groups are in slot order, so
+  // a group's keys start at the running count of real slots before it).
+  const std::size_t groups = batch.group_size();
+  ws.first_key.resize(groups + 1);
+  std::uint32_t* first_key = ws.first_key.data();
+  first_key[0] = 0;
+  for (std::size_t g = 0; g < groups; ++g) first_key[g + 1] = first_key[g] + batch.group_count[g];
+  if (first_key[groups] != n) throw InvalidInput("order_trajectories: trajectory_count does not match the groups");
+  auto make_keys = [&](std::size_t g0, std::size_t g1) {
+    for (std::size_t g = g0; g < g1; ++g) {
+      const std::size_t begin = batch.group_slot_begin[g];
+      std::uint64_t* out = ws.keys.data() + first_key[g];
+      for (std::uint32_t j = 0; j < batch.group_count[g]; ++j) {
+        const std::size_t s = begin + j;
+        out[j] = (std::uint64_t{order_key(batch.feasible[s] != 0, batch.total_cost[s])} << 32) | s;
+      }
+    }
+  };
+  if (parallel) executor->for_blocks(groups, 64, make_keys);
+  else make_keys(0, groups);
+
+  // Keys are unique (the slot is in them), so a comparison sort gives the radix passes' order.
+  std::uint64_t* sorted = ws.keys.data();
+  if (n < kComparisonSortBelow) std::sort(sorted, sorted + n);
+  else sorted = radix_sort(sorted, ws.scratch.data(), n, parallel ? executor : nullptr, ws);
+  slots_in_exact_order(batch, sorted, n, order);
 }
 
 void select_best(const soa::TrajectoryBatch& batch, std::size_t k, std::vector<std::uint32_t>& best) {

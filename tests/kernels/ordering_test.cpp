@@ -59,6 +59,19 @@ TEST(Ordering, FeasibleFirstThenExactCostThenSlot) {
   }
 }
 
+TEST(Ordering, SmallBatchesTakeTheComparisonSortWithTheSameOrder) {
+  // Below 256 keys the ordering sorts by comparison instead of radix passes: both sides of that switch.
+  bool below = false, above = false;
+  for (unsigned seed = 11; seed <= 40; ++seed) {
+    const auto b = random_batch(1 + seed % 12, seed);
+    below |= b.trajectory_count < 256, above |= b.trajectory_count >= 256;
+    std::vector<std::uint32_t> order;
+    ff::kernels::order_trajectories(b, order);
+    EXPECT_EQ(order, reference_order(b)) << "seed " << seed << ", " << b.trajectory_count << " trajectories";
+  }
+  EXPECT_TRUE(below && above);
+}
+
 TEST(Ordering, ParallelRadixSortGivesTheSameOrder) {
   const auto b = random_batch(2000, 7);  // ~70k trajectories: above the parallel threshold
   ASSERT_GT(b.trajectory_count, 16384u);

@@ -27,6 +27,11 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidInput("sampling: " + message);
 }
 
+/// Literal messages: no string is built unless the check fails (these run every cycle).
+void require(bool ok, const char* message) {
+  if (!ok) throw InvalidInput(std::string("sampling: ") + message);
+}
+
 /// Lazy variant for loops: the message is only built on failure.
 template <class F>
   requires std::is_invocable_r_v<std::string, F>
@@ -86,14 +91,14 @@ void validate_state(const kernels::FrenetState& s) {
   require_finite(s.d_ddot, "initial state d_ddot");
   require_finite(s.d_s, "initial state d_s");
   require_finite(s.d_ss, "initial state d_ss");
-  require(s.s_dot >= 0.0, "initial s_dot must be >= 0 (driving backwards is not sampled), got " + str(s.s_dot));
+  require(s.s_dot >= 0.0, [&] { return "initial s_dot must be >= 0 (driving backwards is not sampled), got " + str(s.s_dot); });
 }
 
 void validate_settings(const SamplingSettings& st) {
-  require(std::isfinite(st.dt) && st.dt > 0.0, "dt must be > 0, got " + str(st.dt));
-  require(std::isfinite(st.horizon) && st.horizon > 0.0, "horizon must be > 0, got " + str(st.horizon));
+  require(std::isfinite(st.dt) && st.dt > 0.0, [&] { return "dt must be > 0, got " + str(st.dt); });
+  require(std::isfinite(st.horizon) && st.horizon > 0.0, [&] { return "horizon must be > 0, got " + str(st.horizon); });
   require(std::isfinite(st.t_min) && st.t_min > 0.0 && st.t_min <= st.horizon,
-          "t_min must be in (0, horizon], got " + str(st.t_min));
+          [&] { return "t_min must be in (0, horizon], got " + str(st.t_min); });
   require(std::isfinite(st.d_min) && std::isfinite(st.d_max) && st.d_min <= st.d_max, "d_min must be <= d_max");
   require(std::isfinite(st.low_velocity_threshold) && st.low_velocity_threshold >= 0.0,
           "low_velocity_threshold must be >= 0");
@@ -172,7 +177,7 @@ void pad_lateral(soa::TrajectoryBatch& b, std::size_t begin, std::size_t count) 
 }  // namespace
 
 std::size_t samples_per_level(int level) {
-  require(level >= 0 && level <= 12, "sampling level must be in [0, 12], got " + std::to_string(level));
+  require(level >= 0 && level <= 12, [&] { return "sampling level must be in [0, 12], got " + std::to_string(level); });
   return (std::size_t{1} << (level + 1)) + 1;
 }
 
@@ -206,8 +211,10 @@ void fill_batch(const SamplingGrid& grid, const kernels::FrenetState& x0, const 
                 soa::TrajectoryBatch& b) {
   validate_state(x0);
   validate_settings(st);
-  require(grid.size() > 0, "the sampling grid is empty (t1: " + std::to_string(grid.t1.size()) + ", lon: " +
-                               std::to_string(grid.lon.size()) + ", d1: " + std::to_string(grid.d1.size()) + ")");
+  require(grid.size() > 0, [&] {
+    return "the sampling grid is empty (t1: " + std::to_string(grid.t1.size()) + ", lon: " +
+           std::to_string(grid.lon.size()) + ", d1: " + std::to_string(grid.d1.size()) + ")";
+  });
   for (double t : grid.t1)
     require(std::isfinite(t) && t > 0.0 && t <= st.horizon + 1e-9,
             [&] { return "t1 must be in (0, T = " + str(st.horizon) + "], got " + str(t); });
