@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -89,12 +90,59 @@ TEST_P(BackendEquivalence, AgreesWithTheScalarDoubleReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Workloads, BackendEquivalence,
-                         ::testing::Values(Variant{"reference_level2", 2, 10.0, 0.2, false},
+                         ::testing::Values(Variant{"reference_level0", 0, 10.0, 0.2, false},
+                                           Variant{"reference_level1", 1, 10.0, 0.2, false},
+                                           Variant{"reference_level2", 2, 10.0, 0.2, false},
                                            Variant{"reference_level4", 4, 10.0, 0.2, false},
                                            Variant{"low_velocity_mode", 2, 1.0, 0.2, false},
                                            Variant{"fast_off_centre", 3, 25.0, -1.3, false},
                                            Variant{"position_sampling", 2, 10.0, 0.2, true}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+TEST(BackendEquivalence, SmallGroupsSharingVectorsGiveBitIdenticalResults) {
+  // Groups of at most half a vector (level 0: 4 trajectories; level 1 on AVX-512 float: 6) share one vector of
+  // lanes with a neighbour of the same t1 (PairedGroup). Every slot's results, padding included, must be those of
+  // one group per vector, on every backend, for time-mode, arc-length-mode and position-sampled batches and with
+  // the groups split over two threads.
+  const auto w = ff::planner::reference_workload();
+  const Variant variants[] = {{"level0", 0, 10.0, 0.2, false},        {"level1", 1, 10.0, 0.2, false},
+                              {"level0_low_velocity", 0, 1.0, 0.2, false}, {"level0_position", 0, 10.0, 0.2, true},
+                              {"level0_fast_off_centre", 0, 25.0, -1.3, false}};
+  const ff::kernels::Executor two(2);
+  for (const auto& backend : ff::test::supported_backends()) {
+    for (const Variant& v : variants) {
+      for (const ff::kernels::Executor* executor : {static_cast<const ff::kernels::Executor*>(nullptr), &two}) {
+        SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                     std::string(ff::kernels::precision_name(backend.precision)) + " " + v.name +
+                     (executor ? " 2 threads" : " 1 thread"));
+        ff::kernels::EvaluationSettings one_per_vector = w.evaluation;
+        one_per_vector.pair_small_groups = false;
+        ff::soa::TrajectoryBatch paired = ff::test::make_variant_batch(w, v), single = paired;
+        ff::kernels::evaluate(paired, w.path.view(), w.evaluation, backend, executor);
+        ff::kernels::evaluate(single, w.path.view(), one_per_vector, backend, executor);
+        // Bit for bit (a NaN total is a result too: == would call two equal NaNs different), but see the totals.
+        for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k)
+          EXPECT_TRUE(paired.first_violation[k] == single.first_violation[k]);
+        for (std::size_t k = 0; k < ff::soa::kNumCostTerms; ++k)  // per-term values are stored as float
+          EXPECT_EQ(0, std::memcmp(paired.cost[k].data(), single.cost[k].data(), sizeof(float) * single.cost[k].size()));
+        // Float: bit for bit. Double: the group tables' scalar double arithmetic is contracted into FMAs where
+        // GCC inlines it, which differs between the two loops, so the last bits may (1e-15 relative, measured).
+        const bool f64 = backend.precision == ff::kernels::Precision::float64;
+        const auto same = [&](double x, double y) {
+          if (!f64 || std::isnan(x) || std::isnan(y)) return std::memcmp(&x, &y, sizeof(double)) == 0;
+          return std::abs(x - y) <= 1e-13 * std::max(1.0, std::abs(y));
+        };
+        for (std::size_t slot = 0, shown = 0; slot < single.slot_size() && shown < 3; ++slot)
+          if (!same(paired.total_cost[slot], single.total_cost[slot])) {
+            ADD_FAILURE() << "total cost of slot " << slot << (single.is_padding(slot) ? " (padding)" : "") << ": "
+                          << paired.total_cost[slot] << " vs " << single.total_cost[slot];
+            ++shown;
+          }
+        EXPECT_TRUE(paired.feasible == single.feasible);
+      }
+    }
+  }
+}
 
 TEST(BackendEquivalence, PointStatesOfSimdBackendsMatchTheReference) {
   const auto w = ff::planner::reference_workload();

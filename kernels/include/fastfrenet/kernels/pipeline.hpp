@@ -114,31 +114,37 @@ FASTFRENET_HD inline GroupShape group_shape(const BatchPointers& b, std::size_t 
   return shape;
 }
 
-/// Point i of group g's table: the longitudinal profile (polynomial before t1, exact end state at t1, constant
-/// speed after), the reference path there, the arc-length basis in arc mode. Returns false when s(t_i) is off the
-/// reference path. Points are independent of each other (the CPU fills them in a loop, the GPU one per thread).
-template <class T>
-FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
-                                           const EvaluationSettings& st, bool with_pose, const GroupShape& shape,
-                                           std::size_t i, GroupTable<T>& tab) {
-  const double t = static_cast<double>(i) * st.grid.dt;
-  const double t1 = b.group_t1[g];
-  const double s1 = b.group_s1[g], v1 = b.group_v1[g], a1 = b.group_a1[g];
+/// s, s', s'' of group g at point i: the polynomial before t1, the exact end state at t1, constant speed after.
+struct LongitudinalPoint {
   double s, sd, sdd;
+};
+
+FASTFRENET_HD inline LongitudinalPoint longitudinal_point(const BatchPointers& b, std::size_t g,
+                                                          const EvaluationSettings& st, const GroupShape& shape,
+                                                          std::size_t i) {
+  const double t = static_cast<double>(i) * st.grid.dt;
   if (i < shape.n_poly) {
     Coefficients<double> lon;
     for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
     const PolyValue<double> p = evaluate_polynomial(lon, t);
-    s = p.p, sd = p.dp, sdd = p.ddp;
-  } else if (i == shape.n_poly && shape.exact_end) {
-    s = s1, sd = v1, sdd = a1;
-  } else {  // extension to the horizon: constant speed along the road
-    s = s1 + v1 * (t - t1), sd = v1, sdd = 0.0;
+    return {p.p, p.dp, p.ddp};
   }
+  const double s1 = b.group_s1[g], v1 = b.group_v1[g];
+  if (i == shape.n_poly && shape.exact_end) return {s1, v1, b.group_a1[g]};
+  return {s1 + v1 * (t - b.group_t1[g]), v1, 0.0};  // extension to the horizon: constant speed along the road
+}
+
+/// Point i of group g's table from its longitudinal state: the profile, the reference path there, the arc-length
+/// basis in arc mode. Returns false when s(t_i) is off the reference path.
+template <class T>
+FASTFRENET_HD inline bool fill_table_point(const BatchPointers& b, const ReferencePathView& path, bool with_pose,
+                                           const GroupShape& shape, std::size_t i, const LongitudinalPoint& lon,
+                                           GroupTable<T>& tab) {
+  const double s = lon.s, sd = lon.sd;
   const ReferenceSample ref = sample_reference(path, s, with_pose);
   const double inv_sd = sd > kMinSpeedForArcDerivatives ? 1.0 / sd : 0.0;
   tab.s_dot[i] = static_cast<T>(sd);
-  tab.s_ddot[i] = static_cast<T>(sdd);
+  tab.s_ddot[i] = static_cast<T>(lon.sdd);
   tab.inv_s_dot[i] = static_cast<T>(inv_sd);
   tab.inv_s_dot2[i] = static_cast<T>(inv_sd * inv_sd);
   tab.kappa_r[i] = static_cast<T>(ref.kappa);
@@ -160,14 +166,28 @@ FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g
   return ref.in_range;
 }
 
+/// Point i of group g's table (one GPU thread's share). Returns false when s(t_i) is off the reference path.
+template <class T>
+FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
+                                           const EvaluationSettings& st, bool with_pose, const GroupShape& shape,
+                                           std::size_t i, GroupTable<T>& tab) {
+  return fill_table_point(b, path, with_pose, shape, i, longitudinal_point(b, g, st, shape, i), tab);
+}
+
+/// Group g's table (fill_group_point for every point) in two passes, the longitudinal states first: each pass is
+/// a short chain per point, so the CPU overlaps more points (one pass was bound by the latency of polynomial ->
+/// segment -> curvature). Vectorising the passes (a vector of points at a time, segments gathered or copied) was
+/// measured slower on the AVX2 development machine.
 template <class T>
 inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
                                    const EvaluationSettings& st, bool with_pose, const LateralBasis<T>& time_basis,
                                    GroupTable<T>& tab) {
   GroupShape shape = group_shape(b, g, st);
   tab.lateral = shape.arc_mode ? &tab.arc_basis : &time_basis;
+  LongitudinalPoint lon[kMaxPoints];
+  for (std::size_t i = 0; i < st.grid.points; ++i) lon[i] = longitudinal_point(b, g, st, shape, i);
   for (std::size_t i = 0; i < st.grid.points; ++i)
-    if (!fill_group_point(b, g, path, st, with_pose, shape, i, tab) && shape.path_bad == st.grid.points) shape.path_bad = i;
+    if (!fill_table_point(b, path, with_pose, shape, i, lon[i], tab) && shape.path_bad == st.grid.points) shape.path_bad = i;
   return shape;
 }
 
@@ -217,16 +237,54 @@ inline void sink_point(const PointSink& sink, const std::int32_t* rows, const Gr
   sink_lanes(sink, rows, Q::yaw_rate, i, m.v * m.kappa);
 }
 
-/// The lane-specific part of one vector of lanes' lateral polynomials: c3..c5 and the end offset d(u1).
+/// The lane-specific part of one vector of lanes' lateral polynomials: c3..c5 and the end state d(u1), d'(u1),
+/// d''(u1).
 template <class L>
 struct LateralLanes {
-  L c3, c4, c5, end_d;
+  L c3, c4, c5, end_d, end_du, end_duu;
 };
 
 template <class L>
 FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchPointers& b, std::size_t lateral) {
-  return {load_from_double<L>(b.lat[0] + lateral), load_from_double<L>(b.lat[1] + lateral),
-          load_from_double<L>(b.lat[2] + lateral), load_from_double<L>(b.lat_d1 + lateral)};
+  return {load_from_double<L>(b.lat[0] + lateral),  load_from_double<L>(b.lat[1] + lateral),
+          load_from_double<L>(b.lat[2] + lateral),  load_from_double<L>(b.lat_d1 + lateral),
+          load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral)};
+}
+
+/// A vector whose first half of lanes is one group's and whose second half is another's (two groups of at most
+/// half a vector each, with the same t1 and both in time mode: they share the grid shape and the time basis and
+/// differ only in the longitudinal profile). Small batches (level 0: groups of 4 trajectories) then need half the
+/// vectors. `second_*`: the second group's table, shape, first slot and first lateral slot.
+template <class L>
+struct PairedGroup {
+  const GroupTable<lane_value_t<L>>* second_tab;
+  const GroupShape* second_shape;
+  std::size_t second_base, second_lateral;
+};
+
+/// Lanes [0, W/2) from column + first, lanes [W/2, W) from column + second.
+template <class L>
+FASTFRENET_HD FASTFRENET_INLINE inline L load_halves(const double* column, std::size_t first, std::size_t second) {
+  using T = lane_value_t<L>;
+  constexpr std::size_t W = lane_width<L>, H = W / 2;
+  alignas(64) T tmp[W];
+  for (std::size_t j = 0; j < H; ++j) tmp[j] = static_cast<T>(column[first + j]), tmp[H + j] = static_cast<T>(column[second + j]);
+  return load<L>(tmp);
+}
+
+template <class L>
+FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral_halves(const BatchPointers& b, std::size_t first,
+                                                                          std::size_t second) {
+  return {load_halves<L>(b.lat[0], first, second),   load_halves<L>(b.lat[1], first, second),
+          load_halves<L>(b.lat[2], first, second),   load_halves<L>(b.lat_d1, first, second),
+          load_halves<L>(b.lat_d1_u, first, second), load_halves<L>(b.lat_d1_uu, first, second)};
+}
+
+/// Whether groups g and h can share a vector of W lanes (PairedGroup).
+inline bool can_pair(const BatchPointers& b, std::size_t g, std::size_t h, std::size_t W) {
+  const auto time_mode = static_cast<std::uint8_t>(soa::LateralMode::time);
+  return W >= 2 && b.group_count[g] <= W / 2 && b.group_count[h] <= W / 2 && b.group_t1[g] == b.group_t1[h] &&
+         b.group_u1[g] == b.group_u1[h] && b.group_mode[g] == time_mode && b.group_mode[h] == time_mode;
 }
 
 /// Calls point(i, d, du, duu, parallel) for the points 0..n-1 of one vector of lanes: the lateral polynomial
@@ -237,10 +295,10 @@ FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchP
 /// walks a trajectory's points goes through here, so they cannot disagree about where it is.
 /// `wanted(i)` (visit_points_where) leaves out the points it rejects (their lateral state is not computed).
 template <class L, class F, class Wanted>
-FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where(const BatchPointers& b, const GroupShape& shape,
-                                                 const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
-                                                 std::size_t lateral, const LateralLanes<L>& lat, F& point,
-                                                 const Wanted& wanted) {
+FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where([[maybe_unused]] const BatchPointers& b,
+                                                 const GroupShape& shape, const LateralBasis<lane_value_t<L>>& lb,
+                                                 std::size_t n, [[maybe_unused]] std::size_t lateral,
+                                                 const LateralLanes<L>& lat, F& point, const Wanted& wanted) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0));
   const L c3 = lat.c3, c4 = lat.c4, c5 = lat.c5, end_d = lat.end_d;
@@ -257,8 +315,7 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where(const BatchPointe
   }
   std::size_t i = n_lat;
   if (!shape.arc_mode && shape.exact_end && i < n) {  // the exact end state at t1
-    if (wanted(i))
-      point(i, end_d, load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral), false);
+    if (wanted(i)) point(i, end_d, lat.end_du, lat.end_duu, false);
     ++i;
   }
   for (; i < n; ++i)
@@ -277,21 +334,47 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b,
 /// results for all lanes (padding lanes lie inside the group's padded slots and are never reported).
 /// kKeep: write per-point states to the sink instead of the per-slot results. A separate instantiation, so the hot loop has no call in it
 /// (a call would force every accumulator out of the vector registers).
-template <class L, bool kKeep>
+/// kPair: the second half of the lanes is `pair`'s group (PairedGroup); per-point group values are blended.
+template <class L, bool kKeep, bool kPair = false>
 FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const PointSink* sink, std::size_t base,
-                           std::size_t lateral) {
+                           std::size_t lateral, const PairedGroup<L>* pair = nullptr) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
+  static_assert(!(kPair && kKeep), "paired vectors write per-slot results only");
   const std::size_t n = st.grid.points;
   const L zero = broadcast<L>(T(0));
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
   const double dt = st.grid.dt;
-  const LateralLanes<L> lat = load_lateral<L>(b, lateral);
+  LateralLanes<L> lat;
+  lane_mask_t<L> first_half{};
+  if constexpr (kPair) {
+    lat = load_lateral_halves<L>(b, lateral, pair->second_lateral);
+    alignas(64) T half[W];
+    for (std::size_t j = 0; j < W; ++j) half[j] = static_cast<T>(j);
+    first_half = load<L>(half) < broadcast<L>(static_cast<T>(W / 2));
+  } else {
+    lat = load_lateral<L>(b, lateral);
+  }
+  // A group value per lane: the group's, or (paired) each half's own group's.
+  const auto per_group = [&](double first, double second) FASTFRENET_INLINE {
+    if constexpr (kPair) return select(first_half, broadcast<L>(static_cast<T>(first)), broadcast<L>(static_cast<T>(second)));
+    else return broadcast<L>(static_cast<T>(first));
+  };
+  const auto table = [&](const T* first, std::size_t i) FASTFRENET_INLINE {
+    if constexpr (kPair) {
+      const T* second = reinterpret_cast<const T*>(reinterpret_cast<const char*>(pair->second_tab) +
+                                                   (reinterpret_cast<const char*>(first) - reinterpret_cast<const char*>(&tab)));
+      return select(first_half, broadcast<L>(first[i]), broadcast<L>(second[i]));
+    } else {
+      return broadcast<L>(first[i]);
+    }
+  };
   const L end_d = lat.end_d;
 
-  L validity = broadcast<L>(static_cast<T>(shape.path_bad));
+  L validity = per_group(static_cast<double>(shape.path_bad),
+                         kPair ? static_cast<double>(pair->second_shape->path_bad) : 0.0);
   if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
     validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat_initial[0]))) > zero, zero, validity);
   std::int32_t rows[W];  // PointStates row per lane (kKeep only)
@@ -306,18 +389,18 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
 
   // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
   auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
-    const L sd = broadcast<L>(tab.s_dot[i]);
-    const L sdd = broadcast<L>(tab.s_ddot[i]);
-    const L kr = broadcast<L>(tab.kappa_r[i]);
-    const L dkr = broadcast<L>(tab.dkappa_r[i]);
+    const L sd = table(tab.s_dot, i);
+    const L sdd = table(tab.s_ddot, i);
+    const L kr = table(tab.kappa_r, i);
+    const L dkr = table(tab.dkappa_r, i);
     L d_s = zero, d_t = zero, d_tt = zero;
     CartesianMotion<L> m;
     if (parallel) {
       m = frenet_to_cartesian_parallel(d, kr, dkr, sd, sdd);
     } else if (!shape.arc_mode) {  // d(t): d_s = d_t / s_dot, d_ss = (d_tt - d_s s_ddot) / s_dot^2
       d_t = du, d_tt = duu;
-      d_s = du * broadcast<L>(tab.inv_s_dot[i]);
-      const L d_ss = fmadd(-d_s, sdd, duu) * broadcast<L>(tab.inv_s_dot2[i]);
+      d_s = du * table(tab.inv_s_dot, i);
+      const L d_ss = fmadd(-d_s, sdd, duu) * table(tab.inv_s_dot2, i);
       m = frenet_to_cartesian(d, d_s, d_ss, kr, dkr, sd, sdd);
     } else {  // d(sigma): d_t = d_s s_dot, d_tt = d_ss s_dot^2 + d_s s_ddot
       d_s = du;
@@ -348,9 +431,9 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
   const Coefficients<L> lat_c{zero, zero, zero, lat.c3, lat.c4, lat.c5};
   const L lat_jerk =
       shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
-  const L terms[soa::kNumKernelCostTerms] = {sc.acceleration,    sc.jerk,           lat_jerk,
-                                             broadcast<L>(static_cast<T>(shape.lon_jerk)),
-                                             sc.velocity_offset, sc.distance};
+  const L lon_jerk = per_group(shape.lon_jerk, kPair ? pair->second_shape->lon_jerk : 0.0);
+  const L terms[soa::kNumKernelCostTerms] = {sc.acceleration, sc.jerk, lat_jerk, lon_jerk, sc.velocity_offset,
+                                             sc.distance};
   L total = zero;
   for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k)
     total = fmadd(broadcast<L>(static_cast<T>(st.weights.weight[k])), terms[k], total);
@@ -374,21 +457,38 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
                                      checks.yaw_rate};
   L worst = none;
   for (const L& f : firsts) worst = min(worst, f);
+  // Slot of lane j. Paired: lanes [0, W/2) are the first group's slots base.., the others the second's; each
+  // group's slots up to base + W that no lane covers are padding and get their group's first lane, which is what
+  // the unpaired kernel computes there (padding lateral slots copy the group's first lane).
+  std::size_t slot[kPair ? 2 * W : W], lane_of[kPair ? 2 * W : W];
+  std::size_t outputs = W;
+  if constexpr (kPair) {
+    outputs = 0;
+    for (std::size_t half = 0; half < 2; ++half)
+      for (std::size_t j = 0; j < W; ++j) {
+        slot[outputs] = (half == 0 ? base : pair->second_base) + j;
+        lane_of[outputs++] = half * (W / 2) + (j < W / 2 ? j : 0);
+      }
+  } else {
+    for (std::size_t j = 0; j < W; ++j) slot[j] = base + j, lane_of[j] = j;
+  }
   alignas(64) T tmp[W];
   for (std::size_t k = 0; k < soa::kNumChecks; ++k) {
     store(firsts[k], tmp);
-    std::int16_t* out = b.first_violation[k] + base;
-    for (std::size_t j = 0; j < W; ++j)
-      out[j] = tmp[j] < static_cast<T>(n) ? static_cast<std::int16_t>(tmp[j]) : soa::kNoViolation;
+    std::int16_t* out = b.first_violation[k];
+    for (std::size_t o = 0; o < outputs; ++o) {
+      const T v = tmp[lane_of[o]];
+      out[slot[o]] = v < static_cast<T>(n) ? static_cast<std::int16_t>(v) : soa::kNoViolation;
+    }
   }
   store(worst, tmp);
-  for (std::size_t j = 0; j < W; ++j) b.feasible[base + j] = tmp[j] < static_cast<T>(n) ? 0 : 1;
+  for (std::size_t o = 0; o < outputs; ++o) b.feasible[slot[o]] = tmp[lane_of[o]] < static_cast<T>(n) ? 0 : 1;
   for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k) {
     store(terms[k], tmp);
-    for (std::size_t j = 0; j < W; ++j) b.cost[k][base + j] = static_cast<float>(tmp[j]);
+    for (std::size_t o = 0; o < outputs; ++o) b.cost[k][slot[o]] = static_cast<float>(tmp[lane_of[o]]);
   }
   store(total, tmp);
-  for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] = static_cast<double>(tmp[j]);
+  for (std::size_t o = 0; o < outputs; ++o) b.total_cost[slot[o]] = static_cast<double>(tmp[lane_of[o]]);
 }
 
 /// The fused kernel for all slots of group g, one vector of lanes at a time. (Finishing a group's partial last
@@ -411,13 +511,36 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
 
 /// Evaluates groups [g0, g1) with lane type L. The tables live on the stack (~70 KB in float, ~110 KB in double):
 /// no allocation per call.
+/// Neighbouring groups of at most half a vector each share vectors (PairedGroup) unless st.pair_small_groups is
+/// off; the results are the same either way.
 template <class L>
 inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                             const PointSink* sink, std::size_t g0, std::size_t g1) {
   using T = lane_value_t<L>;
+  constexpr std::size_t W = lane_width<L>;
   LateralBasis<T> time_basis;
   fill_time_basis(b, st, time_basis);
   GroupTable<T> tab;
+  if constexpr (W >= 2) {
+    if (sink == nullptr && st.pair_small_groups) {
+      GroupTable<T> second;
+      std::size_t g = g0;
+      for (; g + 1 < g1; ++g) {
+        if (!can_pair(b, g, g + 1, W)) {
+          evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
+          continue;
+        }
+        const GroupShape shape = fill_group_table(b, g, path, st, false, time_basis, tab);
+        const GroupShape second_shape = fill_group_table(b, g + 1, path, st, false, time_basis, second);
+        const PairedGroup<L> pair{&second, &second_shape, b.group_slot_begin[g + 1], b.group_lateral_begin[g + 1]};
+        evaluate_lanes<L, false, true>(b, shape, tab, st, nullptr, b.group_slot_begin[g], b.group_lateral_begin[g],
+                                       &pair);
+        ++g;
+      }
+      if (g < g1) evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
+      return;
+    }
+  }
   for (std::size_t g = g0; g < g1; ++g) evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
 }
 

@@ -95,6 +95,9 @@ struct EvaluationSettings {
   KinematicLimits limits;
   CostWeights weights;
   bool check_whole_horizon = false;  ///< Checks run over [0, t1] by default (as the peer), or over [0, T].
+  /// Two neighbouring groups of at most half a vector of trajectories each (same t1, time mode) share one vector
+  /// of lanes: half the vectors for small batches (level 0). The results are identical; off only to compare.
+  bool pair_small_groups = true;
 };
 
 enum class Precision : std::uint8_t { float32, float64 };
