@@ -259,12 +259,15 @@ void bind_planner(nb::module_& m) {
         return d;
       }, "dict of arrays, one entry per step from the initial state")
       .def_prop_ro("cycles", [](const SimulationResult& r) {
-        std::vector<std::int64_t> step;
+        std::vector<std::int64_t> step, checked, rejected_collision, rejected_road;
         std::vector<double> total, kernel, obstacles, predictions, order, funnel, target, braking;
         std::vector<std::uint8_t> continued;
         nb::list outcome, reason;
         for (const auto& c : r.cycles) {
           continued.push_back(c.continued_plan ? 1 : 0), braking.push_back(c.emergency_braking);
+          checked.push_back(static_cast<std::int64_t>(c.checked));
+          rejected_collision.push_back(static_cast<std::int64_t>(c.rejected_collision));
+          rejected_road.push_back(static_cast<std::int64_t>(c.rejected_road));
           step.push_back(c.step), total.push_back(c.total_ms), kernel.push_back(c.kernel_ms);
           obstacles.push_back(c.obstacles_ms), predictions.push_back(c.predictions_ms);
           order.push_back(c.order_ms), funnel.push_back(c.funnel_ms);
@@ -278,10 +281,13 @@ void bind_planner(nb::module_& m) {
         d["order_ms"] = owned(std::move(order)), d["funnel_ms"] = owned(std::move(funnel));
         d["target_speed"] = owned(std::move(target)), d["outcome"] = outcome, d["speed_reason"] = reason;
         d["continued_plan"] = owned(std::move(continued)), d["emergency_braking"] = owned(std::move(braking));
+        d["checked"] = owned(std::move(checked)), d["rejected_collision"] = owned(std::move(rejected_collision));
+        d["rejected_road"] = owned(std::move(rejected_road));
         return d;
       }, "per planning cycle: step, outcome, speed reason (red_light_passed: a red light driven through that could not\n"
          "be stopped for), target speed, the stage times (ms), continued_plan (1: nothing sampled passed, the last\n"
-         "plan's continuation did) and emergency_braking (m/s^2 of the straight braking chosen, 0: none)")
+         "plan's continuation did), emergency_braking (m/s^2 of the straight braking chosen, 0: none) and the funnel's\n"
+         "counts: checked candidates, rejected_collision and rejected_road of them")
       .def("solution_xml", [](const SimulationResult& r, const Scenario& s, planner::ElementId problem) {
         planner::SolutionTrajectory traj{problem, {}};
         for (std::size_t i = 0; i < r.ego.size(); ++i)

@@ -34,6 +34,9 @@ def test_the_test_scenario_reaches_its_goal_with_ks_states(data_dir):
     # the fallbacks after the sampled levels: one entry per cycle, braking only at the configured shares of 10 m/s^2
     assert len(c["continued_plan"]) == len(c["step"]) and set(c["continued_plan"].tolist()) <= {0, 1}
     assert set(c["emergency_braking"].tolist()) <= {0.0, 3.0, 6.0, 10.0}
+    # the funnel's counts: what it turned down is part of what it checked
+    assert len(c["checked"]) == len(c["step"])
+    assert np.all(c["rejected_collision"] + c["rejected_road"] <= c["checked"])
 
 
 def test_on_cycle_sees_every_cycle_and_its_chosen_trajectory(data_dir):

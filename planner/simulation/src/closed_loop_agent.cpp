@@ -574,6 +574,8 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   const Evaluated& counted = chosen == &continuation_ || chosen == &braking_ ? primary_ : *chosen;
   rec.trajectories = counted.batch.trajectory_count, rec.feasible = counted.funnel.stats.feasible;
   rec.checked = counted.funnel.stats.checked;
+  rec.rejected_collision = counted.funnel.stats.rejected_collision;
+  rec.rejected_road = counted.funnel.stats.rejected_road;
   rec.total_ms = ms_since(t0) - observer_ms;
   if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {
     result_.cycles.push_back(rec);

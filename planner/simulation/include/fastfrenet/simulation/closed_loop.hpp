@@ -129,6 +129,7 @@ struct CycleRecord {
   int step = 0;
   FunnelOutcome outcome = FunnelOutcome::no_solution;
   std::size_t trajectories = 0, feasible = 0, checked = 0;
+  std::size_t rejected_collision = 0, rejected_road = 0;  ///< of the checked: why the funnel turned them down
   double total_ms = 0.0;   ///< the whole cycle
   double kernel_ms = 0.0;     ///< behaviour, sampling and the fused kernel (with a batch stage: its whole call)
   double obstacles_ms = 0.0;  ///< predictions, the checker and the obstacle stage (with a batch stage: without it)
