@@ -123,11 +123,12 @@ std::uint64_t* radix_sort(std::uint64_t* keys, std::uint64_t* scratch, std::size
   return src;
 }
 
-/// Slots out of the sorted keys; runs of equal float keys get the exact double order (runs are short).
+/// Slots out of the sorted keys [begin, n) into order[begin, n); runs of equal float keys get the exact double order
+/// (runs are short).
 void slots_in_exact_order(const soa::TrajectoryBatch& batch, const std::uint64_t* sorted, std::size_t n,
-                          std::vector<std::uint32_t>& order) {
+                          std::vector<std::uint32_t>& order, std::size_t begin = 0) {
   const ExactLess less{batch};
-  std::size_t i = 0;
+  std::size_t i = begin;
   while (i < n) {
     const std::uint64_t key = sorted[i] >> 32;
     std::size_t j = i;
@@ -143,17 +144,11 @@ void slots_in_exact_order(const soa::TrajectoryBatch& batch, const std::uint64_t
   }
 }
 
-}  // namespace
-
-void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order,
-                        const Executor* executor, OrderingWorkspace* workspace) {
-  OrderingWorkspace local;
-  OrderingWorkspace& ws = workspace ? *workspace : local;
+/// The sort keys of every real slot, in slot order, into ws.keys (and ws.scratch sized for the radix passes).
+void make_keys(const soa::TrajectoryBatch& batch, OrderingWorkspace& ws, bool parallel, const Executor* executor) {
   const std::size_t n = batch.trajectory_count;
-  const bool parallel = executor != nullptr && executor->threads() > 1 && n >= kParallelThreshold;
   ws.keys.resize(n);
   ws.scratch.resize(n);
-  order.resize(n);
 
   // Keys in slot order, group by group (a group's real slots are contiguous and the groups are in slot order, so
   // a group's keys start at the running count of real slots before it).
@@ -175,6 +170,63 @@ void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint
   };
   if (parallel) executor->for_blocks(groups, 64, make_keys);
   else make_keys(0, groups);
+}
+
+/// Sorts keys [begin, n) far enough that [begin, end) holds the smallest ones in order, end >= min(begin + k, n)
+/// and no key past end has the float cost key of the last one in the prefix (whole runs); writes their slots
+/// (the prefix in exact order) to order. Returns end.
+std::size_t sort_prefix(const soa::TrajectoryBatch& batch, OrderingWorkspace& ws, std::vector<std::uint32_t>& order,
+                        std::size_t begin, std::size_t k) {
+  const std::size_t n = batch.trajectory_count;
+  std::uint64_t* keys = ws.keys.data();
+  std::size_t end = n;
+  k = std::max<std::size_t>(k, 1);
+  if (k < n - begin) {
+    end = begin + k;
+    std::nth_element(keys + begin, keys + end - 1, keys + n);
+    // keys[end - 1] is the largest of the prefix: every key after it is larger; those with its float key join.
+    const std::uint64_t run = keys[end - 1] >> 32;
+    end = static_cast<std::size_t>(
+        std::partition(keys + end, keys + n, [run](std::uint64_t key) { return (key >> 32) == run; }) - keys);
+    for (std::size_t j = end; j < n; ++j) order[j] = static_cast<std::uint32_t>(keys[j]);
+  }
+  std::sort(keys + begin, keys + end);
+  slots_in_exact_order(batch, keys, end, order, begin);
+  return end;
+}
+
+}  // namespace
+
+std::size_t order_first(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order, std::size_t k,
+                        const Executor* executor, OrderingWorkspace* workspace) {
+  OrderingWorkspace local;
+  OrderingWorkspace& ws = workspace ? *workspace : local;
+  const std::size_t n = batch.trajectory_count;
+  if (k >= n) {  // all of it: the full sort's radix passes are faster than a comparison sort
+    order_trajectories(batch, order, executor, &ws);
+    return n;
+  }
+  make_keys(batch, ws, executor != nullptr && executor->threads() > 1 && n >= kParallelThreshold, executor);
+  order.resize(n);
+  return sort_prefix(batch, ws, order, 0, k);
+}
+
+std::size_t order_more(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order, std::size_t sorted,
+                       std::size_t k, OrderingWorkspace& ws) {
+  const std::size_t n = batch.trajectory_count;
+  if (ws.keys.size() != n || order.size() != n || sorted > n)
+    throw InvalidInput("order_more: the workspace or order is not the one of order_first on this batch");
+  return sorted == n ? n : sort_prefix(batch, ws, order, sorted, k);
+}
+
+void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order,
+                        const Executor* executor, OrderingWorkspace* workspace) {
+  OrderingWorkspace local;
+  OrderingWorkspace& ws = workspace ? *workspace : local;
+  const std::size_t n = batch.trajectory_count;
+  const bool parallel = executor != nullptr && executor->threads() > 1 && n >= kParallelThreshold;
+  make_keys(batch, ws, parallel, executor);
+  order.resize(n);
 
   // Keys are unique (the slot is in them), so a comparison sort gives the radix passes' order.
   std::uint64_t* sorted = ws.keys.data();

@@ -164,12 +164,14 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
       for (std::size_t count : {1u, 3u, 6u, 30u})
         for (double max_risk : {std::numeric_limits<double>::infinity(), 0.02})
           for (std::size_t chunk : {16u, 1u}) {
+          // chunk 1 also sorts the order one step at a time (order_prefix 1: order_more after every entry read).
           SCOPED_TRACE(name(backend) + ", level " + std::to_string(level) + ", " + std::to_string(count) +
                        " obstacles, max_risk " + std::to_string(max_risk) + ", chunk " + std::to_string(chunk));
           const Scene scene(count, backend, level);
           auto settings = scene.fs;
           settings.max_risk = max_risk;
           settings.chunk = chunk;
+          settings.order_prefix = chunk == 1 ? 1 : 0;
           Scene::Compared c;
           scene.compare(settings, c);
           const auto &full = c.full, &best = c.best;
@@ -190,6 +192,8 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
             EXPECT_EQ(best.states.slot(0), best.slot);
           }
           EXPECT_EQ(best.stats.blocks, b.slot_size() / ff::soa::kLanePadding);
+          EXPECT_GE(best.stats.ordered, 1u);
+          EXPECT_LE(best.stats.ordered, b.trajectory_count);
           ++cases, fewer += best.stats.blocks_evaluated < best.stats.blocks;
           most_rounds = std::max(most_rounds, best.stats.rounds);
         }

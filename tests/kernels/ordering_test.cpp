@@ -1,4 +1,5 @@
 #include "fastfrenet/kernels/ordering.hpp"
+#include "fastfrenet/kernels/errors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -70,6 +71,46 @@ TEST(Ordering, SmallBatchesTakeTheComparisonSortWithTheSameOrder) {
     EXPECT_EQ(order, reference_order(b)) << "seed " << seed << ", " << b.trajectory_count << " trajectories";
   }
   EXPECT_TRUE(below && above);
+}
+
+TEST(Ordering, OrderFirstAndMoreGiveTheFullOrdersPrefix) {
+  // The lazy order of the best-first search: its sorted prefix is the full order's, whatever the steps (1 entry,
+  // odd sizes, past the end); the whole order is always a permutation of the real slots. Batches with ties, NaN,
+  // +inf and costs equal in float only (runs that the prefix must take whole).
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const auto b = random_batch(seed * 37, 100 + seed);
+    const auto full = reference_order(b);
+    std::vector<std::uint32_t> all = full;
+    std::sort(all.begin(), all.end());
+    for (std::size_t step : {std::size_t{1}, std::size_t{7}, std::size_t{100}, std::size_t{1000000}}) {
+      SCOPED_TRACE("seed " + std::to_string(seed) + ", step " + std::to_string(step));
+      ff::kernels::OrderingWorkspace ws;
+      std::vector<std::uint32_t> order;
+      std::size_t sorted = ff::kernels::order_first(b, order, step, nullptr, &ws), checked = 0;
+      ASSERT_GE(sorted, std::min(step, full.size()));
+      for (std::size_t rounds = 0; rounds <= full.size(); ++rounds) {
+        // The new part of the prefix (earlier parts stay: order_more rewrites only what follows them).
+        ASSERT_TRUE(std::equal(order.begin() + static_cast<std::ptrdiff_t>(checked),
+                               order.begin() + static_cast<std::ptrdiff_t>(sorted), full.begin() + static_cast<std::ptrdiff_t>(checked)));
+        checked = sorted;
+        if (rounds % 256 == 0) {
+          std::vector<std::uint32_t> perm = order;
+          std::sort(perm.begin(), perm.end());
+          ASSERT_EQ(perm, all);
+        }
+        if (sorted == full.size()) break;
+        const std::size_t before = sorted;
+        sorted = ff::kernels::order_more(b, order, sorted, step, ws);
+        ASSERT_GE(sorted, std::min(before + step, full.size()));
+      }
+      EXPECT_EQ(sorted, full.size());
+      EXPECT_EQ(order, full);
+    }
+  }
+  ff::kernels::OrderingWorkspace other;
+  std::vector<std::uint32_t> order;
+  const auto b = random_batch(5, 3);
+  EXPECT_THROW(ff::kernels::order_more(b, order, 0, 1, other), ff::InvalidInput);
 }
 
 TEST(Ordering, ParallelRadixSortGivesTheSameOrder) {

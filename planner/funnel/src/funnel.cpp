@@ -313,6 +313,14 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
   return std::move(funnel.emergency(order, feasible));
 }
 
+namespace {
+/// The first prefix the best-first search sorts: the setting, or an eighth of the batch (at level 5, with
+/// obstacles ahead, the search reads a tenth of it), at least 4096 entries (smaller batches are sorted whole).
+std::size_t order_prefix(const soa::TrajectoryBatch& batch, const FunnelSettings& o) {
+  return o.order_prefix > 0 ? o.order_prefix : std::max<std::size_t>(4096, batch.trajectory_count / 8);
+}
+}  // namespace
+
 FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::ObstacleStage& stage,
                                    std::vector<std::uint32_t>& order, const kernels::ReferencePathView& path,
                                    const kernels::EvaluationSettings& settings, kernels::Backend backend,
@@ -325,13 +333,25 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     f();
     into += ms_since(t0);
   };
-  timed(stats.order_ms, [&] { kernels::order_trajectories(batch, order, executor, ordering); });
+  // The order by lower bound, lazily: the search reads its beginning only (at level 5 about a tenth of it), so
+  // the prefix it reaches is sorted, in steps that double (order_first / order_more: the full order's entries).
+  kernels::OrderingWorkspace local_ordering;
+  kernels::OrderingWorkspace& ows = ordering != nullptr ? *ordering : local_ordering;
+  std::size_t sorted = 0;
+  timed(stats.order_ms, [&] {
+    sorted = kernels::order_first(batch, order, order_prefix(batch, o), executor, &ows);
+  });
   std::size_t feasible = 0;
-  while (feasible < order.size() && batch.feasible[order[feasible]]) ++feasible;
+  for (std::size_t s = 0; s < batch.slot_size(); ++s) feasible += !batch.is_padding(s) && batch.feasible[s] != 0;
   stats.feasible = feasible;
-  // The lower bounds in their order (the stage overwrites total_cost group by group).
-  std::vector<double> bound(feasible);
-  for (std::size_t i = 0; i < feasible; ++i) bound[i] = batch.total_cost[order[i]];
+  // The lower bounds in their order (the stage overwrites total_cost group by group), as far as sorted.
+  std::vector<double> bound;
+  auto ensure_sorted = [&](std::size_t i) {  // order[0, i] and bound[0, i] are final (i < feasible)
+    if (i >= sorted)
+      timed(stats.order_ms, [&] { sorted = kernels::order_more(batch, order, sorted, std::max(sorted, i + 1), ows); });
+    for (std::size_t j = bound.size(); j < std::min(sorted, feasible); ++j) bound.push_back(batch.total_cost[order[j]]);
+  };
+  if (feasible > 0) ensure_sorted(0);
   auto before = [&](std::uint32_t a, std::uint32_t b) {  // order_trajectories' order: cost (NaN last), then slot
     const double ca = batch.total_cost[a], cb = batch.total_cost[b];
     if (std::isnan(ca) != std::isnan(cb)) return std::isnan(cb);
@@ -347,6 +367,7 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     wanted.clear(), ran.clear();
     const double cheapest = heap.empty() ? std::numeric_limits<double>::infinity() : batch.total_cost[heap.front()];
     for (; next < feasible && wanted.size() < want; ++next) {
+      ensure_sorted(next);
       if (stage.evaluated(order[next])) continue;
       if (wanted.size() >= o.chunk && !(bound[next] < cheapest)) break;
       wanted.push_back(order[next]);
@@ -365,7 +386,7 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
           std::push_heap(heap.begin(), heap.end(), after);
         }
       }
-    while (next < feasible && stage.evaluated(order[next])) ++next;
+    while (next < feasible && (ensure_sorted(next), stage.evaluated(order[next]))) ++next;
     // Every candidate that has not run costs at least `limit`: cheaper exact costs are final in the order.
     const bool all_ran = next >= feasible;
     const double limit = all_ran ? std::numeric_limits<double>::infinity() : bound[next];
@@ -385,11 +406,13 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     if (wanted.size() >= want) want = std::min(2 * want, feasible);
   }
   stats.blocks_evaluated = stage.evaluated_blocks(), stats.blocks = stage.blocks();
+  stats.ordered = sorted;
   if (funnel.result().outcome == FunnelOutcome::optimal) return std::move(funnel.result());
   // Nothing passed: the emergency choice over every exact cost.
   timed(stats.obstacles_ms, [&] { stage.evaluate_rest(); });
   stats.blocks_evaluated = stage.evaluated_blocks();
   timed(stats.order_ms, [&] { kernels::order_trajectories(batch, order, executor, ordering); });
+  stats.ordered = order.size();
   std::vector<std::uint32_t> all_feasible;
   for (std::uint32_t s : order)
     if (batch.feasible[s]) all_feasible.push_back(s);

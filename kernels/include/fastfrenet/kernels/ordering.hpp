@@ -25,6 +25,18 @@ struct OrderingWorkspace {
 void order_trajectories(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order,
                         const Executor* executor = nullptr, OrderingWorkspace* workspace = nullptr);
 
+/// order_trajectories' order, lazily (for a search that reads only its beginning): writes every non-padding slot
+/// to `order`, of which the first `sorted` (the return value, at least min(k, trajectories)) are those of the full
+/// order and the rest in no particular order. O(n + sorted log sorted) instead of the full sort's passes over n.
+/// The prefix ends after a whole run of equal float keys, so its exact re-sort gives the full order's entries.
+std::size_t order_first(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order, std::size_t k,
+                        const Executor* executor = nullptr, OrderingWorkspace* workspace = nullptr);
+
+/// Extends the sorted prefix of an order_first order by at least min(k, the rest) entries; `workspace` must be the
+/// one of that order_first call (it keeps the keys), with the batch unchanged since. Returns the new prefix length.
+std::size_t order_more(const soa::TrajectoryBatch& batch, std::vector<std::uint32_t>& order, std::size_t sorted,
+                       std::size_t k, OrderingWorkspace& workspace);
+
 /// The first min(k, trajectories) entries of that same order, by partial selection (O(n + k log k)).
 void select_best(const soa::TrajectoryBatch& batch, std::size_t k, std::vector<std::uint32_t>& best);
 

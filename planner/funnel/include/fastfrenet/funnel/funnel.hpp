@@ -63,6 +63,9 @@ struct FunnelSettings {
   /// acceleration (which brakes later than the plan) and the tracking keep the stop short of it.
   double collision_margin = 0.0;
   std::size_t chunk = 16;               ///< candidates whose states one kernel call computes
+  /// run_funnel_best_first: entries of the order the search sorts first, more as it reads on (0: an eighth of the
+  /// batch, at least 4096; the choice is the same for any value).
+  std::size_t order_prefix = 0;
   std::size_t max_risk_candidates = 0;  ///< feasible candidates the risk search looks at, in cost order (0 = all)
   bool least_infeasible_fallback = false;
   /// Risk validity check (module M5): with predictions, a candidate whose risk (max over time of collision
@@ -84,6 +87,9 @@ struct FunnelStatistics {
   double obstacles_ms = 0, order_ms = 0;  ///< in the obstacle stage and the ordering
   std::size_t blocks_evaluated = 0, blocks = 0;  ///< blocks of soa::kLanePadding slots the obstacle stage ran, of all
   std::size_t rounds = 0;                        ///< obstacle-stage passes
+  /// Entries at the start of the returned order that are in order (the search sorts only the part it reads; the
+  /// rest of the order holds the other slots in no particular order). run_funnel: 0 (the caller's order).
+  std::size_t ordered = 0;
 };
 
 struct FunnelResult {
@@ -123,7 +129,8 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
 /// checks the same candidates in the same order as evaluate_obstacle_costs + order_trajectories + run_funnel and
 /// makes the same choice (up to exact ties of total cost), having computed the obstacle terms of the cheap part of
 /// the batch only: in a cycle that finds an optimal trajectory, the slots of blocks that did not run keep the
-/// kernel's total_cost and obstacle terms 0, and `order` holds the kernel-cost order. When no candidate passes,
+/// kernel's total_cost and obstacle terms 0, and `order` holds every slot, the first stats.ordered of them in the
+/// kernel-cost order (the search sorts only the part it reads: kernels::order_first). When no candidate passes,
 /// every block runs and `order` is order_trajectories' (the emergency choice sees every exact cost). Throws
 /// InvalidInput as run_funnel; `stage` must have been begun on this batch after evaluate().
 FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::ObstacleStage& stage,
