@@ -362,14 +362,10 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
     if constexpr (kPair) return select(first_half, broadcast<L>(static_cast<T>(first)), broadcast<L>(static_cast<T>(second)));
     else return broadcast<L>(static_cast<T>(first));
   };
-  const auto table = [&](const T* first, std::size_t i) FASTFRENET_INLINE {
-    if constexpr (kPair) {
-      const T* second = reinterpret_cast<const T*>(reinterpret_cast<const char*>(pair->second_tab) +
-                                                   (reinterpret_cast<const char*>(first) - reinterpret_cast<const char*>(&tab)));
-      return select(first_half, broadcast<L>(first[i]), broadcast<L>(second[i]));
-    } else {
-      return broadcast<L>(first[i]);
-    }
+  using Column = T (GroupTable<T>::*)[kMaxPoints];
+  const auto table = [&](Column column, std::size_t i) FASTFRENET_INLINE {
+    if constexpr (kPair) return select(first_half, broadcast<L>((tab.*column)[i]), broadcast<L>((pair->second_tab->*column)[i]));
+    else return broadcast<L>((tab.*column)[i]);
   };
   const L end_d = lat.end_d;
 
@@ -389,18 +385,18 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
 
   // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
   auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
-    const L sd = table(tab.s_dot, i);
-    const L sdd = table(tab.s_ddot, i);
-    const L kr = table(tab.kappa_r, i);
-    const L dkr = table(tab.dkappa_r, i);
+    const L sd = table(&GroupTable<T>::s_dot, i);
+    const L sdd = table(&GroupTable<T>::s_ddot, i);
+    const L kr = table(&GroupTable<T>::kappa_r, i);
+    const L dkr = table(&GroupTable<T>::dkappa_r, i);
     L d_s = zero, d_t = zero, d_tt = zero;
     CartesianMotion<L> m;
     if (parallel) {
       m = frenet_to_cartesian_parallel(d, kr, dkr, sd, sdd);
     } else if (!shape.arc_mode) {  // d(t): d_s = d_t / s_dot, d_ss = (d_tt - d_s s_ddot) / s_dot^2
       d_t = du, d_tt = duu;
-      d_s = du * table(tab.inv_s_dot, i);
-      const L d_ss = fmadd(-d_s, sdd, duu) * table(tab.inv_s_dot2, i);
+      d_s = du * table(&GroupTable<T>::inv_s_dot, i);
+      const L d_ss = fmadd(-d_s, sdd, duu) * table(&GroupTable<T>::inv_s_dot2, i);
       m = frenet_to_cartesian(d, d_s, d_ss, kr, dkr, sd, sdd);
     } else {  // d(sigma): d_t = d_s s_dot, d_tt = d_ss s_dot^2 + d_s s_ddot
       d_s = du;
