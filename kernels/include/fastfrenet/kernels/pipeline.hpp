@@ -505,10 +505,9 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   }
 }
 
-/// Evaluates groups [g0, g1) with lane type L. The tables live on the stack (~70 KB in float, ~110 KB in double):
-/// no allocation per call.
-/// Neighbouring groups of at most half a vector each share vectors (PairedGroup) unless st.pair_small_groups is
-/// off; the results are the same either way.
+/// Evaluates groups [g0, g1) with lane type L. The tables live on the stack (~75 KB in float, ~125 KB in double
+/// with the second table of PairedGroup): no allocation per call. Neighbouring groups of at most half a vector
+/// each share vectors (PairedGroup) unless st.pair_small_groups is off; the results are the same either way.
 template <class L>
 inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                             const PointSink* sink, std::size_t g0, std::size_t g1) {
