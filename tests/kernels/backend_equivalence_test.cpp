@@ -123,8 +123,11 @@ TEST(BackendEquivalence, SmallGroupsSharingVectorsGiveBitIdenticalResults) {
         // Bit for bit (a NaN total is a result too: == would call two equal NaNs different), but see the totals.
         for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k)
           EXPECT_TRUE(paired.first_violation[k] == single.first_violation[k]);
-        for (std::size_t k = 0; k < ff::soa::kNumCostTerms; ++k)  // per-term values are stored as float
-          EXPECT_EQ(0, std::memcmp(paired.cost[k].data(), single.cost[k].data(), sizeof(float) * single.cost[k].size()));
+        for (std::size_t k = 0; k < ff::soa::kNumCostTerms; ++k) {  // per-term values are stored as float
+          ASSERT_EQ(paired.cost[k].size(), single.cost[k].size());
+          if (!single.cost[k].empty())  // the obstacle terms' columns are empty before the obstacle stage
+            EXPECT_EQ(0, std::memcmp(paired.cost[k].data(), single.cost[k].data(), sizeof(float) * single.cost[k].size()));
+        }
         // Float: bit for bit. Double: the group tables' scalar double arithmetic is contracted into FMAs where
         // GCC inlines it, which differs between the two loops, so the last bits may (1e-15 relative, measured).
         const bool f64 = backend.precision == ff::kernels::Precision::float64;
