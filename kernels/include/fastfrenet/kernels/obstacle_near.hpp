@@ -236,7 +236,7 @@ inline void lateral_bounds(const BatchPointers& b, const GroupShape& shape, cons
       if (i > 0) sm = max(sm, abs(d - prev));
       prev = d;
     };
-    visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
+    visit_points<L>(shape, *tab.lateral, n, lat, point);
   }
   const bool ok = all_lanes<L>(finite);
   d_max = ok ? static_cast<double>(reduce_max_lanes(dm)) : std::numeric_limits<double>::infinity();

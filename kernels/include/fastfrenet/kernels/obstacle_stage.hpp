@@ -46,13 +46,13 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
   if (ob.screen != nullptr) {
     if (near.inner != nullptr) {
       ScreenWalk<L> walk{screen, shape, tab, near, zero, zero};
-      visit_points_where<L>(b, shape, *tab.lateral, n, lateral, lat, walk,
+      visit_points_where<L>(shape, *tab.lateral, n, lat, walk,
                             [&](std::size_t i) { return !screen.all_hit && walk.wanted(i, n); });
     } else {
       auto screen_point = [&](std::size_t i, L d, L du, L, bool parallel) FASTFRENET_INLINE {
         if (!screen.all_hit) screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel));
       };
-      visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, screen_point);
+      visit_points<L>(shape, *tab.lateral, n, lat, screen_point);
     }
     stopped = screen.all_hit;
     if (stopped && ob.counters != nullptr) ++ob.counters->vectors_proven_colliding;
@@ -105,7 +105,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     }
   };
   if (!stopped) {
-    visit_points_where<L>(b, shape, *tab.lateral, n, lateral, lat, point, [&](std::size_t i) {
+    visit_points_where<L>(shape, *tab.lateral, n, lat, point, [&](std::size_t i) {
       return every_obstacle || near.obstacle_begin[i] != near.obstacle_begin[i + 1];
     });
     flush();
@@ -229,7 +229,7 @@ inline void screen_groups(const BatchPointers& b, const ReferencePathView& path,
         const LateralLanes<L> lat = load_lateral<L>(b, lateral);
         ScreenAccumulator<L> screen(sp);
         ScreenWalk<L> walk{screen, shape, tab, lists, broadcast<L>(T(0)), broadcast<L>(T(0))};
-        visit_points_where<L>(b, shape, *tab.lateral, st.grid.points, lateral, lat, walk,
+        visit_points_where<L>(shape, *tab.lateral, st.grid.points, lat, walk,
                               [&](std::size_t i) { return !screen.all_hit && walk.wanted(i, st.grid.points); });
         screen.write(base);
       },

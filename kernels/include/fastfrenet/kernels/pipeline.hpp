@@ -295,9 +295,8 @@ inline bool can_pair(const BatchPointers& b, std::size_t g, std::size_t h, std::
 /// walks a trajectory's points goes through here, so they cannot disagree about where it is.
 /// `wanted(i)` (visit_points_where) leaves out the points it rejects (their lateral state is not computed).
 template <class L, class F, class Wanted>
-FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where([[maybe_unused]] const BatchPointers& b,
-                                                 const GroupShape& shape, const LateralBasis<lane_value_t<L>>& lb,
-                                                 std::size_t n, [[maybe_unused]] std::size_t lateral,
+FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where(const GroupShape& shape,
+                                                 const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
                                                  const LateralLanes<L>& lat, F& point, const Wanted& wanted) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0));
@@ -324,10 +323,10 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points_where([[maybe_unused]] 
 
 /// Every point (visit_points_where with every point wanted).
 template <class L, class F>
-FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const BatchPointers& b, const GroupShape& shape,
+FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const GroupShape& shape,
                                            const LateralBasis<lane_value_t<L>>& lb, std::size_t n,
-                                           std::size_t lateral, const LateralLanes<L>& lat, F& point) {
-  visit_points_where<L>(b, shape, lb, n, lateral, lat, point, [](std::size_t) { return true; });
+                                           const LateralLanes<L>& lat, F& point) {
+  visit_points_where<L>(shape, lb, n, lat, point, [](std::size_t) { return true; });
 }
 
 /// The fused kernel for the lane_width<L> lateral variants of group g starting at slot `base`. Writes per-slot
@@ -419,7 +418,7 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
     prev_kappa = m.kappa;
     prev_a = m.a;
   };
-  visit_points<L>(b, shape, *tab.lateral, n, lateral, lat, point);
+  visit_points<L>(shape, *tab.lateral, n, lat, point);
 
   // Per-trajectory results: the kernel's cost terms and their weighted sum (obstacle terms are the obstacle
   // stage's, see TrajectoryBatch::cost).
