@@ -163,7 +163,8 @@ def test_evaluate_scenarios_matches_one_by_one_runs(data_dir, tmp_path):
 
 def test_the_gil_is_released_while_cpp_plans(data_dir):
     s = scenario(data_dir, "ZAM_Overtaking-1_1_T-1.xml")
-    config = ff.load_config({"sampling": {"level": 3}})
+    # level 4 (12,716 trajectories a cycle): a run of ~0.5 s here; level 3 became too short to tell (0.199 s)
+    config = ff.load_config({"sampling": {"level": 4}})
     done = []
     t = threading.Thread(target=lambda: done.append(ff.simulate(s, config=config)))
     start = time.perf_counter()
