@@ -60,14 +60,19 @@ void write_cycles_csv(const std::string& path, const planner::SimulationResult& 
   std::ostringstream f;
   f << "step,outcome,trajectories,feasible,checked,target_speed,speed_reason,leader,total_ms,kernel_ms,obstacles_ms,"
        "order_ms,funnel_ms,finer_sampling,phantoms,risk,predictions_ms,continued_plan,emergency_braking,"
-       "rejected_collision,rejected_road\n";
-  for (const auto& c : r.cycles)
+       "rejected_collision,rejected_road";
+  for (std::size_t c = 0; c < soa::kNumChecks; ++c) f << ",infeasible_" << soa::check_name(static_cast<soa::Check>(c));
+  f << '\n';
+  for (const auto& c : r.cycles) {
     f << c.step << ',' << planner::outcome_name(c.outcome) << ',' << c.trajectories << ',' << c.feasible << ','
       << c.checked << ',' << c.target_speed << ',' << planner::speed_reason_name(c.speed_reason) << ','
       << (c.leader ? std::to_string(*c.leader) : "") << ',' << c.total_ms << ',' << c.kernel_ms << ','
       << c.obstacles_ms << ',' << c.order_ms << ',' << c.funnel_ms << ',' << (c.finer_sampling ? 1 : 0) << ','
       << c.phantoms << ',' << c.risk << ',' << c.predictions_ms << ',' << (c.continued_plan ? 1 : 0) << ','
-      << c.emergency_braking << ',' << c.rejected_collision << ',' << c.rejected_road << '\n';
+      << c.emergency_braking << ',' << c.rejected_collision << ',' << c.rejected_road;
+    for (std::size_t n : c.infeasible_by_check) f << ',' << n;
+    f << '\n';
+  }
   write_file(path, f.str());
 }
 

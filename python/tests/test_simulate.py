@@ -37,6 +37,12 @@ def test_the_test_scenario_reaches_its_goal_with_ks_states(data_dir):
     # the funnel's counts: what it turned down is part of what it checked
     assert len(c["checked"]) == len(c["step"])
     assert np.all(c["rejected_collision"] + c["rejected_road"] <= c["checked"])
+    # why the others were infeasible: each check's violators are among them, and every one violates some check
+    assert np.all(c["feasible"] <= c["trajectories"]) and np.all(c["checked"] <= c["feasible"])
+    violations = np.stack([c[f"infeasible_{check}"] for check in ff.CHECKS])
+    assert violations.shape == (len(ff.CHECKS), len(c["step"]))
+    assert np.all(violations <= c["trajectories"] - c["feasible"])
+    assert np.all(violations.sum(axis=0) >= c["trajectories"] - c["feasible"])
 
 
 def test_on_cycle_sees_every_cycle_and_its_chosen_trajectory(data_dir):

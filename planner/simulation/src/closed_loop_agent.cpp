@@ -577,6 +577,10 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   rec.rejected_collision = counted.funnel.stats.rejected_collision;
   rec.rejected_road = counted.funnel.stats.rejected_road;
   rec.total_ms = ms_since(t0) - observer_ms;
+  for (std::size_t slot = 0; slot < counted.batch.slot_size(); ++slot)  // after the clock: a diagnostic
+    if (!counted.batch.is_padding(slot))
+      for (std::size_t c = 0; c < soa::kNumChecks; ++c)
+        rec.infeasible_by_check[c] += counted.batch.first_violation[c][slot] != soa::kNoViolation;
   if (fr.outcome == FunnelOutcome::no_solution || fr.states.size() == 0) {
     result_.cycles.push_back(rec);
     stop(AgentStatus::error, at_step(k) + ": no kinematically feasible trajectory");

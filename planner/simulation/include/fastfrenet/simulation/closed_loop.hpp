@@ -26,6 +26,7 @@
 #include "fastfrenet/motion/sampling.hpp"
 #include "fastfrenet/motion/vehicle.hpp"
 #include "fastfrenet/scenario/scenario.hpp"
+#include "fastfrenet/soa/schema.hpp"
 
 namespace fastfrenet::planner {
 
@@ -130,6 +131,9 @@ struct CycleRecord {
   FunnelOutcome outcome = FunnelOutcome::no_solution;
   std::size_t trajectories = 0, feasible = 0, checked = 0;
   std::size_t rejected_collision = 0, rejected_road = 0;  ///< of the checked: why the funnel turned them down
+  /// Of the sampled trajectories: how many violate each kinematic check (soa::Check order; one trajectory may
+  /// violate several), i.e. why the infeasible ones were left out.
+  std::array<std::size_t, soa::kNumChecks> infeasible_by_check{};
   double total_ms = 0.0;   ///< the whole cycle
   double kernel_ms = 0.0;     ///< behaviour, sampling and the fused kernel (with a batch stage: its whole call)
   double obstacles_ms = 0.0;  ///< predictions, the checker and the obstacle stage (with a batch stage: without it)
