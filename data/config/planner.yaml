@@ -69,6 +69,9 @@ reference:                      # the route's centre line as a smoothing spline 
   fit_tolerance: 0.2            # m: the largest distance of the reference from the centre line's points
   knot_spacing: 1.0             # m between spline knots (refined where the tolerance needs it)
   spacing: 0.5                  # m between the reference path's samples
+  fit_to_road: true             # moved sideways where the ego's box (KS body heading) would leave the road following it
+  road_clearance: 0.15          # m the box should keep from the road's edge on both sides, where the road allows
+  road_max_shift: 1.0           # m the reference may move sideways
 funnel:
   least_infeasible_fallback: true
   chunk: 16                     # candidates per evaluate_states call

@@ -16,9 +16,6 @@
 namespace fastfrenet::planner {
 namespace {
 
-/// m of road kept beyond the ego's box along the plan when the KS model tracks it (its body heading follows the
-/// plan's within a few milliradians: millimetres at the box's corners).
-constexpr double kTrackingRoadMargin = 0.02;
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 std::string at_step(int k) { return "step " + std::to_string(k); }
@@ -216,7 +213,7 @@ ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem
   // The route's frame and behaviour planner; re-planning when the ego leaves the route (a lane change the route did
   // not plan) or the frame cannot hold its state, and the lane choice, keep the cruise speed.
   try {
-    keeper_.emplace(scenario, problem, cfg_, std::move(*route), cruise, cap, skip_);
+    keeper_.emplace(scenario, problem, cfg_, std::move(*route), cruise, cap, skip_, &*road_);
   } catch (const InvalidInput& e) {
     stop(AgentStatus::error, std::string("preprocessing: ") + e.what());
     return;

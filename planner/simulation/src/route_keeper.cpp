@@ -6,6 +6,7 @@
 #include "fastfrenet/frame/spline_fit.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/motion/vehicle.hpp"
+#include "fastfrenet/simulation/road_fit.hpp"
 
 namespace fastfrenet::planner {
 
@@ -16,14 +17,24 @@ RouteOptions route_options(const PlannerConfig& cfg, double speed) {
 }
 
 RouteKeeper::RouteKeeper(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config,
-                         Route route, double cruise, double cap, std::vector<ElementId> skip)
-    : scenario_(&scenario), problem_(&problem), config_(&config), cruise_(cruise), cap_(cap),
+                         Route route, double cruise, double cap, std::vector<ElementId> skip,
+                         const RoadBoundary* road)
+    : scenario_(&scenario), problem_(&problem), config_(&config), road_(road), cruise_(cruise), cap_(cap),
       kappa_dot_max_(kinematic_limits(config.vehicle).kappa_dot_max), skip_(std::move(skip)),
       active_(make(std::move(route))), next_choice_step_(problem.initial.time_step) {}
 
 RouteKeeper::Active RouteKeeper::make(Route route) const {
   Active a{std::move(route), nullptr, nullptr};
-  a.frame = std::make_unique<CurvilinearFrame>(fit_reference_path(a.route.centre_line, config_->fit).path);
+  ReferencePath path = fit_reference_path(a.route.centre_line, config_->fit).path;
+  if (road_ && config_->fit_to_road) {
+    const bool ks = config_->tracking == PlannerConfig::Tracking::single_track;
+    const double margin = ks ? kTrackingRoadMargin : 0.0;  // as the funnel's road check
+    const RoadFitBox box{.half_length = 0.5 * config_->vehicle.length + margin,
+                         .half_width = 0.5 * config_->vehicle.width + margin,
+                         .rear_axle_offset = ks ? config_->vehicle.b : 0.0};
+    path = fit_reference_to_road(path, *road_, box, config_->fit, config_->road_fit).path;
+  }
+  a.frame = std::make_unique<CurvilinearFrame>(path);
   a.behavior = std::make_unique<BehaviorPlanner>(*scenario_, *problem_, a.route, *a.frame, cruise_, cap_,
                                                  config_->vehicle.length, config_->vehicle.width, skip_,
                                                  config_->behavior, kappa_dot_max_);

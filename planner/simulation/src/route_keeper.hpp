@@ -10,9 +10,14 @@
 #include "fastfrenet/behavior/behavior.hpp"
 #include "fastfrenet/frame/curvilinear_frame.hpp"
 #include "fastfrenet/scenario/routing.hpp"
+#include "fastfrenet/funnel/road_boundary.hpp"
 #include "fastfrenet/simulation/closed_loop.hpp"
 
 namespace fastfrenet::planner {
+
+/// m of road kept beyond the ego's box along the plan when the KS model tracks it (its body heading follows the
+/// plan's within a few milliradians: millimetres at the box's corners).
+inline constexpr double kTrackingRoadMargin = 0.02;
 
 /// The route planner's options of the closed loop: a planned lane change crosses over within cfg.lane_change_time
 /// seconds at `speed` (at least 30 m) from the ego's position.
@@ -20,10 +25,11 @@ RouteOptions route_options(const PlannerConfig& cfg, double speed);
 
 class RouteKeeper {
  public:
-  /// Fits `route`'s reference path and builds its behaviour planner (cruise / cap: the run's, kept through every
+  /// Fits `route`'s reference path (moved where the ego's box would leave `road`, when config.road_fit is on and
+  /// a road is given; road_fit.hpp) and builds its behaviour planner (cruise / cap: the run's, kept through every
   /// route change). Throws InvalidInput when the centre line cannot be fitted.
   RouteKeeper(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& config, Route route,
-              double cruise, double cap, std::vector<ElementId> skip);
+              double cruise, double cap, std::vector<ElementId> skip, const RoadBoundary* road = nullptr);
 
   const Route& route() const noexcept { return active_.route; }
   const CurvilinearFrame& frame() const noexcept { return *active_.frame; }
@@ -54,6 +60,7 @@ class RouteKeeper {
   const Scenario* scenario_;
   const PlanningProblem* problem_;
   const PlannerConfig* config_;
+  const RoadBoundary* road_;
   double cruise_, cap_, kappa_dot_max_;
   std::vector<ElementId> skip_;
   Active active_;

@@ -26,6 +26,7 @@
 #include "fastfrenet/motion/sampling.hpp"
 #include "fastfrenet/motion/vehicle.hpp"
 #include "fastfrenet/scenario/scenario.hpp"
+#include "fastfrenet/simulation/road_fit.hpp"
 #include "fastfrenet/soa/schema.hpp"
 
 namespace fastfrenet::planner {
@@ -93,6 +94,10 @@ struct PlannerConfig {
   /// The reference path's fit: 0.2 m from the lanes' centre lines smooths the corners of polygonal centre lines
   /// (their curvature rate otherwise breaks the feasibility checks' limit at turns; docs/evaluation.md measures it).
   SplineFitOptions fit{.tolerance = 0.2};
+  /// The fitted reference moved sideways where the ego's box (as the road check places it) would leave the road
+  /// following it (road_fit.hpp, with road_fit's options); false: the lanes' centre lines as fitted.
+  bool fit_to_road = true;
+  RoadFitOptions road_fit;
   kernels::Backend backend{kernels::Precision::float32, kernels::Isa::scalar};  ///< set to best_isa() by default()
   double default_speed = 13.89;           ///< m/s where no speed limit applies
   double time_limit_factor = 1.7;         ///< the peer's time limit
