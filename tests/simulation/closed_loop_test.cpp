@@ -198,11 +198,13 @@ TEST(ClosedLoop, SamplesTheFinerLevelOnlyWhenNothingPassesTheFunnel) {
 }
 
 TEST(ClosedLoop, KeepsTheFinerLevelsTrajectoryWhereOnlyItIsCollisionFree) {
-  // The same road at 8 m/s, the standing car 15 m (bumper to bumper) ahead, the car beside at the ego's speed: in
+  // The same road at 8 m/s, the standing car 12 m (bumper to bumper) ahead, the car beside at the ego's speed: in
   // the cycle where the coarse grid has no collision-free trajectory (an emergency one only) the finer grid has
   // one, and the cycle keeps level 3's batch (3564 trajectories) with an optimal outcome (found by a sweep of gaps
-  // and speeds; most cycles that sample level 3 find nothing better there and keep level 2's).
-  const auto s = blocked_lane(24.5, 8.0);
+  // and speeds, 20-30 m at 7, 8, 9 m/s: 9 of 63 such cases, 20.5 and 21.5 m at 8 m/s among them; the 15 m gap of
+  // before the road check's body heading model (session 14) has level 2's braking pass instead; most cycles that
+  // sample level 3 find nothing better there and keep level 2's).
+  const auto s = blocked_lane(21.5, 8.0);
   const auto& problem = s.planning_problems.front();
   for (const auto precision : {ff::kernels::Precision::float32, ff::kernels::Precision::float64}) {
     auto cfg = ff::planner::PlannerConfig::defaults();

@@ -5,6 +5,9 @@
 
 #include <cmath>
 
+#include <vector>
+
+#include "fastfrenet/funnel/funnel.hpp"
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/motion/vehicle.hpp"
 #include "fastfrenet/simulation/closed_loop.hpp"
@@ -98,6 +101,48 @@ TEST(SingleTrack, ConstraintsActInsideTheStepAsInCommonRoadsModel) {
   EXPECT_DOUBLE_EQ(n.velocity, v.v_max);
   EXPECT_THROW(ff::planner::single_track_step({0, 0, 0, 5.0, 0.0}, ff::planner::SingleTrackInputs{NAN, 0.0}, 0.1, v),
                ff::InvalidInput);
+}
+
+TEST(SingleTrack, TheBodyHeadingModelOfTheRoadCheckFollowsTheTrackedVehicle) {
+  // The closed loop's tracker steers towards the angle whose circle has the plan's next curvature, and plans anew
+  // from the state reached. Along curvatures falling from 0.16 to 0.10 1/m within 2 s, each step's plan (from the
+  // vehicle's course and curvature now to the next curvature) places the next box with
+  // single_track_body_headings (the funnel's) or with the pointwise sideslip course - asin(b kappa); the KS body
+  // reached is the truth: it keeps the step's starting sideslip, off the pointwise one by the step's change of it.
+  const ff::planner::VehicleParameters v;
+  const double dt = 0.1;
+  for (const double speed : {1.6, 3.0, 6.0}) {
+    const int n = 21;
+    const double delta0 = ff::planner::steering_for_centre_curvature(0.16, v);
+    SingleTrackState rear{0.0, 0.0, 0.0, speed * std::cos(ff::planner::centre_sideslip(delta0, v)), delta0};
+    double model_error = 0.0, pointwise_error = 0.0;
+    for (int i = 1; i < n; ++i) {
+      const double kappa_now = ff::planner::centre_curvature(rear.steering, v);
+      const double course_now = rear.heading + ff::planner::centre_sideslip(rear.steering, v);
+      const double kappa_next = 0.16 - 0.003 * i;
+      const std::vector<double> kappa{kappa_now, kappa_next};
+      const std::vector<double> course{course_now, course_now + speed * dt * 0.5 * (kappa_now + kappa_next)};
+      std::vector<double> body(2);
+      ff::planner::single_track_body_headings(course, kappa, v.b, body);
+      EXPECT_NEAR(body[0], rear.heading, 1e-12);  // the current body: course less the current sideslip
+      // As the closed loop: the rear-axle speed that gives the centre the plan's speed at the target steering.
+      const double target = ff::planner::steering_for_centre_curvature(kappa_next, v);
+      const double rear_speed = speed * std::cos(ff::planner::centre_sideslip(target, v));
+      rear = ff::planner::single_track_step(rear, target, (rear_speed - rear.velocity) / dt, dt, v);
+      model_error = std::max(model_error, std::abs(body[1] - rear.heading));
+      pointwise_error = std::max(pointwise_error, std::abs(course[1] - std::asin(v.b * kappa_next) - rear.heading));
+    }
+    SCOPED_TRACE(speed);
+    EXPECT_GT(pointwise_error, 2e-3);
+    EXPECT_LT(model_error, 0.05 * pointwise_error) << model_error << " vs " << pointwise_error;
+  }
+  // A steady circle: the body is the course less asin(b kappa) everywhere.
+  const std::vector<double> course{0.0, 0.1, 0.2}, kappa(3, 0.1);
+  std::vector<double> body(3);
+  ff::planner::single_track_body_headings(course, kappa, v.b, body);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(body[i], course[i] - std::asin(v.b * 0.1), 1e-12);
+  std::vector<double> a(3), b(2);
+  EXPECT_THROW(ff::planner::single_track_body_headings(a, b, 1.4, a), ff::InvalidInput);
 }
 
 TEST(ClosedLoopTracking, SingleTrackModelAndReplanningEveryThreeStepsReachTheGoal) {

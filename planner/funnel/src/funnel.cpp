@@ -19,15 +19,13 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 double logistic(double z) { return 1.0 / (1.0 + std::exp(-z)); }
 
-/// The ego's boxes along row `row`: the planned headings, or with a rear-axle offset b the body's, course minus
-/// asin(b kappa) (into `body`, which the returned sequence then views).
+/// The ego's boxes along row `row`: the planned headings, or with a rear-axle offset b the body's (course less the
+/// single-track sideslip, single_track_body_headings; into `body`, which the returned sequence then views).
 PoseSequence poses_of(const soa::PointStates& ps, std::size_t row, const FunnelSettings& o, std::vector<double>& body) {
   if (o.rear_axle_offset == 0.0)
     return {ps.row(Q::x, row), ps.row(Q::y, row), ps.row(Q::heading, row), o.ego_half_length, o.ego_half_width};
   body.resize(ps.points());
-  for (std::size_t i = 0; i < ps.points(); ++i)
-    body[i] = ps.value(Q::heading, row, i) -
-              std::asin(std::clamp(o.rear_axle_offset * ps.value(Q::curvature, row, i), -1.0, 1.0));
+  single_track_body_headings(ps.row(Q::heading, row), ps.row(Q::curvature, row), o.rear_axle_offset, body);
   return {ps.row(Q::x, row), ps.row(Q::y, row), body, o.ego_half_length, o.ego_half_width};
 }
 
@@ -63,6 +61,15 @@ double trajectory_risk(const soa::PointStates& ps, std::size_t row, const kernel
 }
 
 }  // namespace
+
+void single_track_body_headings(std::span<const double> course, std::span<const double> kappa, double b,
+                                std::span<double> body) {
+  const std::size_t n = course.size();
+  if (kappa.size() != n || body.size() != n)
+    throw InvalidInput("single_track_body_headings: course, kappa and body must have the same length");
+  auto sideslip = [b](double k) { return std::asin(std::clamp(b * k, -1.0, 1.0)); };
+  for (std::size_t i = 0; i < n; ++i) body[i] = course[i] - sideslip(kappa[i == 0 ? 0 : i - 1]);
+}
 
 double HarmModel::harm(Point2 ve, double heading, Point2 vo, double mass, bool vulnerable) const {
   const double rx = ve.x - vo.x, ry = ve.y - vo.y, rel = std::hypot(rx, ry);

@@ -37,6 +37,17 @@ struct HarmModel {
   double harm(Point2 ve, double heading, Point2 vo, double mass, bool vulnerable) const;
 };
 
+/// The body headings of a kinematic single-track vehicle whose centre (b ahead of its rear axle) is tracked along a
+/// planned path (course: heading of the centre's motion; curvature) as the closed loop tracks it: in each step the
+/// steering moves to the angle whose circle has the next point's curvature. The body turns at v kappa_c(delta),
+/// which over the step is the plan's own course change, so the body keeps the sideslip it had at the step's start:
+/// body_0 = course_0 - asin(b kappa_0) and body_i = course_i - asin(b kappa_{i-1}). The pointwise
+/// course_i - asin(b kappa_i) assumes the sideslip follows the curvature at once; at walking pace in a turn's exit
+/// it was 0.024 rad off at the step that left the road (DEU_Muc-28_1, docs/evaluation.md). Writes body (same length
+/// as course); throws InvalidInput for columns of different lengths.
+void single_track_body_headings(std::span<const double> course, std::span<const double> kappa, double b,
+                                std::span<double> body);
+
 enum class FunnelOutcome : std::uint8_t {
   optimal,             ///< the cheapest candidate that is feasible, collision-free and on the road
   emergency_risk,      ///< nothing passed: the feasible candidate of least risk
