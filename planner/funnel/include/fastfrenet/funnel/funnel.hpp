@@ -61,7 +61,7 @@ struct FunnelSettings {
   double ego_half_length = 0.5 * 4.508, ego_half_width = 0.5 * 1.610;  ///< m, centred on the planned (x, y)
   /// m: the planned point's distance ahead of the rear axle of a kinematic single-track vehicle (its b), or 0.
   /// The planned heading is the course of that point; the body turns less, by the sideslip asin(b kappa), and the
-  /// exact checks place the box with the body's heading (as CommonRoad judges it). The collision screen's disks
+  /// exact checks place the box with the body's heading (as CommonRoad judges it; single_track_body_headings). The collision screen's disks
   /// follow the planned heading, so with an offset its "clear" verdicts are not trusted (the exact check runs);
   /// its hits stay (conservative).
   double rear_axle_offset = 0.0;
