@@ -129,7 +129,11 @@ RoadFitResult fit_reference_to_road(const ReferencePath& path, const RoadBoundar
       points[i] = {r.path.x()[i] - shift[i] * std::sin(th), r.path.y()[i] + shift[i] * std::cos(th)};
       largest = std::max(largest, std::abs(shift[i]));
     }
-    r.path = fit_reference_path(points, refit).path;
+    try {
+      r.path = fit_reference_path(points, refit).path;
+    } catch (const InvalidInput&) {
+      break;  // cannot happen for points off a smooth curve; if it does, the last round's path stands
+    }
     r.largest_shift += largest;
     ++r.rounds;
   }
