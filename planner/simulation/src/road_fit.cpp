@@ -50,17 +50,19 @@ class KnotProbe {
   std::vector<std::int8_t> memo_;
 };
 
-/// Per knot, the offset the box needs (0 where it keeps its clearance); counts the knots where nothing fits.
+/// Per knot, the offset the box needs (0 where it keeps its clearance); counts the knots where nothing fits and
+/// those where the box at offset 0 meets the road's edge.
 std::vector<double> needed_shifts(const ReferencePath& path, const RoadBoundary& road, const RoadFitBox& box,
-                                  const RoadFitOptions& o, std::size_t& unfit) {
+                                  const RoadFitOptions& o, std::size_t& unfit, std::size_t& off) {
   const long most = static_cast<long>(std::floor(o.max_shift / o.step + 1e-9));
   const long clear = static_cast<long>(std::lround(o.clearance / o.step));
   KnotProbe probe(path, road, box, o.step, most + clear);
   auto roomy = [&](long j) { return probe.fits(j) && probe.fits(j - clear) && probe.fits(j + clear); };
   std::vector<double> need(path.knots(), 0.0);
-  unfit = 0;
+  unfit = 0, off = 0;
   for (std::size_t i = 0; i < path.knots(); ++i) {
     probe.at(i);
+    off += !probe.fits(0);
     if (roomy(0)) continue;
     long found = 0;
     bool any = false;
@@ -110,39 +112,40 @@ RoadFitResult fit_reference_to_road(const ReferencePath& path, const RoadBoundar
       !(box.rear_axle_offset >= 0.0) || !std::isfinite(o.clearance + o.max_shift + o.smoothing + box.rear_axle_offset))
     throw InvalidInput("road fit: clearance >= 0, 0 < step <= max_shift, smoothing > 0, iterations >= 0 and a box "
                        "with positive half sizes are required");
-  RoadFitResult r{path};
   // The moved points come from a smooth curve: fitted closely, the spline keeps the moves.
   SplineFitOptions refit = fit;
   refit.tolerance = std::min(fit.tolerance, 0.5 * o.step + 0.02);
-  for (int round = 0; round < o.iterations; ++round) {
-    std::size_t unfit = 0;
-    const std::vector<double> need = needed_shifts(r.path, road, box, o, unfit);
-    r.unfit_knots = unfit;
-    const std::size_t moved = static_cast<std::size_t>(std::count_if(need.begin(), need.end(), [](double v) { return v != 0.0; }));
-    if (round == 0) r.moved_knots = moved;
-    if (moved == 0) break;
-    const std::vector<double> shift = smoothed(need, r.path.spacing(), o.smoothing);
-    std::vector<Point2> points(r.path.knots());
+  RoadFitResult best{path};  // the round with the fewest knots off the road (a later one on ties: more clearance)
+  ReferencePath current = path;
+  double moved_so_far = 0.0;
+  for (std::size_t round = 0;; ++round) {
+    std::size_t unfit = 0, off = 0;
+    const std::vector<double> need = needed_shifts(current, road, box, o, unfit, off);
+    if (round == 0) {
+      best.off_road_before = best.off_road_after = off, best.unfit_knots = unfit;
+      best.moved_knots = static_cast<std::size_t>(std::count_if(need.begin(), need.end(), [](double v) { return v != 0.0; }));
+    } else if (off <= best.off_road_after) {  // smoothing can push a knot next to a move over an edge: kept only if not worse
+      best.path = current, best.off_road_after = off, best.unfit_knots = unfit;
+      best.rounds = round, best.largest_shift = moved_so_far;
+    }
+    const bool any = std::any_of(need.begin(), need.end(), [](double v) { return v != 0.0; });
+    if (!any || round == static_cast<std::size_t>(o.iterations)) break;
+    const std::vector<double> shift = smoothed(need, current.spacing(), o.smoothing);
+    std::vector<Point2> points(current.knots());
     double largest = 0.0;
     for (std::size_t i = 0; i < points.size(); ++i) {
-      const double th = r.path.theta()[i];
-      points[i] = {r.path.x()[i] - shift[i] * std::sin(th), r.path.y()[i] + shift[i] * std::cos(th)};
+      const double th = current.theta()[i];
+      points[i] = {current.x()[i] - shift[i] * std::sin(th), current.y()[i] + shift[i] * std::cos(th)};
       largest = std::max(largest, std::abs(shift[i]));
     }
     try {
-      r.path = fit_reference_path(points, refit).path;
+      current = fit_reference_path(points, refit).path;
     } catch (const InvalidInput&) {
-      break;  // cannot happen for points off a smooth curve; if it does, the last round's path stands
+      break;  // cannot happen for points off a smooth curve; if it does, the best path so far stands
     }
-    r.largest_shift += largest;
-    ++r.rounds;
+    moved_so_far += largest;
   }
-  if (o.iterations > 0 && r.rounds == static_cast<std::size_t>(o.iterations)) {  // the last round moved: what is left after it
-    std::size_t unfit = 0;
-    (void)needed_shifts(r.path, road, box, o, unfit);
-    r.unfit_knots = unfit;
-  }
-  return r;
+  return best;
 }
 
 }  // namespace fastfrenet::planner

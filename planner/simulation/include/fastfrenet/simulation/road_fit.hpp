@@ -32,22 +32,26 @@ struct RoadFitOptions {
   /// length of about sigma adds a curvature rate of about A / sigma^3 per metre, which the feasibility checks
   /// bound (0.155 1/(m s) for the BMW 320i), so the moves are kept long.
   double smoothing = 3.0;
-  int iterations = 4;  ///< fit, measure, move: at most this many rounds (a round that moves nothing ends it)
+  int iterations = 4;  ///< measure, move, fit: at most this many rounds (a measure that needs no move ends it)
 };
 
 struct RoadFitResult {
   ReferencePath path;
   std::size_t moved_knots = 0;   ///< knots of the input path whose box needed a move (first round)
-  std::size_t rounds = 0;        ///< rounds that moved the path
+  std::size_t rounds = 0;        ///< rounds of moves the returned path has (0: the input)
   double largest_shift = 0.0;    ///< m, at most the final path's sideways distance from the input (rounds' largest added)
   std::size_t unfit_knots = 0;   ///< knots (of the final path) where no offset within max_shift fits the box
+  /// Knots where the box centred on the path (offset 0) meets the road's edge: on the input, on the result.
+  std::size_t off_road_before = 0, off_road_after = 0;
 };
 
 /// Moves `path` sideways where the box at offset 0 (heading: the path's course less the body's sideslip at the
 /// path's curvature) does not keep `clearance` from the road edge: per knot, the nearest offset that does (or, if
 /// none, the nearest that fits at all), smoothed along the path, applied, and the moved points fitted again with
-/// `fit` (round after round, the next measuring the moved path). Knots where the box keeps its clearance are not
-/// moved, so straight roads and wide turns keep the centre line. Throws InvalidInput for bad options.
+/// `fit` (round after round, the next measuring the moved path); of the paths so far the one with the fewest knots
+/// where the box meets the edge is returned (the latest on ties), so the result is never worse than the input by
+/// that count. Knots where the box keeps its clearance are not moved, so straight roads and wide turns keep the
+/// centre line. Throws InvalidInput for bad options.
 RoadFitResult fit_reference_to_road(const ReferencePath& path, const RoadBoundary& road, const RoadFitBox& box,
                                     const SplineFitOptions& fit, const RoadFitOptions& options = {});
 
