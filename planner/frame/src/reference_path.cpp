@@ -136,6 +136,7 @@ void ReferencePath::build_segments() {
     const auto th = quintic_coefficients(theta_[i], kappa_[i], dkappa_[i], theta_[i + 1], kappa_[i + 1],
                                          dkappa_[i + 1], h);
     for (int k = 0; k < 6; ++k) seg.theta[k] = th[k];
+    kernels::set_derivative_coefficients(seg);
     const double c0 = c1, s0 = s1;  // each knot's cos and sin once
     c1 = std::cos(theta_[i + 1]), s1 = std::sin(theta_[i + 1]);
     auto hermite = [h](double p0, double p1, double m0, double m1, double* c) {

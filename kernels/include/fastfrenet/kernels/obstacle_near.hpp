@@ -27,8 +27,8 @@ FASTFRENET_HD FASTFRENET_INLINE inline Pose<L> pose_at(const GroupShape& shape, 
                                          std::size_t i, L d, L du, bool parallel) {
   using T = lane_value_t<L>;
   const L zero = broadcast<L>(T(0)), one = broadcast<L>(T(1));
-  const L d_s = parallel ? zero : (shape.arc_mode ? du : du * broadcast<L>(tab.inv_s_dot[i]));
-  const L one_krd = fmadd(-broadcast<L>(tab.kappa_r[i]), d, one);
+  const L d_s = parallel ? zero : (shape.arc_mode ? du : du * broadcast<L>(tab.point[i].inv_s_dot));
+  const L one_krd = fmadd(-broadcast<L>(tab.point[i].kappa_r), d, one);
   const L inv_h = rsqrt_full(fmadd(one_krd, one_krd, d_s * d_s));
   const L cos_dt = one_krd * inv_h, sin_dt = d_s * inv_h;
   const L cos_r = broadcast<L>(static_cast<T>(tab.cos_r[i])), sin_r = broadcast<L>(static_cast<T>(tab.sin_r[i]));

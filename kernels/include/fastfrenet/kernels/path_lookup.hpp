@@ -40,10 +40,11 @@ FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& p
   const std::size_t k = !(pos > 0.0) ? 0 : (pos >= static_cast<double>(n - 1) ? n - 1 : static_cast<std::size_t>(pos));
   const PathSegment& seg = path.segments.data()[k];
   const double u = s - static_cast<double>(k) * path.spacing;
-  const double* c = seg.theta;
-  r.kappa = c[1] + u * (2 * c[2] + u * (3 * c[3] + u * (4 * c[4] + u * 5 * c[5])));
-  r.dkappa = 2 * c[2] + u * (6 * c[3] + u * (12 * c[4] + u * 20 * c[5]));
+  const double *kc = seg.kappa, *dkc = seg.dkappa;
+  r.kappa = kc[0] + u * (kc[1] + u * (kc[2] + u * (kc[3] + u * kc[4])));
+  r.dkappa = dkc[0] + u * (dkc[1] + u * (dkc[2] + u * dkc[3]));
   if (with_pose) {
+    const double* c = seg.theta;
     const double delta = u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
     r.theta = c[0] + delta;
     r.x = seg.x[0] + u * (seg.x[1] + u * (seg.x[2] + u * seg.x[3]));

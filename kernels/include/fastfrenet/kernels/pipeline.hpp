@@ -46,17 +46,20 @@ struct LateralBasis {
   }
 };
 
+/// One point's values shared by all lanes of a group: the longitudinal profile and the reference path there.
+/// One record per point (not a column per value): the table's fill writes a point with one or two vector stores
+/// instead of seven scalar ones, and the lanes read it with broadcasts from one cache line.
+template <class T>
+struct alignas(8 * sizeof(T)) TablePoint {
+  T s_dot, s_ddot, inv_s_dot, inv_s_dot2, kappa_r, dkappa_r;
+  T index;   ///< the point index i as a lane value (for first-violation tracking)
+  T unused;  ///< pads the record to 8 values
+};
+
 /// Per-point values shared by all lanes of a group (computed in double, stored in the lane precision).
 template <class T>
 struct GroupTable {
-  // Longitudinal profile and reference path.
-  alignas(64) T s_dot[kMaxPoints];
-  alignas(64) T s_ddot[kMaxPoints];
-  alignas(64) T inv_s_dot[kMaxPoints];
-  alignas(64) T inv_s_dot2[kMaxPoints];
-  alignas(64) T kappa_r[kMaxPoints];
-  alignas(64) T dkappa_r[kMaxPoints];
-  alignas(64) T index[kMaxPoints];  ///< the point index i as a lane value (for first-violation tracking)
+  TablePoint<T> point[kMaxPoints];  ///< longitudinal profile and reference path
   const LateralBasis<T>* lateral;   ///< the time basis, or arc_basis
   LateralBasis<T> arc_basis;        ///< arc-length mode only
   // Only with a PointSink:
@@ -100,7 +103,11 @@ FASTFRENET_HD inline GroupShape group_shape(const BatchPointers& b, std::size_t 
   shape.path_bad = n;
   shape.n_poly = n;
   shape.exact_end = false;
-  for (std::size_t i = 0; i < n; ++i) {
+  // The scan starts one step below t1's grid position (no earlier point can reach t1 - kTimeEps), so a group
+  // costs a few comparisons, not one per point; NaN or negative t1 scans from 0.
+  const double below = (t1 - kTimeEps) / dt - 1.0;
+  const std::size_t first = below > 0.0 ? (below < static_cast<double>(n) ? static_cast<std::size_t>(below) : n) : 0;
+  for (std::size_t i = first; i < n; ++i) {
     if (static_cast<double>(i) * dt >= t1 - kTimeEps) {
       shape.n_poly = i;
       const double off = static_cast<double>(i) * dt - t1;
@@ -119,37 +126,69 @@ struct LongitudinalPoint {
   double s, sd, sdd;
 };
 
+FASTFRENET_HD inline Coefficients<double> longitudinal_coefficients(const BatchPointers& b, std::size_t g) {
+  Coefficients<double> lon;
+  for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
+  return lon;
+}
+
+/// The extension to the horizon after t1: constant speed along the road.
+FASTFRENET_HD inline LongitudinalPoint longitudinal_extension(const BatchPointers& b, std::size_t g, double t) {
+  const double v1 = b.group_v1[g];
+  return {b.group_s1[g] + v1 * (t - b.group_t1[g]), v1, 0.0};
+}
+
 FASTFRENET_HD inline LongitudinalPoint longitudinal_point(const BatchPointers& b, std::size_t g,
                                                           const EvaluationSettings& st, const GroupShape& shape,
                                                           std::size_t i) {
   const double t = static_cast<double>(i) * st.grid.dt;
   if (i < shape.n_poly) {
-    Coefficients<double> lon;
-    for (int k = 0; k < 6; ++k) lon[k] = b.group_lon[k][g];
-    const PolyValue<double> p = evaluate_polynomial(lon, t);
+    const PolyValue<double> p = evaluate_polynomial(longitudinal_coefficients(b, g), t);
     return {p.p, p.dp, p.ddp};
   }
-  const double s1 = b.group_s1[g], v1 = b.group_v1[g];
-  if (i == shape.n_poly && shape.exact_end) return {s1, v1, b.group_a1[g]};
-  return {s1 + v1 * (t - b.group_t1[g]), v1, 0.0};  // extension to the horizon: constant speed along the road
+  if (i == shape.n_poly && shape.exact_end) return {b.group_s1[g], b.group_v1[g], b.group_a1[g]};
+  return longitudinal_extension(b, g, t);
 }
 
-/// Point i of group g's table from its longitudinal state: the profile, the reference path there, the arc-length
+/// longitudinal_point for every point, as columns: branch-free loops over the polynomial's points and the
+/// extension's (the compiler vectorises them), the same values as longitudinal_point.
+inline void longitudinal_points(const BatchPointers& b, std::size_t g, const EvaluationSettings& st,
+                                const GroupShape& shape, double* s, double* sd, double* sdd) {
+  const std::size_t n = st.grid.points, n_poly = shape.n_poly < n ? shape.n_poly : n;
+  const double dt = st.grid.dt;
+  const Coefficients<double> lon = longitudinal_coefficients(b, g);
+  // A 32-bit counter: AVX2 converts 32-bit integers to double, not 64-bit ones (n <= kMaxPoints).
+  for (int i = 0; i < static_cast<int>(n_poly); ++i) {
+    const PolyValue<double> p = evaluate_polynomial(lon, static_cast<double>(i) * dt);
+    s[i] = p.p, sd[i] = p.dp, sdd[i] = p.ddp;
+  }
+  std::size_t i = n_poly;
+  if (shape.exact_end && i < n) s[i] = b.group_s1[g], sd[i] = b.group_v1[g], sdd[i] = b.group_a1[g], ++i;
+  for (; i < n; ++i) {
+    const LongitudinalPoint e = longitudinal_extension(b, g, static_cast<double>(i) * dt);
+    s[i] = e.s, sd[i] = e.sd, sdd[i] = e.sdd;
+  }
+}
+
+/// 1 / s_dot for the arc-length derivatives d_s = d_dot / s_dot, d_ss; 0 below kMinSpeedForArcDerivatives (the
+/// frame is stationary there). The division is unconditional on a safe value, so a loop of these vectorises.
+FASTFRENET_HD inline double inverse_speed(double sd) {
+  const bool moving = sd > kMinSpeedForArcDerivatives;
+  const double inv = 1.0 / (moving ? sd : 1.0);
+  return moving ? inv : 0.0;
+}
+
+/// Point i of group g's table from its longitudinal state (inv_sd: inverse_speed(lon.sd)): the profile, the reference path there, the arc-length
 /// basis in arc mode. Returns false when s(t_i) is off the reference path.
 template <class T>
 FASTFRENET_HD inline bool fill_table_point(const BatchPointers& b, const ReferencePathView& path, bool with_pose,
                                            const GroupShape& shape, std::size_t i, const LongitudinalPoint& lon,
-                                           GroupTable<T>& tab) {
+                                           double inv_sd, GroupTable<T>& tab) {
   const double s = lon.s, sd = lon.sd;
   const ReferenceSample ref = sample_reference(path, s, with_pose);
-  const double inv_sd = sd > kMinSpeedForArcDerivatives ? 1.0 / sd : 0.0;
-  tab.s_dot[i] = static_cast<T>(sd);
-  tab.s_ddot[i] = static_cast<T>(lon.sdd);
-  tab.inv_s_dot[i] = static_cast<T>(inv_sd);
-  tab.inv_s_dot2[i] = static_cast<T>(inv_sd * inv_sd);
-  tab.kappa_r[i] = static_cast<T>(ref.kappa);
-  tab.dkappa_r[i] = static_cast<T>(ref.dkappa);
-  tab.index[i] = static_cast<T>(i);
+  tab.point[i] = {static_cast<T>(sd),           static_cast<T>(lon.sdd),   static_cast<T>(inv_sd),
+                  static_cast<T>(inv_sd * inv_sd), static_cast<T>(ref.kappa), static_cast<T>(ref.dkappa),
+                  static_cast<T>(i),            T(0)};
   if (shape.arc_mode) {  // every point: d(u) is a function of arc length, held at u1 (d1, 0, 0) beyond it
     const double u = s - b.s0;
     tab.arc_basis.set(i, u < 0.0 ? 0.0 : (u > shape.u1 ? shape.u1 : u), b.lat_initial_arc[0], b.lat_initial_arc[1],
@@ -171,7 +210,8 @@ template <class T>
 FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
                                            const EvaluationSettings& st, bool with_pose, const GroupShape& shape,
                                            std::size_t i, GroupTable<T>& tab) {
-  return fill_table_point(b, path, with_pose, shape, i, longitudinal_point(b, g, st, shape, i), tab);
+  const LongitudinalPoint lon = longitudinal_point(b, g, st, shape, i);
+  return fill_table_point(b, path, with_pose, shape, i, lon, inverse_speed(lon.sd), tab);
 }
 
 /// Group g's table (fill_group_point for every point) in two passes, the longitudinal states first: each pass is
@@ -184,10 +224,14 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
                                    GroupTable<T>& tab) {
   GroupShape shape = group_shape(b, g, st);
   tab.lateral = shape.arc_mode ? &tab.arc_basis : &time_basis;
-  LongitudinalPoint lon[kMaxPoints];
-  for (std::size_t i = 0; i < st.grid.points; ++i) lon[i] = longitudinal_point(b, g, st, shape, i);
+  alignas(64) double s[kMaxPoints], sd[kMaxPoints], sdd[kMaxPoints];
+  longitudinal_points(b, g, st, shape, s, sd, sdd);
+  alignas(64) double inv_sd[kMaxPoints];
+  for (int i = 0; i < static_cast<int>(st.grid.points); ++i) inv_sd[i] = inverse_speed(sd[i]);  // vectorised
   for (std::size_t i = 0; i < st.grid.points; ++i)
-    if (!fill_table_point(b, path, with_pose, shape, i, lon[i], tab) && shape.path_bad == st.grid.points) shape.path_bad = i;
+    if (!fill_table_point(b, path, with_pose, shape, i, {s[i], sd[i], sdd[i]}, inv_sd[i], tab) &&
+        shape.path_bad == st.grid.points)
+      shape.path_bad = i;
   return shape;
 }
 
@@ -221,8 +265,8 @@ inline void sink_point(const PointSink& sink, const std::int32_t* rows, const Gr
   using Q = soa::PointQuantity;
   const L sin_r = broadcast<L>(static_cast<T>(tab.sin_r[i])), cos_r = broadcast<L>(static_cast<T>(tab.cos_r[i]));
   sink_lanes(sink, rows, Q::s, i, broadcast<L>(static_cast<T>(tab.s[i])));
-  sink_lanes(sink, rows, Q::s_dot, i, broadcast<L>(tab.s_dot[i]));
-  sink_lanes(sink, rows, Q::s_ddot, i, broadcast<L>(tab.s_ddot[i]));
+  sink_lanes(sink, rows, Q::s_dot, i, broadcast<L>(tab.point[i].s_dot));
+  sink_lanes(sink, rows, Q::s_ddot, i, broadcast<L>(tab.point[i].s_ddot));
   sink_lanes(sink, rows, Q::d, i, d);
   sink_lanes(sink, rows, Q::d_dot, i, d_t);
   sink_lanes(sink, rows, Q::d_ddot, i, d_tt);
@@ -361,10 +405,10 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
     if constexpr (kPair) return select(first_half, broadcast<L>(static_cast<T>(first)), broadcast<L>(static_cast<T>(second)));
     else return broadcast<L>(static_cast<T>(first));
   };
-  using Column = T (GroupTable<T>::*)[kMaxPoints];
-  const auto table = [&](Column column, std::size_t i) FASTFRENET_INLINE {
-    if constexpr (kPair) return select(first_half, broadcast<L>((tab.*column)[i]), broadcast<L>((pair->second_tab->*column)[i]));
-    else return broadcast<L>((tab.*column)[i]);
+  using Field = T TablePoint<T>::*;
+  const auto table = [&](Field field, std::size_t i) FASTFRENET_INLINE {
+    if constexpr (kPair) return select(first_half, broadcast<L>(tab.point[i].*field), broadcast<L>(pair->second_tab->point[i].*field));
+    else return broadcast<L>(tab.point[i].*field);
   };
   const L end_d = lat.end_d;
 
@@ -384,18 +428,18 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
 
   // One point: lateral state (d, d_u, d_uu in the lateral variable u) -> Cartesian -> checks and costs.
   auto point = [&](std::size_t i, L d, L du, L duu, bool parallel) FASTFRENET_INLINE {
-    const L sd = table(&GroupTable<T>::s_dot, i);
-    const L sdd = table(&GroupTable<T>::s_ddot, i);
-    const L kr = table(&GroupTable<T>::kappa_r, i);
-    const L dkr = table(&GroupTable<T>::dkappa_r, i);
+    const L sd = table(&TablePoint<T>::s_dot, i);
+    const L sdd = table(&TablePoint<T>::s_ddot, i);
+    const L kr = table(&TablePoint<T>::kappa_r, i);
+    const L dkr = table(&TablePoint<T>::dkappa_r, i);
     L d_s = zero, d_t = zero, d_tt = zero;
     CartesianMotion<L> m;
     if (parallel) {
       m = frenet_to_cartesian_parallel(d, kr, dkr, sd, sdd);
     } else if (!shape.arc_mode) {  // d(t): d_s = d_t / s_dot, d_ss = (d_tt - d_s s_ddot) / s_dot^2
       d_t = du, d_tt = duu;
-      d_s = du * table(&GroupTable<T>::inv_s_dot, i);
-      const L d_ss = fmadd(-d_s, sdd, duu) * table(&GroupTable<T>::inv_s_dot2, i);
+      d_s = du * table(&TablePoint<T>::inv_s_dot, i);
+      const L d_ss = fmadd(-d_s, sdd, duu) * table(&TablePoint<T>::inv_s_dot2, i);
       m = frenet_to_cartesian(d, d_s, d_ss, kr, dkr, sd, sdd);
     } else {  // d(sigma): d_t = d_s s_dot, d_tt = d_ss s_dot^2 + d_s s_ddot
       d_s = du;
@@ -403,7 +447,7 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
       d_tt = fmadd(duu, sd * sd, du * sdd);
       m = frenet_to_cartesian(d, du, duu, kr, dkr, sd, sdd);
     }
-    const L idx = broadcast<L>(tab.index[i]);
+    const L idx = broadcast<L>(tab.point[i].index);
     validity = min_where(m.one_krd <= min_one_krd, validity, idx);
     if (i <= shape.check_last) checks.update(idx, i > 0, m.kappa, prev_kappa, m.v, m.a);
     costs.add(d, m.v, m.a, i > 0 ? m.a - prev_a : zero);

@@ -20,7 +20,17 @@ struct PathSegment {
   double x[4];
   double y[4];
   double cos0, sin0;  ///< cos and sin of theta at the segment start.
+  /// theta's first and second derivative as polynomials in u (kappa = theta', dkappa = theta''): derived from
+  /// theta by set_derivative_coefficients, so the lookup at every profile point saves their seven products.
+  double kappa[5], dkappa[4];
 };
+
+/// Fills seg.kappa and seg.dkappa from seg.theta (every producer of PathSegments calls it after setting theta).
+inline void set_derivative_coefficients(PathSegment& seg) {
+  const double* c = seg.theta;
+  seg.kappa[0] = c[1], seg.kappa[1] = 2 * c[2], seg.kappa[2] = 3 * c[3], seg.kappa[3] = 4 * c[4], seg.kappa[4] = 5 * c[5];
+  seg.dkappa[0] = 2 * c[2], seg.dkappa[1] = 6 * c[3], seg.dkappa[2] = 12 * c[4], seg.dkappa[3] = 20 * c[5];
+}
 
 /// Read-only view of a reference path with uniform knot spacing h (planner::ReferencePath owns one).
 struct ReferencePathView {
