@@ -4,6 +4,7 @@
 /// per longitudinal profile point and broadcast to the lanes).
 
 #include <cmath>
+#include <cstdint>
 
 #include "fastfrenet/kernels/lanes.hpp"
 #include "fastfrenet/kernels/types.hpp"
@@ -37,7 +38,10 @@ FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& p
   // Segment index by truncation of the clamped position (std::floor is a library call without SSE4.1);
   // NaN takes segment 0 (and stays NaN).
   const double pos = s * path.inv_spacing;
-  const std::size_t k = !(pos > 0.0) ? 0 : (pos >= static_cast<double>(n - 1) ? n - 1 : static_cast<std::size_t>(pos));
+  // (Through int64: the unsigned conversion is a compare and branch more; pos < n - 1 there.)
+  const std::size_t k = !(pos > 0.0) ? 0
+                        : (pos >= static_cast<double>(n - 1) ? n - 1
+                                                             : static_cast<std::size_t>(static_cast<std::int64_t>(pos)));
   const PathSegment& seg = path.segments.data()[k];
   const double u = s - static_cast<double>(k) * path.spacing;
   const double *kc = seg.kappa, *dkc = seg.dkappa;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
 #include "fastfrenet/kernels/costs.hpp"
@@ -228,10 +229,15 @@ inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const 
   longitudinal_points(b, g, st, shape, s, sd, sdd);
   alignas(64) double inv_sd[kMaxPoints];
   for (int i = 0; i < static_cast<int>(st.grid.points); ++i) inv_sd[i] = inverse_speed(sd[i]);  // vectorised
-  for (std::size_t i = 0; i < st.grid.points; ++i)
-    if (!fill_table_point(b, path, with_pose, shape, i, {s[i], sd[i], sdd[i]}, inv_sd[i], tab) &&
-        shape.path_bad == st.grid.points)
-      shape.path_bad = i;
+  // with_pose as a constant: without poses the reference sample's pose fields are dropped, not kept on the stack.
+  const auto fill = [&](auto pose) {
+    for (std::size_t i = 0; i < st.grid.points; ++i)
+      if (!fill_table_point(b, path, decltype(pose)::value, shape, i, {s[i], sd[i], sdd[i]}, inv_sd[i], tab) &&
+          shape.path_bad == st.grid.points)
+        shape.path_bad = i;
+  };
+  if (with_pose) fill(std::true_type{});
+  else fill(std::false_type{});
   return shape;
 }
 
