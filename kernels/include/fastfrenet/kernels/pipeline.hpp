@@ -502,38 +502,40 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
                                      checks.yaw_rate};
   L worst = none;
   for (const L& f : firsts) worst = min(worst, f);
-  // Slot of lane j. Paired: lanes [0, W/2) are the first group's slots base.., the others the second's; each
-  // group's slots up to base + W that no lane covers are padding and get their group's first lane, which is what
-  // the unpaired kernel computes there (padding lateral slots copy the group's first lane).
-  std::size_t slot[kPair ? 2 * W : W], lane_of[kPair ? 2 * W : W];
-  std::size_t outputs = W;
-  if constexpr (kPair) {
-    outputs = 0;
-    for (std::size_t half = 0; half < 2; ++half)
-      for (std::size_t j = 0; j < W; ++j) {
-        slot[outputs] = (half == 0 ? base : pair->second_base) + j;
-        lane_of[outputs++] = half * (W / 2) + (j < W / 2 ? j : 0);
-      }
-  } else {
-    for (std::size_t j = 0; j < W; ++j) slot[j] = base + j, lane_of[j] = j;
-  }
+  // put(slot, lane) for every slot the vector writes. Paired: lanes [0, W/2) are the first group's slots base..,
+  // the others the second's; each group's slots up to base + W that no lane covers are padding and get their
+  // group's first lane, which is what the unpaired kernel computes there (padding lateral slots copy the group's
+  // first lane). The lanes are compile-time constants once unrolled (no index tables; unpaired copies vectorise).
+  const auto for_outputs = [&](const auto& put) FASTFRENET_INLINE {
+    if constexpr (kPair) {
+      for (std::size_t j = 0; j < W; ++j) put(base + j, j < W / 2 ? j : 0);
+      for (std::size_t j = 0; j < W; ++j) put(pair->second_base + j, W / 2 + (j < W / 2 ? j : 0));
+    } else {
+      for (std::size_t j = 0; j < W; ++j) put(base + j, j);
+    }
+  };
   alignas(64) T tmp[W];
   for (std::size_t k = 0; k < soa::kNumChecks; ++k) {
     store(firsts[k], tmp);
     std::int16_t* out = b.first_violation[k];
-    for (std::size_t o = 0; o < outputs; ++o) {
-      const T v = tmp[lane_of[o]];
-      out[slot[o]] = v < static_cast<T>(n) ? static_cast<std::int16_t>(v) : soa::kNoViolation;
-    }
+    for_outputs([&](std::size_t slot, std::size_t lane) FASTFRENET_INLINE {
+      const T v = tmp[lane];
+      out[slot] = v < static_cast<T>(n) ? static_cast<std::int16_t>(v) : soa::kNoViolation;
+    });
   }
   store(worst, tmp);
-  for (std::size_t o = 0; o < outputs; ++o) b.feasible[slot[o]] = tmp[lane_of[o]] < static_cast<T>(n) ? 0 : 1;
+  for_outputs([&](std::size_t slot, std::size_t lane) FASTFRENET_INLINE {
+    b.feasible[slot] = tmp[lane] < static_cast<T>(n) ? 0 : 1;
+  });
   for (std::size_t k = 0; k < soa::kNumKernelCostTerms; ++k) {
     store(terms[k], tmp);
-    for (std::size_t o = 0; o < outputs; ++o) b.cost[k][slot[o]] = static_cast<float>(tmp[lane_of[o]]);
+    float* out = b.cost[k];
+    for_outputs([&](std::size_t slot, std::size_t lane) FASTFRENET_INLINE { out[slot] = static_cast<float>(tmp[lane]); });
   }
   store(total, tmp);
-  for (std::size_t o = 0; o < outputs; ++o) b.total_cost[slot[o]] = static_cast<double>(tmp[lane_of[o]]);
+  for_outputs([&](std::size_t slot, std::size_t lane) FASTFRENET_INLINE {
+    b.total_cost[slot] = static_cast<double>(tmp[lane]);
+  });
 }
 
 /// The fused kernel for all slots of group g, one vector of lanes at a time. (Finishing a group's partial last
