@@ -65,16 +65,18 @@ struct GroupNear {
   std::vector<std::uint32_t> inner_begin, inner;        ///< per point i: indices of the screen's inner disks
   std::vector<std::uint32_t> outer_begin, outer;        ///< per interval: indices of the screen's outer disks
   std::vector<std::uint32_t> near_owner;                ///< scratch: the owners near the group in a chunk
+  std::vector<std::uint32_t> candidate;                 ///< scratch: the owners near the group's whole corridor
   std::vector<OwnerBoxes::Box> corridor;                ///< scratch: the group's corridor box per chunk
   std::vector<double> margin, dc_bound;                 ///< scratch: per point, per interval
 
   void reserve(std::size_t points, const ObstaclePointers* ob, const ScreenPointers* sp) {
     obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0);
-    if (ob != nullptr) obstacle.resize(points * ob->obstacles), near_owner.reserve(ob->obstacles);
+    if (ob != nullptr) obstacle.resize(points * ob->obstacles), near_owner.reserve(ob->obstacles), candidate.reserve(ob->obstacles);
     if (sp != nullptr) {
       inner.resize(sp->inner_begin[sp->steps]);
       outer_begin.assign(sp->intervals + 1, 0), outer.resize(sp->outer_begin[sp->intervals]);
       near_owner.reserve(std::max<std::size_t>(near_owner.capacity(), sp->owners));
+      candidate.reserve(std::max<std::size_t>(candidate.capacity(), sp->owners));
     }
   }
 
@@ -102,25 +104,39 @@ struct GroupNear {
     margin.resize(n);
     double slack = 0.0;
     for (std::size_t i = 0; i < n; ++i) margin[i] = rounding_margin<T>(tab.x_r[i], tab.y_r[i]), slack = std::max(slack, margin[i]);
-    for (std::size_t c = 0; c < chunks; ++c)
+    OwnerBoxes::Box whole;  // the corridor over the horizon
+    for (std::size_t c = 0; c < chunks; ++c) {
       for (std::size_t i = c * C; i <= std::min((c + 1) * C, n - 1); ++i)
         corridor[c].add(tab.x_r[i], tab.y_r[i], bounded ? d_max : 0.0);
-    // The owners of a family whose chunk-c box comes within `grow` of the corridor there (every owner without
-    // finite lateral bounds).
-    auto near_in_chunk = [&](const std::vector<OwnerBoxes::Box>& box, std::size_t owner_chunks, std::size_t owners,
-                             std::size_t c, double grow) {
+      whole.add(corridor[c]);
+    }
+    // The owners of a family whose whole-horizon box comes within `grow_max` (the largest grow of any chunk) of
+    // the whole corridor: only they can be near in a chunk (boxes inside boxes that are apart are apart), so the
+    // far ones cost one test per group, not one per chunk.
+    auto near_in_horizon = [&](const std::vector<OwnerBoxes::Box>& whole_box, std::size_t owners, double grow_max) {
+      candidate.clear();
+      for (std::size_t o = 0; o < owners; ++o)
+        if (!bounded || o >= whole_box.size() ||
+            !whole_box[o].apart(whole.x_lo, whole.x_hi, whole.y_lo, whole.y_hi, grow_max + slack))
+          candidate.push_back(static_cast<std::uint32_t>(o));
+    };
+    // The candidates whose chunk-c box comes within `grow` of the corridor there (every owner without finite
+    // lateral bounds).
+    auto near_in_chunk = [&](const std::vector<OwnerBoxes::Box>& box, std::size_t owner_chunks, std::size_t c,
+                             double grow) {
       near_owner.clear();
       const OwnerBoxes::Box& g = corridor[std::min(c, chunks - 1)];
-      for (std::size_t o = 0; o < owners; ++o)
+      for (const std::uint32_t o : candidate)
         if (!bounded || !box[o * owner_chunks + c].apart(g.x_lo, g.x_hi, g.y_lo, g.y_hi, grow + slack))
-          near_owner.push_back(static_cast<std::uint32_t>(o));
+          near_owner.push_back(o);
     };
 
     if (ob != nullptr) {
       const double box_r = std::sqrt(ob->half_length * ob->half_length + ob->half_width * ob->half_width);
       std::uint32_t no = 0;
+      near_in_horizon(boxes.obstacle_whole, ob->obstacles, box_r);
       for (std::size_t i = 0; i < n; ++i) {
-        if (i % C == 0) near_in_chunk(boxes.obstacle, boxes.obstacle_chunks, ob->obstacles, i / C, box_r);
+        if (i % C == 0) near_in_chunk(boxes.obstacle, boxes.obstacle_chunks, i / C, box_r);
         obstacle_begin[i] = no;
         if (near_owner.empty()) continue;
         const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
@@ -140,8 +156,9 @@ struct GroupNear {
     const bool owned = boxes.screen_owned();
     // Inner disks.
     std::uint32_t ni = 0;
+    if (owned) near_in_horizon(boxes.inner_whole, sp->owners, hl);
     for (std::size_t i = 0; i < n; ++i) {
-      if (owned && i % C == 0) near_in_chunk(boxes.inner, boxes.inner_chunks, sp->owners, i / C, hl);
+      if (owned && i % C == 0) near_in_chunk(boxes.inner, boxes.inner_chunks, i / C, hl);
       inner_begin[i] = ni;
       if (owned && near_owner.empty()) continue;
       const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
@@ -170,11 +187,16 @@ struct GroupNear {
       dc_bound[iv] = std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
     }
     std::uint32_t nq = 0;
+    if (owned) {
+      double dc_max = 0.0;
+      for (std::size_t iv = 0; iv < sp->intervals; ++iv) dc_max = std::max(dc_max, dc_bound[iv]);
+      near_in_horizon(boxes.outer_whole, sp->owners, box_r + dc_max + offset);
+    }
     for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
       if (owned && iv % C == 0) {
         double dc_chunk = 0.0;
         for (std::size_t j = iv; j < std::min(iv + C, sp->intervals); ++j) dc_chunk = std::max(dc_chunk, dc_bound[j]);
-        near_in_chunk(boxes.outer, boxes.outer_chunks, sp->owners, iv / C, box_r + dc_chunk + offset);
+        near_in_chunk(boxes.outer, boxes.outer_chunks, iv / C, box_r + dc_chunk + offset);
       }
       outer_begin[iv] = nq;
       if (owned && near_owner.empty()) continue;

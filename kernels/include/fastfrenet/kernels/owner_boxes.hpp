@@ -24,6 +24,9 @@ struct OwnerBoxes {
     void add(double x, double y, double r) {
       x_lo = std::min(x_lo, x - r), x_hi = std::max(x_hi, x + r), y_lo = std::min(y_lo, y - r), y_hi = std::max(y_hi, y + r);
     }
+    void add(const Box& b) {
+      x_lo = std::min(x_lo, b.x_lo), x_hi = std::max(x_hi, b.x_hi), y_lo = std::min(y_lo, b.y_lo), y_hi = std::max(y_hi, b.y_hi);
+    }
     /// Apart from [x0, x1] x [y0, y1] by more than `grow`.
     bool apart(double x0, double x1, double y0, double y1, double grow) const {
       return x_lo - grow > x1 || x_hi + grow < x0 || y_lo - grow > y1 || y_hi + grow < y0;
@@ -35,6 +38,9 @@ struct OwnerBoxes {
   /// (chunks of intervals). Index owner * chunks + chunk.
   std::vector<Box> obstacle, inner, outer;
   std::size_t obstacle_chunks = 0, inner_chunks = 0, outer_chunks = 0;
+  /// Per owner: the union of its chunk boxes (the whole horizon). An owner whose whole box is apart from a group's
+  /// whole corridor is apart in every chunk, so GroupNear tests the chunks of the others only.
+  std::vector<Box> obstacle_whole, inner_whole, outer_whole;
   std::vector<std::uint32_t> inner_range, outer_range;  ///< per (owner, step or interval): begin, end
 
   void build(const ObstaclePointers* ob, const ScreenPointers* sp) {
@@ -47,6 +53,7 @@ struct OwnerBoxes {
           if (ob->present[k]) obstacle[o * obstacle_chunks + i / kChunk].add(ob->x[k], ob->y[k], ob->reach[k]);
         }
     }
+    if (ob != nullptr) unite(obstacle, obstacle_chunks, ob->obstacles, obstacle_whole);
     if (sp != nullptr && sp->owners > 0) {
       inner_chunks = chunks_of(sp->steps), outer_chunks = chunks_of(sp->intervals);
       inner.assign(sp->owners * inner_chunks, Box{}), outer.assign(sp->owners * outer_chunks, Box{});
@@ -81,7 +88,14 @@ struct OwnerBoxes {
       if (!contiguous(sp->steps, sp->owners, sp->inner_owner, inner_range) ||
           !contiguous(sp->intervals, sp->owners, sp->outer_owner, outer_range))
         inner.clear(), outer.clear(), inner_range.clear(), outer_range.clear();
+      unite(inner, inner_chunks, inner.empty() ? 0 : sp->owners, inner_whole);
+      unite(outer, outer_chunks, outer.empty() ? 0 : sp->owners, outer_whole);
     }
+  }
+  static void unite(const std::vector<Box>& box, std::size_t chunks, std::size_t owners, std::vector<Box>& whole) {
+    whole.assign(owners, Box{});
+    for (std::size_t o = 0; o < owners; ++o)
+      for (std::size_t c = 0; c < chunks; ++c) whole[o].add(box[o * chunks + c]);
   }
   bool screen_owned() const { return !inner.empty(); }
 };

@@ -38,12 +38,12 @@ FASTFRENET_HD inline ReferenceSample sample_reference(const ReferencePathView& p
   // Segment index by truncation of the clamped position (std::floor is a library call without SSE4.1);
   // NaN takes segment 0 (and stays NaN).
   const double pos = s * path.inv_spacing;
-  // (Through int64: the unsigned conversion is a compare and branch more; pos < n - 1 there.)
+  // (Through int64 both ways: an unsigned conversion is a compare and branch more; pos < n - 1 there.)
   const std::size_t k = !(pos > 0.0) ? 0
                         : (pos >= static_cast<double>(n - 1) ? n - 1
                                                              : static_cast<std::size_t>(static_cast<std::int64_t>(pos)));
   const PathSegment& seg = path.segments.data()[k];
-  const double u = s - static_cast<double>(k) * path.spacing;
+  const double u = s - static_cast<double>(static_cast<std::int64_t>(k)) * path.spacing;
   const double *kc = seg.kappa, *dkc = seg.dkappa;
   r.kappa = kc[0] + u * (kc[1] + u * (kc[2] + u * (kc[3] + u * kc[4])));
   r.dkappa = dkc[0] + u * (dkc[1] + u * (dkc[2] + u * dkc[3]));
