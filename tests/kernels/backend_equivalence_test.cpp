@@ -99,6 +99,35 @@ INSTANTIATE_TEST_SUITE_P(Workloads, BackendEquivalence,
                                            Variant{"position_sampling", 2, 10.0, 0.2, true}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+TEST(BackendEquivalence, TwinVectorsGiveBitIdenticalResults) {
+  // Where a group fills two vectors, the kernel runs them as one lane type of twice the width (Twin, AVX2 float):
+  // the same instructions on the same values, so every slot's results must be those of one vector at a time, bit
+  // for bit, on every backend (the others ignore the setting), with a remainder vector (levels 3 and 4: 18 and 34
+  // trajectories per group), in arc-length mode and position-sampled.
+  const auto w = ff::planner::reference_workload();
+  const Variant variants[] = {{"level2", 2, 10.0, 0.2, false},
+                              {"level3", 3, 10.0, 0.2, false},
+                              {"level4_fast_off_centre", 4, 25.0, -1.3, false},
+                              {"level3_low_velocity", 3, 1.0, 0.2, false},
+                              {"level2_position", 2, 10.0, 0.2, true}};
+  for (const auto& backend : ff::test::supported_backends()) {
+    for (const Variant& v : variants) {
+      SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                   std::string(ff::kernels::precision_name(backend.precision)) + " " + v.name);
+      ff::kernels::EvaluationSettings one_at_a_time = w.evaluation;
+      one_at_a_time.twin_vectors = false;
+      ff::soa::TrajectoryBatch twin = ff::test::make_variant_batch(w, v), single = twin;
+      ff::kernels::evaluate(twin, w.path.view(), w.evaluation, backend);
+      ff::kernels::evaluate(single, w.path.view(), one_at_a_time, backend);
+      for (std::size_t k = 0; k < ff::soa::kNumChecks; ++k) EXPECT_TRUE(twin.first_violation[k] == single.first_violation[k]);
+      for (std::size_t k = 0; k < ff::soa::kNumKernelCostTerms; ++k)
+        EXPECT_EQ(0, std::memcmp(twin.cost[k].data(), single.cost[k].data(), sizeof(float) * single.cost[k].size()));
+      EXPECT_EQ(0, std::memcmp(twin.total_cost.data(), single.total_cost.data(), sizeof(double) * single.total_cost.size()));
+      EXPECT_TRUE(twin.feasible == single.feasible);
+    }
+  }
+}
+
 TEST(BackendEquivalence, SmallGroupsSharingVectorsGiveBitIdenticalResults) {
   // Groups of at most half a vector (level 0: 4 trajectories; level 1 on AVX-512 float: 6) share one vector of
   // lanes with a neighbour of the same t1 (PairedGroup). Every slot's results, padding included, must be those of

@@ -22,6 +22,7 @@
 #include "fastfrenet/kernels/lanes.hpp"
 #include "fastfrenet/kernels/path_lookup.hpp"
 #include "fastfrenet/kernels/polynomial.hpp"
+#include "fastfrenet/kernels/twin_lanes.hpp"
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
@@ -550,6 +551,22 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   const std::size_t begin = b.group_slot_begin[g];
   const std::size_t end = begin + b.group_count[g];
   const std::size_t lateral = b.group_lateral_begin[g];
+#if !defined(__CUDACC__)
+  if constexpr (twin_lanes_enabled<L>) {  // two vectors at a time (twin_lanes.hpp) where both hold trajectories
+    if (sink == nullptr && st.twin_vectors) {
+      for (std::size_t base = begin; base < end;) {
+        if (base + W < end) {
+          evaluate_lanes<Twin<L>, false>(b, shape, tab, st, nullptr, base, lateral + base - begin);
+          base += 2 * W;
+        } else {
+          evaluate_lanes<L, false>(b, shape, tab, st, nullptr, base, lateral + base - begin);
+          base += W;
+        }
+      }
+      return;
+    }
+  }
+#endif
   for (std::size_t base = begin; base < end; base += W) {
     if (sink == nullptr) evaluate_lanes<L, false>(b, shape, tab, st, sink, base, lateral + base - begin);
     else if (sink_wants<L>(sink, base)) evaluate_lanes<L, true>(b, shape, tab, st, sink, base, lateral + base - begin);

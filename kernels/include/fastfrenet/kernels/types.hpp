@@ -108,6 +108,9 @@ struct EvaluationSettings {
   /// Two neighbouring groups of at most half a vector of trajectories each (same t1, time mode) share one vector
   /// of lanes: half the vectors for small batches (level 0). The results are identical; off only to compare.
   bool pair_small_groups = true;
+  /// Run two vectors of lanes as one (Twin in twin_lanes.hpp: more independent work per point for the CPU) where
+  /// a group fills both; AVX2 float only. The results are bit-identical either way (off: for tests and A/B).
+  bool twin_vectors = true;
 };
 
 enum class Precision : std::uint8_t { float32, float64 };
