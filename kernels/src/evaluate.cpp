@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -126,6 +127,16 @@ std::string_view precision_name(Precision p) noexcept { return p == Precision::f
 void validate(const ReferencePathView& path, const EvaluationSettings& st) {
   require(!path.segments.empty() && path.spacing > 0.0 && std::isfinite(path.length),
           "reference path has no segments (it needs at least 2 distinct points)");
+  // The lookups read each segment's curvature polynomials (PathSegment::kappa, dkappa), which the producer derives
+  // from theta: a producer that forgot would give wrong curvatures silently, so the end segments are checked.
+  for (const PathSegment* seg : {&path.segments.front(), &path.segments.back()}) {
+    PathSegment derived = *seg;
+    set_derivative_coefficients(derived);
+    require(std::memcmp(derived.kappa, seg->kappa, sizeof(seg->kappa)) == 0 &&
+                std::memcmp(derived.dkappa, seg->dkappa, sizeof(seg->dkappa)) == 0,
+            "reference path segments lack their curvature coefficients (call set_derivative_coefficients after "
+            "setting theta)");
+  }
   require(std::isfinite(st.grid.dt) && st.grid.dt > 0.0,
           [&] { return "time step dt must be finite and > 0, got " + str(st.grid.dt); });
   require(st.grid.points >= 2 && st.grid.points <= kMaxPoints,

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <vector>
 
 #include "fastfrenet/kernels/errors.hpp"
 #include "fastfrenet/kernels/executor.hpp"
@@ -78,6 +79,21 @@ TEST_F(KernelValidation, EmptyBatchAndStateOffThePathAreRejected) {
   EXPECT_NE(error_of([&] { ff::kernels::evaluate(batch, circle.view(), w.evaluation, ff::test::kReference); })
                 .find("beyond the centre of curvature"),
             std::string::npos);
+}
+
+TEST_F(KernelValidation, PathSegmentsWithoutCurvatureCoefficientsAreRejected) {
+  // A producer of PathSegments that sets theta but not the derived curvature polynomials would get wrong
+  // curvatures without an error; the kernel names the step it missed.
+  const ff::kernels::ReferencePathView good = w.path.view();
+  std::vector<ff::kernels::PathSegment> segments(good.segments.begin(), good.segments.end());
+  segments.back().kappa[2] = 0.0;  // as if set_derivative_coefficients had not run
+  ff::kernels::ReferencePathView bad = good;
+  bad.segments = segments;
+  EXPECT_NE(error_of([&] { ff::kernels::evaluate(batch, bad, w.evaluation, ff::test::kReference); })
+                .find("set_derivative_coefficients"),
+            std::string::npos);
+  ff::kernels::set_derivative_coefficients(segments.back());
+  EXPECT_EQ(error_of([&] { ff::kernels::evaluate(batch, bad, w.evaluation, ff::test::kReference); }), "no error");
 }
 
 TEST_F(KernelValidation, EvaluateStatesRejectsUnknownAndDuplicateSlots) {

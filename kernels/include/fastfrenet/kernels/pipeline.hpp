@@ -180,8 +180,8 @@ FASTFRENET_HD inline double inverse_speed(double sd) {
   return moving ? inv : 0.0;
 }
 
-/// Point i of group g's table from its longitudinal state (inv_sd: inverse_speed(lon.sd)): the profile, the reference path there, the arc-length
-/// basis in arc mode. Returns false when s(t_i) is off the reference path.
+/// Point i of group g's table from its longitudinal state (inv_sd: inverse_speed(lon.sd)): the profile, the
+/// reference path there, the arc-length basis in arc mode. Returns false when s(t_i) is off the reference path.
 template <class T>
 FASTFRENET_HD inline bool fill_table_point(const BatchPointers& b, const ReferencePathView& path, bool with_pose,
                                            const GroupShape& shape, std::size_t i, const LongitudinalPoint& lon,
@@ -216,10 +216,11 @@ FASTFRENET_HD inline bool fill_group_point(const BatchPointers& b, std::size_t g
   return fill_table_point(b, path, with_pose, shape, i, lon, inverse_speed(lon.sd), tab);
 }
 
-/// Group g's table (fill_group_point for every point) in two passes, the longitudinal states first: each pass is
-/// a short chain per point, so the CPU overlaps more points (one pass was bound by the latency of polynomial ->
-/// segment -> curvature). Vectorising the passes (a vector of points at a time, segments gathered or copied) was
-/// measured slower on the AVX2 development machine.
+/// Group g's table (fill_group_point for every point) in passes: the longitudinal states and 1 / s_dot in loops
+/// the compiler vectorises, then the reference lookups point by point (a short chain per point, so the CPU overlaps
+/// several; one pass was bound by the latency of polynomial -> segment -> curvature). Vectorising the lookups too
+/// (a vector of points at a time, segments gathered or copied, or a vectorised pass of segment positions) was
+/// measured no faster on the AVX2 development machine.
 template <class T>
 inline GroupShape fill_group_table(const BatchPointers& b, std::size_t g, const ReferencePathView& path,
                                    const EvaluationSettings& st, bool with_pose, const LateralBasis<T>& time_basis,
