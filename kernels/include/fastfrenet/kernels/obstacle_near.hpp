@@ -116,8 +116,7 @@ struct GroupNear {
     auto near_in_horizon = [&](const std::vector<OwnerBoxes::Box>& whole_box, std::size_t owners, double grow_max) {
       candidate.clear();
       for (std::size_t o = 0; o < owners; ++o)
-        if (!bounded || o >= whole_box.size() ||
-            !whole_box[o].apart(whole.x_lo, whole.x_hi, whole.y_lo, whole.y_hi, grow_max + slack))
+        if (!bounded || !whole_box[o].apart(whole.x_lo, whole.x_hi, whole.y_lo, whole.y_hi, grow_max + slack))
           candidate.push_back(static_cast<std::uint32_t>(o));
     };
     // The candidates whose chunk-c box comes within `grow` of the corridor there (every owner without finite

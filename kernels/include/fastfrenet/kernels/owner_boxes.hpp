@@ -44,6 +44,7 @@ struct OwnerBoxes {
   std::vector<std::uint32_t> inner_range, outer_range;  ///< per (owner, step or interval): begin, end
 
   void build(const ObstaclePointers* ob, const ScreenPointers* sp) {
+    *this = OwnerBoxes{};  // a reused object keeps nothing of an earlier call
     if (ob != nullptr) {
       obstacle_chunks = chunks_of(ob->steps);
       obstacle.assign(ob->obstacles * obstacle_chunks, Box{});
@@ -88,8 +89,11 @@ struct OwnerBoxes {
       if (!contiguous(sp->steps, sp->owners, sp->inner_owner, inner_range) ||
           !contiguous(sp->intervals, sp->owners, sp->outer_owner, outer_range))
         inner.clear(), outer.clear(), inner_range.clear(), outer_range.clear();
-      unite(inner, inner_chunks, inner.empty() ? 0 : sp->owners, inner_whole);
-      unite(outer, outer_chunks, outer.empty() ? 0 : sp->owners, outer_whole);
+      // Sized to the owners whenever the screen is owned (inner non-empty), even with no outer chunks (no
+      // intervals), so GroupNear may index both by owner.
+      const std::size_t owners = screen_owned() ? sp->owners : 0;
+      unite(inner, inner_chunks, owners, inner_whole);
+      unite(outer, outer_chunks, owners, outer_whole);
     }
   }
   static void unite(const std::vector<Box>& box, std::size_t chunks, std::size_t owners, std::vector<Box>& whole) {

@@ -40,8 +40,6 @@ struct Twin {
     hi.store_aligned(p + half);
   }
   Twin& operator+=(const Twin& o) { return lo += o.lo, hi += o.hi, *this; }
-  Twin& operator-=(const Twin& o) { return lo -= o.lo, hi -= o.hi, *this; }
-  Twin& operator*=(const Twin& o) { return lo *= o.lo, hi *= o.hi, *this; }
 };
 
 template <class L>
@@ -137,10 +135,6 @@ inline Twin<L> sqrt_lanes(const Twin<L>& x) {
 template <class L>
 inline Twin<L> rsqrt_full(const Twin<L>& x) {
   return {rsqrt_full(x.lo), rsqrt_full(x.hi)};
-}
-template <class L>
-inline Twin<L> reciprocal(const Twin<L>& x) {
-  return {reciprocal(x.lo), reciprocal(x.hi)};
 }
 
 /// Whether the kernel runs lane type L as Twin<L>: 256-bit vectors (AVX2, the ISA it was measured on), and twice
