@@ -65,7 +65,7 @@ struct Result {
   std::size_t feasible;
   std::string outcome = {};  // of the funnel (obstacle variant only)
   std::size_t checked = 0, rejected_collision = 0, rejected_road = 0, screened_hits = 0, screened_clear = 0;
-  std::size_t blocks = 0, blocks_evaluated = 0;  // of kLanePadding slots (best-first search: those it ran)
+  std::size_t vectors = 0, vectors_evaluated = 0;  // of the obstacle stage (best-first search: those it ran)
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0;  // of the last repetition
   ff::kernels::ObstacleStageProfile profile = {};  // --profile-obstacles only
 };
@@ -352,8 +352,8 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     r.screened_hits = funnel.stats.screened_hits, r.screened_clear = funnel.stats.screened_clear;
     r.screen_ms = funnel.stats.screen_ms, r.states_ms = funnel.stats.states_ms;
     r.collision_ms = funnel.stats.collision_ms, r.road_ms = funnel.stats.road_ms;
-    r.blocks = batch.slot_size() / ff::soa::kLanePadding;
-    r.blocks_evaluated = best_first ? funnel.stats.blocks_evaluated : r.blocks;
+    r.vectors = batch.slot_size() / ff::kernels::backend_lane_width(backend);
+    r.vectors_evaluated = best_first ? funnel.stats.vectors_evaluated : r.vectors;
   }
   if (o.profile_obstacles) {
     ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
@@ -506,8 +506,8 @@ int main(int argc, char** argv) {
             << ", \"screened_hits\": " << r.screened_hits << ", \"screened_clear\": " << r.screened_clear
             << ", \"last_ms\": {\"screen\": " << r.screen_ms << ", \"states\": " << r.states_ms
             << ", \"collision\": " << r.collision_ms << ", \"road\": " << r.road_ms << "}, \"search\": \""
-            << (o.best_first ? "best-first" : "full") << "\", \"blocks\": " << r.blocks
-            << ", \"blocks_evaluated\": " << r.blocks_evaluated << "}";
+            << (o.best_first ? "best-first" : "full") << "\", \"vectors\": " << r.vectors
+            << ", \"vectors_evaluated\": " << r.vectors_evaluated << "}";
         f << "}";
       }
       f << "\n]}\n";

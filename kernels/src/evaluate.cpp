@@ -77,17 +77,17 @@ KernelSet kernel_set(Backend backend) {
   const bool f32 = backend.precision == Precision::float32;
   switch (backend.isa) {
     case Isa::scalar:
-      return f32 ? KernelSet{evaluate_groups_scalar_f32, obstacle_groups_scalar_f32, screen_groups_scalar_f32}
-                 : KernelSet{evaluate_groups_scalar_f64, obstacle_groups_scalar_f64, screen_groups_scalar_f64};
+      return f32 ? KernelSet{evaluate_groups_scalar_f32, obstacle_groups_scalar_f32, screen_groups_scalar_f32, 1}
+                 : KernelSet{evaluate_groups_scalar_f64, obstacle_groups_scalar_f64, screen_groups_scalar_f64, 1};
 #if defined(FASTFRENET_HAVE_AVX2)
     case Isa::avx2:
-      return f32 ? KernelSet{evaluate_groups_avx2_f32, obstacle_groups_avx2_f32, screen_groups_avx2_f32}
-                 : KernelSet{evaluate_groups_avx2_f64, obstacle_groups_avx2_f64, screen_groups_avx2_f64};
+      return f32 ? KernelSet{evaluate_groups_avx2_f32, obstacle_groups_avx2_f32, screen_groups_avx2_f32, 8}
+                 : KernelSet{evaluate_groups_avx2_f64, obstacle_groups_avx2_f64, screen_groups_avx2_f64, 4};
 #endif
 #if defined(FASTFRENET_HAVE_AVX512)
     case Isa::avx512:
-      return f32 ? KernelSet{evaluate_groups_avx512_f32, obstacle_groups_avx512_f32, screen_groups_avx512_f32}
-                 : KernelSet{evaluate_groups_avx512_f64, obstacle_groups_avx512_f64, screen_groups_avx512_f64};
+      return f32 ? KernelSet{evaluate_groups_avx512_f32, obstacle_groups_avx512_f32, screen_groups_avx512_f32, 16}
+                 : KernelSet{evaluate_groups_avx512_f64, obstacle_groups_avx512_f64, screen_groups_avx512_f64, 8};
 #endif
     default: break;
   }
@@ -105,6 +105,8 @@ bool isa_supported(Isa isa) noexcept {
   const int cap_rank = cap == "scalar" ? 0 : cap == "avx2" ? 1 : 2;
   return static_cast<int>(isa) <= cap_rank;
 }
+
+std::size_t backend_lane_width(Backend backend) { return detail::kernel_set(backend).lanes; }
 
 Isa best_isa() noexcept {
   if (isa_supported(Isa::avx512)) return Isa::avx512;

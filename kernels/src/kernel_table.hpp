@@ -36,6 +36,7 @@ struct KernelSet {
   GroupKernel evaluate;
   ObstacleKernel obstacles;
   ScreenKernel screen;
+  std::size_t lanes;  ///< the lane width of their vectors (slots per vector; ObstaclePointers::vectors counts in it)
 };
 /// The kernels of `backend`; throws InvalidInput when its ISA is not supported here.
 KernelSet kernel_set(Backend backend);

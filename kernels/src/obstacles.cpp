@@ -165,28 +165,30 @@ struct ObstacleStage::Impl {
   ScreenPointers sp{};
   BatchPointers bp{};
   OwnerBoxes boxes;
-  std::vector<std::uint8_t> done, run_now, group_listed;  // per block of kLanePadding slots; per group
-  std::vector<std::uint32_t> groups, blocks_now;
-  std::size_t count = 0;
+  // Per vector of the kernel's lane width (`lanes` slots: a search that wants one lane of a vector runs that
+  // vector, not the other vectors of its group); per group.
+  std::vector<std::uint8_t> done, run_now, group_listed;
+  std::vector<std::uint32_t> groups, vectors_now;
+  std::size_t count = 0, lanes = 1;
 
   /// The kernel over `groups` (ascending), the blocks of run_now only, or over the whole batch (`all`).
   void run(bool all) {
     op.groups = all ? nullptr : groups.data();
-    op.blocks = all ? nullptr : run_now.data();
+    op.vectors = all ? nullptr : run_now.data();
     const std::size_t n = all ? batch->group_size() : groups.size();
     const ObstaclePointers& o = op;
     detail::for_groups(n, executor, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, *settings, o, g0, g1); });
   }
-  void list_block(std::size_t block) {
-    done[block] = 1, run_now[block] = 1, blocks_now.push_back(static_cast<std::uint32_t>(block));
-    const std::uint32_t g = batch->slot_group[block * soa::kLanePadding];  // a block lies in one group
+  void list_vector(std::size_t v) {
+    done[v] = 1, run_now[v] = 1, vectors_now.push_back(static_cast<std::uint32_t>(v));
+    const std::uint32_t g = batch->slot_group[v * lanes];  // a vector lies in one group
     if (!group_listed[g]) group_listed[g] = 1, groups.push_back(g);
   }
   void run_listed() {
-    count += blocks_now.size();
+    count += vectors_now.size();
     std::sort(groups.begin(), groups.end());  // ascending: neighbouring groups share their lateral bounds
     run(false);
-    for (std::uint32_t k : blocks_now) run_now[k] = 0;
+    for (std::uint32_t k : vectors_now) run_now[k] = 0;
     for (std::uint32_t g : groups) group_listed[g] = 0;
   }
 };
@@ -212,34 +214,45 @@ void ObstacleStage::begin(soa::TrajectoryBatch& batch, const ReferencePathView& 
   if (screen != nullptr) m.sp = screen_pointers(batch, settings, *screen, cs.ego_half_length, cs.ego_half_width, *verdict);
   // Without obstacles and screen there is nothing to run: the terms are 0 (enable_obstacle_terms zero-fills).
   const bool nothing_to_do = obstacles.obstacles == 0 && screen == nullptr;
-  m.kernel = detail::kernel_set(backend).obstacles;
+  const detail::KernelSet kernels = detail::kernel_set(backend);
+  m.kernel = kernels.obstacles;
+  // Groups begin at multiples of kLanePadding slots, which every lane width divides.
+  m.lanes = kernels.lanes;
   m.bp = batch_pointers(batch);
   m.op.screen = screen != nullptr ? &m.sp : nullptr;
   if (!nothing_to_do) m.boxes.build(&m.op, m.op.screen);  // once for every block of groups
   m.op.boxes = &m.boxes;
   m.path = path, m.settings = &settings, m.executor = executor;
-  const std::size_t blocks = batch.slot_size() / soa::kLanePadding;
-  m.done.assign(blocks, nothing_to_do ? 1 : 0);
-  m.run_now.assign(blocks, 0);
+  const std::size_t vectors = batch.slot_size() / m.lanes;
+  m.done.assign(vectors, nothing_to_do ? 1 : 0);
+  m.run_now.assign(vectors, 0);
   m.group_listed.assign(batch.group_size(), 0);
-  m.count = nothing_to_do ? blocks : 0;
+  m.count = nothing_to_do ? vectors : 0;
   m.batch = &batch;
 }
 
-void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran) {
+void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran,
+                                   std::span<const std::uint32_t> companions) {
   require(impl_ && impl_->batch != nullptr, "obstacle stage: begin() first");
   Impl& m = *impl_;
-  m.groups.clear(), m.blocks_now.clear();
+  m.groups.clear(), m.vectors_now.clear();
   for (std::uint32_t s : slots) {
     require_lazy(s < m.batch->slot_size(), [&] {
       return "obstacle stage: slot " + std::to_string(s) + " is not in the batch (" +
              std::to_string(m.batch->slot_size()) + " slots)";
     });
-    if (!m.done[s / soa::kLanePadding]) m.list_block(s / soa::kLanePadding);
+    if (!m.done[s / m.lanes]) m.list_vector(s / m.lanes);
+  }
+  for (std::uint32_t s : companions) {
+    require_lazy(s < m.batch->slot_size(), [&] {
+      return "obstacle stage: companion slot " + std::to_string(s) + " is not in the batch (" +
+             std::to_string(m.batch->slot_size()) + " slots)";
+    });
+    if (!m.done[s / m.lanes] && m.group_listed[m.batch->slot_group[s]]) m.list_vector(s / m.lanes);
   }
   if (ran != nullptr)
-    for (std::uint32_t k : m.blocks_now) ran->push_back(k * static_cast<std::uint32_t>(soa::kLanePadding));
-  if (!m.blocks_now.empty()) m.run_listed();
+    for (std::uint32_t k : m.vectors_now) ran->push_back(k * static_cast<std::uint32_t>(m.lanes));
+  if (!m.vectors_now.empty()) m.run_listed();
 }
 
 void ObstacleStage::evaluate_rest() {
@@ -252,18 +265,19 @@ void ObstacleStage::evaluate_rest() {
     m.run(true);
     return;
   }
-  m.groups.clear(), m.blocks_now.clear();
+  m.groups.clear(), m.vectors_now.clear();
   for (std::size_t k = 0; k < m.done.size(); ++k)
-    if (!m.done[k]) m.list_block(k);
+    if (!m.done[k]) m.list_vector(k);
   m.run_listed();
 }
 
 bool ObstacleStage::evaluated(std::uint32_t slot) const noexcept {
-  return impl_ && slot / soa::kLanePadding < impl_->done.size() && impl_->done[slot / soa::kLanePadding] != 0;
+  return impl_ && slot / impl_->lanes < impl_->done.size() && impl_->done[slot / impl_->lanes] != 0;
 }
 
-std::size_t ObstacleStage::evaluated_blocks() const noexcept { return impl_ ? impl_->count : 0; }
-std::size_t ObstacleStage::blocks() const noexcept { return impl_ ? impl_->done.size() : 0; }
+std::size_t ObstacleStage::evaluated_vectors() const noexcept { return impl_ ? impl_->count : 0; }
+std::size_t ObstacleStage::vectors() const noexcept { return impl_ ? impl_->done.size() : 0; }
+std::size_t ObstacleStage::vector_slots() const noexcept { return impl_ ? impl_->lanes : 1; }
 
 void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
                              const EvaluationSettings& settings, const ObstacleSteps& obstacles,
@@ -279,9 +293,7 @@ ObstacleStageProfile profile_obstacle_stage(soa::TrajectoryBatch& batch, const R
                                             const ObstacleCostSettings& cs, Backend backend,
                                             const CollisionScreenDisks* screen, std::vector<ScreenVerdict>* verdict) {
   ObstacleStageProfile profile;
-  if (backend.isa == Isa::best) backend.isa = best_isa();
-  const bool f32 = backend.precision == Precision::float32;
-  profile.lane_width = backend.isa == Isa::avx512 ? (f32 ? 16 : 8) : backend.isa == Isa::avx2 ? (f32 ? 8 : 4) : 1;
+  profile.lane_width = backend_lane_width(backend);
   profile.obstacle.assign(obstacles.obstacles, ProbabilityCounters{});
   ObstacleStageCounters counters;
   counters.obstacle = profile.obstacle.data();

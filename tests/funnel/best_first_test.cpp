@@ -11,6 +11,7 @@
 
 #include "fastfrenet/funnel/funnel.hpp"
 #include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/evaluate.hpp"
 #include "fastfrenet/kernels/path_lookup.hpp"
 #include "fastfrenet/workload/reference_workload.hpp"
 #include "test_support.hpp"
@@ -105,16 +106,16 @@ TEST(ObstacleStage, PartsGiveWhatTheWholeBatchPassGives) {
     ff::kernels::ObstacleStage stage;
     stage.begin(parts, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost, backend, nullptr,
                 &scene.checker.screen_disks(), &v_parts);
-    // Three rounds of random slots (repeats and slots of blocks that already ran included), then the rest.
+    // Three rounds of random slots (repeats and slots of vectors that already ran included), then the rest.
     std::mt19937 rng(7);
     std::uniform_int_distribution<std::uint32_t> any(0, static_cast<std::uint32_t>(parts.slot_size() - 1));
     for (int round = 0; round < 3; ++round) {
       std::vector<std::uint32_t> slots(40), ran;
       for (auto& s : slots) s = any(rng);
       slots.push_back(slots.front());
-      const std::size_t before = stage.evaluated_blocks();
+      const std::size_t before = stage.evaluated_vectors();
       stage.evaluate_slots(slots, &ran);
-      EXPECT_EQ(stage.evaluated_blocks(), before + ran.size());
+      EXPECT_EQ(stage.evaluated_vectors(), before + ran.size());
       for (std::uint32_t s : slots) EXPECT_TRUE(stage.evaluated(s));
       for (std::uint32_t s = 0; s < parts.slot_size(); ++s) {
         if (parts.is_padding(s)) continue;
@@ -127,9 +128,9 @@ TEST(ObstacleStage, PartsGiveWhatTheWholeBatchPassGives) {
       }
       if (HasFailure()) return;
     }
-    EXPECT_LT(stage.evaluated_blocks(), stage.blocks());
+    EXPECT_LT(stage.evaluated_vectors(), stage.vectors());
     stage.evaluate_rest();
-    EXPECT_EQ(stage.evaluated_blocks(), stage.blocks());
+    EXPECT_EQ(stage.evaluated_vectors(), stage.vectors());
     for (std::uint32_t s = 0; s < parts.slot_size(); ++s)
       if (!parts.is_padding(s)) expect_same_slot(whole, parts, v_whole, v_parts, s);
   }
@@ -191,10 +192,10 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
             ASSERT_EQ(best.states.size(), 1u);
             EXPECT_EQ(best.states.slot(0), best.slot);
           }
-          EXPECT_EQ(best.stats.blocks, b.slot_size() / ff::soa::kLanePadding);
+          EXPECT_EQ(best.stats.vectors, b.slot_size() / ff::kernels::backend_lane_width(backend));
           EXPECT_GE(best.stats.ordered, 1u);
           EXPECT_LE(best.stats.ordered, b.trajectory_count);
-          ++cases, fewer += best.stats.blocks_evaluated < best.stats.blocks;
+          ++cases, fewer += best.stats.vectors_evaluated < best.stats.vectors;
           most_rounds = std::max(most_rounds, best.stats.rounds);
         }
   std::printf("%zu cases, %zu with part of the batch through the obstacle stage, up to %zu rounds\n", cases, fewer,
@@ -202,7 +203,7 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
   EXPECT_GT(fewer, cases / 3) << "the search should usually stop before the whole batch";
 }
 
-/// A wall of parked cars across the road 6 m ahead: every candidate collides, the search runs every block and
+/// A wall of parked cars across the road 6 m ahead: every candidate collides, the search runs every vector and
 /// makes the whole-batch funnel's emergency choice.
 TEST(BestFirst, FallsBackToTheWholeBatchWhenNothingPasses) {
   const ff::planner::ReferenceWorkload w = ff::planner::reference_workload();
@@ -239,6 +240,6 @@ TEST(BestFirst, FallsBackToTheWholeBatchWhenNothingPasses) {
     EXPECT_EQ(best.stats.checked, full.stats.checked);
     EXPECT_EQ(best.stats.rejected_collision, full.stats.rejected_collision);
     EXPECT_TRUE(same_bits(best.risk, full.risk));
-    EXPECT_EQ(best.stats.blocks_evaluated, best.stats.blocks);
+    EXPECT_EQ(best.stats.vectors_evaluated, best.stats.vectors);
   }
 }

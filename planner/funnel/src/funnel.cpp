@@ -368,7 +368,7 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
   // exact cost not yet walked (that one comes first) beyond a chunk (a round has a fixed cost); then every exact
   // cost below the bound of all that have not run is final in the order.
   auto after = [&](std::uint32_t a, std::uint32_t b) { return before(b, a); };  // heap: the first in order on top
-  std::vector<std::uint32_t> wanted, ran, heap, ready, tail;  // tail: +inf (proven collisions) and NaN, last
+  std::vector<std::uint32_t> wanted, companions, ran, heap, ready, tail;  // tail: +inf (proven collisions) and NaN, last
   std::size_t next = 0, want = std::max<std::size_t>(o.chunk, 16);
   for (;;) {
     wanted.clear(), ran.clear();
@@ -379,12 +379,20 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
       if (wanted.size() >= o.chunk && !(bound[next] < cheapest)) break;
       wanted.push_back(order[next]);
     }
+    // The candidates the next rounds are likely to take (the next 4 x want of the order, as far as it is sorted):
+    // their vectors run now where their group runs anyway, so that no later round builds the group's table and
+    // lists again. (Measured on the reference workload, AVX2: with the next `want` only, level 5 ran its obstacle
+    // stage ~10 % slower than whole groups; with 4 x want it is as fast, and level 2 keeps most of the gain of
+    // running single vectors.)
+    companions.clear();
+    for (std::size_t j = next; j < std::min(sorted, feasible) && companions.size() < 4 * want; ++j)
+      if (!stage.evaluated(order[j])) companions.push_back(order[j]);
     if (!wanted.empty()) {
-      timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran); });
+      timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran, companions); });
       ++stats.rounds;
     }
     for (std::uint32_t first : ran)
-      for (std::uint32_t s = first; s < first + soa::kLanePadding; ++s) {
+      for (std::uint32_t s = first; s < first + stage.vector_slots(); ++s) {
         if (batch.is_padding(s) || !batch.feasible[s]) continue;
         if (!std::isfinite(batch.total_cost[s])) {
           tail.push_back(s);
@@ -412,12 +420,12 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     // leaves it: doubling every round overflowed after 64 of them).
     if (wanted.size() >= want) want = std::min(2 * want, feasible);
   }
-  stats.blocks_evaluated = stage.evaluated_blocks(), stats.blocks = stage.blocks();
+  stats.vectors_evaluated = stage.evaluated_vectors(), stats.vectors = stage.vectors();
   stats.ordered = sorted;
   if (funnel.result().outcome == FunnelOutcome::optimal) return std::move(funnel.result());
   // Nothing passed: the emergency choice over every exact cost.
   timed(stats.obstacles_ms, [&] { stage.evaluate_rest(); });
-  stats.blocks_evaluated = stage.evaluated_blocks();
+  stats.vectors_evaluated = stage.evaluated_vectors();
   timed(stats.order_ms, [&] { kernels::order_trajectories(batch, order, executor, ordering); });
   stats.ordered = order.size();
   std::vector<std::uint32_t> all_feasible;

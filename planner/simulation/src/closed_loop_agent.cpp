@@ -472,7 +472,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
         e.funnel = run_funnel_best_first(e.batch, e.stage, e.order, path, settings_, cfg_.backend, world,
                                          funnel_settings_, &executor_, &ordering_);
         const FunnelStatistics& fs = e.funnel.stats;
-        e.partial = fs.blocks_evaluated < fs.blocks || fs.ordered < e.order.size();  // observers get it all
+        e.partial = fs.vectors_evaluated < fs.vectors || fs.ordered < e.order.size();  // observers get it all
         rec.obstacles_ms += fs.obstacles_ms, rec.order_ms += fs.order_ms;
         rec.funnel_ms += fs.total_ms - fs.obstacles_ms - fs.order_ms;
         return;

@@ -79,9 +79,10 @@ struct ObstaclePointers {
   ObstacleStageCounters* counters = nullptr;  ///< work counts (profiling, one thread), or null
   const struct OwnerBoxes* boxes = nullptr;   ///< built once per call (host), or null: each block builds them
   /// When set (ObstacleStage), a kernel call's [g0, g1) index this ascending list of groups, not the batch's groups
-  /// themselves, and only the blocks of soa::kLanePadding slots whose `blocks` entry is nonzero run.
+  /// themselves, and only the vectors (slots [k W, (k + 1) W) for the kernel's lane width W) whose `vectors[k]` is
+  /// nonzero run.
   const std::uint32_t* groups = nullptr;
-  const std::uint8_t* blocks = nullptr;
+  const std::uint8_t* vectors = nullptr;
 };
 
 

@@ -19,6 +19,9 @@ bool isa_supported(Isa isa) noexcept;
 Isa best_isa() noexcept;
 std::string_view isa_name(Isa isa) noexcept;
 std::string_view precision_name(Precision p) noexcept;
+/// Lanes per vector of `backend`'s CPU kernels (1 scalar, 8 AVX2 float, 4 AVX2 double, 16 / 8 AVX-512): the unit in
+/// which ObstacleStage runs a batch. Throws InvalidInput when its ISA is not supported here.
+std::size_t backend_lane_width(Backend backend);
 
 /// Checks settings and path (finite values, dt > 0, 2 <= points <= kMaxPoints, non-negative limits and weights,
 /// a path with at least one segment) and throws InvalidInput naming the first problem.

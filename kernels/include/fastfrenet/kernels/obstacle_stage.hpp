@@ -133,13 +133,13 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
 
 /// Runs `lanes(base, lateral)` for every vector of groups [g0, g1) that holds a feasible lane (the table of a
 /// group is filled on its first such vector, then `table_ready(shape, tab, g)` runs) and `skipped(base)` for the others.
-/// With `groups`, [g0, g1) index that list of groups instead; with `blocks`, only the vectors in blocks of
-/// soa::kLanePadding slots whose entry is nonzero run (the others are left as they are).
+/// With `groups`, [g0, g1) index that list of groups instead; with `vectors`, only the vectors k (slots [k W,
+/// (k + 1) W)) whose entry is nonzero run (the others are left as they are).
 template <class L, class Lanes, class Skipped, class TableReady>
 inline void for_feasible_vectors(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                                  bool skip_infeasible, std::size_t g0, std::size_t g1, Lanes&& lanes,
                                  Skipped&& skipped, TableReady&& table_ready, const std::uint32_t* groups = nullptr,
-                                 const std::uint8_t* blocks = nullptr) {
+                                 const std::uint8_t* vectors = nullptr) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   LateralBasis<T> time_basis;
@@ -152,7 +152,7 @@ inline void for_feasible_vectors(const BatchPointers& b, const ReferencePathView
     bool table_filled = false;
     GroupShape shape{};
     for (std::size_t base = begin; base < end; base += W) {
-      if (blocks != nullptr && blocks[base / soa::kLanePadding] == 0) continue;
+      if (vectors != nullptr && vectors[base / W] == 0) continue;
       bool any_feasible = !skip_infeasible;
       for (std::size_t j = 0; j < W && !any_feasible; ++j) any_feasible = b.feasible[base + j] != 0;
       if (!any_feasible) {
@@ -207,7 +207,7 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
         const LateralBoundsCache::Bounds& lb = bounds.get<L>(b, shape, tab, g, st.grid.points);
         near.build(tab, st.grid.points, &ob, ob.screen, boxes, lb.d_max, lb.step_max);
       },
-      ob.groups, ob.blocks);
+      ob.groups, ob.vectors);
 }
 
 /// The collision screen alone for groups [g0, g1).

@@ -100,9 +100,11 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
 /// needs the exact costs of the cheapest candidates only, and the kernel's total_cost is a lower bound of the
 /// rest: the obstacle terms are >= 0). begin() does what evaluate_obstacle_costs does before its pass (the same
 /// validation, zero-filled term columns, every verdict `unknown`, the obstacles' boxes); evaluate_slots() runs that
-/// pass over the blocks of soa::kLanePadding slots that hold the slots asked for and have not run yet. Every slot
-/// of a block that ran then holds exactly what evaluate_obstacle_costs writes (the same code over the same
-/// vectors); the other slots keep the kernel's total_cost and terms 0. The batch, path, settings, obstacles, screen
+/// pass over the vectors (vector_slots() slots: the backend's lane width) that hold the slots asked for and have
+/// not run yet. Every slot of a vector that ran then holds exactly what evaluate_obstacle_costs writes (the same
+/// code over the same vectors); the other slots keep the kernel's total_cost and terms 0. (Per vector, not per
+/// group: the cheap candidates a search wants are spread, and at level 2 a group's 10 trajectories fill two AVX2
+/// float vectors of which the search needs one.) The batch, path, settings, obstacles, screen
 /// disks and verdict vector must outlive the stage's use; begin() again starts over (a stage reused across cycles
 /// does not allocate once warm).
 class ObstacleStage {
@@ -117,15 +119,20 @@ class ObstacleStage {
              const ObstacleSteps& obstacles, const ObstacleCostSettings& cost_settings, Backend backend,
              const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
              std::vector<ScreenVerdict>* verdict = nullptr, ObstacleStageCounters* counters = nullptr);
-  /// Runs the blocks of `slots` that have not run (any order, repeats allowed); `ran` (optional) receives the first
-  /// slot of each block that ran now. Throws InvalidInput for a slot outside the batch or before begin().
-  void evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran = nullptr);
+  /// Runs the vectors of `slots` that have not run (any order, repeats allowed), and those of `companions` whose
+  /// group runs anyway (a group's table and obstacle lists are built once per call: a search passes the
+  /// candidates it is likely to want next, so that it does not come back to the group for them); `ran` (optional)
+  /// receives the first slot of each vector that ran now. Throws InvalidInput for a slot outside the batch or
+  /// before begin().
+  void evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran = nullptr,
+                      std::span<const std::uint32_t> companions = {});
   /// Runs every block that has not run: the batch then holds what evaluate_obstacle_costs gives.
   void evaluate_rest();
-  /// Whether the block of `slot` has run (or needs no pass: no obstacles and no screen).
+  /// Whether the vector of `slot` has run (or needs no pass: no obstacles and no screen).
   bool evaluated(std::uint32_t slot) const noexcept;
-  std::size_t evaluated_blocks() const noexcept;
-  std::size_t blocks() const noexcept;
+  std::size_t evaluated_vectors() const noexcept;
+  std::size_t vectors() const noexcept;      ///< of the batch (slot_size() / vector_slots())
+  std::size_t vector_slots() const noexcept; ///< slots per vector: the backend's lane width (1 before begin())
 
  private:
   struct Impl;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
@@ -44,7 +45,10 @@ struct OwnerBoxes {
   std::vector<std::uint32_t> inner_range, outer_range;  ///< per (owner, step or interval): begin, end
 
   void build(const ObstaclePointers* ob, const ScreenPointers* sp) {
-    *this = OwnerBoxes{};  // a reused object keeps nothing of an earlier call
+    // A reused object keeps nothing of an earlier call (but its capacity: ObstacleStage builds once per cycle).
+    obstacle_chunks = inner_chunks = outer_chunks = 0;
+    for (auto* v : {&obstacle, &inner, &outer, &obstacle_whole, &inner_whole, &outer_whole}) v->clear();
+    inner_range.clear(), outer_range.clear();
     if (ob != nullptr) {
       obstacle_chunks = chunks_of(ob->steps);
       obstacle.assign(ob->obstacles * obstacle_chunks, Box{});
@@ -59,36 +63,32 @@ struct OwnerBoxes {
       inner_chunks = chunks_of(sp->steps), outer_chunks = chunks_of(sp->intervals);
       inner.assign(sp->owners * inner_chunks, Box{}), outer.assign(sp->owners * outer_chunks, Box{});
       inner_range.assign(2 * sp->owners * sp->steps, 0), outer_range.assign(2 * sp->owners * sp->intervals, 0);
+      // One pass over the disks: each owner's range per slot, and its chunk box grown in registers over the
+      // run of its disks (an owner's disks of a step lie together; the box in memory is written once a run).
+      // A disk that does not directly follow its owner's previous one there breaks contiguity: CollisionScreenDisks
+      // keeps them together, but if not, a range would hold other owners' disks and the lists could miss some,
+      // so every disk is tested then.
+      bool contiguous = true;
       auto lay_out = [&](std::size_t slots, const std::uint32_t* begin, const std::uint32_t* owner, const double* x,
                          const double* y, const double* r, std::vector<Box>& box, std::size_t chunks,
                          std::vector<std::uint32_t>& range) {
         for (std::size_t i = 0; i < slots; ++i)
-          for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
-            const std::size_t at = 2 * (owner[k] * slots + i);
-            if (range[at + 1] == 0) range[at] = k;  // first disk of this owner here
-            range[at + 1] = k + 1;
-            box[owner[k] * chunks + i / kChunk].add(x[k], y[k], r[k]);
+          for (std::uint32_t k = begin[i]; k < begin[i + 1];) {
+            const std::uint32_t o = owner[k];
+            const std::size_t at = 2 * (o * slots + i);
+            if (range[at + 1] != 0) contiguous = false;  // this owner's disks of slot i came before, apart
+            Box run;
+            const std::uint32_t first = k;
+            for (; k < begin[i + 1] && owner[k] == o; ++k) run.add(x[k], y[k], r[k]);
+            range[at] = first, range[at + 1] = k;
+            box[o * chunks + i / kChunk].add(run);
           }
       };
       lay_out(sp->steps, sp->inner_begin, sp->inner_owner, sp->inner_x, sp->inner_y, sp->inner_r, inner, inner_chunks,
               inner_range);
       lay_out(sp->intervals, sp->outer_begin, sp->outer_owner, sp->outer_x, sp->outer_y, sp->outer_r, outer,
               outer_chunks, outer_range);
-      // An owner whose disks of a step are not next to each other: its range would hold other owners' disks
-      // and the lists could miss some; then every disk is tested.
-      auto contiguous = [&](std::size_t slots, std::uint32_t owners, const std::uint32_t* owner,
-                            const std::vector<std::uint32_t>& range) {
-        for (std::uint32_t o = 0; o < owners; ++o)
-          for (std::size_t i = 0; i < slots; ++i) {
-            const std::size_t at = 2 * (o * slots + i);
-            for (std::uint32_t j = range[at]; j < range[at + 1]; ++j)
-              if (owner[j] != o) return false;
-          }
-        return true;
-      };
-      if (!contiguous(sp->steps, sp->owners, sp->inner_owner, inner_range) ||
-          !contiguous(sp->intervals, sp->owners, sp->outer_owner, outer_range))
-        inner.clear(), outer.clear(), inner_range.clear(), outer_range.clear();
+      if (!contiguous) inner.clear(), outer.clear(), inner_range.clear(), outer_range.clear();
       // Sized to the owners whenever the screen is owned (inner non-empty), even with no outer chunks (no
       // intervals), so GroupNear may index both by owner.
       const std::size_t owners = screen_owned() ? sp->owners : 0;
