@@ -232,7 +232,7 @@ void ObstacleStage::begin(soa::TrajectoryBatch& batch, const ReferencePathView& 
 }
 
 void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran,
-                                   std::span<const std::uint32_t> companions) {
+                                   double companion_bound) {
   require(impl_ && impl_->batch != nullptr, "obstacle stage: begin() first");
   Impl& m = *impl_;
   m.groups.clear(), m.vectors_now.clear();
@@ -243,12 +243,19 @@ void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::ve
     });
     if (!m.done[s / m.lanes]) m.list_vector(s / m.lanes);
   }
-  for (std::uint32_t s : companions) {
-    require_lazy(s < m.batch->slot_size(), [&] {
-      return "obstacle stage: companion slot " + std::to_string(s) + " is not in the batch (" +
-             std::to_string(m.batch->slot_size()) + " slots)";
-    });
-    if (!m.done[s / m.lanes] && m.group_listed[m.batch->slot_group[s]]) m.list_vector(s / m.lanes);
+  // The other vectors of the groups that run, where they hold a feasible slot whose cost (the kernel's lower bound
+  // before this stage) is below companion_bound.
+  const soa::TrajectoryBatch& batch = *m.batch;
+  for (std::size_t k = 0, listed = m.groups.size(); k < listed; ++k) {
+    const std::uint32_t g = m.groups[k];
+    const std::size_t begin = batch.group_slot_begin[g], end = begin + batch.group_count[g];
+    for (std::size_t v = begin / m.lanes; v * m.lanes < end; ++v) {
+      if (m.done[v]) continue;
+      bool wanted = false;
+      for (std::size_t s = v * m.lanes; s < std::min(end, (v + 1) * m.lanes) && !wanted; ++s)
+        wanted = batch.feasible[s] != 0 && batch.total_cost[s] < companion_bound;
+      if (wanted) m.list_vector(v);
+    }
   }
   if (ran != nullptr)
     for (std::uint32_t k : m.vectors_now) ran->push_back(k * static_cast<std::uint32_t>(m.lanes));

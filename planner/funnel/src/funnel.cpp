@@ -368,7 +368,7 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
   // exact cost not yet walked (that one comes first) beyond a chunk (a round has a fixed cost); then every exact
   // cost below the bound of all that have not run is final in the order.
   auto after = [&](std::uint32_t a, std::uint32_t b) { return before(b, a); };  // heap: the first in order on top
-  std::vector<std::uint32_t> wanted, companions, ran, heap, ready, tail;  // tail: +inf (proven collisions) and NaN, last
+  std::vector<std::uint32_t> wanted, ran, heap, ready, tail;  // tail: +inf (proven collisions) and NaN, last
   std::size_t next = 0, want = std::max<std::size_t>(o.chunk, 16);
   for (;;) {
     wanted.clear(), ran.clear();
@@ -384,11 +384,14 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     // lists again. (Measured on the reference workload, AVX2: with the next `want` only, level 5 ran its obstacle
     // stage ~10 % slower than whole groups; with 4 x want it is as fast, and level 2 keeps most of the gain of
     // running single vectors.)
-    companions.clear();
-    for (std::size_t j = next; j < std::min(sorted, feasible) && companions.size() < 4 * want; ++j)
-      if (!stage.evaluated(order[j])) companions.push_back(order[j]);
+    // Those are the candidates whose bound is below the bound at the window's end (as far as the order is sorted).
+    const std::size_t known = std::min(sorted, feasible), window_end = std::min(known, next + 4 * want);
+    const double companion_bound = window_end >= feasible ? std::numeric_limits<double>::infinity()
+                                   : window_end < known   ? bound[window_end]
+                                   : window_end > next    ? bound[window_end - 1]
+                                                          : -std::numeric_limits<double>::infinity();
     if (!wanted.empty()) {
-      timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran, companions); });
+      timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran, companion_bound); });
       ++stats.rounds;
     }
     for (std::uint32_t first : ran)

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -119,13 +120,14 @@ class ObstacleStage {
              const ObstacleSteps& obstacles, const ObstacleCostSettings& cost_settings, Backend backend,
              const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
              std::vector<ScreenVerdict>* verdict = nullptr, ObstacleStageCounters* counters = nullptr);
-  /// Runs the vectors of `slots` that have not run (any order, repeats allowed), and those of `companions` whose
-  /// group runs anyway (a group's table and obstacle lists are built once per call: a search passes the
-  /// candidates it is likely to want next, so that it does not come back to the group for them); `ran` (optional)
-  /// receives the first slot of each vector that ran now. Throws InvalidInput for a slot outside the batch or
-  /// before begin().
+  /// Runs the vectors of `slots` that have not run (any order, repeats allowed), and the other vectors of their
+  /// groups that hold a feasible slot whose total_cost (before this stage: the kernel's, a lower bound) is below
+  /// `companion_bound` (a group's table and obstacle lists are built once per call: a search passes the bound of
+  /// the candidates it is likely to want next, so that it does not come back to the group for them); `ran`
+  /// (optional) receives the first slot of each vector that ran now. Throws InvalidInput for a slot outside the
+  /// batch or before begin().
   void evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran = nullptr,
-                      std::span<const std::uint32_t> companions = {});
+                      double companion_bound = -std::numeric_limits<double>::infinity());
   /// Runs every block that has not run: the batch then holds what evaluate_obstacle_costs gives.
   void evaluate_rest();
   /// Whether the vector of `slot` has run (or needs no pass: no obstacles and no screen).
