@@ -147,11 +147,14 @@ class Funnel {
     };
     for (std::size_t next = 0; next < feasible.size();) {
       pending_.clear(), pending_position_.clear();
-      for (; next < feasible.size() && pending_.size() < o_.chunk; ++next)
+      for (; next < feasible.size() && pending_.size() < chunk_now_; ++next)
         if (!screened_hit(feasible[next])) pending_.push_back(feasible[next]), pending_position_.push_back(next);
       if (pending_.empty()) break;
       const std::span<const std::uint32_t> chunk(pending_);
       fetch(chunk);
+      // 1, 2, 4, ... candidates a fetch, up to o_.chunk: the first candidate usually passes (one trajectory's
+      // states, not a chunk's), and a run of rejections still gets whole chunks.
+      chunk_now_ = std::min(2 * chunk_now_, o_.chunk);
       for (std::size_t k = 0; k < chunk.size(); ++k) {
         account_hits_until(pending_position_[k]);
         accounted = pending_position_[k] + 1;
@@ -295,6 +298,7 @@ class Funnel {
   std::vector<double> body_;
   std::vector<kernels::ScreenVerdict> own_verdict_;
   std::vector<std::uint32_t> pending_;
+  std::size_t chunk_now_ = 1;  ///< candidates the next fetch computes states for
   std::vector<std::size_t> pending_position_;
 };
 

@@ -171,8 +171,14 @@ std::optional<std::size_t> RoadBoundary::first_violation(const PoseSequence& ego
     for_cells(lo, hi, [&](std::size_t c) {
       for (std::uint32_t j = seg_begin_[c]; j < seg_begin_[c + 1] && !hit; ++j) {
         const std::uint32_t s = seg_index_[j];
+        const Point2 a = seg_a_[s], b = seg_b_[s];
+        // Apart from the sweep's bounds (its radius included): farther than the radius from its core, no
+        // intersection; most of a cell's segments are, and this test costs a tenth of the exact one.
+        if (std::max(a.x, b.x) < lo.x || std::min(a.x, b.x) > hi.x || std::max(a.y, b.y) < lo.y ||
+            std::min(a.y, b.y) > hi.y)
+          continue;
         RoundedConvex seg;
-        seg.n = 2, seg.v[0] = seg_a_[s], seg.v[1] = seg_b_[s];
+        seg.n = 2, seg.v[0] = a, seg.v[1] = b;
         hit = intersects(sweep, seg);
       }
     });
