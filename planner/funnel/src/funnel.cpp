@@ -1,6 +1,7 @@
 #include "fastfrenet/funnel/funnel.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -32,28 +33,39 @@ PoseSequence poses_of(const soa::PointStates& ps, std::size_t row, const FunnelS
 /// Max over steps and obstacles of collision probability x harm for one trajectory (row of ps).
 double trajectory_risk(const soa::PointStates& ps, std::size_t row, const kernels::ObstacleSteps& pred,
                        const std::vector<PredictedObstacle>& obstacles, double dt, const FunnelSettings& o) {
+  const std::size_t n = ps.points();
+  // The ego's heading per point, once (not once per obstacle).
+  std::array<double, kernels::kMaxPoints> cos_h{}, sin_h{};
+  for (std::size_t i = 0; i < n; ++i) cos_h[i] = std::cos(ps.value(Q::heading, row, i)), sin_h[i] = std::sin(ps.value(Q::heading, row, i));
+  // An obstacle mean farther than its reach from the ego's circle (circumradius R) gets probability exactly 0 from
+  // collision_probability's first cull (the rectangle lies inside the circle): skipped before the call. The slack
+  // covers the rounding of the two distance forms.
+  const double circumradius = std::hypot(o.ego_half_length, o.ego_half_width);
   double risk = 0.0;
-  for (std::size_t i = 0; i < ps.points(); ++i) {
-    const double x = ps.value(Q::x, row, i), y = ps.value(Q::y, row, i), h = ps.value(Q::heading, row, i);
-    const double v = ps.value(Q::velocity, row, i);
-    const Point2 ve{v * std::cos(h), v * std::sin(h)};
-    for (std::size_t k = 0; k < pred.obstacles; ++k) {
+  // Obstacle by obstacle (contiguous steps); the maximum does not depend on the order.
+  for (std::size_t k = 0; k < pred.obstacles; ++k) {
+    for (std::size_t i = 0; i < n; ++i) {
       const std::size_t j = pred.index(k, i);
       if (!pred.present[j]) continue;
+      const double x = ps.value(Q::x, row, i), y = ps.value(Q::y, row, i);
+      const double dx = pred.x[j] - x, dy = pred.y[j] - y, far = (pred.reach[j] + circumradius) * (1.0 + 1e-9) + 1e-9;
+      if (dx * dx + dy * dy > far * far) continue;
       const kernels::scalar::ObstaclePoint<double> op{pred.x[j],      pred.y[j],      pred.cov_xx[j],
                                                       pred.cov_xy[j], pred.cov_yy[j], pred.inv_xx[j],
                                                       pred.inv_xy[j], pred.inv_yy[j], pred.reach[j]};
-      const double p = kernels::scalar::collision_probability<double>(x, y, std::cos(h), std::sin(h),
-                                                                      o.ego_half_length, o.ego_half_width, op);
+      const double p = kernels::scalar::collision_probability<double>(x, y, cos_h[i], sin_h[i], o.ego_half_length,
+                                                                      o.ego_half_width, op);
       if (p * 2.0 <= risk) continue;  // harm <= 2: cannot beat the current maximum
       // Obstacle velocity: differences of the predicted means (one-sided at the ends and gaps).
-      const bool prev = i > 0 && pred.present[j - 1], next = i + 1 < ps.points() && pred.present[j + 1];
+      const bool prev = i > 0 && pred.present[j - 1], next = i + 1 < n && pred.present[j + 1];
       Point2 vo{};
       if (prev || next) {
         const std::size_t a = prev ? j - 1 : j, b = next ? j + 1 : j;
         const double span = dt * static_cast<double>(b - a);
         vo = {(pred.x[b] - pred.x[a]) / span, (pred.y[b] - pred.y[a]) / span};
       }
+      const double v = ps.value(Q::velocity, row, i), h = ps.value(Q::heading, row, i);
+      const Point2 ve{v * cos_h[i], v * sin_h[i]};
       risk = std::max(risk, p * o.harm.harm(ve, h, vo, obstacles[k].mass, obstacles[k].vulnerable));
     }
   }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
+#include <optional>
 
 #include "fastfrenet/kernels/errors.hpp"
 
@@ -164,9 +166,18 @@ std::optional<std::size_t> RoadBoundary::first_violation(const PoseSequence& ego
   if (!on_road({ego.x[0], ego.y[0]})) return 0;
   const std::size_t intervals = boxes.size() > 1 ? boxes.size() - 1 : 1;
   for (std::size_t i = 0; i < intervals; ++i) {
-    const RoundedConvex sweep = boxes.size() == 1 ? boxes[0] : swept(boxes[i], boxes[i + 1]);
-    Point2 lo, hi;
-    sweep.bounds(lo, hi);
+    // The sweep's bounds are those of its two boxes' vertices (the hull's vertices are some of them), grown by
+    // the radius; the hull itself is built only when a boundary segment comes within them.
+    const RoundedConvex& a0 = boxes[i];
+    const RoundedConvex& a1 = boxes.size() == 1 ? boxes[0] : boxes[i + 1];
+    const double radius = std::max(a0.radius, a1.radius);
+    Point2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    Point2 hi{-lo.x, -lo.y};
+    for (const RoundedConvex* box : {&a0, &a1})
+      for (const Point2& p : box->points())
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    lo = {lo.x - radius, lo.y - radius}, hi = {hi.x + radius, hi.y + radius};
+    std::optional<RoundedConvex> sweep;
     bool hit = false;
     for_cells(lo, hi, [&](std::size_t c) {
       for (std::uint32_t j = seg_begin_[c]; j < seg_begin_[c + 1] && !hit; ++j) {
@@ -177,9 +188,10 @@ std::optional<std::size_t> RoadBoundary::first_violation(const PoseSequence& ego
         if (std::max(a.x, b.x) < lo.x || std::min(a.x, b.x) > hi.x || std::max(a.y, b.y) < lo.y ||
             std::min(a.y, b.y) > hi.y)
           continue;
+        if (!sweep) sweep = boxes.size() == 1 ? boxes[0] : swept(a0, a1);
         RoundedConvex seg;
         seg.n = 2, seg.v[0] = a, seg.v[1] = b;
-        hit = intersects(sweep, seg);
+        hit = intersects(*sweep, seg);
       }
     });
     if (hit) return i;
