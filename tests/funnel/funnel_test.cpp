@@ -5,11 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 
 #include "fastfrenet/kernels/errors.hpp"
+#include "fastfrenet/kernels/obstacle_terms.hpp"
 #include "fastfrenet/kernels/ordering.hpp"
 #include "fastfrenet/kernels/path_lookup.hpp"
 #include "fastfrenet/workload/reference_workload.hpp"
@@ -125,6 +127,36 @@ TEST(Funnel, ARiskLimitRejectsTheRiskierCandidates) {
   ASSERT_EQ(free.outcome, ff::planner::FunnelOutcome::optimal);
   ASSERT_GT(free.risk, 0.0) << "the cheapest collision-free candidate passes close to an obstacle";
   EXPECT_EQ(free.stats.rejected_risk, 0u);
+  {
+    // The risk by brute force: every point and every obstacle, no culling, point by point.
+    ASSERT_EQ(free.states.size(), 1u);
+    const auto& ps = free.states;
+    const auto& pred = s.obstacles;
+    double brute = 0.0;
+    const double dt = s.w.evaluation.grid.dt;
+    for (std::size_t i = 0; i < ps.points(); ++i)
+      for (std::size_t k = 0; k < pred.obstacles; ++k) {
+        const std::size_t j = pred.index(k, i);
+        if (!pred.present[j]) continue;
+        const double h = ps.value(Q::heading, 0, i), v = ps.value(Q::velocity, 0, i);
+        const ff::kernels::scalar::ObstaclePoint<double> op{pred.x[j],      pred.y[j],      pred.cov_xx[j],
+                                                            pred.cov_xy[j], pred.cov_yy[j], pred.inv_xx[j],
+                                                            pred.inv_xy[j], pred.inv_yy[j], pred.reach[j]};
+        const double prob = ff::kernels::scalar::collision_probability<double>(
+            ps.value(Q::x, 0, i), ps.value(Q::y, 0, i), std::cos(h), std::sin(h), s.fs.ego_half_length,
+            s.fs.ego_half_width, op);
+        const bool before = i > 0 && pred.present[j - 1], after = i + 1 < ps.points() && pred.present[j + 1];
+        const std::size_t a = before ? j - 1 : j, b = after ? j + 1 : j;
+        const double span = dt * static_cast<double>(b - a);
+        const ff::planner::Point2 vo = span > 0 ? ff::planner::Point2{(pred.x[b] - pred.x[a]) / span, (pred.y[b] - pred.y[a]) / span}
+                                                : ff::planner::Point2{};
+        const double harm = s.fs.harm.harm({v * std::cos(h), v * std::sin(h)}, h, vo, s.predictions[k].mass,
+                                           s.predictions[k].vulnerable);
+        ASSERT_LE(harm, 2.0) << "the funnel's early exit assumes harm <= 2";
+        brute = std::max(brute, prob * harm);
+      }
+    EXPECT_EQ(free.risk, brute) << "the funnel's risk (culled, obstacle by obstacle) is the brute-force maximum";
+  }
   auto limited = s.fs;
   limited.max_risk = 0.5 * free.risk;
   const auto r = s.run(p.world, limited);
