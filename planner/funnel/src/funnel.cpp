@@ -30,9 +30,12 @@ PoseSequence poses_of(const soa::PointStates& ps, std::size_t row, const FunnelS
   return {ps.row(Q::x, row), ps.row(Q::y, row), body, o.ego_half_length, o.ego_half_width};
 }
 
-/// Max over steps and obstacles of collision probability x harm for one trajectory (row of ps).
+/// Max over steps and obstacles of collision probability x harm for one trajectory (row of ps). With `cutoff`, the
+/// search stops once the maximum reaches it and returns that value (>= cutoff): enough for a caller that only
+/// keeps risks below the cutoff.
 double trajectory_risk(const soa::PointStates& ps, std::size_t row, const kernels::ObstacleSteps& pred,
-                       const std::vector<PredictedObstacle>& obstacles, double dt, const FunnelSettings& o) {
+                       const std::vector<PredictedObstacle>& obstacles, double dt, const FunnelSettings& o,
+                       double cutoff = std::numeric_limits<double>::infinity()) {
   const std::size_t n = ps.points();
   // The ego's heading per point, once (not once per obstacle).
   std::array<double, kernels::kMaxPoints> cos_h{}, sin_h{};
@@ -67,6 +70,7 @@ double trajectory_risk(const soa::PointStates& ps, std::size_t row, const kernel
       const double v = ps.value(Q::velocity, row, i), h = ps.value(Q::heading, row, i);
       const Point2 ve{v * cos_h[i], v * sin_h[i]};
       risk = std::max(risk, p * o.harm.harm(ve, h, vo, obstacles[k].mass, obstacles[k].vulnerable));
+      if (risk >= cutoff) return risk;
     }
   }
   return risk;
@@ -256,7 +260,10 @@ class Funnel {
         const std::span<const std::uint32_t> chunk(feasible.data() + first, std::min(o_.chunk, n - first));
         fetch(chunk);
         for (std::size_t k = 0; k < chunk.size(); ++k) {
-          const double risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_);
+          // Once an on-road candidate is kept, only a smaller risk matters: its search stops at best_risk.
+          const double cutoff = best_off ? std::numeric_limits<double>::infinity() : best_risk;
+          const double risk =
+              trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_, cutoff);
           if (!best_off && risk >= best_risk) continue;  // cannot beat an on-road candidate of less risk
           const bool off = world_.road && world_.road->first_violation(poses_of(ps_, k, o_, body_)).has_value();
           if ((!off && best_off) || (off == best_off && risk < best_risk)) best_risk = risk, best_off = off, best = chunk[k];
