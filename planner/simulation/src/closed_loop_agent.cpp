@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "fastfrenet/frame/curvilinear_frame.hpp"
 #include "fastfrenet/funnel/collision.hpp"
@@ -403,15 +404,15 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     settings_.limits = kinematic_limits(cfg_.vehicle, ego_.curvature);
     // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
     const auto t1 = Clock::now();
-    const auto predictions = cfg_.predictor ? cfg_.predictor(*scenario_, k, points)
+    auto predictions = cfg_.predictor ? cfg_.predictor(*scenario_, k, points)
                                             : predict_from_scenario(*scenario_, k, points, cfg_.uncertainty, cfg_.prediction);
     if (cfg_.predictor)
       for (const PredictedObstacle& p : predictions)
         if (p.states.size() != points)
           throw InvalidInput("the predictor returned " + std::to_string(p.states.size()) + " states for obstacle " +
                              std::to_string(p.id) + " (the horizon has " + std::to_string(points) + " points)");
-    for (const auto& p : predictions)
-      if (std::find(skip_.begin(), skip_.end(), p.id) == skip_.end()) others.push_back(p);
+    for (auto& p : predictions)  // moved: the states are not copied
+      if (std::find(skip_.begin(), skip_.end(), p.id) == skip_.end()) others.push_back(std::move(p));
     for (const Peer& p : peers) {
       others.push_back(p.prediction);
       others.back().states.resize(points);  // a longer horizon than this planner's: cut
