@@ -217,30 +217,40 @@ TEST(CollisionChecker, AgreesWithBruteForceAtTenTimesFinerTime) {
 namespace {
 
 /// The checker built through an OccupancyCache must be the one built directly: same disks (what the screen sees)
-/// and the same exact answers (first collision) for poses near the obstacles.
+/// and the same exact answers (first collision) for poses near the obstacles; so must one checker reused across
+/// the steps (assign_from_scenario, as the closed loop keeps it).
 std::size_t expect_same_checkers(const ff::planner::Scenario& s, const std::string& name) {
   std::size_t hits = 0;
   ff::planner::OccupancyCache cache(s);
   std::mt19937 rng(3);
+  const std::size_t steps = 31;
+  ff::planner::CollisionChecker reused(steps);
   // Forward in steps as a closed loop goes, then a jump back (the cache grows in front).
   for (int first : {0, 1, 2, 7, 3, 40, 0}) {
     SCOPED_TRACE(name + " from step " + std::to_string(first));
-    const std::size_t steps = 31;
     const auto direct = ff::planner::CollisionChecker::from_scenario(s, first, steps);
     const auto cached = ff::planner::CollisionChecker::from_scenario(s, first, steps, {}, cache);
-    EXPECT_EQ(direct.obstacle_count(), cached.obstacle_count());
-    EXPECT_EQ(direct.piece_count(), cached.piece_count());
-    const auto& a = direct.screen_disks();
-    const auto& b = cached.screen_disks();
-    EXPECT_EQ(a.outer_begin, b.outer_begin);
-    EXPECT_EQ(a.inner_begin, b.inner_begin);
-    EXPECT_EQ(a.outer_x, b.outer_x);
-    EXPECT_EQ(a.outer_r, b.outer_r);
-    EXPECT_EQ(a.inner_y, b.inner_y);
-    EXPECT_EQ(a.inner_r, b.inner_r);
-    EXPECT_EQ(a.inner_owner, b.inner_owner);
-    EXPECT_EQ(a.outer_owner, b.outer_owner);
+    reused.assign_from_scenario(s, first, {}, cache);
+    const ff::planner::CollisionChecker* others[] = {&cached, &reused};
+    for (const ff::planner::CollisionChecker* other : others) {
+      SCOPED_TRACE(other == &cached ? "cached" : "reused");
+      EXPECT_EQ(direct.obstacle_count(), other->obstacle_count());
+      EXPECT_EQ(direct.piece_count(), other->piece_count());
+      const auto& a = direct.screen_disks();
+      const auto& b = other->screen_disks();
+      EXPECT_EQ(a.owners, b.owners);
+      EXPECT_EQ(a.outer_begin, b.outer_begin);
+      EXPECT_EQ(a.inner_begin, b.inner_begin);
+      EXPECT_EQ(a.outer_x, b.outer_x);
+      EXPECT_EQ(a.outer_r, b.outer_r);
+      EXPECT_EQ(a.inner_x, b.inner_x);
+      EXPECT_EQ(a.inner_y, b.inner_y);
+      EXPECT_EQ(a.inner_r, b.inner_r);
+      EXPECT_EQ(a.inner_owner, b.inner_owner);
+      EXPECT_EQ(a.outer_owner, b.outer_owner);
+    }
     // Straight drives through the disks' region.
+    const auto& a = direct.screen_disks();
     if (a.outer_x.empty()) continue;
     std::uniform_int_distribution<std::size_t> pick(0, a.outer_x.size() - 1);
     std::uniform_real_distribution<double> angle(-3.14159, 3.14159);
@@ -253,12 +263,15 @@ std::size_t expect_same_checkers(const ff::planner::Scenario& s, const std::stri
         x[i] = a.outer_x[k] + v * t * std::cos(th), y[i] = a.outer_y[k] + v * t * std::sin(th);
       }
       const ff::planner::PoseSequence pose{x, y, h, 2.25, 0.9};
-      const auto ha = direct.first_collision(pose), hb = cached.first_collision(pose);
+      const auto ha = direct.first_collision(pose), hb = cached.first_collision(pose), hc = reused.first_collision(pose);
       EXPECT_EQ(ha.has_value(), hb.has_value());
-      if (ha && hb) {
+      EXPECT_EQ(ha.has_value(), hc.has_value());
+      if (ha && hb && hc) {
         ++hits;
         EXPECT_EQ(ha->interval, hb->interval);
         EXPECT_EQ(ha->obstacle, hb->obstacle);
+        EXPECT_EQ(ha->interval, hc->interval);
+        EXPECT_EQ(ha->obstacle, hc->obstacle);
       }
     }
   }

@@ -198,6 +198,22 @@ const OccupancyCache::Step& OccupancyCache::at(std::size_t index, int t, bool wi
 CollisionChecker CollisionChecker::from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
                                                  std::span<const ElementId> skip, OccupancyCache& cache) {
   CollisionChecker c(steps);
+  c.assign_from_scenario(scenario, first_step, skip, cache);
+  return c;
+}
+
+void CollisionChecker::clear() {
+  ids_.clear();
+  for (auto& s : staged_) s.clear();
+  for (auto& s : inner_staged_) s.clear();
+  finalized_ = false;
+}
+
+void CollisionChecker::assign_from_scenario(const Scenario& scenario, int first_step, std::span<const ElementId> skip,
+                                            OccupancyCache& cache) {
+  clear();
+  CollisionChecker& c = *this;
+  const std::size_t steps = steps_;
   for (std::size_t idx = 0; idx < scenario.obstacles.size(); ++idx) {
     const Obstacle& o = scenario.obstacles[idx];
     if (std::find(skip.begin(), skip.end(), o.id) != skip.end()) continue;
@@ -218,7 +234,6 @@ CollisionChecker CollisionChecker::from_scenario(const Scenario& scenario, int f
     }
   }
   c.finalize();
-  return c;
 }
 
 void CollisionChecker::finalize() {
@@ -234,7 +249,9 @@ void CollisionChecker::finalize() {
     }
   }
   begin_[intervals_] = static_cast<std::uint32_t>(pieces_.size());
-  disks_ = {};
+  // Cleared, not replaced: a reused checker keeps the memory.
+  disks_.inner_begin.clear(), disks_.inner_x.clear(), disks_.inner_y.clear(), disks_.inner_r.clear();
+  disks_.inner_owner.clear();
   disks_.outer_begin.assign(begin_.begin(), begin_.end());
   disks_.outer_x = cx_, disks_.outer_y = cy_, disks_.outer_r = r_, disks_.outer_owner = owner_;
   disks_.owners = static_cast<std::uint32_t>(ids_.size());

@@ -435,8 +435,9 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     // The funnel's collision check: the recorded future of the obstacles, or, predicting from the present, the
     // predictions of the recorded drives (static shapes and given occupancy sets stay as they are).
     const bool causal = !unseen_drives_.empty();
-    CollisionChecker checker =
-        CollisionChecker::from_scenario(*scenario_, k, points, causal ? checker_skip_ : skip_, *occupancy_);
+    if (!checker_ || checker_->steps() != points) checker_.emplace(points);
+    CollisionChecker& checker = *checker_;  // reused: no allocation per cycle once warm
+    checker.assign_from_scenario(*scenario_, k, causal ? checker_skip_ : skip_, *occupancy_);
     for (const PredictedObstacle& p : others)
       if (std::find(unseen_drives_.begin(), unseen_drives_.end(), p.id) != unseen_drives_.end()) checker.add_prediction(p);
     for (const Peer& p : peers) checker.add_prediction(p.prediction);  // what the other agents plan

@@ -65,6 +65,7 @@ class ClosedLoopAgent {
   std::optional<RouteKeeper> keeper_;
   std::optional<RoadBoundary> road_;
   std::optional<OccupancyCache> occupancy_;  ///< the scenario's obstacle pieces per step, shared by the cycles
+  std::optional<CollisionChecker> checker_;   ///< the cycle's collision checker, rebuilt in place each cycle
   std::vector<ElementId> skip_;
   /// Predicting from the present: the recorded drives (checked by their predictions), and skip_ with them.
   std::vector<ElementId> unseen_drives_, checker_skip_;

@@ -75,6 +75,12 @@ class CollisionChecker {
   /// The same through `cache` (built for the same scenario): identical result, each step's pieces computed once.
   static CollisionChecker from_scenario(const Scenario& scenario, int first_step, std::size_t steps,
                                         std::span<const ElementId> skip, OccupancyCache& cache);
+  /// from_scenario through `cache` into this checker (its steps()), which keeps its memory: a closed loop that
+  /// reuses one checker allocates nothing per cycle once warm. Finalized.
+  void assign_from_scenario(const Scenario& scenario, int first_step, std::span<const ElementId> skip,
+                            OccupancyCache& cache);
+  /// Removes every obstacle (the memory stays).
+  void clear();
 
   /// The predicted obstacles as boxes (length x width) at their predicted positions and orientations; steps
   /// without a prediction are absent. Every prediction must have `steps` entries.
