@@ -213,6 +213,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& b) {
   p.group_slot_begin = b.group_slot_begin.data(), p.group_count = b.group_count.data();
   p.group_lateral_begin = b.group_lateral_begin.data();
   p.slot_group = b.slot_group.data();
+  p.group_size = b.group_size();
   p.lat_d1 = b.lat_d1.data(), p.lat_d1_u = b.lat_d1_u.data(), p.lat_d1_uu = b.lat_d1_uu.data();
   for (std::size_t k = 0; k < soa::kNumChecks; ++k) p.first_violation[k] = b.first_violation[k].data();
   p.feasible = b.feasible.data();

@@ -25,6 +25,7 @@ struct BatchPointers {
   const std::uint8_t* group_mode;
   const std::uint32_t *group_slot_begin, *group_count, *group_lateral_begin;
   const std::uint32_t* slot_group;  ///< per slot: its group (padding slots included)
+  std::size_t group_size;           ///< the batch's number of groups (a range of them may pair past its end)
   std::array<const double*, 3> lat;  ///< c3, c4, c5 per lateral slot
   const double *lat_d1, *lat_d1_u, *lat_d1_uu;
   std::array<std::int16_t*, soa::kNumChecks> first_violation;

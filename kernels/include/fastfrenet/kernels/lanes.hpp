@@ -81,10 +81,20 @@ FASTFRENET_HD inline L load_from_double(const double* p) {
   }
 }
 
-/// a * b + c (fused where the lane type has a fused instruction).
+/// a * b + c, fused (one rounding) on the SIMD backends. xsimd 8.1 has no AVX-512 fma kernel: its generic one is
+/// a * b + c, which GCC contracts or not depending on the context (a product of two broadcasts it folds to one
+/// scalar product first), so the same expression rounded differently in two inlined copies of the kernel. The
+/// intrinsic makes every copy fused, as fma3<avx2> is.
 template <class L>
 FASTFRENET_HD inline L fmadd(L a, L b, L c) {
   if constexpr (is_scalar_lane<L>) return a * b + c;
+#if !defined(__CUDACC__) && defined(__AVX512F__)
+  else if constexpr (std::is_same_v<L, xsimd::batch<float, xsimd::avx512bw>>) {
+    return _mm512_fmadd_ps(a, b, c);
+  } else if constexpr (std::is_same_v<L, xsimd::batch<double, xsimd::avx512bw>>) {
+    return _mm512_fmadd_pd(a, b, c);
+  }
+#endif
   FASTFRENET_SIMD_ONLY(else return xsimd::fma(a, b, c);)
 }
 

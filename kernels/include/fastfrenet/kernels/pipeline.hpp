@@ -587,10 +587,19 @@ inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& pat
   GroupTable<T> tab;
   if constexpr (W >= 2) {
     if (sink == nullptr && st.pair_small_groups) {
+      // Which groups pair is a property of the batch, not of how threads split it: in each run of consecutive
+      // groups that can pair, the 1st and 2nd pair, the 3rd and 4th, ... (one scan from group 0 would give the
+      // same). A range [g0, g1) skips a g0 whose partner before it takes it, and its last group may take g1.
+      const auto follows = [&](std::size_t g) {  // g is the second of a pair (run parity counted back)
+        std::size_t back = 0;
+        while (g > back && can_pair(b, g - back - 1, g - back, W)) ++back;
+        return back % 2 == 1;
+      };
       GroupTable<T> second;
       std::size_t g = g0;
-      for (; g + 1 < g1; ++g) {
-        if (!can_pair(b, g, g + 1, W)) {
+      if (g < g1 && follows(g)) ++g;
+      for (; g < g1; ++g) {
+        if (g + 1 >= b.group_size || !can_pair(b, g, g + 1, W)) {
           evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
           continue;
         }
@@ -601,7 +610,6 @@ inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& pat
                                        &pair);
         ++g;
       }
-      if (g < g1) evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
       return;
     }
   }
