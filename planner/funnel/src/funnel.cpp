@@ -408,8 +408,11 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     // stage ~10 % slower than whole groups; with 4 x want it is as fast, and level 2 keeps most of the gain of
     // running single vectors.)
     // Those are the candidates whose bound is below the bound at the window's end (as far as the order is sorted).
+    // Vectors of a whole padding block (AVX-512 float: 16 lanes) take none: measured there, level 5 ran 6 % more
+    // vectors with them and its obstacle stage 7 % slower, level 2 the same.
     const std::size_t known = std::min(sorted, feasible), window_end = std::min(known, next + 4 * want);
-    const double companion_bound = window_end >= feasible ? std::numeric_limits<double>::infinity()
+    const double companion_bound = stage.vector_slots() >= soa::kLanePadding ? -std::numeric_limits<double>::infinity()
+                                   : window_end >= feasible ? std::numeric_limits<double>::infinity()
                                    : window_end < known   ? bound[window_end]
                                    : window_end > next    ? bound[window_end - 1]
                                                           : -std::numeric_limits<double>::infinity();
