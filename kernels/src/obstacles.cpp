@@ -116,6 +116,26 @@ ScreenPointers screen_pointers(const soa::TrajectoryBatch& batch, const Evaluati
   sp.owners = owned ? disks.owners : 0;
   sp.inner_owner = owned ? disks.inner_owner.data() : nullptr;
   sp.outer_owner = owned ? disks.outer_owner.data() : nullptr;
+  // A disk's counterpart must be a disk of the step before (the screen reads its centre and radius).
+  sp.inner_prev = nullptr;
+  if (!disks.inner_prev.empty()) {
+    require(disks.inner_prev.size() == disks.inner_x.size(),
+            "collision screen: inner_prev has " + std::to_string(disks.inner_prev.size()) + " entries, the inner disks " +
+                std::to_string(disks.inner_x.size()));
+    for (std::size_t i = 0; i < steps; ++i) {
+      const std::uint32_t lo = i > 0 ? disks.inner_begin[i - 1] : 0, span = i > 0 ? disks.inner_begin[i] - lo : 0;
+      bool bad = false;  // branch-free over the step's disks (unsigned: q - lo < span means lo <= q < lo + span)
+      for (std::uint32_t k = disks.inner_begin[i]; k < disks.inner_begin[i + 1]; ++k)
+        bad |= disks.inner_prev[k] != kNoPreviousDisk && disks.inner_prev[k] - lo >= span;
+      if (bad)
+        for (std::uint32_t k = disks.inner_begin[i]; k < disks.inner_begin[i + 1]; ++k)
+          require_lazy(disks.inner_prev[k] == kNoPreviousDisk || disks.inner_prev[k] - lo < span, [&] {
+            return "collision screen: inner disk " + std::to_string(k) + " (step " + std::to_string(i) + ") names disk " +
+                   std::to_string(disks.inner_prev[k]) + " as its previous one, which is not a disk of the step before";
+          });
+    }
+    sp.inner_prev = disks.inner_prev.data();
+  }
   return sp;
 }
 

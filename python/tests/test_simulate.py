@@ -169,10 +169,17 @@ def test_evaluate_scenarios_matches_one_by_one_runs(data_dir, tmp_path):
 
 def test_the_gil_is_released_while_cpp_plans(data_dir):
     s = scenario(data_dir, "ZAM_Overtaking-1_1_T-1.xml")
-    # level 4 (12,716 trajectories a cycle): a run of ~0.5 s here; level 3 became too short to tell (0.199 s)
+    # level 4 (12,716 trajectories a cycle), runs one after the other for at least 0.5 s: long enough to tell on
+    # any machine (one run took 0.5 s on one machine and 0.19 s on a faster one)
     config = ff.load_config({"sampling": {"level": 4}})
     done = []
-    t = threading.Thread(target=lambda: done.append(ff.simulate(s, config=config)))
+
+    def plan_for_half_a_second():
+        begin = time.perf_counter()
+        while not done or time.perf_counter() - begin < 0.5:
+            done.append(ff.simulate(s, config=config))
+
+    t = threading.Thread(target=plan_for_half_a_second)
     start = time.perf_counter()
     t.start()
     ticks, gap, last = 0, 0.0, time.perf_counter()
@@ -181,7 +188,7 @@ def test_the_gil_is_released_while_cpp_plans(data_dir):
         gap, last, ticks = max(gap, now - last), now, ticks + 1
     t.join()
     run = time.perf_counter() - start
-    assert done and done[0].status == "goal_reached"
-    assert run > 0.2, "the run is too short to tell"
+    assert done and all(r.status == "goal_reached" for r in done)
+    assert run >= 0.5
     # with the GIL held for the run, this loop would stall for all of it
     assert ticks > 1000 and gap < 0.25 * run, (ticks, gap, run)

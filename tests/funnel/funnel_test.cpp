@@ -94,6 +94,52 @@ TEST(CollisionScreen, NeverContradictsTheExactCheckOnAnyBackend) {
   }
 }
 
+TEST(CollisionScreen, ProvesCollisionsBetweenStepsThatTheExactCheckFinds) {
+  // An obstacle that passes the ego between two steps overlaps it at no step: only the sweeps' capsules
+  // (CollisionScreenDisks::inner_prev) prove those collisions. With them the screen proves at least what it proves
+  // without, more on the reference workload, and every hit is one of the exact check's.
+  for (const auto& backend : ff::test::supported_backends()) {
+    SCOPED_TRACE(std::string(ff::kernels::isa_name(backend.isa)) + " " +
+                 std::string(ff::kernels::precision_name(backend.precision)));
+    FunnelScene s(3, backend, 3);
+    const auto checker = ff::planner::CollisionChecker::from_predictions(s.predictions, s.w.evaluation.grid.points);
+    ff::kernels::CollisionScreenDisks steps_only = checker.screen_disks();
+    ASSERT_EQ(steps_only.inner_prev.size(), steps_only.inner_x.size());
+    steps_only.inner_prev.clear();
+    std::vector<ff::kernels::ScreenVerdict> with_sweeps, without;
+    ff::kernels::screen_collisions(s.batch, s.w.path.view(), s.w.evaluation, checker.screen_disks(),
+                                   s.fs.ego_half_length, s.fs.ego_half_width, backend, with_sweeps);
+    ff::kernels::screen_collisions(s.batch, s.w.path.view(), s.w.evaluation, steps_only, s.fs.ego_half_length,
+                                   s.fs.ego_half_width, backend, without);
+    std::vector<std::uint32_t> gained;
+    for (std::uint32_t slot : s.order) {
+      if (!s.batch.feasible[slot]) continue;
+      if (without[slot] == ff::kernels::ScreenVerdict::hit) EXPECT_EQ(with_sweeps[slot], ff::kernels::ScreenVerdict::hit);
+      if (with_sweeps[slot] == ff::kernels::ScreenVerdict::hit && without[slot] != ff::kernels::ScreenVerdict::hit)
+        gained.push_back(slot);
+    }
+    ASSERT_GT(gained.size(), 0u);
+    ff::soa::PointStates ps;
+    ff::kernels::evaluate_states(s.batch, gained, s.w.path.view(), s.w.evaluation, ff::test::kReference, ps);
+    std::size_t between_steps = 0;
+    for (std::size_t k = 0; k < gained.size(); ++k) {
+      const auto poses = s.poses(ps, k);
+      EXPECT_TRUE(checker.first_collision(poses).has_value()) << "slot " << gained[k];
+      // ... in an interval whose ends do not overlap: the boxes at the steps are apart from every obstacle's
+      bool at_a_step = false;
+      const auto boxes = ff::planner::ego_boxes(poses);
+      for (std::size_t i = 0; i < boxes.size() && !at_a_step; ++i)
+        for (const auto& o : s.predictions)
+          if (const auto& st = o.states[i])
+            at_a_step |= ff::planner::intersects(boxes[i], ff::planner::oriented_box(st->position, std::cos(st->orientation),
+                                                                                     std::sin(st->orientation), 0.5 * o.length,
+                                                                                     0.5 * o.width));
+      between_steps += !at_a_step;
+    }
+    EXPECT_GT(between_steps, 0u) << gained.size() << " gained hits";
+  }
+}
+
 TEST(Funnel, PicksTheCheapestCandidateThatPasses) {
   FunnelScene s(3, ff::test::kReference);
   const PredictedWorld p(s);

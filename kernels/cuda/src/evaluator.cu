@@ -84,7 +84,7 @@ using PinnedBuffer = GrowingBuffer<pinned_alloc, cudaFreeHost>;
 struct Layout {
   std::size_t params = 0, segments = 0, group_t1 = 0, group_lon = 0, group_s1 = 0, group_v1 = 0, group_a1 = 0,
               group_u1 = 0, group_mode = 0, slot_begin = 0, count = 0, lateral_begin = 0, slot_group = 0, lat = 0,
-              lat_d1 = 0, lat_d1_u = 0, lat_d1_uu = 0, present = 0, points = 0, inner_begin = 0, outer_begin = 0,
+              lat_d1 = 0, lat_d1_u = 0, lat_d1_uu = 0, present = 0, points = 0, inner_begin = 0, inner_prev = 0, outer_begin = 0,
               disks = 0, input_bytes = 0;
   // Results (device-only columns, downloaded when write_back).
   std::size_t first_violation = 0, feasible = 0, cost = 0, total_cost = 0, verdict = 0, result_bytes = 0;
@@ -260,6 +260,7 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   L.present = put(obstacle_points);
   L.points = put(obstacle_points * sizeof(dev::ObstaclePoint<float>));
   L.inner_begin = put(screen ? screen->inner_begin.size() * 4 : 0);
+  L.inner_prev = put(screen ? screen->inner_prev.size() * 4 : 0);
   L.outer_begin = put(screen ? screen->outer_begin.size() * 4 : 0);
   L.disks = put(3 * align256(inner * sizeof(double)) + 3 * align256(outer * sizeof(double)));
   L.input_bytes = at;
@@ -344,6 +345,8 @@ Results Evaluator::evaluate(soa::TrajectoryBatch& batch, const ReferencePathView
   if (screen != nullptr) {
     p.screen = sp;
     p.screen.inner_begin = static_cast<const std::uint32_t*>(copy(L.inner_begin, screen->inner_begin.data(), screen->inner_begin.size() * 4));
+    p.screen.inner_prev = sp.inner_prev == nullptr ? nullptr
+                          : static_cast<const std::uint32_t*>(copy(L.inner_prev, screen->inner_prev.data(), screen->inner_prev.size() * 4));
     p.screen.outer_begin = static_cast<const std::uint32_t*>(copy(L.outer_begin, screen->outer_begin.data(), screen->outer_begin.size() * 4));
     std::size_t off = L.disks;
     auto disk = [&](const std::vector<double>& v) {

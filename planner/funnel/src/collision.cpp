@@ -138,7 +138,11 @@ void CollisionChecker::add_obstacle(ElementId id, const std::vector<std::vector<
   finalized_ = false;
   for (std::size_t i = 0; i < steps_; ++i) {
     const std::size_t first = inner_staged_[i].size();
-    for (const RoundedConvex& p : per_step[i]) append_inner_disks(p, inner_staged_[i]);
+    for (std::size_t k = 0; k < per_step[i].size(); ++k) {
+      const std::size_t from = inner_staged_[i].size();
+      append_inner_disks(per_step[i][k], inner_staged_[i]);
+      for (std::size_t j = from; j < inner_staged_[i].size(); ++j) inner_staged_[i][j].piece = static_cast<std::uint32_t>(k);
+    }
     for (std::size_t k = first; k < inner_staged_[i].size(); ++k) inner_staged_[i][k].owner = owner;
   }
   if (steps_ == 1) {
@@ -181,8 +185,12 @@ const OccupancyCache::Step& OccupancyCache::at(std::size_t index, int t, bool wi
   if (!s.ready) {
     for (const Shape& shape : scenario_->obstacles[index].occupancy_at(t)) append_pieces(shape, s.pieces);
     std::vector<CollisionChecker::Disk> disks;
-    for (const RoundedConvex& p : s.pieces) CollisionChecker::append_inner_disks(p, disks);
-    for (const auto& d : disks) s.inner.push_back({d.centre, d.radius});
+    for (std::size_t k = 0; k < s.pieces.size(); ++k) {
+      const std::size_t first = disks.size();
+      CollisionChecker::append_inner_disks(s.pieces[k], disks);
+      for (std::size_t j = first; j < disks.size(); ++j) disks[j].piece = static_cast<std::uint32_t>(k);
+    }
+    for (const auto& d : disks) s.inner.push_back({d.centre, d.radius, d.piece});
     s.ready = true;
   }
   if (with_sweep && !s.swept_ready) {
@@ -226,7 +234,7 @@ void CollisionChecker::assign_from_scenario(const Scenario& scenario, int first_
     for (std::size_t i = 0; i < steps; ++i) {
       const bool sweep = steps > 1 && i + 1 < steps;
       const OccupancyCache::Step& st = cache.at(idx, first_step + static_cast<int>(i), sweep);
-      for (const auto& d : st.inner) c.inner_staged_[i].push_back({d.centre, d.radius, owner});
+      for (const auto& d : st.inner) c.inner_staged_[i].push_back({d.centre, d.radius, owner, d.piece});
       if (steps == 1)
         for (const RoundedConvex& p : st.pieces) c.staged_[0].push_back({owner, p});
       else if (sweep)
@@ -251,7 +259,7 @@ void CollisionChecker::finalize() {
   begin_[intervals_] = static_cast<std::uint32_t>(pieces_.size());
   // Cleared, not replaced: a reused checker keeps the memory.
   disks_.inner_begin.clear(), disks_.inner_x.clear(), disks_.inner_y.clear(), disks_.inner_r.clear();
-  disks_.inner_owner.clear();
+  disks_.inner_owner.clear(), disks_.inner_prev.clear();
   disks_.outer_begin.assign(begin_.begin(), begin_.end());
   disks_.outer_x = cx_, disks_.outer_y = cy_, disks_.outer_r = r_, disks_.outer_owner = owner_;
   disks_.owners = static_cast<std::uint32_t>(ids_.size());
@@ -263,7 +271,46 @@ void CollisionChecker::finalize() {
     }
     disks_.inner_begin.push_back(static_cast<std::uint32_t>(disks_.inner_x.size()));
   }
+  link_inner_disks();
   finalized_ = true;
+}
+
+// A disk that moves less than this in a step (m) gets no inner_prev: between the steps of a standing or slow
+// obstacle the ego's capsules at the two ends already leave little unproven, and the sweep tests cost time in every
+// vector near it.
+constexpr double kMinSweepMove = 0.3;
+
+void CollisionChecker::link_inner_disks() {
+  // Each step's disks lie owner by owner, owners ascending. An owner's disks at i - 1 and i correspond one to one
+  // when they come from the same pieces in the same order (the same piece index at every position): then the
+  // pieces are as many at both steps and stage_interval swept piece k of i - 1 with piece k of i, whose hull holds
+  // disk j at both ends.
+  disks_.inner_prev.assign(disks_.inner_x.size(), kernels::kNoPreviousDisk);
+  if (steps_ < 2) return;
+  for (std::size_t i = 1; i < steps_; ++i) {
+    const std::vector<Disk>& before = inner_staged_[i - 1];
+    const std::vector<Disk>& now = inner_staged_[i];
+    const std::uint32_t base_before = disks_.inner_begin[i - 1], base_now = disks_.inner_begin[i];
+    std::size_t a = 0;
+    for (std::size_t b = 0; b < now.size();) {
+      const std::uint32_t owner = now[b].owner;
+      std::size_t b1 = b;
+      while (b1 < now.size() && now[b1].owner == owner) ++b1;
+      while (a < before.size() && before[a].owner < owner) ++a;
+      std::size_t a1 = a;
+      while (a1 < before.size() && before[a1].owner == owner) ++a1;
+      bool same = a1 - a == b1 - b;
+      for (std::size_t j = 0; same && j < b1 - b; ++j) same = before[a + j].piece == now[b + j].piece;
+      if (same)
+        for (std::size_t j = 0; j < b1 - b; ++j) {
+          const Point2 p = before[a + j].centre, q = now[b + j].centre;
+          const double dx = q.x - p.x, dy = q.y - p.y;
+          if (dx * dx + dy * dy >= kMinSweepMove * kMinSweepMove)
+            disks_.inner_prev[base_now + b + j] = base_before + static_cast<std::uint32_t>(a + j);
+        }
+      a = a1, b = b1;
+    }
+  }
 }
 
 const kernels::CollisionScreenDisks& CollisionChecker::screen_disks() const {

@@ -59,6 +59,7 @@ BatchPointers batch_pointers(soa::TrajectoryBatch& batch);
 struct ScreenPointers {
   const std::uint32_t *outer_begin, *inner_begin;
   const double *outer_x, *outer_y, *outer_r, *inner_x, *inner_y, *inner_r;
+  const std::uint32_t* inner_prev;  ///< per inner disk: the same disk at the step before, or kNoPreviousDisk; null: none
   std::size_t intervals, steps;
   double half_length, half_width;  ///< the ego box (half_length >= half_width)
   std::uint8_t* verdict;

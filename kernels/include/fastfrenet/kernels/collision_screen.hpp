@@ -11,9 +11,34 @@
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
+/// Squared distance between the segment from (px, py) to (px + dx, py + dy) (per lane; inv_d2 = 1 / |d|^2, or 0 for
+/// a point) and the one from (ax, ay) to (ax + ex, ay + ey) (the same in every lane; inv_e2 likewise): 0 where they
+/// cross, else the least of the four endpoint-to-segment distances.
+template <class L>
+FASTFRENET_HD FASTFRENET_INLINE inline L segment_distance2(L px, L py, L dx, L dy, L inv_d2, L ax, L ay, L ex, L ey, L inv_e2) {
+  using T = lane_value_t<L>;
+  const L zero = broadcast<L>(T(0)), one = broadcast<L>(T(1));
+  const auto to_segment = [&](L qx, L qy, L ox, L oy, L ux, L uy, L inv_u2) FASTFRENET_INLINE {
+    const L rx = qx - ox, ry = qy - oy;
+    const L t = min(max(fmadd(rx, ux, ry * uy) * inv_u2, zero), one);
+    const L wx = fmadd(-t, ux, rx), wy = fmadd(-t, uy, ry);
+    return fmadd(wx, wx, wy * wy);
+  };
+  const L qx = px + dx, qy = py + dy, bx = ax + ex, by = ay + ey;
+  const L d2 = min(min(to_segment(px, py, ax, ay, ex, ey, inv_e2), to_segment(qx, qy, ax, ay, ex, ey, inv_e2)),
+                   min(to_segment(ax, ay, px, py, dx, dy, inv_d2), to_segment(bx, by, px, py, dx, dy, inv_d2)));
+  // A proper crossing: each segment's ends strictly on both sides of the other's line (touching and collinear
+  // overlaps have an endpoint at distance 0 above).
+  const L c1 = fmadd(ex, py - ay, -ey * (px - ax)), c2 = fmadd(ex, qy - ay, -ey * (qx - ax));
+  const L c3 = fmadd(dx, ay - py, -dy * (ax - px)), c4 = fmadd(dx, by - py, -dy * (bx - px));
+  return select((c1 * c2 < zero) && (c3 * c4 < zero), zero, d2);
+}
+
 /// The collision screen of one vector of lanes (obstacles.hpp, screen_collisions). The ego box (half sizes
 /// hl >= hw) holds a capsule of radius hw along its heading (three disks of radius hw at 0, +-(hl - hw) and what lies
-/// between them) and lies in three outer disks of radius hypot(hl / 3, hw) at 0, +-2 hl / 3.
+/// between them) and lies in three outer disks of radius hypot(hl / 3, hw) at 0, +-2 hl / 3. Its sweep over an
+/// interval [i - 1, i] (the hull of the two boxes) holds the capsule of radius hw from the rear end of the capsule's
+/// axis at i - 1 to the front end at i.
 template <class L>
 struct ScreenAccumulator {
   using T = lane_value_t<L>;
@@ -57,6 +82,12 @@ struct ScreenAccumulator {
       const L u = abs(along) - min(abs(along), inner_off);
       hit = select(fmadd(u, u, across * across) <= r * r, one, hit);
     }
+    // Certain overlap in the interval [i - 1, i] (prev holds the pose at i - 1), where a lane is left that the steps
+    // did not prove colliding: the ego's axis segment from its rear at i - 1 to its front at i, grown by hw, against
+    // a disk's two centres (inner_prev) grown by the smaller radius: both capsules lie in the hulls the exact check
+    // intersects (CollisionScreenDisks::inner_prev).
+    if (i > 0 && sp.inner_prev != nullptr && sp.intervals + 1 == sp.steps && k0 != k1 && !all_lanes<L>(hit > zero))
+      add_sweeps(p, inner, k0, k1);
     all_hit = all_lanes<L>(hit > zero);
     // Interval [i - 1, i] (or step 0 alone with one step). Each outer disk sweeps a segment, which lies in the disk
     // around the segment's midpoint with half its length added; half the longest of the three segments is at most
@@ -107,6 +138,36 @@ struct ScreenAccumulator {
     prev = p;
   }
 
+  /// The sweep tests of add() for the inner disks k0 .. k1 (of the list `inner`, or all of step i).
+  FASTFRENET_HD FASTFRENET_INLINE void add_sweeps(const Pose<L>& p, const std::uint32_t* inner, std::uint32_t k0,
+                                                  std::uint32_t k1) {
+    const L rear_x = fmadd(-inner_off, prev.c, prev.x), rear_y = fmadd(-inner_off, prev.s, prev.y);
+    const L axis_x = fmadd(inner_off, p.c, p.x) - rear_x, axis_y = fmadd(inner_off, p.s, p.y) - rear_y;
+    const L axis2 = fmadd(axis_x, axis_x, axis_y * axis_y);
+    const L inv_axis2 = select(axis2 > zero, one / select(axis2 > zero, axis2, one), zero);
+    const L mid_x = fmadd(half, axis_x, rear_x), mid_y = fmadd(half, axis_y, rear_y), half_axis = half * sqrt_lanes(axis2);
+    for (std::uint32_t kk = k0; kk < k1 && !all_lanes<L>(hit > zero); ++kk) {
+      const std::uint32_t k = inner != nullptr ? inner[kk] : kk;
+      const std::uint32_t q = sp.inner_prev[k];
+      if (q == kNoPreviousDisk) continue;
+      const double rq = sp.inner_r[q] < sp.inner_r[k] ? sp.inner_r[q] : sp.inner_r[k];
+      const double reach = sp.half_width + rq - rounding_margin<T>(sp.inner_x[k], sp.inner_y[k]);
+      if (!(reach > 0.0)) continue;
+      const double ex = sp.inner_x[k] - sp.inner_x[q], ey = sp.inner_y[k] - sp.inner_y[q], e2 = ex * ex + ey * ey;
+      // Coarse first: the segments' midpoints farther apart than the reach plus both half lengths in every lane.
+      const L gx = broadcast<L>(static_cast<T>(sp.inner_x[q] + 0.5 * ex)) - mid_x;
+      const L gy = broadcast<L>(static_cast<T>(sp.inner_y[q] + 0.5 * ey)) - mid_y;
+      const L coarse = half_axis + broadcast<L>(static_cast<T>(reach + 0.5 * std::sqrt(e2) + 0.01));
+      if (!any_lane<L>(fmadd(gx, gx, gy * gy) <= coarse * coarse)) continue;
+      const L d2 = segment_distance2<L>(rear_x, rear_y, axis_x, axis_y, inv_axis2,
+                                        broadcast<L>(static_cast<T>(sp.inner_x[q])), broadcast<L>(static_cast<T>(sp.inner_y[q])),
+                                        broadcast<L>(static_cast<T>(ex)), broadcast<L>(static_cast<T>(ey)),
+                                        broadcast<L>(static_cast<T>(e2 > 0.0 ? 1.0 / e2 : 0.0)));
+      const L reach_l = broadcast<L>(static_cast<T>(reach));
+      hit = select(d2 <= reach_l * reach_l, one, hit);
+    }
+  }
+
   /// Writes the verdicts of the lanes and returns the mask of lanes that certainly collide.
   FASTFRENET_HD lane_mask_t<L> write(std::size_t base) const {
     alignas(64) T h[lane_width<L>], nr[lane_width<L>];
@@ -134,8 +195,11 @@ struct ScreenWalk {
   FASTFRENET_HD bool outer_listed(std::size_t iv) const { return near.outer_begin[iv] != near.outer_begin[iv + 1]; }
   /// The points whose state a test needs: inner disks at i, outer disks of the interval ending at i, or of the one
   /// starting at i (its pose is that interval's first).
+  FASTFRENET_HD bool inner_listed(std::size_t i) const { return near.inner_begin[i] != near.inner_begin[i + 1]; }
   FASTFRENET_HD bool wanted(std::size_t i, std::size_t n) const {
-    if (near.inner_begin[i] != near.inner_begin[i + 1]) return true;
+    if (inner_listed(i)) return true;
+    // The pose before an interval whose inner disks are tested over the sweep.
+    if (near.inner_sweeps != nullptr && i + 1 < n && near.inner_sweeps[i + 1]) return true;
     const std::size_t intervals = screen.sp.intervals;
     if (i > 0 && outer_listed(i - 1)) return true;
     if (i < intervals && (i + 1 < n || intervals == screen.sp.steps) && outer_listed(i)) return true;
@@ -154,7 +218,9 @@ struct ScreenWalk {
       return;
     }
     // The interval's first pose (wanted() visited that point).
-    if (outer_work && i > 0 && prev_pose_i != i - 1) screen.prev = pose_at<L>(shape, tab, i - 1, last_d, last_du, last_parallel);
+    const bool sweep_work = near.inner_sweeps != nullptr && near.inner_sweeps[i] && !all_lanes<L>(screen.hit > screen.zero);
+    if ((outer_work || sweep_work) && i > 0 && prev_pose_i != i - 1)
+      screen.prev = pose_at<L>(shape, tab, i - 1, last_d, last_du, last_parallel);
     screen.add(i, pose_at<L>(shape, tab, i, d, du, parallel), k0, k1, q0, outer_work ? q1 : q0);
     last_d = d, last_du = du, last_parallel = parallel, last_i = i, prev_pose_i = i;
   }

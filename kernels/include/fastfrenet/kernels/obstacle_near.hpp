@@ -56,6 +56,7 @@ FASTFRENET_HD inline double rounding_margin(double x, double y) {
 /// GroupNear's lists as plain pointers (what the lane code reads; null: test everything).
 struct NearLists {
   const std::uint32_t *obstacle_begin = nullptr, *obstacle = nullptr, *inner_begin = nullptr, *inner = nullptr;
+  const std::uint8_t* inner_sweeps = nullptr;  ///< per point: some listed inner disk has an inner_prev (a sweep test)
   const std::uint32_t *outer_begin = nullptr, *outer = nullptr;  ///< per interval: the outer disks to test
 };
 
@@ -63,6 +64,7 @@ template <class T>
 struct GroupNear {
   std::vector<std::uint32_t> obstacle_begin, obstacle;  ///< per point i: [obstacle_begin[i], obstacle_begin[i + 1])
   std::vector<std::uint32_t> inner_begin, inner;        ///< per point i: indices of the screen's inner disks
+  std::vector<std::uint8_t> inner_sweeps;               ///< per point i: a listed disk there has an inner_prev
   std::vector<std::uint32_t> outer_begin, outer;        ///< per interval: indices of the screen's outer disks
   std::vector<std::uint32_t> near_owner;                ///< scratch: the owners near the group in a chunk
   std::vector<std::uint32_t> candidate;                 ///< scratch: the owners near the group's whole corridor
@@ -70,7 +72,7 @@ struct GroupNear {
   std::vector<double> margin, dc_bound;                 ///< scratch: per point, per interval
 
   void reserve(std::size_t points, const ObstaclePointers* ob, const ScreenPointers* sp) {
-    obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0);
+    obstacle_begin.assign(points + 1, 0), inner_begin.assign(points + 1, 0), inner_sweeps.assign(points, 0);
     if (ob != nullptr) obstacle.resize(points * ob->obstacles), near_owner.reserve(ob->obstacles), candidate.reserve(ob->obstacles);
     if (sp != nullptr) {
       inner.resize(sp->inner_begin[sp->steps]);
@@ -153,18 +155,61 @@ struct GroupNear {
     const double hl = sp->half_length, hw = sp->half_width;
     const double box_r = std::sqrt(hl * hl + hw * hw), offset = 2.0 * hl / 3.0;
     const bool owned = boxes.screen_owned();
-    // Inner disks.
+    // The bound on |dc| per interval (independent square roots: one pass).
+    dc_bound.resize(sp->intervals);
+    for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
+      const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
+      const double dx = tab.x_r[i1] - tab.x_r[i0], dy = tab.y_r[i1] - tab.y_r[i0];
+      const double dth = tab.theta_r[i1] - tab.theta_r[i0];
+      dc_bound[iv] = std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
+    }
+    double dc_max = 0.0;
+    for (std::size_t iv = 0; iv < sp->intervals; ++iv) dc_max = std::max(dc_max, dc_bound[iv]);
+    // Inner disks. With inner_prev, a disk at step i >= 1 is also tested over the interval [i - 1, i], against the
+    // ego's segment from its rear at i - 1 to its front at i grown by hw. Along the reference tangent at p_r(i)
+    // (a, as above) that segment lies in [min(0, a_prev) - hl, max(0, a_prev) + hl], with a_prev the position of
+    // c_{i-1}: that of p_r(i-1), give or take d_max |theta_r(i) - theta_r(i-1)|; the disk's segment grown by r lies
+    // in [min(a(q_prev), a(q)) - r, max(...) + r]. Where the two ranges are apart, no lane can hit: the disk is kept
+    // otherwise (the range of the step test, |a(q)| <= r + hl, lies inside). Per chunk, a hit needs the disk's
+    // segment within hl + r + |dc| of the lane's centre c_i (the ego segment's ends lie within |dc| + hl - hw of
+    // it), and the owner's chunk boxes hold those segments grown by r (OwnerBoxes).
+    const bool sweeps = sp->inner_prev != nullptr && sp->intervals + 1 == sp->steps;
     std::uint32_t ni = 0;
-    if (owned) near_in_horizon(boxes.inner_whole, sp->owners, hl);
+    if (owned) near_in_horizon(boxes.inner_whole, sp->owners, hl + (sweeps ? dc_max : 0.0));
     for (std::size_t i = 0; i < n; ++i) {
-      if (owned && i % C == 0) near_in_chunk(boxes.inner, boxes.inner_chunks, i / C, hl);
+      if (owned && i % C == 0) {
+        double grow = hl;
+        if (sweeps) {  // the intervals ending at the chunk's points
+          double dc_chunk = 0.0;
+          for (std::size_t j = i; j < std::min(i + C, n); ++j)
+            if (j > 0) dc_chunk = std::max(dc_chunk, dc_bound[j - 1]);
+          grow += dc_chunk;
+        }
+        near_in_chunk(boxes.inner, boxes.inner_chunks, i / C, grow);
+      }
       inner_begin[i] = ni;
+      inner_sweeps[i] = 0;
       if (owned && near_owner.empty()) continue;
       const double xr = tab.x_r[i], yr = tab.y_r[i], cr = tab.cos_r[i], sr = tab.sin_r[i];
       const double margin_i = margin[i];
+      const bool sweep_here = sweeps && i > 0;
+      double ego_lo = -hl, ego_hi = hl;  // the ego segment's range along the tangent (sweep_here)
+      if (sweep_here) {
+        const double a_prev = (tab.x_r[i - 1] - xr) * cr + (tab.y_r[i - 1] - yr) * sr;
+        const double dth = tab.theta_r[i] - tab.theta_r[i - 1];
+        const double slack = bounded ? d_max * (dth < 0 ? -dth : dth) : 1e308;
+        ego_lo = std::min(0.0, a_prev - slack) - hl - margin_i, ego_hi = std::max(0.0, a_prev + slack) + hl + margin_i;
+      }
       auto test = [&](std::uint32_t k) {
         const double along = (sp->inner_x[k] - xr) * cr + (sp->inner_y[k] - yr) * sr;
-        if ((along < 0 ? -along : along) <= sp->inner_r[k] + hl + margin_i) inner[ni++] = k;
+        const std::uint32_t q = sweep_here ? sp->inner_prev[k] : kNoPreviousDisk;
+        if (q == kNoPreviousDisk) {
+          if ((along < 0 ? -along : along) <= sp->inner_r[k] + hl + margin_i) inner[ni++] = k;
+          return;
+        }
+        const double along_q = (sp->inner_x[q] - xr) * cr + (sp->inner_y[q] - yr) * sr;
+        const double r = sp->inner_r[k];
+        if (std::min(along, along_q) - r <= ego_hi && std::max(along, along_q) + r >= ego_lo) inner[ni++] = k, inner_sweeps[i] = 1;
       };
       if (owned) {
         for (const std::uint32_t o : near_owner) {
@@ -177,20 +222,8 @@ struct GroupNear {
     }
     inner_begin[n] = ni;
     // Outer disks.
-    // The bound on |dc| per interval (independent square roots: one pass).
-    dc_bound.resize(sp->intervals);
-    for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
-      const std::size_t i1 = n > 1 ? iv + 1 : 0, i0 = n > 1 ? iv : 0;
-      const double dx = tab.x_r[i1] - tab.x_r[i0], dy = tab.y_r[i1] - tab.y_r[i0];
-      const double dth = tab.theta_r[i1] - tab.theta_r[i0];
-      dc_bound[iv] = std::sqrt(dx * dx + dy * dy) + step_max + d_max * (dth < 0 ? -dth : dth);
-    }
     std::uint32_t nq = 0;
-    if (owned) {
-      double dc_max = 0.0;
-      for (std::size_t iv = 0; iv < sp->intervals; ++iv) dc_max = std::max(dc_max, dc_bound[iv]);
-      near_in_horizon(boxes.outer_whole, sp->owners, box_r + dc_max + offset);
-    }
+    if (owned) near_in_horizon(boxes.outer_whole, sp->owners, box_r + dc_max + offset);
     for (std::size_t iv = 0; iv < sp->intervals; ++iv) {
       if (owned && iv % C == 0) {
         double dc_chunk = 0.0;
@@ -228,7 +261,7 @@ struct GroupNear {
     NearLists v;
     if (obstacles) v.obstacle_begin = obstacle_begin.data(), v.obstacle = obstacle.data();
     if (screen) {
-      v.inner_begin = inner_begin.data(), v.inner = inner.data();
+      v.inner_begin = inner_begin.data(), v.inner = inner.data(), v.inner_sweeps = inner_sweeps.data();
       v.outer_begin = outer_begin.data(), v.outer = outer.data();
     }
     return v;

@@ -68,12 +68,18 @@ struct CollisionScreenDisks {
   /// (empty) it tests every disk.
   std::uint32_t owners = 0;
   std::vector<std::uint32_t> outer_owner, inner_owner;
+  /// Optional (empty: none): per inner disk of step i >= 1, the index of the same disk at step i - 1 (inside the
+  /// piece of the same obstacle whose hull with this disk's piece is what the interval [i - 1, i] sweeps), or
+  /// kNoPreviousDisk. The screen then also proves collisions between two steps: the capsule around the two
+  /// centres (radius: the smaller of the two) lies in the obstacle's sweep.
+  std::vector<std::uint32_t> inner_prev;
 };
 
 /// Verdict of the collision screen per slot, exact about the collision check's yes/no where it is not `unknown`.
 enum class ScreenVerdict : std::uint8_t {
   clear = 0,    ///< no interval's disks come near: the check finds no collision
-  hit = 1,      ///< at some step the ego's inner disk (radius: half width) meets an obstacle's inner disk: it collides
+  hit = 1,      ///< at some step the ego's capsule meets an obstacle's inner disk (or in some interval the capsule
+                ///< inside the ego's sweep meets the one inside an obstacle's, inner_prev): it collides
   unknown = 2,  ///< neither: the exact check decides
 };
 

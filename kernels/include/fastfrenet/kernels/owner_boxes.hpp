@@ -69,9 +69,11 @@ struct OwnerBoxes {
       // keeps them together, but if not, a range would hold other owners' disks and the lists could miss some,
       // so every disk is tested then.
       bool contiguous = true;
+      // `prev` (inner disks with inner_prev): the box also holds each disk's previous centre grown by its radius,
+      // i.e. the disk's segment over the interval that ends at its step (what the sweep test reaches).
       auto lay_out = [&](std::size_t slots, const std::uint32_t* begin, const std::uint32_t* owner, const double* x,
-                         const double* y, const double* r, std::vector<Box>& box, std::size_t chunks,
-                         std::vector<std::uint32_t>& range) {
+                         const double* y, const double* r, const std::uint32_t* prev, std::vector<Box>& box,
+                         std::size_t chunks, std::vector<std::uint32_t>& range) {
         for (std::size_t i = 0; i < slots; ++i)
           for (std::uint32_t k = begin[i]; k < begin[i + 1];) {
             const std::uint32_t o = owner[k];
@@ -79,14 +81,17 @@ struct OwnerBoxes {
             if (range[at + 1] != 0) contiguous = false;  // this owner's disks of slot i came before, apart
             Box run;
             const std::uint32_t first = k;
-            for (; k < begin[i + 1] && owner[k] == o; ++k) run.add(x[k], y[k], r[k]);
+            for (; k < begin[i + 1] && owner[k] == o; ++k) {
+              run.add(x[k], y[k], r[k]);
+              if (prev != nullptr && prev[k] != kNoPreviousDisk) run.add(x[prev[k]], y[prev[k]], r[k]);
+            }
             range[at] = first, range[at + 1] = k;
             box[o * chunks + i / kChunk].add(run);
           }
       };
-      lay_out(sp->steps, sp->inner_begin, sp->inner_owner, sp->inner_x, sp->inner_y, sp->inner_r, inner, inner_chunks,
-              inner_range);
-      lay_out(sp->intervals, sp->outer_begin, sp->outer_owner, sp->outer_x, sp->outer_y, sp->outer_r, outer,
+      lay_out(sp->steps, sp->inner_begin, sp->inner_owner, sp->inner_x, sp->inner_y, sp->inner_r, sp->inner_prev, inner,
+              inner_chunks, inner_range);
+      lay_out(sp->intervals, sp->outer_begin, sp->outer_owner, sp->outer_x, sp->outer_y, sp->outer_r, nullptr, outer,
               outer_chunks, outer_range);
       if (!contiguous) inner.clear(), outer.clear(), inner_range.clear(), outer_range.clear();
       // Sized to the owners whenever the screen is owned (inner non-empty), even with no outer chunks (no

@@ -124,4 +124,7 @@ struct Backend {
   Isa isa = Isa::best;
 };
 
+/// CollisionScreenDisks::inner_prev of a disk with no counterpart at the step before.
+inline constexpr std::uint32_t kNoPreviousDisk = ~std::uint32_t{0};
+
 }  // namespace fastfrenet::kernels

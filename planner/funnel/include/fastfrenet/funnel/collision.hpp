@@ -40,6 +40,7 @@ class OccupancyCache {
   struct Disk {
     Point2 centre;
     double radius;
+    std::uint32_t piece = 0;  ///< the index of the piece (in Step::pieces) that holds it
   };
   struct Step {
     bool ready = false, swept_ready = false;
@@ -106,8 +107,9 @@ class CollisionChecker {
   std::optional<Hit> first_collision(const PoseSequence& ego, std::size_t first_interval = 0) const;
 
   /// Disks for kernels::screen_collisions: per interval the swept pieces' bounding circles, per step a disk inside
-  /// each piece (centroid and its distance to the nearest edge, plus the piece's radius), each with its obstacle's
-  /// index (in the order added). Needs finalize().
+  /// each piece (centroid and its distance to the nearest edge, plus the piece's radius; three along a box), each
+  /// with its obstacle's index (in the order added), and where an obstacle's pieces at two steps are swept piece by
+  /// piece, each disk's counterpart at the step before (inner_prev). Needs finalize().
   const kernels::CollisionScreenDisks& screen_disks() const;
 
   std::size_t steps() const noexcept { return steps_; }
@@ -130,9 +132,11 @@ class CollisionChecker {
     Point2 centre;
     double radius;
     std::uint32_t owner = 0;
+    std::uint32_t piece = 0;  ///< the index of its piece among its owner's pieces at the step
   };
   std::vector<std::vector<Disk>> inner_staged_;  ///< per step, disks inside each piece
   static void append_inner_disks(const RoundedConvex& piece, std::vector<Disk>& out);
+  void link_inner_disks();  ///< disks_.inner_prev from inner_staged_ (finalize)
   friend class OccupancyCache;
   /// The pieces add_obstacle stages for an interval from the pieces at its two ends, each passed to out(piece).
   template <class Out>

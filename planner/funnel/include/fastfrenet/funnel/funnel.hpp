@@ -62,8 +62,9 @@ struct FunnelSettings {
   /// m: the planned point's distance ahead of the rear axle of a kinematic single-track vehicle (its b), or 0.
   /// The planned heading is the course of that point; the body turns less, by the sideslip asin(b kappa), and the
   /// exact checks place the box with the body's heading (as CommonRoad judges it; single_track_body_headings). The collision screen's disks
-  /// follow the planned heading, so with an offset its "clear" verdicts are not trusted (the exact check runs);
-  /// its hits stay (conservative).
+  /// and capsules (at the steps and over the intervals) follow the planned heading, so with an offset its "clear"
+  /// verdicts are not trusted (the exact check runs); its hits stay (conservative: a candidate it rejects may have
+  /// passed with the body's heading, never the other way).
   double rear_axle_offset = 0.0;
   /// m added around the ego's box in the road check from the trajectory's second point on (the first is the
   /// state the vehicle is in): a tracking controller that follows the plan within millimetres then stays on the
