@@ -172,9 +172,38 @@ void make_keys(const soa::TrajectoryBatch& batch, OrderingWorkspace& ws, bool pa
   else make_keys(0, groups);
 }
 
+/// The high 32 bits (the float key) t of the k-th smallest of keys[0, m) (1 <= k <= m): fewer than k keys have
+/// a high part below t, at least k at most t. Radix selection over the digits 11 / 11 / 10 from the top: each
+/// pass counts the digit of the keys that share the digits chosen so far (the first pass reads every key; the
+/// keys of the chosen top bucket go to `candidates`, usually a small share).
+std::uint32_t kth_high_key(const std::uint64_t* keys, std::size_t m, std::size_t k, std::vector<std::uint64_t>& candidates,
+                           std::vector<std::uint32_t>& counts) {
+  counts.assign(kBuckets, 0u);
+  for (std::size_t i = 0; i < m; ++i) ++counts[keys[i] >> 53];
+  auto choose = [&] {  // the bucket holding the k-th; k becomes its rank inside it
+    std::size_t b = 0;
+    while (k > counts[b]) k -= counts[b++];
+    return static_cast<std::uint32_t>(b);
+  };
+  const std::uint32_t top = choose();
+  candidates.clear();
+  for (std::size_t i = 0; i < m; ++i)
+    if ((keys[i] >> 53) == top) candidates.push_back(keys[i]);
+  std::fill(counts.begin(), counts.end(), 0u);
+  for (const std::uint64_t key : candidates) ++counts[(key >> 42) & 0x7FF];
+  const std::uint32_t middle = choose();
+  std::fill(counts.begin(), counts.end(), 0u);
+  for (const std::uint64_t key : candidates)
+    if (((key >> 42) & 0x7FF) == middle) ++counts[(key >> 32) & 0x3FF];
+  const std::uint32_t low = choose();
+  return top << 21 | middle << 10 | low;
+}
+
 /// Sorts keys [begin, n) far enough that [begin, end) holds the smallest ones in order, end >= min(begin + k, n)
 /// and no key past end has the float cost key of the last one in the prefix (whole runs); writes their slots
-/// (the prefix in exact order) to order. Returns end.
+/// (the prefix in exact order) to order. Returns end. Keys with the same float key stay in slot order in
+/// [begin, n) from one call to the next (make_keys writes them so, and every move here is stable), so the radix
+/// passes, which keep the order of equal digits, sort the prefix as the full sort would.
 std::size_t sort_prefix(const soa::TrajectoryBatch& batch, OrderingWorkspace& ws, std::vector<std::uint32_t>& order,
                         std::size_t begin, std::size_t k) {
   const std::size_t n = batch.trajectory_count;
@@ -182,15 +211,26 @@ std::size_t sort_prefix(const soa::TrajectoryBatch& batch, OrderingWorkspace& ws
   std::size_t end = n;
   k = std::max<std::size_t>(k, 1);
   if (k < n - begin) {
-    end = begin + k;
-    std::nth_element(keys + begin, keys + end - 1, keys + n);
-    // keys[end - 1] is the largest of the prefix: every key after it is larger; those with its float key join.
-    const std::uint64_t run = keys[end - 1] >> 32;
-    end = static_cast<std::size_t>(
-        std::partition(keys + end, keys + n, [run](std::uint64_t key) { return (key >> 32) == run; }) - keys);
+    // Every key whose float key is at most the k-th's: a stable partition (the others to scratch, then behind).
+    const std::uint32_t t = kth_high_key(keys + begin, n - begin, k, ws.candidates, ws.counts);
+    std::uint64_t* rest = ws.scratch.data();
+    std::size_t front = begin, behind = 0;
+    for (std::size_t i = begin; i < n; ++i) {
+      const std::uint64_t key = keys[i];
+      if ((key >> 32) <= t) keys[front++] = key;
+      else rest[behind++] = key;
+    }
+    std::copy(rest, rest + behind, keys + front);
+    end = front;
     for (std::size_t j = end; j < n; ++j) order[j] = static_cast<std::uint32_t>(keys[j]);
   }
-  std::sort(keys + begin, keys + end);
+  const std::size_t count = end - begin;
+  if (count < kComparisonSortBelow) {
+    std::sort(keys + begin, keys + end);
+  } else {
+    const std::uint64_t* sorted = radix_sort(keys + begin, ws.scratch.data(), count, nullptr, ws);
+    if (sorted != keys + begin) std::copy(sorted, sorted + count, keys + begin);
+  }
   slots_in_exact_order(batch, keys, end, order, begin);
   return end;
 }

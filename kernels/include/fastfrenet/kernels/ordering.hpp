@@ -17,6 +17,7 @@ namespace fastfrenet::kernels {
 struct OrderingWorkspace {
   soa::Column<std::uint64_t> keys, scratch;
   std::vector<std::uint32_t> first_key, counts, offsets;
+  std::vector<std::uint64_t> candidates;  ///< order_first / order_more: the keys of the selection's top bucket
 };
 
 /// Writes every non-padding slot of `batch` to `order`: feasible before infeasible, then by total cost (NaN costs
