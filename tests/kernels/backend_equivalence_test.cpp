@@ -130,9 +130,10 @@ TEST(BackendEquivalence, TwinVectorsGiveBitIdenticalResults) {
 
 TEST(BackendEquivalence, SmallGroupsSharingVectorsGiveBitIdenticalResults) {
   // Groups of at most half a vector (level 0: 4 trajectories; level 1 on AVX-512 float: 6) share one vector of
-  // lanes with a neighbour of the same t1 (PairedGroup). Every slot's results, padding included, must be those of
-  // one group per vector, on every backend, for time-mode, arc-length-mode and position-sampled batches and with
-  // the groups split over two threads.
+  // lanes with a neighbour of the same t1, four of at most a quarter of a 16-lane vector (level 0 on AVX-512 float)
+  // with three (PackedGroups). Every slot's results, padding included, must be those of one group per vector, on
+  // every backend, for time-mode, arc-length-mode and position-sampled batches and with the groups split over two
+  // threads.
   const auto w = ff::planner::reference_workload();
   const Variant variants[] = {{"level0", 0, 10.0, 0.2, false},        {"level1", 1, 10.0, 0.2, false},
                               {"level0_low_velocity", 0, 1.0, 0.2, false}, {"level0_position", 0, 10.0, 0.2, true},

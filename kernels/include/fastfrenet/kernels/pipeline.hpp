@@ -303,36 +303,37 @@ FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral(const BatchP
           load_from_double<L>(b.lat_d1_u + lateral), load_from_double<L>(b.lat_d1_uu + lateral)};
 }
 
-/// A vector whose first half of lanes is one group's and whose second half is another's (two groups of at most
-/// half a vector each, with the same t1 and both in time mode: they share the grid shape and the time basis and
-/// differ only in the longitudinal profile). Small batches (level 0: groups of 4 trajectories) then need half the
-/// vectors. `second_*`: the second group's table, shape, first slot and first lateral slot.
+/// A vector whose lanes are split into K equal parts, each one group's (K = 2 or 4 groups of at most W / K
+/// trajectories each, with the same t1 and all in time mode: they share the grid shape and the time basis and
+/// differ only in the longitudinal profile). Small batches (level 0: groups of 4 trajectories) then need a half or
+/// a quarter of the vectors. Part k: group `tab[k]`'s table, shape, first slot and first lateral slot.
 template <class L>
-struct PairedGroup {
-  const GroupTable<lane_value_t<L>>* second_tab;
-  const GroupShape* second_shape;
-  std::size_t second_base, second_lateral;
+struct PackedGroups {
+  static constexpr std::size_t kMax = 4;
+  const GroupTable<lane_value_t<L>>* tab[kMax];
+  const GroupShape* shape[kMax];
+  std::size_t base[kMax], lateral[kMax];
 };
 
-/// Lanes [0, W/2) from column + first, lanes [W/2, W) from column + second.
-template <class L>
-FASTFRENET_HD FASTFRENET_INLINE inline L load_halves(const double* column, std::size_t first, std::size_t second) {
+/// Lanes [k W / K, (k + 1) W / K) from column + start[k].
+template <class L, std::size_t K>
+FASTFRENET_HD FASTFRENET_INLINE inline L load_parts(const double* column, const std::size_t* start) {
   using T = lane_value_t<L>;
-  constexpr std::size_t W = lane_width<L>, H = W / 2;
+  constexpr std::size_t W = lane_width<L>, P = W / K;
   alignas(64) T tmp[W];
-  for (std::size_t j = 0; j < H; ++j) tmp[j] = static_cast<T>(column[first + j]), tmp[H + j] = static_cast<T>(column[second + j]);
+  for (std::size_t k = 0; k < K; ++k)
+    for (std::size_t j = 0; j < P; ++j) tmp[k * P + j] = static_cast<T>(column[start[k] + j]);
   return load<L>(tmp);
 }
 
-template <class L>
-FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral_halves(const BatchPointers& b, std::size_t first,
-                                                                          std::size_t second) {
-  return {load_halves<L>(b.lat[0], first, second),   load_halves<L>(b.lat[1], first, second),
-          load_halves<L>(b.lat[2], first, second),   load_halves<L>(b.lat_d1, first, second),
-          load_halves<L>(b.lat_d1_u, first, second), load_halves<L>(b.lat_d1_uu, first, second)};
+template <class L, std::size_t K>
+FASTFRENET_HD FASTFRENET_INLINE inline LateralLanes<L> load_lateral_parts(const BatchPointers& b, const std::size_t* start) {
+  return {load_parts<L, K>(b.lat[0], start),   load_parts<L, K>(b.lat[1], start),
+          load_parts<L, K>(b.lat[2], start),   load_parts<L, K>(b.lat_d1, start),
+          load_parts<L, K>(b.lat_d1_u, start), load_parts<L, K>(b.lat_d1_uu, start)};
 }
 
-/// Whether groups g and h can share a vector of W lanes (PairedGroup).
+/// Whether groups g and h can share a vector of W lanes as two halves (PackedGroups).
 inline bool can_pair(const BatchPointers& b, std::size_t g, std::size_t h, std::size_t W) {
   const auto time_mode = static_cast<std::uint8_t>(soa::LateralMode::time);
   return W >= 2 && b.group_count[g] <= W / 2 && b.group_count[h] <= W / 2 && b.group_t1[g] == b.group_t1[h] &&
@@ -385,43 +386,62 @@ FASTFRENET_HD FASTFRENET_INLINE inline void visit_points(const GroupShape& shape
 /// results for all lanes (padding lanes lie inside the group's padded slots and are never reported).
 /// kKeep: write per-point states to the sink instead of the per-slot results. A separate instantiation, so the hot loop has no call in it
 /// (a call would force every accumulator out of the vector registers).
-/// kPair: the second half of the lanes is `pair`'s group (PairedGroup); per-point group values are blended.
-template <class L, bool kKeep, bool kPair = false>
+/// kPack = K > 1: the lanes are K groups' (PackedGroups `pack`, whose part 0 is shape / tab / base / lateral);
+/// per-point group values are blended.
+template <class L, bool kKeep, std::size_t kPack = 1>
 FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const PointSink* sink, std::size_t base,
-                           std::size_t lateral, const PairedGroup<L>* pair = nullptr) {
+                           std::size_t lateral, const PackedGroups<L>* pack = nullptr) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
-  static_assert(!(kPair && kKeep), "paired vectors write per-slot results only");
+  constexpr bool kPacked = kPack > 1;
+  constexpr std::size_t P = W / kPack;  // lanes per group
+  static_assert(!(kPacked && kKeep), "packed vectors write per-slot results only");
+  static_assert(kPack == 1 || kPack == 2 || kPack == 4, "a vector holds 1, 2 or 4 groups");
   const std::size_t n = st.grid.points;
   const L zero = broadcast<L>(T(0));
   const L none = broadcast<L>(static_cast<T>(n));
   const L min_one_krd = broadcast<L>(static_cast<T>(kMinOneKrD));
   const double dt = st.grid.dt;
   LateralLanes<L> lat;
-  lane_mask_t<L> first_half{};
-  if constexpr (kPair) {
-    lat = load_lateral_halves<L>(b, lateral, pair->second_lateral);
-    alignas(64) T half[W];
-    for (std::size_t j = 0; j < W; ++j) half[j] = static_cast<T>(j);
-    first_half = load<L>(half) < broadcast<L>(static_cast<T>(W / 2));
+  // part_below[m]: the lanes of parts below m (m = 1 .. kPack - 1).
+  lane_mask_t<L> part_below[4]{};
+  if constexpr (kPacked) {
+    lat = load_lateral_parts<L, kPack>(b, pack->lateral);
+    alignas(64) T lane[W];
+    for (std::size_t j = 0; j < W; ++j) lane[j] = static_cast<T>(j);
+    for (std::size_t m = 1; m < kPack; ++m) part_below[m] = load<L>(lane) < broadcast<L>(static_cast<T>(m * P));
   } else {
     lat = load_lateral<L>(b, lateral);
   }
-  // A group value per lane: the group's, or (paired) each half's own group's.
-  const auto per_group = [&](double first, double second) FASTFRENET_INLINE {
-    if constexpr (kPair) return select(first_half, broadcast<L>(static_cast<T>(first)), broadcast<L>(static_cast<T>(second)));
-    else return broadcast<L>(static_cast<T>(first));
+  // A group value per lane: value(k) of each lane's group k (a tree of selects over the parts).
+  const auto blend = [&](const auto& value) FASTFRENET_INLINE {
+    if constexpr (kPack == 4)
+      return select(part_below[2], select(part_below[1], value(0), value(1)), select(part_below[3], value(2), value(3)));
+    else if constexpr (kPack == 2)
+      return select(part_below[1], value(0), value(1));
+    else
+      return value(0);
+  };
+  // The parts' tables and shapes, in locals (the loop then reads them without reloading the pointers).
+  const TablePoint<T>* points[kPack];
+  const GroupShape* shapes[kPack];
+  std::size_t bases[kPack];
+  for (std::size_t k = 0; k < kPack; ++k) {
+    points[k] = kPacked ? pack->tab[k]->point : tab.point;
+    shapes[k] = kPacked ? pack->shape[k] : &shape;
+    bases[k] = kPacked ? pack->base[k] : base;
+  }
+  const auto per_group = [&](double GroupShape::*field) FASTFRENET_INLINE {
+    return blend([&](std::size_t k) FASTFRENET_INLINE { return broadcast<L>(static_cast<T>(shapes[k]->*field)); });
   };
   using Field = T TablePoint<T>::*;
   const auto table = [&](Field field, std::size_t i) FASTFRENET_INLINE {
-    if constexpr (kPair) return select(first_half, broadcast<L>(tab.point[i].*field), broadcast<L>(pair->second_tab->point[i].*field));
-    else return broadcast<L>(tab.point[i].*field);
+    return blend([&](std::size_t k) FASTFRENET_INLINE { return broadcast<L>(points[k][i].*field); });
   };
   const L end_d = lat.end_d;
 
-  L validity = per_group(static_cast<double>(shape.path_bad),
-                         kPair ? static_cast<double>(pair->second_shape->path_bad) : 0.0);
+  L validity = blend([&](std::size_t k) FASTFRENET_INLINE { return broadcast<L>(static_cast<T>(shapes[k]->path_bad)); });
   if (shape.arc_mode && shape.u1 < kMinArcLength)  // no arc length to move sideways on
     validity = select(abs(end_d - broadcast<L>(static_cast<T>(b.lat_initial[0]))) > zero, zero, validity);
   std::int32_t rows[W];  // PointStates row per lane (kKeep only)
@@ -478,7 +498,7 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
   const Coefficients<L> lat_c{zero, zero, zero, lat.c3, lat.c4, lat.c5};
   const L lat_jerk =
       shape.arc_mode ? sc.lateral_jerk_fd : squared_jerk_integral(lat_c, broadcast<L>(static_cast<T>(shape.u1)));
-  const L lon_jerk = per_group(shape.lon_jerk, kPair ? pair->second_shape->lon_jerk : 0.0);
+  const L lon_jerk = per_group(&GroupShape::lon_jerk);
   const L terms[soa::kNumKernelCostTerms] = {sc.acceleration, sc.jerk, lat_jerk, lon_jerk, sc.velocity_offset,
                                              sc.distance};
   L total = zero;
@@ -504,14 +524,14 @@ FASTFRENET_HD inline void evaluate_lanes(const BatchPointers& b, const GroupShap
                                      checks.yaw_rate};
   L worst = none;
   for (const L& f : firsts) worst = min(worst, f);
-  // put(slot, lane) for every slot the vector writes. Paired: lanes [0, W/2) are the first group's slots base..,
-  // the others the second's; each group's slots up to base + W that no lane covers are padding and get their
-  // group's first lane, which is what the unpaired kernel computes there (padding lateral slots copy the group's
-  // first lane). The lanes are compile-time constants once unrolled (no index tables; unpaired copies vectorise).
+  // put(slot, lane) for every slot the vector writes. Packed: lanes [k P, (k + 1) P) are group k's slots
+  // base[k].., each group's slots up to base[k] + W that no lane covers are padding and get their group's first
+  // lane, which is what the unpacked kernel computes there (padding lateral slots copy the group's first lane).
+  // The lanes are compile-time constants once unrolled (no index tables; unpacked copies vectorise).
   const auto for_outputs = [&](const auto& put) FASTFRENET_INLINE {
-    if constexpr (kPair) {
-      for (std::size_t j = 0; j < W; ++j) put(base + j, j < W / 2 ? j : 0);
-      for (std::size_t j = 0; j < W; ++j) put(pair->second_base + j, W / 2 + (j < W / 2 ? j : 0));
+    if constexpr (kPacked) {
+      for (std::size_t k = 0; k < kPack; ++k)
+        for (std::size_t j = 0; j < W; ++j) put(bases[k] + j, k * P + (j < P ? j : 0));
     } else {
       for (std::size_t j = 0; j < W; ++j) put(base + j, j);
     }
@@ -574,9 +594,21 @@ inline void evaluate_group(const BatchPointers& b, std::size_t g, const Referenc
   }
 }
 
-/// Evaluates groups [g0, g1) with lane type L. The tables live on the stack (~75 KB in float, ~125 KB in double
-/// with the second table of PairedGroup): no allocation per call. Neighbouring groups of at most half a vector
-/// each share vectors (PairedGroup) unless st.pair_small_groups is off; the results are the same either way.
+/// How many groups from g on share one vector of W lanes: 4 where g .. g + 3 can pair and hold at most W / 4
+/// trajectories each, else 2 where g and g + 1 can pair, else 1 (PackedGroups).
+inline std::size_t pack_size(const BatchPointers& b, std::size_t g, std::size_t W) {
+  if (g + 1 >= b.group_size || !can_pair(b, g, g + 1, W)) return 1;
+  if (W >= 16 && g + 3 < b.group_size && can_pair(b, g + 1, g + 2, W) && can_pair(b, g + 2, g + 3, W)) {
+    bool small = true;
+    for (std::size_t k = g; k < g + 4; ++k) small = small && b.group_count[k] <= W / 4;
+    if (small) return 4;
+  }
+  return 2;
+}
+
+/// Evaluates groups [g0, g1) with lane type L. The tables live on the stack (~32 KB each in float, ~56 KB in
+/// double; four with PackedGroups of 16 lanes, else two): no allocation per call. Neighbouring small groups share
+/// vectors (PackedGroups) unless st.pair_small_groups is off; the results are the same either way.
 template <class L>
 inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& path, const EvaluationSettings& st,
                             const PointSink* sink, std::size_t g0, std::size_t g1) {
@@ -587,28 +619,43 @@ inline void evaluate_groups(const BatchPointers& b, const ReferencePathView& pat
   GroupTable<T> tab;
   if constexpr (W >= 2) {
     if (sink == nullptr && st.pair_small_groups) {
-      // Which groups pair is a property of the batch, not of how threads split it: in each run of consecutive
-      // groups that can pair, the 1st and 2nd pair, the 3rd and 4th, ... (one scan from group 0 would give the
-      // same). A range [g0, g1) skips a g0 whose partner before it takes it, and its last group may take g1.
-      const auto follows = [&](std::size_t g) {  // g is the second of a pair (run parity counted back)
-        std::size_t back = 0;
-        while (g > back && can_pair(b, g - back - 1, g - back, W)) ++back;
-        return back % 2 == 1;
-      };
-      GroupTable<T> second;
+      // Which groups share a vector is a property of the batch, not of how threads split it: each run of
+      // consecutive groups that can pair is cut into packs (pack_size) from its first group on. A range [g0, g1)
+      // starts after the pack that holds g0 when that pack begins before it, and its last pack may reach past g1.
       std::size_t g = g0;
-      if (g < g1 && follows(g)) ++g;
-      for (; g < g1; ++g) {
-        if (g + 1 >= b.group_size || !can_pair(b, g, g + 1, W)) {
+      if (g < g1) {
+        std::size_t start = g;
+        while (start > 0 && can_pair(b, start - 1, start, W)) --start;
+        while (start < g) start += pack_size(b, start, W);
+        g = start;
+      }
+      constexpr std::size_t kTables = W >= 16 ? 4 : 2;
+      GroupTable<T> second;
+      GroupTable<T> third_fourth[kTables - 2 > 0 ? kTables - 2 : 1];
+      GroupShape shapes[kTables];
+      PackedGroups<L> pack{};
+      while (g < g1) {
+        const std::size_t k_groups = pack_size(b, g, W);
+        if (k_groups == 1) {
           evaluate_group<L>(b, g, path, st, sink, time_basis, tab);
+          ++g;
           continue;
         }
-        const GroupShape shape = fill_group_table(b, g, path, st, false, time_basis, tab);
-        const GroupShape second_shape = fill_group_table(b, g + 1, path, st, false, time_basis, second);
-        const PairedGroup<L> pair{&second, &second_shape, b.group_slot_begin[g + 1], b.group_lateral_begin[g + 1]};
-        evaluate_lanes<L, false, true>(b, shape, tab, st, nullptr, b.group_slot_begin[g], b.group_lateral_begin[g],
-                                       &pair);
-        ++g;
+        for (std::size_t k = 0; k < k_groups; ++k) {
+          GroupTable<T>& t = k == 0 ? tab : (k == 1 ? second : third_fourth[k - 2]);
+          shapes[k] = fill_group_table(b, g + k, path, st, false, time_basis, t);
+          pack.tab[k] = &t, pack.shape[k] = &shapes[k];
+          pack.base[k] = b.group_slot_begin[g + k], pack.lateral[k] = b.group_lateral_begin[g + k];
+        }
+        if constexpr (kTables == 4) {
+          if (k_groups == 4) {
+            evaluate_lanes<L, false, 4>(b, shapes[0], tab, st, nullptr, pack.base[0], pack.lateral[0], &pack);
+            g += 4;
+            continue;
+          }
+        }
+        evaluate_lanes<L, false, 2>(b, shapes[0], tab, st, nullptr, pack.base[0], pack.lateral[0], &pack);
+        g += 2;
       }
       return;
     }
