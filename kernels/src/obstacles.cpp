@@ -191,7 +191,7 @@ struct ObstacleStage::Impl {
   std::vector<std::uint32_t> groups, vectors_now;
   std::size_t count = 0, lanes = 1;
 
-  /// The kernel over `groups` (ascending), the blocks of run_now only, or over the whole batch (`all`).
+  /// The kernel over `groups` (ascending), the vectors of run_now only, or over the whole batch (`all`).
   void run(bool all) {
     op.groups = all ? nullptr : groups.data();
     op.vectors = all ? nullptr : run_now.data();
