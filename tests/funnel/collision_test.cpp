@@ -248,6 +248,7 @@ std::size_t expect_same_checkers(const ff::planner::Scenario& s, const std::stri
       EXPECT_EQ(a.inner_r, b.inner_r);
       EXPECT_EQ(a.inner_owner, b.inner_owner);
       EXPECT_EQ(a.outer_owner, b.outer_owner);
+      EXPECT_EQ(a.inner_prev, b.inner_prev);  // the disks' pieces tagged alike on both paths
     }
     // Straight drives through the disks' region.
     const auto& a = direct.screen_disks();

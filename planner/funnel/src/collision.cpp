@@ -35,6 +35,14 @@ void append_pieces(const Shape& s, std::vector<RoundedConvex>& out) {
 
 }  // namespace
 
+void CollisionChecker::append_inner_disks(const std::vector<RoundedConvex>& pieces, std::vector<Disk>& out) {
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    const std::size_t first = out.size();
+    append_inner_disks(pieces[k], out);
+    for (std::size_t j = first; j < out.size(); ++j) out[j].piece = static_cast<std::uint32_t>(k);
+  }
+}
+
 void CollisionChecker::append_inner_disks(const RoundedConvex& p, std::vector<Disk>& out) {
   Point2 c{};
   for (const Point2& q : p.points()) c.x += q.x, c.y += q.y;
@@ -138,11 +146,7 @@ void CollisionChecker::add_obstacle(ElementId id, const std::vector<std::vector<
   finalized_ = false;
   for (std::size_t i = 0; i < steps_; ++i) {
     const std::size_t first = inner_staged_[i].size();
-    for (std::size_t k = 0; k < per_step[i].size(); ++k) {
-      const std::size_t from = inner_staged_[i].size();
-      append_inner_disks(per_step[i][k], inner_staged_[i]);
-      for (std::size_t j = from; j < inner_staged_[i].size(); ++j) inner_staged_[i][j].piece = static_cast<std::uint32_t>(k);
-    }
+    append_inner_disks(per_step[i], inner_staged_[i]);
     for (std::size_t k = first; k < inner_staged_[i].size(); ++k) inner_staged_[i][k].owner = owner;
   }
   if (steps_ == 1) {
@@ -185,11 +189,7 @@ const OccupancyCache::Step& OccupancyCache::at(std::size_t index, int t, bool wi
   if (!s.ready) {
     for (const Shape& shape : scenario_->obstacles[index].occupancy_at(t)) append_pieces(shape, s.pieces);
     std::vector<CollisionChecker::Disk> disks;
-    for (std::size_t k = 0; k < s.pieces.size(); ++k) {
-      const std::size_t first = disks.size();
-      CollisionChecker::append_inner_disks(s.pieces[k], disks);
-      for (std::size_t j = first; j < disks.size(); ++j) disks[j].piece = static_cast<std::uint32_t>(k);
-    }
+    CollisionChecker::append_inner_disks(s.pieces, disks);
     for (const auto& d : disks) s.inner.push_back({d.centre, d.radius, d.piece});
     s.ready = true;
   }
@@ -220,28 +220,26 @@ void CollisionChecker::clear() {
 void CollisionChecker::assign_from_scenario(const Scenario& scenario, int first_step, std::span<const ElementId> skip,
                                             OccupancyCache& cache) {
   clear();
-  CollisionChecker& c = *this;
-  const std::size_t steps = steps_;
   for (std::size_t idx = 0; idx < scenario.obstacles.size(); ++idx) {
     const Obstacle& o = scenario.obstacles[idx];
     if (std::find(skip.begin(), skip.end(), o.id) != skip.end()) continue;
     bool any = false;
-    for (std::size_t i = 0; i < steps && !any; ++i) any = !cache.at(idx, first_step + static_cast<int>(i), false).pieces.empty();
+    for (std::size_t i = 0; i < steps_ && !any; ++i) any = !cache.at(idx, first_step + static_cast<int>(i), false).pieces.empty();
     if (!any) continue;
-    const auto owner = static_cast<std::uint32_t>(c.ids_.size());
-    c.ids_.push_back(o.id);
-    c.finalized_ = false;
-    for (std::size_t i = 0; i < steps; ++i) {
-      const bool sweep = steps > 1 && i + 1 < steps;
+    const auto owner = static_cast<std::uint32_t>(ids_.size());
+    ids_.push_back(o.id);
+    finalized_ = false;
+    for (std::size_t i = 0; i < steps_; ++i) {
+      const bool sweep = steps_ > 1 && i + 1 < steps_;
       const OccupancyCache::Step& st = cache.at(idx, first_step + static_cast<int>(i), sweep);
-      for (const auto& d : st.inner) c.inner_staged_[i].push_back({d.centre, d.radius, owner, d.piece});
-      if (steps == 1)
-        for (const RoundedConvex& p : st.pieces) c.staged_[0].push_back({owner, p});
+      for (const auto& d : st.inner) inner_staged_[i].push_back({d.centre, d.radius, owner, d.piece});
+      if (steps_ == 1)
+        for (const RoundedConvex& p : st.pieces) staged_[0].push_back({owner, p});
       else if (sweep)
-        for (const RoundedConvex& p : st.swept) c.staged_[i].push_back({owner, p});
+        for (const RoundedConvex& p : st.swept) staged_[i].push_back({owner, p});
     }
   }
-  c.finalize();
+  finalize();
 }
 
 void CollisionChecker::finalize() {

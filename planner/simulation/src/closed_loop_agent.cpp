@@ -405,7 +405,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     // Predictions and the checker first: the kernel and the obstacle stage may then run as one pass.
     const auto t1 = Clock::now();
     auto predictions = cfg_.predictor ? cfg_.predictor(*scenario_, k, points)
-                                            : predict_from_scenario(*scenario_, k, points, cfg_.uncertainty, cfg_.prediction);
+                                      : predict_from_scenario(*scenario_, k, points, cfg_.uncertainty, cfg_.prediction);
     if (cfg_.predictor)
       for (const PredictedObstacle& p : predictions)
         if (p.states.size() != points)

@@ -134,7 +134,7 @@ class ObstacleStage {
   /// batch or before begin().
   void evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran = nullptr,
                       double companion_bound = -std::numeric_limits<double>::infinity());
-  /// Runs every block that has not run: the batch then holds what evaluate_obstacle_costs gives.
+  /// Runs every vector that has not run: the batch then holds what evaluate_obstacle_costs gives.
   void evaluate_rest();
   /// Whether the vector of `slot` has run (or needs no pass: no obstacles and no screen).
   bool evaluated(std::uint32_t slot) const noexcept;

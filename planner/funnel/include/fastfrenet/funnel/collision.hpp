@@ -136,6 +136,8 @@ class CollisionChecker {
   };
   std::vector<std::vector<Disk>> inner_staged_;  ///< per step, disks inside each piece
   static void append_inner_disks(const RoundedConvex& piece, std::vector<Disk>& out);
+  /// The disks of every piece of a step, each tagged with its piece's index.
+  static void append_inner_disks(const std::vector<RoundedConvex>& pieces, std::vector<Disk>& out);
   void link_inner_disks();  ///< disks_.inner_prev from inner_staged_ (finalize)
   friend class OccupancyCache;
   /// The pieces add_obstacle stages for an interval from the pieces at its two ends, each passed to out(piece).
