@@ -52,6 +52,7 @@ behaviour:
   stop_margin: 1.0              # m before the stop line / route end
   stop_at_route_end: true
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
+  goal_aim_fraction: 0.5        # where in the goal region the window's pace aims (0 entry .. 1 end; a shape's centre at least)
   goal_hold_margin: 1.0         # m before the goal region's end kept while waiting inside it for the window
   goal_early_lead: 1.0          # s earlier the window's aim where the goal lets the ego wait (no velocity above 0)
   curve_offset: true            # in curves aim the centre l^2 kappa / 8 inwards (centres the box in the lane)

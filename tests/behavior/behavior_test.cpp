@@ -262,6 +262,43 @@ TEST(Behavior, WaitsInsideALaneletGoalEnteredBeforeItsWindow) {
   EXPECT_NE(bp.decide(300, at(inside, 10.0)).reason, SpeedReason::route_end);
 }
 
+TEST(Behavior, TheWindowsPaceAimsAtTheMiddleOfALaneletGoal) {
+  // A lanelet goal whose window opens at step 300: from s = 15 at 13 m/s the pace aims at
+  // the lanelet's middle (goal_aim_fraction 0.5, less half the hold margin) at 30 + 2 - 1 s, not at its entry:
+  // ZAM_Tjunction-1_* crawled 25 m in 14.6 s to the entry of a long lanelet goal across a junction and was hit or
+  // late there. With the fraction 0 it aims at the entry, as before.
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.obstacles.clear();
+  w.scenario.traffic_signs.clear();
+  // The goal: a lanelet over x in [200, 400] of the lane (the route's one lanelet runs from 0 to 600).
+  ff::planner::Lanelet goal_lane;
+  goal_lane.id = 99;
+  for (double x = 200.0; x <= 400.0; x += 10.0)
+    goal_lane.left.push_back({x, 3.5}), goal_lane.right.push_back({x, 0.0}), goal_lane.center.push_back({x, 1.75});
+  w.scenario.lanelets.push_back(goal_lane);
+  auto problem = w.scenario.planning_problems.front();
+  ff::planner::GoalState& goal = problem.goals.front();
+  goal.position.clear();
+  goal.lanelets = {99};
+  goal.time_step = ff::planner::Interval{300, 400};
+  const double s_lo = w.frame->project({200.0, 1.75}).s, s_hi = w.frame->project({400.0, 1.75}).s;
+  ff::planner::BehaviorSettings settings;
+  const ff::planner::BehaviorPlanner middle(w.scenario, problem, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings);
+  const double aim = s_lo + 0.5 * (s_hi - settings.goal_hold_margin - s_lo);
+  const auto d = middle.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(d.reason, SpeedReason::goal_window);
+  // Slower than the ego's 13 m/s: no speed-up loss, the pace is the distance over the time (to the search's 1e-3).
+  EXPECT_NEAR(d.target, (aim - 15.0) / 31.0, 2e-3);
+  settings.goal_aim_fraction = 0.0;
+  const ff::planner::BehaviorPlanner entry(w.scenario, problem, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings);
+  ASSERT_TRUE(entry.goal_s().has_value());
+  EXPECT_NEAR(*entry.goal_s(), s_lo, 1e-6);  // the lanelet's first centre-line point
+  const auto e = entry.decide(0, at(15.0, 13.0));
+  EXPECT_EQ(e.reason, SpeedReason::goal_window);
+  EXPECT_NEAR(e.target, (s_lo - 15.0) / 31.0, 2e-3);
+  EXPECT_GT(d.target, e.target + 1.0);
+}
+
 TEST(Behavior, ApproachesASmallGoalBoxBesideTheReference) {
   // A recorded-highway goal: a car-sized box whose centre lies 1.15 m right of the lane's centre line, entered at
   // 15..18 m/s.

@@ -120,6 +120,31 @@ ff::planner::Scenario blocked_lane(double blocker_x, double speed) {
   return s;
 }
 
+TEST(ClosedLoop, ASpeedLimitOnOneLaneletIsNotTheWholeRoutesCruiseSpeed) {
+  // Only lanelet 1 (x in [0, 30]) is signed, at 5 m/s; lanelets 2 and 3 are not. The cruise speed was the route's
+  // highest limit, so the ego drove the whole route at 5 m/s (DEU_Lohmar-38_1: a 10 km/h sign on one lanelet, a
+  // goal 200 m away, time limit). It keeps the limit on lanelet 1 and the default speed after it.
+  auto s = two_lane_road();
+  s.obstacles.clear();
+  for (auto& l : s.lanelets)
+    if (l.id == 1) l.speed_limit = 5.0;
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
+  double on_limit = 0.0, after = 0.0;
+  for (const auto& c : r.cycles) {
+    const double x = r.ego[static_cast<std::size_t>(c.step)].position.x;
+    if (x < 25.0) on_limit = std::max(on_limit, c.target_speed);
+    if (x > 45.0) after = std::max(after, c.target_speed);
+  }
+  EXPECT_LE(on_limit, 5.0 + 1e-9);
+  EXPECT_NEAR(after, cfg.default_speed, 1e-9);
+  double v_after = 0.0;
+  for (const auto& st : r.ego)
+    if (st.position.x > 45.0) v_after = std::max(v_after, st.velocity);
+  EXPECT_GT(v_after, 8.0);
+}
+
 TEST(ClosedLoop, APermanentRedLightIsNeverPassed) {
   // Issue 18: a permanently red light was driven through at 13 m/s and the run counted as success. Stop lines at
   // x = 60 on both lanes (the ends of lanelets 2 and 12), the goal beyond them: from 0, 10 and 20 m/s the ego stops

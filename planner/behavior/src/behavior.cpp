@@ -82,7 +82,9 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
         entry = p.s;
     if (!entry) continue;
     if (!arrival_s_) arrival_s_ = entry, arrival_velocity_ = g.velocity;
-    if (g.time_step && !goal_s_) goal_s_ = entry, goal_time_ = g.time_step, goal_time_velocity_ = g.velocity;
+    const bool timed = g.time_step && !goal_s_;
+    if (timed) goal_s_ = entry, goal_time_ = g.time_step, goal_time_velocity_ = g.velocity;
+    const bool had_region = approach_s_.has_value();
     if (!approach_s_ && !g.position.empty()) goal_extent(g.position);
     // A lanelet goal's region is its lanelets' outlines (the ego waits in them for the window, approaches their
     // velocity interval and, where the reference runs beside them, their centre).
@@ -98,6 +100,7 @@ BehaviorPlanner::BehaviorPlanner(const Scenario& scenario, const PlanningProblem
         }
       if (!outlines.empty()) goal_extent(outlines);
     }
+    if (timed && !had_region && approach_s_) goal_region_ = approach_s_;
   }
   // Speed limits per route lanelet, where they lie along the frame.
   for (ElementId id : route_lanelets_) {
@@ -324,8 +327,13 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     const bool may_wait = !goal_time_velocity_ || goal_time_velocity_->lo <= 0.0;
     const double t_mid = (goal_time_->lo - k) * scenario_->dt + margin - (may_wait ? settings_.goal_early_lead : 0.0);
     const double t_end = 0.9 * (goal_time_->hi - k) * scenario_->dt;  // a tenth of the time left as margin
-    if (to_go > 0.0 && t_mid > 0.5)
-      if (const std::optional<double> pace = pace_for(x.s, *goal_s_, t_mid, x.s_dot))
+    // The pace aims into the region (goal_aim_fraction); entering it in time is what the hurry below asks for.
+    double aim = *goal_s_;
+    if (goal_region_ && goal_region_->hi - settings_.goal_hold_margin > goal_region_->lo)
+      aim = std::max(aim, goal_region_->lo + settings_.goal_aim_fraction *
+                                                 (goal_region_->hi - settings_.goal_hold_margin - goal_region_->lo));
+    if (aim > x.s && t_mid > 0.5)
+      if (const std::optional<double> pace = pace_for(x.s, aim, t_mid, x.s_dot))
         lower(*pace, SpeedReason::goal_window);
     // Cruise would arrive after the window: faster, up to the cap.
     if (to_go > 0.0 && t_end > 0.1) {

@@ -47,19 +47,27 @@ bool goal_position_reached(const PlanningProblem& p, const Scenario& s, const St
 }
 
 /// Cruise: the route's (highest) speed limit; without one the default speed, or the initial speed where that is higher (the
-/// traffic flow on unsigned highways). A goal faster than that raises it; a slower one is the behaviour planner's to
-/// brake for on the way in (a parking goal of 0 m/s must not keep the ego standing). The cap is what the goal window
-/// may ask for to arrive in time: the limit, or v_max without one.
+/// traffic flow on unsigned highways). Where only some route lanelets carry a limit the others are unlimited: the
+/// higher of the two (the behaviour planner keeps each signed lanelet's limit where it applies; taking the one
+/// sign's 10 km/h for the whole route had DEU_Lohmar-38_1 crawl towards a goal 200 m away). A goal faster than
+/// that raises it; a slower one is the behaviour planner's to brake for on the way in (a parking goal of 0 m/s must
+/// not keep the ego standing). The cap is what the goal window may ask for to arrive in time: the limit where every
+/// route lanelet has one, else v_max.
 std::pair<double, double> cruise_speeds(const Scenario& scenario, const PlanningProblem& problem, const Route& route,
                                         const PlannerConfig& cfg) {
-  // The highest limit on the route: the behaviour planner keeps each lanelet's own limit where it applies.
   std::optional<double> speed_limit;
-  for (ElementId id : route.lanelets)
-    if (const auto l = scenario.speed_limit(std::span(&id, 1))) speed_limit = std::max(speed_limit.value_or(0.0), *l);
-  double cruise = speed_limit.value_or(std::max(cfg.default_speed, problem.initial.velocity));
+  bool unsigned_lanelet = false;
+  for (ElementId id : route.lanelets) {
+    if (const auto l = scenario.speed_limit(std::span(&id, 1)))
+      speed_limit = std::max(speed_limit.value_or(0.0), *l);
+    else
+      unsigned_lanelet = true;
+  }
+  const double unlimited = std::max(cfg.default_speed, problem.initial.velocity);
+  double cruise = speed_limit ? (unsigned_lanelet ? std::max(*speed_limit, unlimited) : *speed_limit) : unlimited;
   if (!problem.goals.empty() && problem.goals.front().velocity) cruise = std::max(cruise, problem.goals.front().velocity->lo);
   cruise = std::min(cruise, cfg.vehicle.v_max);
-  const double cap = std::clamp(speed_limit.value_or(cfg.vehicle.v_max), cruise, cfg.vehicle.v_max);
+  const double cap = std::clamp(speed_limit && !unsigned_lanelet ? *speed_limit : cfg.vehicle.v_max, cruise, cfg.vehicle.v_max);
   return {cruise, cap};
 }
 

@@ -215,6 +215,7 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
         {"stop_margin", real(b.stop_margin, 0.0, 50.0)},
         {"stop_at_route_end", boolean(b.stop_at_route_end)},
         {"goal_arrival_margin", real(b.goal_arrival_margin, 0.0, 600.0)},
+        {"goal_aim_fraction", real(b.goal_aim_fraction, 0.0, 1.0)},
         {"goal_hold_margin", real(b.goal_hold_margin, 0.0, 100.0)},
         {"goal_early_lead", real(b.goal_early_lead, 0.0, 60.0)},
         {"curve_offset", boolean(b.curve_offset)},

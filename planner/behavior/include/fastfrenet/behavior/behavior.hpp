@@ -58,6 +58,12 @@ struct BehaviorSettings {
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
   bool stop_at_route_end = true;    ///< once the goal is behind (or there is no goal with a position)
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
+  /// Where in the goal region the window's pace aims: 0 at its entry, 1 goal_hold_margin before its end (a goal
+  /// shape's centre, where that lies farther in). A lanelet goal is often a whole lane: aiming at its entry makes
+  /// the ego crawl up to it and enter at the last moment (ZAM_Tjunction-1_*: 25 m in 14.6 s across a junction,
+  /// where crossing traffic meets it); aiming at its middle enters early at a brisker pace, and the wait inside
+  /// the region takes up the rest. The middle leaves the most slack for being late or early.
+  double goal_aim_fraction = 0.5;
   /// m before the goal region's end that the ego keeps when it is inside the region before the window opens (it
   /// slows down so as to be there, still inside, when the window opens).
   double goal_hold_margin = 1.0;
@@ -154,6 +160,7 @@ class BehaviorPlanner {
   /// frame and, where the reference misses it, the offset of its centre.
   std::optional<Interval> approach_s_;
   std::optional<double> approach_d_;
+  std::optional<Interval> goal_region_;   ///< approach_s_ where it is the first timed goal's region
   struct StopLine {
     double s = 0;
     std::vector<ElementId> lights;
