@@ -121,11 +121,12 @@ TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
   EXPECT_NE(d.reason, SpeedReason::red_light_passed);
   d = w.planner(settings).decide(50, at(540.0, 12.0));  // yellow, far enough: stop
   EXPECT_EQ(d.reason, SpeedReason::red_light);
-  // The route's end.
+  // The route's end: as at a stop line, the front bumper stops stop_margin before it (the centre is x.s; with the
+  // centre there instead, the box stood 1.25 m past the end of the map).
   const World plain("ZAM_Overtaking-1_1_T-1");
   d = plain.planner().decide(50, at(590.0, 10.0));
   EXPECT_EQ(d.reason, SpeedReason::route_end);
-  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - 590.0)), 1e-6);
+  EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - front - 590.0)), 1e-6);
 }
 
 /// 100 m straight along x, then a circle of radius 20 m over 3 rad (to the left), every 0.5 m / 0.05 rad.

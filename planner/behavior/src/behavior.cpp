@@ -423,7 +423,8 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
   // often end a few metres after a goal that must be passed at speed.
   const bool goal_ahead = arrival_s_ && x.s < (approach_s_ ? approach_s_->hi : *arrival_s_);
   if (settings_.stop_at_route_end && !goal_ahead)
-    lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - x.s)), SpeedReason::route_end);
+    lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - ego_half_length_ - x.s)),
+          SpeedReason::route_end);  // the front bumper stops stop_margin before the end (x.s is the centre)
   for (const StopLine& line : stop_lines_) {
     // The front bumper stops stop_margin before the line (x.s is the centre).
     const double dist = line.s - settings_.stop_margin - ego_half_length_ - x.s;
