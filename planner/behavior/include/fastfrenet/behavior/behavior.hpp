@@ -4,8 +4,9 @@
 /// towards. It is the minimum of
 ///  - the cruise speed: the highest speed limit on the route (or a default), raised to the goal's velocity;
 ///  - each route lanelet's own speed limit where the ego is on it, and lower ones ahead braked for in time;
-///  - the goal window: reach the first timed goal's entry a little after its time interval opens, not before (this
-///    one may also raise the speed above cruise, up to a cap, where cruise would arrive late). The pace is the
+///  - the goal window: reach the first timed goal's region a little after its time interval opens, not before,
+///    aiming goal_aim_fraction into it (its middle; its entry is what a late arrival hurries to: this one may also
+///    raise the speed above cruise, up to a cap, where cruise would arrive late). The pace is the
 ///    speed that arrives at that time where the curve speeds and speed limits between the ego and the goal hold it
 ///    below the pace (and the change from the current speed at the comfortable rate), so a slow curve before the
 ///    goal is paid for on the straight before it, not by arriving late;
