@@ -93,6 +93,29 @@ TEST(RoadBoundary, LeavingACurvedRoad) {
   EXPECT_EQ(*straight, 7u);
 }
 
+TEST(RoadBoundary, LeavesRoadIsWhetherThereIsAFirstViolation) {
+  // leaves_road tests the intervals from the last one back (the emergency choice needs the verdict only): the same
+  // verdict as first_violation on straight lines across the test scenario's two lanes and verges, from every start
+  // and to every end of a grid, both directions, and on one-pose sequences.
+  const auto s = ff::planner::read_commonroad(ff::test::kScenario);
+  const auto rb = ff::planner::RoadBoundary::from_scenario(s);
+  std::size_t leaving = 0, staying = 0;
+  for (double y0 = -3.0; y0 <= 10.0; y0 += 1.3)
+    for (double y1 = -3.0; y1 <= 10.0; y1 += 1.3)
+      for (double x0 : {-5.0, 5.0, 45.0})
+        for (double length : {5.0, 30.0, 60.0})
+          for (std::size_t n : {std::size_t{1}, std::size_t{2}, std::size_t{31}}) {
+            Path p;
+            if (n == 1) p.add(x0, y0, 0.0);
+            else p = line(x0, y0, x0 + length, y1, n);
+            const bool first = rb.first_violation(p.poses()).has_value();
+            ASSERT_EQ(rb.leaves_road(p.poses()), first) << x0 << " " << y0 << " -> " << x0 + length << " " << y1 << ", " << n;
+            ++(first ? leaving : staying);
+          }
+  EXPECT_GT(leaving, 100u);
+  EXPECT_GT(staying, 50u);
+}
+
 TEST(RoadBoundary, RejectsAScenarioWithoutDrivableLanelets) {
   ff::planner::Scenario s;
   EXPECT_THROW(ff::planner::RoadBoundary::from_scenario(s), ff::InvalidInput);

@@ -260,13 +260,22 @@ class Funnel {
         const std::span<const std::uint32_t> chunk(feasible.data() + first, std::min(o_.chunk, n - first));
         fetch(chunk);
         for (std::size_t k = 0; k < chunk.size(); ++k) {
-          // Once an on-road candidate is kept, only a smaller risk matters: its search stops at best_risk.
-          const double cutoff = best_off ? std::numeric_limits<double>::infinity() : best_risk;
-          const double risk =
-              trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_, cutoff);
-          if (!best_off && risk >= best_risk) continue;  // cannot beat an on-road candidate of less risk
-          const bool off = world_.road && world_.road->first_violation(poses_of(ps_, k, o_, body_)).has_value();
-          if ((!off && best_off) || (off == best_off && risk < best_risk)) best_risk = risk, best_off = off, best = chunk[k];
+          auto leaves_road = [&] {
+            return world_.road && world_.road->leaves_road(poses_of(ps_, k, o_, body_));
+          };
+          if (!best_off) {
+            // An on-road candidate is kept: only an on-road one of less risk replaces it. The road check first
+            // (cheaper than the risk, and in emergencies most candidates of less risk leave the road), then the
+            // risk, whose search stops at best_risk.
+            if (leaves_road()) continue;
+            const double risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_,
+                                                best_risk);
+            if (risk < best_risk) best_risk = risk, best = chunk[k];
+            continue;
+          }
+          const double risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_);
+          const bool off = leaves_road();
+          if (!off || risk < best_risk) best_risk = risk, best_off = off, best = chunk[k];
         }
       }
       r_.risk = best_risk;

@@ -160,43 +160,55 @@ bool RoadBoundary::on_road(Point2 p) const {
   return found;
 }
 
+bool RoadBoundary::interval_hits(const std::vector<RoundedConvex>& boxes, std::size_t i) const {
+  // The sweep's bounds are those of its two boxes' vertices (the hull's vertices are some of them), grown by the
+  // radius; the hull itself is built only when a boundary segment comes within them.
+  const RoundedConvex& a0 = boxes[i];
+  const RoundedConvex& a1 = boxes.size() == 1 ? boxes[0] : boxes[i + 1];
+  const double radius = std::max(a0.radius, a1.radius);
+  Point2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  Point2 hi{-lo.x, -lo.y};
+  for (const RoundedConvex* box : {&a0, &a1})
+    for (const Point2& p : box->points())
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  lo = {lo.x - radius, lo.y - radius}, hi = {hi.x + radius, hi.y + radius};
+  std::optional<RoundedConvex> sweep;
+  bool hit = false;
+  for_cells(lo, hi, [&](std::size_t c) {
+    for (std::uint32_t j = seg_begin_[c]; j < seg_begin_[c + 1] && !hit; ++j) {
+      const std::uint32_t s = seg_index_[j];
+      const Point2 a = seg_a_[s], b = seg_b_[s];
+      // Apart from the sweep's bounds (its radius included): farther than the radius from its core, no
+      // intersection; most of a cell's segments are, and this test costs a tenth of the exact one.
+      if (std::max(a.x, b.x) < lo.x || std::min(a.x, b.x) > hi.x || std::max(a.y, b.y) < lo.y ||
+          std::min(a.y, b.y) > hi.y)
+        continue;
+      if (!sweep) sweep = boxes.size() == 1 ? boxes[0] : swept(a0, a1);
+      RoundedConvex seg;
+      seg.n = 2, seg.v[0] = a, seg.v[1] = b;
+      hit = intersects(*sweep, seg);
+    }
+  });
+  return hit;
+}
+
 std::optional<std::size_t> RoadBoundary::first_violation(const PoseSequence& ego) const {
   const std::vector<RoundedConvex> boxes = ego_boxes(ego);
   if (boxes.empty()) return std::nullopt;
   if (!on_road({ego.x[0], ego.y[0]})) return 0;
   const std::size_t intervals = boxes.size() > 1 ? boxes.size() - 1 : 1;
-  for (std::size_t i = 0; i < intervals; ++i) {
-    // The sweep's bounds are those of its two boxes' vertices (the hull's vertices are some of them), grown by
-    // the radius; the hull itself is built only when a boundary segment comes within them.
-    const RoundedConvex& a0 = boxes[i];
-    const RoundedConvex& a1 = boxes.size() == 1 ? boxes[0] : boxes[i + 1];
-    const double radius = std::max(a0.radius, a1.radius);
-    Point2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-    Point2 hi{-lo.x, -lo.y};
-    for (const RoundedConvex* box : {&a0, &a1})
-      for (const Point2& p : box->points())
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
-    lo = {lo.x - radius, lo.y - radius}, hi = {hi.x + radius, hi.y + radius};
-    std::optional<RoundedConvex> sweep;
-    bool hit = false;
-    for_cells(lo, hi, [&](std::size_t c) {
-      for (std::uint32_t j = seg_begin_[c]; j < seg_begin_[c + 1] && !hit; ++j) {
-        const std::uint32_t s = seg_index_[j];
-        const Point2 a = seg_a_[s], b = seg_b_[s];
-        // Apart from the sweep's bounds (its radius included): farther than the radius from its core, no
-        // intersection; most of a cell's segments are, and this test costs a tenth of the exact one.
-        if (std::max(a.x, b.x) < lo.x || std::min(a.x, b.x) > hi.x || std::max(a.y, b.y) < lo.y ||
-            std::min(a.y, b.y) > hi.y)
-          continue;
-        if (!sweep) sweep = boxes.size() == 1 ? boxes[0] : swept(a0, a1);
-        RoundedConvex seg;
-        seg.n = 2, seg.v[0] = a, seg.v[1] = b;
-        hit = intersects(*sweep, seg);
-      }
-    });
-    if (hit) return i;
-  }
+  for (std::size_t i = 0; i < intervals; ++i)
+    if (interval_hits(boxes, i)) return i;
   return std::nullopt;
+}
+
+bool RoadBoundary::leaves_road(const PoseSequence& ego) const {
+  const std::vector<RoundedConvex> boxes = ego_boxes(ego);
+  if (boxes.empty()) return false;
+  if (!on_road({ego.x[0], ego.y[0]})) return true;
+  for (std::size_t i = boxes.size() > 1 ? boxes.size() - 1 : 1; i-- > 0;)
+    if (interval_hits(boxes, i)) return true;
+  return false;
 }
 
 std::vector<std::pair<Point2, Point2>> RoadBoundary::segments() const {

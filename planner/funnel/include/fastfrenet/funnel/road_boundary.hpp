@@ -41,6 +41,10 @@ class RoadBoundary {
   /// The first interval [t_i, t_{i+1}] in which the ego's swept box meets the road edge (interval 0 also when the
   /// first pose's centre is off the road), or nullopt when the trajectory stays on the road.
   std::optional<std::size_t> first_violation(const PoseSequence& ego) const;
+  /// first_violation(ego).has_value(), with the intervals tested from the last one back: a trajectory that leaves
+  /// the road is usually off it at its end, so a search that only needs the verdict (the emergency choice over
+  /// every candidate) stops after one interval instead of walking up to the violation.
+  bool leaves_road(const PoseSequence& ego) const;
 
   std::size_t segment_count() const noexcept { return seg_a_.size(); }
   /// The edge segments (for drawing and tests).
@@ -49,6 +53,8 @@ class RoadBoundary {
  private:
   template <class F>
   void for_cells(Point2 lo, Point2 hi, F&& f) const;
+  /// Whether the sweep of boxes[i] -> boxes[i + 1] (boxes[0] alone when there is one) meets an edge segment.
+  bool interval_hits(const std::vector<RoundedConvex>& boxes, std::size_t i) const;
   std::size_t cell_of(long ix, long iy) const noexcept;
 
   Options options_;
