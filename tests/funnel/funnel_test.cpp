@@ -292,6 +292,27 @@ TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {
     ASSERT_EQ(kept.outcome, ff::planner::FunnelOutcome::emergency_risk);
     EXPECT_FALSE(road.first_violation(s.poses(kept.states, 0)).has_value());
     EXPECT_GT(kept.risk, 0.0);
+    // Against a brute force (the search orders its road and risk tests by what rejected the last candidate and
+    // stops each risk at the best so far): every feasible candidate's whole risk from a funnel over it alone and
+    // its road verdict; the least risky on-road one, the first in cost order among equals.
+    const ff::planner::FunnelWorld with_road{&pair_checker, &road, &pair_steps, &pair};
+    std::uint32_t want = ff::soa::TrajectoryBatch::kPaddingSlot;
+    double want_risk = std::numeric_limits<double>::infinity();
+    bool want_off = true;
+    std::size_t on_road = 0, off_road = 0;
+    for (const std::uint32_t slot : s.order) {
+      if (!s.batch.feasible[slot]) continue;
+      const auto one = ff::planner::run_funnel(s.batch, std::span(&slot, 1), s.w.path.view(), s.w.evaluation,
+                                               ff::test::kReference, with_road, s.fs);
+      ASSERT_EQ(one.outcome, ff::planner::FunnelOutcome::emergency_risk) << "slot " << slot;
+      const bool off = road.first_violation(s.poses(one.states, 0)).has_value();
+      ++(off ? off_road : on_road);
+      if ((!off && want_off) || (off == want_off && one.risk < want_risk)) want = slot, want_risk = one.risk, want_off = off;
+    }
+    EXPECT_GT(on_road, 10u);
+    EXPECT_GT(off_road, 10u);
+    EXPECT_EQ(kept.slot, want);
+    EXPECT_EQ(kept.risk, want_risk);
   }
   {
     const ff::planner::FunnelWorld world{&checker, nullptr, nullptr, nullptr};

@@ -30,12 +30,20 @@ PoseSequence poses_of(const soa::PointStates& ps, std::size_t row, const FunnelS
   return {ps.row(Q::x, row), ps.row(Q::y, row), body, o.ego_half_length, o.ego_half_width};
 }
 
+/// Where a risk search last reached its cutoff: the obstacle and step tried first in the next candidate (the
+/// candidates of one batch are alike, so the pair that ruled one out often rules out the next at once).
+struct RiskHint {
+  std::size_t obstacle = 0, step = 0;
+  bool valid = false;
+};
+
 /// Max over steps and obstacles of collision probability x harm for one trajectory (row of ps). With `cutoff`, the
 /// search stops once the maximum reaches it and returns that value (>= cutoff): enough for a caller that only
-/// keeps risks below the cutoff.
+/// keeps risks below the cutoff. `hint` (optional): the pair tried first, set to the one that reached the cutoff;
+/// below the cutoff the result is the maximum, whatever the order.
 double trajectory_risk(const soa::PointStates& ps, std::size_t row, const kernels::ObstacleSteps& pred,
                        const std::vector<PredictedObstacle>& obstacles, double dt, const FunnelSettings& o,
-                       double cutoff = std::numeric_limits<double>::infinity()) {
+                       double cutoff = std::numeric_limits<double>::infinity(), RiskHint* hint = nullptr) {
   const std::size_t n = ps.points();
   // The ego's heading per point, once (not once per obstacle).
   std::array<double, kernels::kMaxPoints> cos_h{}, sin_h{};
@@ -45,34 +53,44 @@ double trajectory_risk(const soa::PointStates& ps, std::size_t row, const kernel
   // covers the rounding of the two distance forms.
   const double circumradius = std::hypot(o.ego_half_length, o.ego_half_width);
   double risk = 0.0;
-  // Obstacle by obstacle (contiguous steps); the maximum does not depend on the order.
-  for (std::size_t k = 0; k < pred.obstacles; ++k) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t j = pred.index(k, i);
-      if (!pred.present[j]) continue;
-      const double x = ps.value(Q::x, row, i), y = ps.value(Q::y, row, i);
-      const double dx = pred.x[j] - x, dy = pred.y[j] - y, far = (pred.reach[j] + circumradius) * (1.0 + 1e-9) + 1e-9;
-      if (dx * dx + dy * dy > far * far) continue;
-      const kernels::scalar::ObstaclePoint<double> op{pred.x[j],      pred.y[j],      pred.cov_xx[j],
-                                                      pred.cov_xy[j], pred.cov_yy[j], pred.inv_xx[j],
-                                                      pred.inv_xy[j], pred.inv_yy[j], pred.reach[j]};
-      const double p = kernels::scalar::collision_probability<double>(x, y, cos_h[i], sin_h[i], o.ego_half_length,
-                                                                      o.ego_half_width, op);
-      if (p * 2.0 <= risk) continue;  // harm <= 2: cannot beat the current maximum
-      // Obstacle velocity: differences of the predicted means (one-sided at the ends and gaps).
-      const bool prev = i > 0 && pred.present[j - 1], next = i + 1 < n && pred.present[j + 1];
-      Point2 vo{};
-      if (prev || next) {
-        const std::size_t a = prev ? j - 1 : j, b = next ? j + 1 : j;
-        const double span = dt * static_cast<double>(b - a);
-        vo = {(pred.x[b] - pred.x[a]) / span, (pred.y[b] - pred.y[a]) / span};
-      }
-      const double v = ps.value(Q::velocity, row, i), h = ps.value(Q::heading, row, i);
-      const Point2 ve{v * cos_h[i], v * sin_h[i]};
-      risk = std::max(risk, p * o.harm.harm(ve, h, vo, obstacles[k].mass, obstacles[k].vulnerable));
-      if (risk >= cutoff) return risk;
+  // The risk of obstacle k at step i, or 0 where it cannot raise the maximum.
+  auto pair_risk = [&](std::size_t k, std::size_t i) {
+    const std::size_t j = pred.index(k, i);
+    if (!pred.present[j]) return 0.0;
+    const double x = ps.value(Q::x, row, i), y = ps.value(Q::y, row, i);
+    const double dx = pred.x[j] - x, dy = pred.y[j] - y, far = (pred.reach[j] + circumradius) * (1.0 + 1e-9) + 1e-9;
+    if (dx * dx + dy * dy > far * far) return 0.0;
+    const kernels::scalar::ObstaclePoint<double> op{pred.x[j],      pred.y[j],      pred.cov_xx[j],
+                                                    pred.cov_xy[j], pred.cov_yy[j], pred.inv_xx[j],
+                                                    pred.inv_xy[j], pred.inv_yy[j], pred.reach[j]};
+    const double p = kernels::scalar::collision_probability<double>(x, y, cos_h[i], sin_h[i], o.ego_half_length,
+                                                                    o.ego_half_width, op);
+    if (p * 2.0 <= risk) return 0.0;  // harm <= 2: cannot beat the current maximum
+    // Obstacle velocity: differences of the predicted means (one-sided at the ends and gaps).
+    const bool prev = i > 0 && pred.present[j - 1], next = i + 1 < n && pred.present[j + 1];
+    Point2 vo{};
+    if (prev || next) {
+      const std::size_t a = prev ? j - 1 : j, b = next ? j + 1 : j;
+      const double span = dt * static_cast<double>(b - a);
+      vo = {(pred.x[b] - pred.x[a]) / span, (pred.y[b] - pred.y[a]) / span};
     }
+    const double v = ps.value(Q::velocity, row, i), h = ps.value(Q::heading, row, i);
+    const Point2 ve{v * cos_h[i], v * sin_h[i]};
+    return p * o.harm.harm(ve, h, vo, obstacles[k].mass, obstacles[k].vulnerable);
+  };
+  if (hint != nullptr && hint->valid && hint->obstacle < pred.obstacles && hint->step < n) {
+    risk = pair_risk(hint->obstacle, hint->step);
+    if (risk >= cutoff) return risk;
   }
+  // Obstacle by obstacle (contiguous steps); the maximum does not depend on the order.
+  for (std::size_t k = 0; k < pred.obstacles; ++k)
+    for (std::size_t i = 0; i < n; ++i) {
+      risk = std::max(risk, pair_risk(k, i));
+      if (risk >= cutoff) {
+        if (hint != nullptr) *hint = {k, i, true};
+        return risk;
+      }
+    }
   return risk;
 }
 
@@ -254,7 +272,8 @@ class Funnel {
     if (world_.predictions && world_.predictions->obstacles > 0) {
       const std::size_t n = o_.max_risk_candidates == 0 ? feasible.size() : std::min(o_.max_risk_candidates, feasible.size());
       double best_risk = std::numeric_limits<double>::infinity();
-      bool best_off = true;
+      bool best_off = true, road_first = false;
+      RiskHint hint;
       std::uint32_t best = feasible.front();
       for (std::size_t first = 0; first < n; first += o_.chunk) {
         const std::span<const std::uint32_t> chunk(feasible.data() + first, std::min(o_.chunk, n - first));
@@ -264,13 +283,22 @@ class Funnel {
             return world_.road && world_.road->leaves_road(poses_of(ps_, k, o_, body_));
           };
           if (!best_off) {
-            // An on-road candidate is kept: only an on-road one of less risk replaces it. The road check first
-            // (cheaper than the risk, and in emergencies most candidates of less risk leave the road), then the
-            // risk, whose search stops at best_risk.
-            if (leaves_road()) continue;
-            const double risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_,
-                                                best_risk);
-            if (risk < best_risk) best_risk = risk, best = chunk[k];
+            // An on-road candidate is kept: only an on-road one of less risk replaces it. Either test may reject
+            // it; the one that rejected the last candidate runs first (neighbours in cost order are alike: in some
+            // emergencies most candidates of less risk leave the road, in others most on the road are riskier).
+            // The risk's search stops at best_risk.
+            double risk = 0.0;  // below best_risk: the candidate's risk (the search did not stop early)
+            auto riskier = [&] {
+              risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_, best_risk,
+                                     &hint);
+              return risk >= best_risk;
+            };
+            if (road_first ? leaves_road() : riskier()) continue;
+            if (road_first ? riskier() : leaves_road()) {
+              road_first = !road_first;
+              continue;
+            }
+            best_risk = risk, best = chunk[k];
             continue;
           }
           const double risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_);
