@@ -196,7 +196,12 @@ class Funnel {
         ++r_.stats.checked;
         const bool cleared = o_.rear_axle_offset == 0.0 && !verdict.empty() && verdict[chunk[k]] == kernels::ScreenVerdict::clear;
         r_.stats.screened_clear += cleared;
-        if (world_.collisions && !cleared) {
+        // The exact collision check and the road check: a candidate passes when neither rejects it. The one that
+        // rejected the last candidate runs first (in an emergency most candidates leave the road, and the road
+        // check costs a fraction of the exact collision check); a candidate that fails both counts for the one
+        // that ran.
+        auto collides = [&] {
+          if (!world_.collisions || cleared) return false;
           const auto t0 = Clock::now();
           bool hit = world_.collisions->first_collision(poses).has_value();
           if (!hit && o_.collision_margin > 0.0 && poses.size() > 2) {
@@ -205,24 +210,26 @@ class Funnel {
             hit = world_.collisions->first_collision(longer, 1).has_value();
           }
           r_.stats.collision_ms += ms_since(t0);
-          if (hit) {
-            ++r_.stats.rejected_collision;
-            continue;
-          }
-        }
-        if (world_.road) {
+          r_.stats.rejected_collision += hit;
+          return hit;
+        };
+        auto leaves = [&] {
+          if (!world_.road) return false;
           const auto t0 = Clock::now();
-          bool off = world_.road->first_violation(poses).has_value();
+          bool off = world_.road->leaves_road(poses);
           if (!off && o_.road_margin > 0.0 && poses.size() > 1) {
             const PoseSequence later{poses.x.subspan(1), poses.y.subspan(1), poses.heading.subspan(1),
                                      poses.half_length + o_.road_margin, poses.half_width + o_.road_margin};
-            off = world_.road->first_violation(later).has_value();
+            off = world_.road->leaves_road(later);
           }
           r_.stats.road_ms += ms_since(t0);
-          if (off) {
-            ++r_.stats.rejected_road;
-            continue;
-          }
+          r_.stats.rejected_road += off;
+          return off;
+        };
+        if (road_first_ ? leaves() : collides()) continue;
+        if (road_first_ ? collides() : leaves()) {
+          road_first_ = !road_first_;
+          continue;
         }
         if (with_risk_) {
           r_.risk = trajectory_risk(ps_, k, *world_.predictions, *world_.obstacles, settings_.grid.dt, o_);
@@ -355,6 +362,7 @@ class Funnel {
   std::vector<kernels::ScreenVerdict> own_verdict_;
   std::vector<std::uint32_t> pending_;
   std::size_t chunk_now_ = 1;  ///< candidates the next fetch computes states for
+  bool road_first_ = false;    ///< the walk's road check runs before the collision check (see walk)
   std::vector<std::size_t> pending_position_;
 };
 

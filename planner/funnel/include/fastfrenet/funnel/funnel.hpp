@@ -89,6 +89,8 @@ struct FunnelSettings {
 struct FunnelStatistics {
   std::size_t feasible = 0;            ///< kinematically feasible candidates
   std::size_t checked = 0;             ///< candidates that went through the collision check
+  /// Rejected by the collision check (the screen's proven hits included) or by the road check. A candidate that
+  /// fails both counts for the one that ran first: the walk runs first the check that rejected the last candidate.
   std::size_t rejected_collision = 0;
   std::size_t rejected_road = 0;
   std::size_t rejected_risk = 0;       ///< over max_risk

@@ -135,7 +135,9 @@ struct CycleRecord {
   int step = 0;
   FunnelOutcome outcome = FunnelOutcome::no_solution;
   std::size_t trajectories = 0, feasible = 0, checked = 0;
-  std::size_t rejected_collision = 0, rejected_road = 0;  ///< of the checked: why the funnel turned them down
+  /// Of the checked: why the funnel turned them down (FunnelStatistics: a candidate that fails both checks counts
+  /// for the one that ran first).
+  std::size_t rejected_collision = 0, rejected_road = 0;
   /// Of the sampled trajectories: how many violate each kinematic check (soa::Check order; one trajectory may
   /// violate several), i.e. why the infeasible ones were left out.
   std::array<std::size_t, soa::kNumChecks> infeasible_by_check{};
