@@ -94,12 +94,12 @@ TEST(RoadBoundary, LeavingACurvedRoad) {
 }
 
 TEST(RoadBoundary, LeavesRoadIsWhetherThereIsAFirstViolation) {
-  // leaves_road tests the intervals from the last one back (the emergency choice needs the verdict only): the same
-  // verdict as first_violation on straight lines across the test scenario's two lanes and verges, from every start
+  // leaves_road tests the hinted interval, then the others from the last one back (the emergency choice needs the
+  // verdict only): the same verdict as first_violation on straight lines across the test scenario's two lanes and verges, from every start
   // and to every end of a grid, both directions, and on one-pose sequences.
   const auto s = ff::planner::read_commonroad(ff::test::kScenario);
   const auto rb = ff::planner::RoadBoundary::from_scenario(s);
-  std::size_t leaving = 0, staying = 0;
+  std::size_t leaving = 0, staying = 0, hint = 1000;
   for (double y0 = -3.0; y0 <= 10.0; y0 += 1.3)
     for (double y1 = -3.0; y1 <= 10.0; y1 += 1.3)
       for (double x0 : {-5.0, 5.0, 45.0})
@@ -110,6 +110,8 @@ TEST(RoadBoundary, LeavesRoadIsWhetherThereIsAFirstViolation) {
             else p = line(x0, y0, x0 + length, y1, n);
             const bool first = rb.first_violation(p.poses()).has_value();
             ASSERT_EQ(rb.leaves_road(p.poses()), first) << x0 << " " << y0 << " -> " << x0 + length << " " << y1 << ", " << n;
+            // With the hint the search carries from one candidate to the next (any value, stale or out of range).
+            ASSERT_EQ(rb.leaves_road(p.poses(), &hint), first) << x0 << " " << y0 << " -> " << x0 + length << " " << y1;
             ++(first ? leaving : staying);
           }
   EXPECT_GT(leaving, 100u);

@@ -216,11 +216,11 @@ class Funnel {
         auto leaves = [&] {
           if (!world_.road) return false;
           const auto t0 = Clock::now();
-          bool off = world_.road->leaves_road(poses);
+          bool off = world_.road->leaves_road(poses, &road_hint_);
           if (!off && o_.road_margin > 0.0 && poses.size() > 1) {
             const PoseSequence later{poses.x.subspan(1), poses.y.subspan(1), poses.heading.subspan(1),
                                      poses.half_length + o_.road_margin, poses.half_width + o_.road_margin};
-            off = world_.road->leaves_road(later);
+            off = world_.road->leaves_road(later, &road_hint_);
           }
           r_.stats.road_ms += ms_since(t0);
           r_.stats.rejected_road += off;
@@ -287,7 +287,7 @@ class Funnel {
         fetch(chunk);
         for (std::size_t k = 0; k < chunk.size(); ++k) {
           auto leaves_road = [&] {
-            return world_.road && world_.road->leaves_road(poses_of(ps_, k, o_, body_));
+            return world_.road && world_.road->leaves_road(poses_of(ps_, k, o_, body_), &road_hint_);
           };
           if (!best_off) {
             // An on-road candidate is kept: only an on-road one of less risk replaces it. Either test may reject
@@ -363,6 +363,7 @@ class Funnel {
   std::vector<std::uint32_t> pending_;
   std::size_t chunk_now_ = 1;  ///< candidates the next fetch computes states for
   bool road_first_ = false;    ///< the walk's road check runs before the collision check (see walk)
+  std::size_t road_hint_ = std::numeric_limits<std::size_t>::max();  ///< where the last candidate left the road
   std::vector<std::size_t> pending_position_;
 };
 

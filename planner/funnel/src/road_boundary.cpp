@@ -202,12 +202,18 @@ std::optional<std::size_t> RoadBoundary::first_violation(const PoseSequence& ego
   return std::nullopt;
 }
 
-bool RoadBoundary::leaves_road(const PoseSequence& ego) const {
+bool RoadBoundary::leaves_road(const PoseSequence& ego, std::size_t* hint) const {
   const std::vector<RoundedConvex> boxes = ego_boxes(ego);
   if (boxes.empty()) return false;
   if (!on_road({ego.x[0], ego.y[0]})) return true;
-  for (std::size_t i = boxes.size() > 1 ? boxes.size() - 1 : 1; i-- > 0;)
-    if (interval_hits(boxes, i)) return true;
+  const std::size_t intervals = boxes.size() > 1 ? boxes.size() - 1 : 1;
+  const std::size_t first = hint != nullptr && *hint < intervals ? *hint : intervals;
+  if (first < intervals && interval_hits(boxes, first)) return true;
+  for (std::size_t i = intervals; i-- > 0;)
+    if (i != first && interval_hits(boxes, i)) {
+      if (hint != nullptr) *hint = i;
+      return true;
+    }
   return false;
 }
 

@@ -41,10 +41,11 @@ class RoadBoundary {
   /// The first interval [t_i, t_{i+1}] in which the ego's swept box meets the road edge (interval 0 also when the
   /// first pose's centre is off the road), or nullopt when the trajectory stays on the road.
   std::optional<std::size_t> first_violation(const PoseSequence& ego) const;
-  /// first_violation(ego).has_value(), with the intervals tested from the last one back: a trajectory that leaves
-  /// the road is usually off it at its end, so a search that only needs the verdict (the emergency choice over
-  /// every candidate) stops after one interval instead of walking up to the violation.
-  bool leaves_road(const PoseSequence& ego) const;
+  /// first_violation(ego).has_value(), for a search over many candidates that only needs the verdict: the interval
+  /// `*hint` first (where the last candidate left the road: neighbours in cost order leave it alike), then the
+  /// intervals from the last one back (a trajectory that leaves the road is usually off it at its end); a
+  /// violation found sets `*hint`.
+  bool leaves_road(const PoseSequence& ego, std::size_t* hint = nullptr) const;
 
   std::size_t segment_count() const noexcept { return seg_a_.size(); }
   /// The edge segments (for drawing and tests).
