@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -89,6 +90,33 @@ TEST(CommonRoadReader, ReadsRoadNetworkObstaclesAndPlanningProblem) {
     EXPECT_EQ(w.rfind("line ", 0), 0u) << w;
   }
   EXPECT_TRUE(dropped && no_prediction && midpoint);
+}
+
+TEST(CommonRoadReader, LaneletLookupByIdSurvivesChangesToTheLaneletList) {
+  // The reader indexes the lanelets by id; a list changed afterwards (a lanelet added, the order reversed, one
+  // removed) gives the same answers as a search, before and after index_lanelets().
+  auto s = read_commonroad(kScenario);
+  ASSERT_EQ(s.lanelet_index.size(), s.lanelets.size());
+  auto expect_search_answers = [&](const char* when) {
+    for (const ff::planner::ElementId id : {1, 2, 3, 4, 99}) {
+      const ff::planner::Lanelet* found = nullptr;
+      for (const auto& l : s.lanelets)
+        if (l.id == id && found == nullptr) found = &l;
+      EXPECT_EQ(s.lanelet(id), found) << when << ", id " << id;
+    }
+  };
+  expect_search_answers("as read");
+  ff::planner::Lanelet extra = s.lanelets.front();
+  extra.id = 99;
+  s.lanelets.push_back(extra);
+  expect_search_answers("one added");
+  std::reverse(s.lanelets.begin(), s.lanelets.end());
+  expect_search_answers("reversed");
+  s.lanelets.pop_back();
+  expect_search_answers("one removed");
+  s.index_lanelets();
+  expect_search_answers("indexed again");
+  EXPECT_EQ(s.lanelet_index.size(), s.lanelets.size());
 }
 
 TEST(CommonRoadReader, Reads2018bObstaclesAndSpeedLimits) {

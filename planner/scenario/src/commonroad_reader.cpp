@@ -23,9 +23,18 @@ std::size_t Scenario::count(Obstacle::Role role) const noexcept {
 }
 
 const Lanelet* Scenario::lanelet(ElementId id) const noexcept {
+  if (const auto it = lanelet_index.find(id);
+      it != lanelet_index.end() && it->second < lanelets.size() && lanelets[it->second].id == id)
+    return &lanelets[it->second];
   for (const Lanelet& l : lanelets)
     if (l.id == id) return &l;
   return nullptr;
+}
+
+void Scenario::index_lanelets() {
+  lanelet_index.clear();
+  lanelet_index.reserve(lanelets.size());
+  for (std::size_t i = 0; i < lanelets.size(); ++i) lanelet_index.emplace(lanelets[i].id, i);  // the first of an id
 }
 
 std::string Scenario::max_speed_sign_id() const {
@@ -113,6 +122,7 @@ class Reader {
       else if (name == "obstacle") obstacle_2018b(n);
       else if (name == "planningProblem") planning_problem(n);
     }
+    s_.index_lanelets();
     check_references();
     return std::move(s_);
   }

@@ -99,6 +99,7 @@ Scenario reference_road(const ReferenceWorkload& w) {
     if (lane < 1) l.adjacent_left = Lanelet::Neighbour{10 + lane + 1, true};
     sc.lanelets.push_back(std::move(l));
   }
+  sc.index_lanelets();
   return sc;
 }
 

@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "fastfrenet/frame/reference_path.hpp"
@@ -164,8 +165,14 @@ struct Scenario {
   /// What could not be read or was read with a repair, each with its element and line ("line 120: ...").
   std::vector<std::string> warnings;
 
+  /// Position in `lanelets` by id: read_commonroad builds it, index_lanelets() again after changing `lanelets`.
+  /// lanelet() checks every hit and otherwise searches, so a stale or missing index costs time, never a wrong
+  /// answer (the search was a linear scan per call: 12 % of a closed-loop run on a map of some hundred lanelets).
+  std::unordered_map<ElementId, std::size_t> lanelet_index;
+
   std::size_t count(Obstacle::Role role) const noexcept;
   const Lanelet* lanelet(ElementId id) const noexcept;
+  void index_lanelets();
   /// The sign id that means "maximum speed" in this scenario's country (first letters of the benchmark id, as
   /// commonroad-io: DEU/ZAM/CHN 274, USA R2-1, ESP r301, ...; unknown countries use ZAM's).
   std::string max_speed_sign_id() const;
