@@ -164,6 +164,13 @@ TEST(Funnel, PicksTheCheapestCandidateThatPasses) {
   ASSERT_EQ(r.states.size(), 1u);
   EXPECT_EQ(r.states.slot(0), r.slot);
   EXPECT_GT(r.states.value(Q::velocity, 0, 10), 0.0);
+  // optimal_only changes nothing where a candidate passes.
+  auto only = s.fs;
+  only.optimal_only = true;
+  const auto same = s.run(p.world, only);
+  EXPECT_EQ(same.outcome, r.outcome);
+  EXPECT_EQ(same.slot, r.slot);
+  EXPECT_EQ(same.stats.checked, r.stats.checked);
 }
 
 TEST(Funnel, ARiskLimitRejectsTheRiskierCandidates) {
@@ -249,6 +256,16 @@ TEST(Funnel, EmergencyTrajectoriesWhenEveryCandidateCollides) {
     EXPECT_EQ(r.stats.rejected_collision, r.stats.feasible);
     EXPECT_GT(r.risk, 0.0);
     EXPECT_LT(r.states.value(Q::velocity, 0, steps - 1), s.w.state.s_dot) << "the least risky one brakes";
+    // optimal_only: the same walk, no emergency choice (the closed loop's finer level behind an emergency
+    // trajectory, its continuation and braking batches keep only an optimal one).
+    auto only = s.fs;
+    only.optimal_only = true;
+    const auto skipped = s.run(world, only);
+    EXPECT_EQ(skipped.outcome, ff::planner::FunnelOutcome::no_solution);
+    EXPECT_EQ(skipped.slot, ff::soa::TrajectoryBatch::kPaddingSlot);
+    EXPECT_EQ(skipped.states.size(), 0u);
+    EXPECT_EQ(skipped.stats.checked, r.stats.checked);
+    EXPECT_EQ(skipped.stats.rejected_collision, r.stats.rejected_collision);
     // The risk of any single candidate (a search limited to the first k in cost order) is not smaller.
     for (std::size_t k : {1u, 5u, 40u}) {
       auto limited = s.fs;

@@ -386,6 +386,10 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
   funnel.result().stats.feasible = feasible.size();
   funnel.screen_if_needed(!feasible.empty());
   if (funnel.walk(feasible)) return std::move(funnel.result());
+  if (o.optimal_only) {
+    funnel.set_total_time();
+    return std::move(funnel.result());
+  }
   return std::move(funnel.emergency(order, feasible));
 }
 
@@ -498,6 +502,10 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
   stats.vectors_evaluated = stage.evaluated_vectors(), stats.vectors = stage.vectors();
   stats.ordered = sorted;
   if (funnel.result().outcome == FunnelOutcome::optimal) return std::move(funnel.result());
+  if (o.optimal_only) {
+    funnel.set_total_time();
+    return std::move(funnel.result());
+  }
   // Nothing passed: the emergency choice over every exact cost.
   timed(stats.obstacles_ms, [&] { stage.evaluate_rest(); });
   stats.vectors_evaluated = stage.evaluated_vectors();

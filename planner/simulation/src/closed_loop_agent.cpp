@@ -457,7 +457,10 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     rec.predictions_ms = rec.obstacles_ms;
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
     // One sampling level through the kernel, the obstacle stage, the ordering and the funnel.
-    auto run_batch = [&](Evaluated& e, auto&& fill) {
+    // optimal_only: the batch counts only with an optimal trajectory (FunnelSettings::optimal_only).
+    auto run_batch = [&](Evaluated& e, auto&& fill, bool optimal_only = false) {
+      FunnelSettings fs_now = funnel_settings_;
+      fs_now.optimal_only = optimal_only;
       const auto t_sample = Clock::now();
       fill(e.batch);
       const kernels::ReferencePathView path = keeper_->frame().view();
@@ -480,7 +483,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       e.partial = false;
       if (cfg_.best_first && !cfg_.batch_stage) {
         e.funnel = run_funnel_best_first(e.batch, e.stage, e.order, path, settings_, cfg_.backend, world,
-                                         funnel_settings_, &executor_, &ordering_);
+                                         fs_now, &executor_, &ordering_);
         const FunnelStatistics& fs = e.funnel.stats;
         e.partial = fs.vectors_evaluated < fs.vectors || fs.ordered < e.order.size();  // observers get it all
         rec.obstacles_ms += fs.obstacles_ms, rec.order_ms += fs.order_ms;
@@ -490,21 +493,25 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       const auto t2 = Clock::now();
       kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
       rec.order_ms += ms_since(t2);
-      e.funnel = run_funnel(e.batch, e.order, path, settings_, cfg_.backend, world, funnel_settings_);
+      e.funnel = run_funnel(e.batch, e.order, path, settings_, cfg_.backend, world, fs_now);
       rec.funnel_ms += e.funnel.stats.total_ms;
     };
-    auto run_level = [&](int level, Evaluated& e) {
+    auto run_level = [&](int level, Evaluated& e, bool optimal_only) {
       run_batch(e, [&](soa::TrajectoryBatch& batch) {
         SamplingGrid grid = reference_grid(level, x0, cfg_.sampling);
         if (speed.lateral_target) add_lateral_sample(grid, *speed.lateral_target, cfg_.sampling);
         fill_batch(grid, x0, cfg_.sampling, batch);
-      });
+      }, optimal_only);
     };
-    run_level(cfg_.level, primary_);
+    run_level(cfg_.level, primary_, false);
     // Nothing passed the funnel: look again with the finer grid, and keep what it finds if that is better
-    // (an optimal trajectory where the coarse grid had only an emergency one, or a feasible one for none).
+    // (an optimal trajectory where the coarse grid had only an emergency one, or a feasible one for none). Where
+    // the coarse grid has an emergency trajectory, only an optimal one of the finer grid can replace it: its own
+    // emergency choice is not made.
     if (primary_.funnel.outcome != FunnelOutcome::optimal && cfg_.fallback_level > cfg_.level) {
-      run_level(cfg_.fallback_level, finer_);
+      const bool has_emergency = primary_.funnel.outcome == FunnelOutcome::emergency_risk ||
+                                 primary_.funnel.outcome == FunnelOutcome::emergency_stopping;
+      run_level(cfg_.fallback_level, finer_, has_emergency);
       rec.finer_sampling = true;
       if (static_cast<int>(finer_.funnel.outcome) < static_cast<int>(primary_.funnel.outcome)) chosen = &finer_;
     }
@@ -516,7 +523,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       EndState end = *last_end_;
       end.t1 = std::max(end.t1 - static_cast<double>(since_plan_) * cfg_.sampling.dt, cfg_.sampling.t_min);
       run_batch(continuation_,
-                [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), x0, cfg_.sampling, batch); });
+                [&](soa::TrajectoryBatch& batch) { fill_batch(std::span(&end, 1), x0, cfg_.sampling, batch); }, true);
       if (continuation_.funnel.outcome == FunnelOutcome::optimal) chosen = &continuation_, rec.continued_plan = true;
     }
     // Still nothing: braking at a constant deceleration from now (CommonRoad's KS model takes the acceleration as
@@ -547,7 +554,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
         if (n == 0) continue;
         run_batch(braking_, [&](soa::TrajectoryBatch& batch) {
           fill_batch(std::span(ends.data(), n), from, cfg_.sampling, batch);
-        });
+        }, true);
         if (braking_.funnel.outcome == FunnelOutcome::optimal) {
           chosen = &braking_, rec.emergency_braking = decel;
           break;

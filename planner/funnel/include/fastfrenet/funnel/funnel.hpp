@@ -80,6 +80,11 @@ struct FunnelSettings {
   std::size_t order_prefix = 0;
   std::size_t max_risk_candidates = 0;  ///< feasible candidates the risk search looks at, in cost order (0 = all)
   bool least_infeasible_fallback = false;
+  /// Stop after the lazy checks: when no candidate passes, the outcome is no_solution, without the emergency choice
+  /// (nor, in the best-first search, the rest of the obstacle stage and the full ordering it needs). For a caller
+  /// that keeps only an optimal trajectory from this batch (the closed loop's finer level, when the coarse one already
+  /// has an emergency trajectory, and its continuation and braking batches).
+  bool optimal_only = false;
   /// Risk validity check (module M5): with predictions, a candidate whose risk (max over time of collision
   /// probability x harm) exceeds this is rejected like a collision (+inf: off).
   double max_risk = std::numeric_limits<double>::infinity();
