@@ -123,6 +123,30 @@ TEST(CollisionChecker, HandBuiltScenes) {
   }
 }
 
+TEST(CollisionChecker, CollidesIsWhetherThereIsAFirstCollision) {
+  // collides tests the hinted interval first (a search carries it from candidate to candidate): the same verdict
+  // as first_collision for egos at many speeds and lateral offsets against a head-on car and a parked one, from
+  // interval 0 and 1, with the hint carried (and stale or out of range).
+  const std::size_t n = 31;
+  const double dt = 0.1;
+  ff::planner::CollisionChecker c(n);
+  c.add_obstacle(7, moving_box(40, 0, -10, 0, std::numbers::pi, n, dt));
+  c.add_obstacle(8, moving_box(25, 3.5, 0, 0, 0, n, dt));
+  c.finalize();
+  std::size_t hint = 1000, hits = 0, misses = 0;
+  for (double vx = 0.0; vx <= 30.0; vx += 2.5)
+    for (double y0 = -4.0; y0 <= 6.0; y0 += 0.5)
+      for (const std::size_t first : {std::size_t{0}, std::size_t{1}}) {
+        const Straight ego(0, y0, vx, 0.1 * y0, n, dt);
+        const bool want = c.first_collision(ego.poses(), first).has_value();
+        ASSERT_EQ(c.collides(ego.poses(), first, &hint), want) << vx << " " << y0 << " from " << first;
+        ASSERT_EQ(c.collides(ego.poses(), first, nullptr), want);
+        ++(want ? hits : misses);
+      }
+  EXPECT_GT(hits, 50u);
+  EXPECT_GT(misses, 50u);
+}
+
 TEST(CollisionChecker, RejectsBadInput) {
   ff::planner::CollisionChecker c(5);
   EXPECT_THROW(c.add_obstacle(1, moving_box(0, 0, 0, 0, 0, 4, 0.1)), ff::InvalidInput);

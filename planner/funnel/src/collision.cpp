@@ -316,42 +316,63 @@ const kernels::CollisionScreenDisks& CollisionChecker::screen_disks() const {
   return disks_;
 }
 
+std::optional<CollisionChecker::Hit> CollisionChecker::interval_hit(const PoseSequence& ego, std::size_t i,
+                                                                    std::vector<std::uint8_t>& near) const {
+  const std::uint32_t b0 = begin_[i], b1 = begin_[i + 1];
+  if (b0 == b1) return std::nullopt;
+  // Broadphase: the ego's sweep lies in the disk around the midpoint of its two centres, radius the box's
+  // circumradius plus half the displacement; a branch-free loop over the SoA circles (vectorised).
+  const double outer = std::hypot(ego.half_length, ego.half_width);
+  const std::size_t j = steps_ == 1 ? 0 : i + 1;
+  const Point2 c{0.5 * (ego.x[i] + ego.x[j]), 0.5 * (ego.y[i] + ego.y[j])};
+  const double r = outer + 0.5 * std::hypot(ego.x[j] - ego.x[i], ego.y[j] - ego.y[i]);
+  near.resize(b1 - b0);
+  const double* cx = cx_.data() + b0;
+  const double* cy = cy_.data() + b0;
+  const double* rad = r_.data() + b0;
+  bool any = false;
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    const double dx = cx[k] - c.x, dy = cy[k] - c.y, rr = rad[k] + r;
+    near[k] = dx * dx + dy * dy <= rr * rr;
+    any |= near[k] != 0;
+  }
+  if (!any) return std::nullopt;
+  auto box_at = [&](std::size_t q) {
+    return oriented_box({ego.x[q], ego.y[q]}, std::cos(ego.heading[q]), std::sin(ego.heading[q]), ego.half_length,
+                        ego.half_width);
+  };
+  const RoundedConvex sweep = steps_ == 1 ? box_at(0) : swept(box_at(i), box_at(i + 1));
+  for (std::size_t k = 0; k < near.size(); ++k)
+    if (near[k] && intersects(sweep, pieces_[b0 + k])) return Hit{i, ids_[owner_[b0 + k]]};
+  return std::nullopt;
+}
+
 std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const PoseSequence& ego,
                                                                        std::size_t first_interval) const {
   require(finalized_, "call finalize() after adding obstacles");
   require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
                                     std::to_string(steps_) + " steps");
   validate_poses(ego);  // the boxes themselves are built only for intervals that pass the broadphase
-  const double outer = std::hypot(ego.half_length, ego.half_width);
-  auto box_at = [&](std::size_t i) {
-    return oriented_box({ego.x[i], ego.y[i]}, std::cos(ego.heading[i]), std::sin(ego.heading[i]), ego.half_length,
-                        ego.half_width);
-  };
   std::vector<std::uint8_t> near;
-  for (std::size_t i = first_interval; i < intervals_; ++i) {
-    const std::uint32_t b0 = begin_[i], b1 = begin_[i + 1];
-    if (b0 == b1) continue;
-    // Broadphase: the ego's sweep lies in the disk around the midpoint of its two centres, radius the box's
-    // circumradius plus half the displacement; a branch-free loop over the SoA circles (vectorised).
-    const std::size_t j = steps_ == 1 ? 0 : i + 1;
-    const Point2 c{0.5 * (ego.x[i] + ego.x[j]), 0.5 * (ego.y[i] + ego.y[j])};
-    const double r = outer + 0.5 * std::hypot(ego.x[j] - ego.x[i], ego.y[j] - ego.y[i]);
-    near.resize(b1 - b0);
-    const double* cx = cx_.data() + b0;
-    const double* cy = cy_.data() + b0;
-    const double* rad = r_.data() + b0;
-    bool any = false;
-    for (std::size_t k = 0; k < near.size(); ++k) {
-      const double dx = cx[k] - c.x, dy = cy[k] - c.y, rr = rad[k] + r;
-      near[k] = dx * dx + dy * dy <= rr * rr;
-      any |= near[k] != 0;
-    }
-    if (!any) continue;
-    const RoundedConvex sweep = steps_ == 1 ? box_at(0) : swept(box_at(i), box_at(i + 1));
-    for (std::size_t k = 0; k < near.size(); ++k)
-      if (near[k] && intersects(sweep, pieces_[b0 + k])) return Hit{i, ids_[owner_[b0 + k]]};
-  }
+  for (std::size_t i = first_interval; i < intervals_; ++i)
+    if (const auto hit = interval_hit(ego, i, near)) return hit;
   return std::nullopt;
+}
+
+bool CollisionChecker::collides(const PoseSequence& ego, std::size_t first_interval, std::size_t* hint) const {
+  require(finalized_, "call finalize() after adding obstacles");
+  require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
+                                    std::to_string(steps_) + " steps");
+  validate_poses(ego);
+  std::vector<std::uint8_t> near;
+  const std::size_t tried = hint != nullptr && *hint >= first_interval && *hint < intervals_ ? *hint : intervals_;
+  if (tried < intervals_ && interval_hit(ego, tried, near)) return true;
+  for (std::size_t i = first_interval; i < intervals_; ++i)
+    if (i != tried && interval_hit(ego, i, near)) {
+      if (hint != nullptr) *hint = i;
+      return true;
+    }
+  return false;
 }
 
 }  // namespace fastfrenet::planner

@@ -203,11 +203,11 @@ class Funnel {
         auto collides = [&] {
           if (!world_.collisions || cleared) return false;
           const auto t0 = Clock::now();
-          bool hit = world_.collisions->first_collision(poses).has_value();
+          bool hit = world_.collisions->collides(poses, 0, &collision_hint_);
           if (!hit && o_.collision_margin > 0.0 && poses.size() > 2) {
             const PoseSequence longer{poses.x, poses.y, poses.heading, poses.half_length + o_.collision_margin,
                                       poses.half_width};
-            hit = world_.collisions->first_collision(longer, 1).has_value();
+            hit = world_.collisions->collides(longer, 1, &collision_hint_);
           }
           r_.stats.collision_ms += ms_since(t0);
           r_.stats.rejected_collision += hit;
@@ -364,6 +364,7 @@ class Funnel {
   std::size_t chunk_now_ = 1;  ///< candidates the next fetch computes states for
   bool road_first_ = false;    ///< the walk's road check runs before the collision check (see walk)
   std::size_t road_hint_ = std::numeric_limits<std::size_t>::max();  ///< where the last candidate left the road
+  std::size_t collision_hint_ = std::numeric_limits<std::size_t>::max();  ///< where the last candidate collided
   std::vector<std::size_t> pending_position_;
 };
 

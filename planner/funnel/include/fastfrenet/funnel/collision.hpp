@@ -105,6 +105,10 @@ class CollisionChecker {
   /// Intervals before `first_interval` are not checked (a margin check that leaves out the sweep from the state
   /// the vehicle is in).
   std::optional<Hit> first_collision(const PoseSequence& ego, std::size_t first_interval = 0) const;
+  /// first_collision(ego, first_interval).has_value(), for a search over many candidates that only needs the
+  /// verdict: the interval `*hint` first (where the last candidate collided: neighbours in cost order collide
+  /// alike, often late in the horizon), then the others in order; a collision found sets `*hint`.
+  bool collides(const PoseSequence& ego, std::size_t first_interval, std::size_t* hint) const;
 
   /// Disks for kernels::screen_collisions: per interval the swept pieces' bounding circles, per step a disk inside
   /// each piece (centroid and its distance to the nearest edge, plus the piece's radius; three along a box), each
@@ -119,6 +123,9 @@ class CollisionChecker {
   std::size_t piece_count() const noexcept { return pieces_.size(); }
 
  private:
+  /// Interval i's test of first_collision (`near`: scratch).
+  std::optional<Hit> interval_hit(const PoseSequence& ego, std::size_t i, std::vector<std::uint8_t>& near) const;
+
   std::size_t steps_, intervals_;
   std::vector<ElementId> ids_;
   // Staged per interval by add_obstacle, then laid out contiguously by finalize().
