@@ -316,6 +316,13 @@ const kernels::CollisionScreenDisks& CollisionChecker::screen_disks() const {
   return disks_;
 }
 
+void CollisionChecker::validate_query(const PoseSequence& ego) const {
+  require(finalized_, "call finalize() after adding obstacles");
+  require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
+                                    std::to_string(steps_) + " steps");
+  validate_poses(ego);  // the boxes themselves are built only for intervals that pass the broadphase
+}
+
 std::optional<CollisionChecker::Hit> CollisionChecker::interval_hit(const PoseSequence& ego, std::size_t i,
                                                                     std::vector<std::uint8_t>& near) const {
   const std::uint32_t b0 = begin_[i], b1 = begin_[i + 1];
@@ -349,10 +356,7 @@ std::optional<CollisionChecker::Hit> CollisionChecker::interval_hit(const PoseSe
 
 std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const PoseSequence& ego,
                                                                        std::size_t first_interval) const {
-  require(finalized_, "call finalize() after adding obstacles");
-  require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
-                                    std::to_string(steps_) + " steps");
-  validate_poses(ego);  // the boxes themselves are built only for intervals that pass the broadphase
+  validate_query(ego);
   std::vector<std::uint8_t> near;
   for (std::size_t i = first_interval; i < intervals_; ++i)
     if (const auto hit = interval_hit(ego, i, near)) return hit;
@@ -360,10 +364,7 @@ std::optional<CollisionChecker::Hit> CollisionChecker::first_collision(const Pos
 }
 
 bool CollisionChecker::collides(const PoseSequence& ego, std::size_t first_interval, std::size_t* hint) const {
-  require(finalized_, "call finalize() after adding obstacles");
-  require(ego.size() == steps_, "ego trajectory has " + std::to_string(ego.size()) + " points, the checker " +
-                                    std::to_string(steps_) + " steps");
-  validate_poses(ego);
+  validate_query(ego);
   std::vector<std::uint8_t> near;
   const std::size_t tried = hint != nullptr && *hint >= first_interval && *hint < intervals_ ? *hint : intervals_;
   if (tried < intervals_ && interval_hit(ego, tried, near)) return true;

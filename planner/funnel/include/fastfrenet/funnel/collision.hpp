@@ -123,6 +123,8 @@ class CollisionChecker {
   std::size_t piece_count() const noexcept { return pieces_.size(); }
 
  private:
+  /// first_collision's and collides' checks of the checker and the poses (InvalidInput).
+  void validate_query(const PoseSequence& ego) const;
   /// Interval i's test of first_collision (`near`: scratch).
   std::optional<Hit> interval_hit(const PoseSequence& ego, std::size_t i, std::vector<std::uint8_t>& near) const;
 
