@@ -38,6 +38,7 @@ behaviour:
   replan_interval: 1            # steps between planning cycles (the peer: 3)
   tracking: single_track        # single_track (CommonRoad's KS model tracks the plan) | perfect (no solution file)
   time_gap: 1.0                 # s: following distance per m/s of the leading vehicle
+  late_time_gap: 0.7            # s: the time gap (at most time_gap) while cruise would miss the goal's time window
   standstill_gap: 3.0           # m, bumper to bumper at rest
   gap_gain: 0.3                 # 1/s: target-speed correction per metre of gap error
   lookahead: 100.0              # m: farther obstacles are not followed

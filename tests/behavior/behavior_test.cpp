@@ -63,6 +63,36 @@ TEST(Behavior, FollowsASlowerVehicleAtTheTimeGapWhenOvertakingIsOff) {
   EXPECT_FALSE(bp.decide(0, at(15.0, 13.0, 3.5)).leader.has_value());
 }
 
+TEST(Behavior, FollowsCloserWhenCruiseWouldArriveAfterTheGoalWindow) {
+  World w("ZAM_Overtaking-1_1_T-1");
+  w.scenario.traffic_signs.clear();
+  ff::planner::BehaviorSettings settings;
+  settings.overtake = false;
+  const double gap = 45.0 - 15.0 - 0.5 * 4.508 - 0.5 * 4.5;  // to the leader (13 m/s), as above
+  auto following = [&](double time_gap) {
+    return 13.0 + settings.gap_gain * (gap - settings.standstill_gap - time_gap * 13.0);
+  };
+  auto decide = [&](ff::planner::Interval window, const ff::planner::BehaviorSettings& st) {
+    auto problem = w.scenario.planning_problems.front();
+    problem.goals.front().time_step = window;
+    const ff::planner::BehaviorPlanner bp(w.scenario, problem, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, st);
+    return bp.decide(0, at(15.0, 13.0));
+  };
+  // 485 m in 25 s x 0.9 needs 21.6 m/s, more than cruise (20): late, so the leader is followed at late_time_gap.
+  const auto late = decide({150, 250}, settings);
+  EXPECT_EQ(late.reason, SpeedReason::following);
+  EXPECT_NEAR(late.target, following(settings.late_time_gap), 0.05);
+  EXPECT_LT(settings.late_time_gap, settings.time_gap);
+  // In time (cruise arrives before the window's end, the pace to its start is above cruise): time_gap.
+  const auto in_time = decide({200, 400}, settings);
+  EXPECT_EQ(in_time.reason, SpeedReason::following);
+  EXPECT_NEAR(in_time.target, following(settings.time_gap), 0.05);
+  // late_time_gap is at most time_gap.
+  ff::planner::BehaviorSettings shorter = settings;
+  shorter.time_gap = 0.5;
+  EXPECT_NEAR(decide({150, 250}, shorter).target, following(0.5), 0.05);
+}
+
 TEST(Behavior, OvertakesWhenTheLeftLaneIsFreeAndWaitsForOncomingTraffic) {
   const World free_road("ZAM_Overtaking-1_1_T-1");
   const auto d = free_road.planner().decide(0, at(15.0, 13.0));

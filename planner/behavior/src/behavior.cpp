@@ -316,6 +316,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
   auto lower = [&](double target, SpeedReason why) {
     if (target < out.target) out.target = std::max(0.0, target), out.reason = why;
   };
+  bool late = false;  // cruise would arrive after the goal's time window (the hurry below)
   if (goal_s_ && goal_time_) {  // arrive within the goal's time window, not before
     const double to_go = *goal_s_ - x.s;
     // Aim a little after the window opens (half the window, at most goal_arrival_margin): early enough for the
@@ -338,7 +339,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     // Cruise would arrive after the window: faster, up to the cap.
     if (to_go > 0.0 && t_end > 0.1) {
       const double hurry = pace_for(x.s, *goal_s_, t_end, x.s_dot).value_or(cap_);
-      if (hurry > cruise_) out.target = hurry, out.reason = SpeedReason::goal_window;
+      if (hurry > cruise_) out.target = hurry, out.reason = SpeedReason::goal_window, late = true;
     }
   }
   // Speed limits: the one here, and lower ones ahead braked for.
@@ -372,7 +373,9 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     if (lane == PassingLane::free || (!moving && (lane == PassingLane::absent || lane == PassingLane::busy_standing))) {
       if (out.reason == SpeedReason::cruise) out.reason = SpeedReason::overtaking;
     } else {
-      const double wanted = settings_.standstill_gap + settings_.time_gap * v_l;
+      // Late for the goal's window: closer (late_time_gap), as the recorded drivers of such scenes follow.
+      const double time_gap = late ? std::min(settings_.time_gap, settings_.late_time_gap) : settings_.time_gap;
+      const double wanted = settings_.standstill_gap + time_gap * v_l;
       lower(v_l + settings_.gap_gain * (gap - wanted), SpeedReason::following);
     }
   }

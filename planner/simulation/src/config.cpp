@@ -201,6 +201,7 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
         {"tracking", choice(c.tracking, {{"perfect", PlannerConfig::Tracking::perfect},
                                          {"single_track", PlannerConfig::Tracking::single_track}})},
         {"time_gap", real(b.time_gap, 0.0, 10.0)},
+        {"late_time_gap", real(b.late_time_gap, 0.0, 10.0)},
         {"standstill_gap", real(b.standstill_gap, 0.0, 50.0)},
         {"gap_gain", real(b.gap_gain, 0.0, 10.0, true)},
         {"lookahead", real(b.lookahead, 0.0, 1000.0)},
