@@ -63,6 +63,7 @@ behaviour:
   goal_approach_time: 5.0       # s ahead of a goal region (at the current speed) its velocity and position are aimed at
   goal_approach_min_distance: 20.0 # m: at least this far ahead
   goal_velocity_preview: 1.5    # s at the current speed that the braking towards the goal's velocity looks ahead
+  curve_preview: 1.0            # s at the current speed that the braking towards the curve speeds ahead looks ahead
   route_candidates: 3           # candidate routes the lane choice compares behind a slower leader (1: none)
   route_choice_hold: 3.0        # s a chosen route is kept
   route_replan_offset: 2.0      # m off the reference, on no route lanelet: the route is planned anew from there

@@ -180,6 +180,7 @@ TEST(Behavior, SlowsDownForCurvesAhead) {
   w.frame.emplace(ff::planner::fit_reference_path(road, {.tolerance = 0.05}).path);
   ff::planner::BehaviorSettings settings;
   settings.stop_at_route_end = false;
+  settings.curve_preview = 0.0;  // the braking measured from the ego's own position (the preview: below)
   auto no_goal = w.scenario.planning_problems.front();
   no_goal.goals.clear();
   const ff::planner::BehaviorPlanner bp(w.scenario, no_goal, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {}, settings,
@@ -199,6 +200,18 @@ TEST(Behavior, SlowsDownForCurvesAhead) {
   // On the circle the fit's curvature is 1/20 to well under 0.2 % (tolerance 0.05 m), so the target is
   // sqrt(a_lat R) to 0.1 % (measured: 10.9540 against 10.9545 m/s); the curvature rate does not bind here.
   EXPECT_NEAR(in.target, on_curve, 1e-3 * on_curve);
+  // With a preview of p seconds the braking is measured from p x v ahead: at s = 80 and 20 m/s with p = 1 the
+  // target is the one from s = 100 without it (the knots in between are on the straight), and lower than at 80.
+  ff::planner::BehaviorSettings previewing = settings;
+  previewing.curve_preview = 1.0;
+  const ff::planner::BehaviorPlanner ahead(w.scenario, no_goal, w.route, *w.frame, 20.0, 25.0, 4.508, 1.61, {},
+                                           previewing, 0.155);
+  const auto early = ahead.decide(0, at(80.0, 20.0));
+  EXPECT_EQ(early.reason, SpeedReason::curve);
+  EXPECT_NEAR(early.target, bp.decide(0, at(100.0, 20.0)).target, 1e-9);
+  EXPECT_LT(early.target, before.target - 1.0);
+  EXPECT_EQ(ahead.decide(0, at(0.0, 20.0)).reason, SpeedReason::cruise);  // 80 m of braking distance: sqrt(600) > 20
+  EXPECT_NEAR(ahead.decide(0, at(130.0, 9.0)).target, in.target, 1e-9);  // on the circle: its speed
 }
 
 TEST(Behavior, ArrivesShortlyAfterTheGoalWindowOpens) {

@@ -226,6 +226,7 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
         {"goal_approach_time", real(b.goal_approach_time, 0.0, 60.0)},
         {"goal_approach_min_distance", real(b.goal_approach_min_distance, 0.0, 1000.0)},
         {"goal_velocity_preview", real(b.goal_velocity_preview, 0.0, 30.0)},
+        {"curve_preview", real(b.curve_preview, 0.0, 30.0)},
         {"route_candidates", integer(c.route_candidates, 1, 10)},
         {"route_choice_hold", real(c.route_choice_hold, 0.0, 600.0)},
         {"route_replan_offset", real(c.route_replan_offset, 0.0, 100.0, true)},

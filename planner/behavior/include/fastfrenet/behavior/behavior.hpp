@@ -89,6 +89,9 @@ struct BehaviorSettings {
   /// s: the braking towards the goal's velocity looks this far ahead at the current speed (half the horizon: the
   /// velocity-offset cost averages over it, so a target taken at the ego's position is followed late).
   double goal_velocity_preview = 1.5;
+  /// s at the current speed that the braking towards the curve speeds ahead looks ahead (as goal_velocity_preview):
+  /// the target at the ego's own position was followed late, and turns were entered above their curve speed.
+  double curve_preview = 1.0;
 };
 
 /// Why the target speed is what it is.
