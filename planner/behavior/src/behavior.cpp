@@ -397,7 +397,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     // Previewed by curve_preview at the current speed (as the goal velocity is): the velocity-offset cost averages
     // over the horizon, and a target taken at the ego's own position had it enter turns faster than their speed.
     const double preview = settings_.curve_preview * std::max(0.0, x.s_dot);
-    const double reach = out.target * out.target / (2.0 * a) + out.target + preview;  // braking distance plus a second
+    const double reach = out.target * out.target / (2.0 * a) + out.target + preview;  // braking, a second, the preview
     const auto first = static_cast<std::size_t>(std::max(0.0, (x.s - path.s_begin()) / path.spacing()));
     const std::size_t last = std::min(path.knots(), first + static_cast<std::size_t>(reach / path.spacing()) + 2);
     for (std::size_t i = first; i < last; ++i) {
