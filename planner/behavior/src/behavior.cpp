@@ -373,7 +373,7 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
     if (lane == PassingLane::free || (!moving && (lane == PassingLane::absent || lane == PassingLane::busy_standing))) {
       if (out.reason == SpeedReason::cruise) out.reason = SpeedReason::overtaking;
     } else {
-      // Late for the goal's window: closer (late_time_gap), as the recorded drivers of such scenes follow.
+      // Late for the goal's window: closer (late_time_gap).
       const double time_gap = late ? std::min(settings_.time_gap, settings_.late_time_gap) : settings_.time_gap;
       const double wanted = settings_.standstill_gap + time_gap * v_l;
       lower(v_l + settings_.gap_gain * (gap - wanted), SpeedReason::following);

@@ -42,7 +42,7 @@ namespace fastfrenet::planner {
 struct BehaviorSettings {
   double time_gap = 1.0;             ///< s: following distance per m/s of the leader
   /// s: the time gap (at most time_gap) while cruise would arrive after the goal's time window: following at
-  /// time_gap there made the ego a few steps late behind leaders the recorded ego followed more closely.
+  /// time_gap there left the ego 1 to 3 steps late on two recorded highway scenes (docs/evaluation.md).
   double late_time_gap = 0.7;
   double standstill_gap = 3.0;       ///< m: bumper-to-bumper distance kept at rest
   double gap_gain = 0.3;             ///< 1/s: target-speed correction per metre of gap error
