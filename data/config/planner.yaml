@@ -51,7 +51,7 @@ behaviour:
   comfortable_deceleration: 3.0 # m/s^2 for stopping at red lights and the route's end
   red_light_max_deceleration: 8.0 # m/s^2: a red light needing more is passed (speed reason red_light_passed)
   stop_margin: 1.0              # m before the stop line / route end
-  stop_at_route_end: true
+  stop_at_route_end: true       # once no goal lies ahead; behind a wall at the end while red_light_max_deceleration stops the ego
   goal_arrival_margin: 2.0      # s after the goal's time window opens that the arrival aims at (at most half of it)
   goal_aim_fraction: 0.5        # where in the goal region the window's pace aims (0 entry .. 1 end; a shape's centre at least)
   goal_hold_margin: 1.0         # m before the goal region's end kept while waiting inside it for the window

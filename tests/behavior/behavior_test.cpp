@@ -157,6 +157,10 @@ TEST(Behavior, StopsAtARedLightAndAtTheRouteEnd) {
   d = plain.planner().decide(50, at(590.0, 10.0));
   EXPECT_EQ(d.reason, SpeedReason::route_end);
   EXPECT_NEAR(d.target, std::sqrt(2.0 * a * (plain.frame->path_end() - 1.0 - front - 590.0)), 1e-6);
+  // Behind a wall at the end while red_light_max_deceleration can still stop the ego (10 m/s: 6.25 m), not beyond.
+  ASSERT_TRUE(d.stop_line_s.has_value());
+  EXPECT_DOUBLE_EQ(*d.stop_line_s, plain.frame->path_end());
+  EXPECT_FALSE(plain.planner().decide(50, at(590.0, 25.0)).stop_line_s.has_value());
 }
 
 /// 100 m straight along x, then a circle of radius 20 m over 3 rad (to the left), every 0.5 m / 0.05 rad.

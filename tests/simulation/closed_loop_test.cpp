@@ -173,6 +173,32 @@ TEST(ClosedLoop, APermanentRedLightIsNeverPassed) {
   }
 }
 
+TEST(ClosedLoop, StopsBeforeTheMapsEndToMeetATimeOnlyGoal) {
+  // A goal with only a time step (USA_US101-24_2 / -26_2): the ego must still be on the road then, and the map
+  // ends before it gets there. Braking for the route's end by the target speed alone reached the end at 11 m/s
+  // (the cheapest candidates brake gently at first, each cycle again); behind the wall at the end it stops with its
+  // front before x = 150 and the run ends at the goal's step.
+  auto s = two_lane_road();
+  s.obstacles.clear();
+  auto& goal = s.planning_problems.front().goals.front();
+  goal.lanelets.clear();
+  goal.time_step = ff::planner::Interval{120, 120};
+  const auto cfg = ff::planner::PlannerConfig::defaults();
+  for (const double v0 : {14.0, 20.0}) {
+    auto problem = s.planning_problems.front();
+    problem.initial.velocity = v0;
+    const auto r = ff::planner::simulate(s, problem, cfg);
+    double front = -1e9;
+    for (const auto& st : r.ego) front = std::max(front, st.position.x + 0.5 * cfg.vehicle.length);
+    std::printf("time-only goal, v0 %.0f m/s: %s at step %d, front bumper at most %.2f m (map end at 150)\n", v0,
+                std::string(ff::planner::status_name(r.status)).c_str(), r.final_step, front);
+    EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << "v0 " << v0 << ": " << r.message;
+    EXPECT_EQ(r.final_step, 120) << "v0 " << v0;
+    EXPECT_LT(front, 150.0) << "v0 " << v0;
+    EXPECT_GT(front, 140.0) << "v0 " << v0 << ": it drove up to the end";
+  }
+}
+
 TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
   // Without the behaviour planner's overtaking (so the slower car is followed), the lane choice takes the
   // candidate route that changes to lane B (1, 11, 12, 13) and passes; with one candidate the ego stays behind.

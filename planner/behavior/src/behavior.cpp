@@ -428,9 +428,16 @@ SpeedDecision BehaviorPlanner::decide(int k, const kernels::FrenetState& x, std:
   // The route's end is stopped at once no goal lies ahead before it: a goal reached ends the run, and recorded maps
   // often end a few metres after a goal that must be passed at speed.
   const bool goal_ahead = arrival_s_ && x.s < (approach_s_ ? approach_s_->hi : *arrival_s_);
-  if (settings_.stop_at_route_end && !goal_ahead)
-    lower(std::sqrt(2.0 * a * std::max(0.0, frame_->path_end() - settings_.stop_margin - ego_half_length_ - x.s)),
+  if (settings_.stop_at_route_end && !goal_ahead) {
+    const double room = frame_->path_end() - settings_.stop_margin - ego_half_length_ - x.s;
+    lower(std::sqrt(2.0 * a * std::max(0.0, room)),
           SpeedReason::route_end);  // the front bumper stops stop_margin before the end (x.s is the centre)
+    // And a wall at the end, as at a red light, while the ego can stop before it: the target alone is followed
+    // late (the cheapest candidates brake gently at first), and the checker's road is closed at the map's end
+    // (USA_US101-24_2 / -26_2: time-only goals, the end of the map reached at 11 m/s before the goal's time).
+    if (x.s_dot * x.s_dot <= 2.0 * settings_.red_light_max_deceleration * std::max(0.0, room + settings_.stop_margin) + 1.0)
+      out.stop_line_s = frame_->path_end();
+  }
   for (const StopLine& line : stop_lines_) {
     // The front bumper stops stop_margin before the line (x.s is the centre).
     const double dist = line.s - settings_.stop_margin - ego_half_length_ - x.s;

@@ -60,7 +60,9 @@ struct BehaviorSettings {
   /// comfortable deceleration (it turned while the ego arrived).
   double red_light_max_deceleration = 8.0;
   double stop_margin = 1.0;          ///< m: stop this far before a stop line or the route's end
-  bool stop_at_route_end = true;    ///< once the goal is behind (or there is no goal with a position)
+  /// Once the goal is behind (or there is no goal with a position): brake for the route's end, behind a wall there
+  /// while red_light_max_deceleration can still stop the ego before it (SpeedDecision::stop_line_s).
+  bool stop_at_route_end = true;
   double goal_arrival_margin = 2.0;  ///< s after the goal window opens that the arrival aims at (at most half of it)
   /// Where in the goal region the window's pace aims: 0 at its entry, 1 goal_hold_margin before its end (a goal
   /// shape's centre, where that lies farther in). A lanelet goal is often a whole lane: aiming at its entry makes
@@ -111,8 +113,9 @@ struct SpeedDecision {
   double gap = 0.0;                    ///< m, bumper to bumper to the leader (when there is one)
   /// m: the lateral offset to aim at instead of the reference (the centre of a goal region beside it), if any.
   std::optional<double> lateral_target;
-  /// Arc length of a red light's stop line the ego can still stop before (within red_light_max_deceleration): the
-  /// closed loop puts a wall there in the funnel's collision check, so no chosen trajectory crosses it.
+  /// Arc length of a red light's stop line, or of the route's end once no goal lies ahead, that the ego can still
+  /// stop before (within red_light_max_deceleration): the closed loop puts a wall there in the funnel's collision
+  /// check, so no chosen trajectory crosses it.
   std::optional<double> stop_line_s;
 };
 
