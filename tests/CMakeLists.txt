@@ -7,7 +7,7 @@ add_executable(fastfrenet_tests
   scenario/commonroad_reader_test.cpp scenario/goal_test.cpp scenario/obstacle_sweep_test.cpp scenario/obstacle_test.cpp scenario/routing_test.cpp scenario/solution_test.cpp
   funnel/best_first_test.cpp funnel/collision_test.cpp funnel/funnel_test.cpp funnel/prediction_test.cpp funnel/road_boundary_test.cpp
   behavior/behavior_test.cpp behavior/occlusion_test.cpp behavior/weight_adaptation_test.cpp
-  simulation/closed_loop_test.cpp simulation/config_test.cpp simulation/goal_window_test.cpp simulation/multi_agent_test.cpp simulation/overtaking_test.cpp simulation/road_fit_test.cpp simulation/route_fit_sweep_test.cpp simulation/tracking_test.cpp simulation/far_coordinates_test.cpp
+  simulation/closed_loop_test.cpp simulation/config_test.cpp simulation/goal_reaching_test.cpp simulation/goal_window_test.cpp simulation/multi_agent_test.cpp simulation/overtaking_test.cpp simulation/road_fit_test.cpp simulation/route_fit_sweep_test.cpp simulation/tracking_test.cpp simulation/far_coordinates_test.cpp
   viz/render_test.cpp viz/chart_test.cpp)
 target_include_directories(fastfrenet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/kernels/cuda/src)
 target_compile_definitions(fastfrenet_tests PRIVATE FASTFRENET_SHARED_SCENARIOS="${FASTFRENET_SHARED_SCENARIOS}"

@@ -81,6 +81,7 @@ funnel:
   collision_margin: 1.0         # m added to the ego box's half length in the exact collision check after the first point
   emergency_deceleration: 10.0  # m/s^2: braking at 30/60/100 % of it when nothing sampled passes; 0 = off
   best_first: true              # obstacle terms only of the candidates the choice needs (same choice as false: every stage over the batch)
+  prefer_goal_reaching: true    # with a goal's time within the horizon: the cheapest safe candidate that meets the goal
   max_risk: inf                 # risk validity check (collision probability x harm, 0..2): inf = off
 uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
   sigma0: 0.3

@@ -13,6 +13,7 @@
 #include "fixtures/scenario.hpp"
 
 namespace ff = fastfrenet;
+using ff::planner::GoalState;
 
 namespace {
 
@@ -199,6 +200,32 @@ TEST(ClosedLoop, StopsBeforeTheMapsEndToMeetATimeOnlyGoal) {
   }
 }
 
+TEST(ClosedLoop, TakesTheCandidateThatMeetsTheGoalWhereTheCheapestDoesNot) {
+  // A goal box across both lanes whose orientation interval (0.05 to 0.25 rad to the right) only a vehicle moving
+  // right meets (USA_Lanker-2_1: a recorded lane change inside the goal box). The cost prefers driving straight
+  // on in the left lane, so without prefer_goal_reaching the ego passes the box heading along the lane.
+  auto s = two_lane_road();
+  s.obstacles.clear();
+  auto& problem = s.planning_problems.front();
+  problem.initial.position = {5.0, 5.25};
+  GoalState& goal = problem.goals.front();
+  goal.lanelets.clear();
+  ff::planner::Shape box;
+  box.kind = ff::planner::Shape::Kind::rectangle, box.length = 20.0, box.width = 7.0, box.center = {100.0, 3.5};
+  goal.position = {box};
+  goal.orientation = ff::planner::Interval{-0.25, -0.05};
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto r = ff::planner::simulate(s, problem, cfg);
+  std::printf("goal box heading right: %s (%s)\n", std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << ff::planner::status_name(r.status) << ": " << r.message;
+  EXPECT_LT(r.ego.back().orientation, -0.05);
+  cfg.prefer_goal_reaching = false;
+  const auto plain = ff::planner::simulate(s, problem, cfg);
+  std::printf("without prefer_goal_reaching: %s (%s)\n", std::string(ff::planner::status_name(plain.status)).c_str(),
+              plain.message.c_str());
+  EXPECT_NE(plain.status, ff::planner::AgentStatus::goal_reached);
+}
+
 TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
   // Without the behaviour planner's overtaking (so the slower car is followed), the lane choice takes the
   // candidate route that changes to lane B (1, 11, 12, 13) and passes; with one candidate the ego stays behind.
@@ -211,6 +238,9 @@ TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
   EXPECT_GT(r.ego.back().position.y, 3.5);  // in lane B
   auto single = cfg;
   single.route_candidates = 1;
+  // The route choice alone: the goal's lanelets include lane B's, so near the goal prefer_goal_reaching would
+  // also take a late swerve into lane B (step 55 instead of 45 with the lane choice).
+  single.prefer_goal_reaching = false;
   const auto behind = ff::planner::simulate(s, s.planning_problems.front(), single);
   EXPECT_EQ(behind.route_switches, 0);
   EXPECT_LT(behind.ego.back().position.y, 3.5);  // stayed in lane A, behind the car
@@ -330,7 +360,11 @@ TEST(ClosedLoop, ABatchStageReplacesTheKernelAndTheObstacleStage) {
   };
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), staged);
   EXPECT_EQ(r.status, plain.status);
-  EXPECT_EQ(calls, static_cast<int>(r.cycles.size()));
+  // One call per cycle, and one more per cycle that also sampled the finer level (prefer_goal_reaching near
+  // the goal's window, or nothing passing the funnel).
+  int finer = 0;
+  for (const auto& c : r.cycles) finer += c.finer_sampling + c.goal_search_finer;
+  EXPECT_EQ(calls, static_cast<int>(r.cycles.size()) + finer);
   ASSERT_EQ(r.ego.size(), plain.ego.size());
   for (std::size_t i = 0; i < r.ego.size(); ++i) {
     EXPECT_EQ(r.ego[i].position.x, plain.ego[i].position.x) << i;

@@ -157,6 +157,7 @@ TEST(GoalWindow, AGoalInTheNeighbourLaneIsReachedInTimeByAnEarlyLaneChange) {
   EXPECT_LE(early.final_step, 50);
   expect_first_goal_state_is_last(s, early);
   cfg.lane_change_time = 0.0;
+  cfg.prefer_goal_reaching = false;  // the reference alone (with it, a candidate that crosses earlier is taken)
   const auto whole = ff::planner::simulate(s, p, cfg);
   EXPECT_EQ(whole.status, AgentStatus::goal_reached_out_of_time) << whole.message;
   EXPECT_GT(whole.final_step, 50);

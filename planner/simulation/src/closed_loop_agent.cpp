@@ -1,4 +1,5 @@
 #include "closed_loop_agent.hpp"
+#include "fastfrenet/simulation/goal_reaching.hpp"
 
 #include <algorithm>
 #include <array>
@@ -560,6 +561,23 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
           break;
         }
       }
+    // A goal state's time interval within the horizon, and the choice does not meet the goal: the cheapest safe
+    // candidate that does, at this level or else at the finer one (goal_reaching.hpp).
+    if (cfg_.prefer_goal_reaching && (chosen == &primary_ || chosen == &finer_) &&
+        chosen->funnel.outcome == FunnelOutcome::optimal && goal_time_within(*problem_, k, points)) {
+      auto goal_t0 = Clock::now();
+      rec.goal_reaching = prefer_goal_reaching(*chosen, k, FunnelWorld{&checker, &*road_, &table, &others, &chosen->verdicts});
+      rec.funnel_ms += ms_since(goal_t0);
+      if (!rec.goal_reaching && chosen == &primary_ && cfg_.fallback_level > cfg_.level) {
+        run_level(cfg_.fallback_level, finer_, true);
+        rec.goal_search_finer = true;
+        goal_t0 = Clock::now();
+        if (finer_.funnel.outcome == FunnelOutcome::optimal &&
+            prefer_goal_reaching(finer_, k, FunnelWorld{&checker, &*road_, &table, &others, &finer_.verdicts}))
+          chosen = &finer_, rec.goal_reaching = true;
+        rec.funnel_ms += ms_since(goal_t0);
+      }
+    }
     last_end_.reset();
     if (chosen->funnel.outcome == FunnelOutcome::optimal) {
       const soa::TrajectoryBatch& b = chosen->batch;
@@ -609,6 +627,45 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   since_plan_ = 0;
   if (on_cycle) on_cycle(CycleView{rec, st, chosen->batch, chosen->order, fr, keeper_->frame(), settings_, cfg_.backend, others});
   result_.cycles.push_back(rec);
+  return true;
+}
+
+bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world) {
+  const kernels::ReferencePathView path = keeper_->frame().view();
+  using Q = soa::PointQuantity;
+  static constexpr std::array<Q, 5> kGoalQuantities{Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
+  // In double whatever the backend: a float state's absolute position is a metre off at 1e7 m (far_coordinates).
+  const kernels::Backend exact{kernels::Precision::float64, cfg_.backend.isa};
+  const std::uint32_t choice = e.funnel.slot;
+  kernels::evaluate_states(e.batch, std::span(&choice, 1), path, settings_, exact, goal_states_, kGoalQuantities);
+  if (states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, funnel_settings_.rear_axle_offset)) return false;
+  if (e.partial) {  // every candidate's exact cost and screen verdict (as for an observer)
+    e.stage.evaluate_rest();
+    kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
+    e.partial = false;
+  }
+  const soa::TrajectoryBatch& b = e.batch;
+  goal_slots_.clear();
+  for (const std::uint32_t slot : e.order) {
+    if (!b.feasible[slot]) break;  // feasible first in the order
+    if (slot < e.verdicts.size() && e.verdicts[slot] == kernels::ScreenVerdict::hit) continue;
+    goal_slots_.push_back(slot);
+  }
+  if (goal_slots_.empty()) return false;
+  kernels::evaluate_states(e.batch, goal_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
+  std::size_t kept = 0;
+  for (std::size_t row = 0; row < goal_slots_.size(); ++row) {
+    if (goal_slots_[row] != choice &&
+        states_reach_goal(goal_states_, row, *problem_, *scenario_, k, funnel_settings_.rear_axle_offset))
+      goal_slots_[kept++] = goal_slots_[row];
+  }
+  if (kept == 0) return false;
+  goal_slots_.resize(kept);
+  FunnelSettings fs = funnel_settings_;
+  fs.optimal_only = true;
+  FunnelResult r = run_funnel(e.batch, goal_slots_, path, settings_, cfg_.backend, world, fs);
+  if (r.outcome != FunnelOutcome::optimal) return false;
+  e.funnel.slot = r.slot, e.funnel.risk = r.risk, e.funnel.states = std::move(r.states);
   return true;
 }
 

@@ -57,6 +57,10 @@ class ClosedLoopAgent {
   void stop(AgentStatus status, std::string message, bool scenario_side = false);
   /// The planning cycle at step k from x0; false when the run ended in it.
   bool cycle(const State& st, kernels::FrenetState& x0, std::span<const Peer> peers, const CycleObserver& on_cycle);
+  /// PlannerConfig::prefer_goal_reaching on e's optimal choice at step k (goal_reaching.hpp): every candidate's
+  /// exact cost first (the search's rest), then the states of the feasible ones the screen does not reject, and
+  /// the funnel over those that meet a goal state. True when it chose another candidate.
+  bool prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world);
 
   const Scenario* scenario_;
   const PlanningProblem* problem_;
@@ -76,6 +80,8 @@ class ClosedLoopAgent {
   kernels::Executor executor_{1};
   kernels::OrderingWorkspace ordering_;
   Evaluated primary_, finer_, continuation_, braking_;
+  soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
+  std::vector<std::uint32_t> goal_slots_;
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
   /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since
   /// taken off its end time) before an emergency trajectory. Empty after an emergency or on another frame.

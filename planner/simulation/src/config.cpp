@@ -244,6 +244,7 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
         {"collision_margin", real(c.funnel.collision_margin, 0.0, 10.0)},
         {"emergency_deceleration", real(c.emergency_deceleration, 0.0, 30.0)},
         {"best_first", boolean(c.best_first)},
+        {"prefer_goal_reaching", boolean(c.prefer_goal_reaching)},
         {"max_risk", max_risk}}},
       {"uncertainty",
        {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},

@@ -70,6 +70,10 @@ struct PlannerConfig {
   /// observer still sees every candidate's exact cost (the rest runs before it is called). false: every stage over
   /// the whole batch.
   bool best_first = true;
+  /// Where a goal state's time interval lies within the horizon and the cheapest safe candidate does not meet it:
+  /// the cheapest safe candidate whose planned states meet it instead, if any (the cost does not know a goal's
+  /// conditions: a window to the step, an orientation interval off the lane, a small box passed at speed).
+  bool prefer_goal_reaching = true;
   SamplingSettings sampling;
   kernels::EvaluationSettings evaluation; ///< weights, limits; the grid follows sampling (dt, horizon)
   VehicleParameters vehicle;
@@ -151,6 +155,9 @@ struct CycleRecord {
   std::optional<ElementId> leader;
   std::optional<double> lateral_target;  ///< m: the offset the distance-to-reference cost aimed at, if not 0
   bool finer_sampling = false;  ///< the fallback level was sampled too (the record's counts are the chosen batch's)
+  /// PlannerConfig::prefer_goal_reaching: the chosen trajectory meets the goal where the cheapest safe one did not;
+  /// goal_search_finer: the search sampled the fallback level for it (no candidate of the level met the goal).
+  bool goal_reaching = false, goal_search_finer = false;
   /// No sampled candidate passed, and the last plan's continuation (its end state from the current state) did:
   /// it is the chosen trajectory (the record's counts are those of the configured level's batch).
   bool continued_plan = false;

@@ -1,0 +1,26 @@
+#pragma once
+/// \file
+/// Which planned candidates meet a goal state within their horizon (PlannerConfig::prefer_goal_reaching): the
+/// cost does not know the goal's conditions (a time window to the step, an orientation interval off the lane's
+/// direction, a small box passed at speed), so where the cheapest safe candidate does not meet them and another
+/// safe one does, the closed loop takes that one.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "fastfrenet/scenario/scenario.hpp"
+#include "fastfrenet/soa/point_states.hpp"
+
+namespace fastfrenet::planner {
+
+/// Whether some goal state's time interval meets steps [k + 1, k + points - 1] (a goal without one always does).
+bool goal_time_within(const PlanningProblem& problem, int k, std::size_t points);
+
+/// Whether row `row` of `states` (point i at step k + i) meets a goal state of `problem` at some point i >= 1, as
+/// the closed loop judges a state: the planned centre, the body's heading (the planned course less the sideslip
+/// asin(b kappa), `b` the planned point's distance ahead of the rear axle, 0 without the KS model) and speed.
+bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
+                       const Scenario& scenario, int k, double b);
+
+}  // namespace fastfrenet::planner
