@@ -72,6 +72,11 @@ TEST(GoalReaching, APointMeetsTheGoalsPositionTimeVelocityAndOrientation) {
   GoalState turned = g;
   turned.orientation = Interval{0.12, 0.3};
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(turned), scenario, k, 0.0));
+  // A step inside the interval's end (late_margin 1): not where point 3 meets its last step, yes a step before.
+  EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(g), scenario, k, 0.0, 1));
+  GoalState longer = g;
+  longer.time_step = Interval{k + 3.0, k + 4.0};
+  EXPECT_TRUE(ff::planner::states_reach_goal(row, 0, problem_with(longer), scenario, k, 0.0, 1));
   // The state the vehicle is in (point 0, step k) is not judged, as the closed loop judges states reached.
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(box_goal(0.0, k)), scenario, k, 0.0));
 }

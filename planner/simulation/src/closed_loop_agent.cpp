@@ -638,7 +638,11 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
   const kernels::Backend exact{kernels::Precision::float64, cfg_.backend.isa};
   const std::uint32_t choice = e.funnel.slot;
   kernels::evaluate_states(e.batch, std::span(&choice, 1), path, settings_, exact, goal_states_, kGoalQuantities);
-  if (states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, funnel_settings_.rear_axle_offset)) return false;
+  const double rear = funnel_settings_.rear_axle_offset;
+  // A step inside the time interval's end is better (the tracking may arrive a step after the plan): a choice that
+  // meets the goal only at the interval's last step is replaced by one that meets it earlier, if any.
+  const bool choice_reaches = states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear);
+  if (choice_reaches && states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear, 1)) return false;
   if (e.partial) {  // every candidate's exact cost and screen verdict (as for an observer)
     e.stage.evaluate_rest();
     kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
@@ -653,17 +657,21 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
   }
   if (goal_slots_.empty()) return false;
   kernels::evaluate_states(e.batch, goal_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
-  std::size_t kept = 0;
+  // Those a step inside the time interval's end first, then (unless the choice is one) the others, in cost order.
+  std::vector<std::uint32_t>& inside = goal_inside_;
+  std::vector<std::uint32_t>& at_end = goal_at_end_;
+  inside.clear(), at_end.clear();
   for (std::size_t row = 0; row < goal_slots_.size(); ++row) {
-    if (goal_slots_[row] != choice &&
-        states_reach_goal(goal_states_, row, *problem_, *scenario_, k, funnel_settings_.rear_axle_offset))
-      goal_slots_[kept++] = goal_slots_[row];
+    if (goal_slots_[row] == choice || !states_reach_goal(goal_states_, row, *problem_, *scenario_, k, rear)) continue;
+    (states_reach_goal(goal_states_, row, *problem_, *scenario_, k, rear, 1) ? inside : at_end).push_back(goal_slots_[row]);
   }
-  if (kept == 0) return false;
-  goal_slots_.resize(kept);
   FunnelSettings fs = funnel_settings_;
   fs.optimal_only = true;
-  FunnelResult r = run_funnel(e.batch, goal_slots_, path, settings_, cfg_.backend, world, fs);
+  FunnelResult r;
+  if (choice_reaches) at_end.clear();
+  for (const auto* tier : {&inside, &at_end})
+    if (!tier->empty() && (r = run_funnel(e.batch, *tier, path, settings_, cfg_.backend, world, fs)).outcome == FunnelOutcome::optimal)
+      break;
   if (r.outcome != FunnelOutcome::optimal) return false;
   e.funnel.slot = r.slot, e.funnel.risk = r.risk, e.funnel.states = std::move(r.states);
   return true;

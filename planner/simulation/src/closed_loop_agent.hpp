@@ -81,7 +81,7 @@ class ClosedLoopAgent {
   kernels::OrderingWorkspace ordering_;
   Evaluated primary_, finer_, continuation_, braking_;
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
-  std::vector<std::uint32_t> goal_slots_;
+  std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
   /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since
   /// taken off its end time) before an emergency trajectory. Empty after an emergency or on another frame.

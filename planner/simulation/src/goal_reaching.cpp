@@ -15,7 +15,7 @@ bool goal_time_within(const PlanningProblem& problem, int k, std::size_t points)
 }
 
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
-                       const Scenario& scenario, int k, double b) {
+                       const Scenario& scenario, int k, double b, int late_margin) {
   using Q = soa::PointQuantity;
   const auto x = states.row(Q::x, row), y = states.row(Q::y, row), heading = states.row(Q::heading, row);
   const auto v = states.row(Q::velocity, row), kappa = states.row(Q::curvature, row);
@@ -27,6 +27,9 @@ bool states_reach_goal(const soa::PointStates& states, std::size_t row, const Pl
     st.position = {x[i], y[i]};
     st.orientation = heading[i] - beta;
     st.velocity = v[i] * std::cos(beta);
+    if (!goal_reached(problem, scenario, st)) continue;
+    if (late_margin == 0) return true;
+    st.time_step += late_margin;
     if (goal_reached(problem, scenario, st)) return true;
   }
   return false;

@@ -20,7 +20,9 @@ bool goal_time_within(const PlanningProblem& problem, int k, std::size_t points)
 /// Whether row `row` of `states` (point i at step k + i) meets a goal state of `problem` at some point i >= 1, as
 /// the closed loop judges a state: the planned centre, the body's heading (the planned course less the sideslip
 /// asin(b kappa), `b` the planned point's distance ahead of the rear axle, 0 without the KS model) and speed.
+/// `late_margin` > 0: the point must also meet it `late_margin` steps later (it is that far inside the time
+/// interval's end: the vehicle that follows the plan may arrive a step after it).
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
-                       const Scenario& scenario, int k, double b);
+                       const Scenario& scenario, int k, double b, int late_margin = 0);
 
 }  // namespace fastfrenet::planner
