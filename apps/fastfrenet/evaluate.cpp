@@ -62,7 +62,7 @@ void write_cycles_csv(const std::string& path, const planner::SimulationResult& 
        "order_ms,funnel_ms,finer_sampling,phantoms,risk,predictions_ms,continued_plan,emergency_braking,"
        "rejected_collision,rejected_road";
   for (std::size_t c = 0; c < soa::kNumChecks; ++c) f << ",infeasible_" << soa::check_name(static_cast<soa::Check>(c));
-  f << ",goal_reaching,goal_search_finer\n";
+  f << ",goal_reaching,goal_search_finer,kinematics_relaxed\n";
   for (const auto& c : r.cycles) {
     f << c.step << ',' << planner::outcome_name(c.outcome) << ',' << c.trajectories << ',' << c.feasible << ','
       << c.checked << ',' << c.target_speed << ',' << planner::speed_reason_name(c.speed_reason) << ','
@@ -71,7 +71,8 @@ void write_cycles_csv(const std::string& path, const planner::SimulationResult& 
       << c.phantoms << ',' << c.risk << ',' << c.predictions_ms << ',' << (c.continued_plan ? 1 : 0) << ','
       << c.emergency_braking << ',' << c.rejected_collision << ',' << c.rejected_road;
     for (std::size_t n : c.infeasible_by_check) f << ',' << n;
-    f << ',' << (c.goal_reaching ? 1 : 0) << ',' << (c.goal_search_finer ? 1 : 0) << '\n';
+    f << ',' << (c.goal_reaching ? 1 : 0) << ',' << (c.goal_search_finer ? 1 : 0) << ',' << (c.kinematics_relaxed ? 1 : 0)
+      << '\n';
   }
   write_file(path, f.str());
 }

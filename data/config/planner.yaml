@@ -82,6 +82,7 @@ funnel:
   emergency_deceleration: 10.0  # m/s^2: braking at 30/60/100 % of it when nothing sampled passes; 0 = off
   best_first: true              # obstacle terms only of the candidates the choice needs (same choice as false: every stage over the batch)
   prefer_goal_reaching: true    # with a goal's time within the horizon: the cheapest safe candidate that meets the goal
+  safe_infeasible_fallback: true # no feasible candidate safe: the safe infeasible one whose first violation comes last
   max_risk: inf                 # risk validity check (collision probability x harm, 0..2): inf = off
 uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
   sigma0: 0.3

@@ -261,14 +261,14 @@ void bind_planner(nb::module_& m) {
       .def_prop_ro("cycles", [](const SimulationResult& r) {
         std::vector<std::int64_t> step, trajectories, feasible, checked, rejected_collision, rejected_road;
         std::vector<double> total, kernel, obstacles, predictions, order, funnel, target, braking;
-        std::vector<std::uint8_t> continued, goal_reaching;
+        std::vector<std::uint8_t> continued, goal_reaching, relaxed;
         std::array<std::vector<std::int64_t>, soa::kNumChecks> infeasible;
         nb::list outcome, reason;
         for (const auto& c : r.cycles) {
           for (std::size_t k = 0; k < soa::kNumChecks; ++k)
             infeasible[k].push_back(static_cast<std::int64_t>(c.infeasible_by_check[k]));
           continued.push_back(c.continued_plan ? 1 : 0), braking.push_back(c.emergency_braking);
-          goal_reaching.push_back(c.goal_reaching ? 1 : 0);
+          goal_reaching.push_back(c.goal_reaching ? 1 : 0), relaxed.push_back(c.kinematics_relaxed ? 1 : 0);
           trajectories.push_back(static_cast<std::int64_t>(c.trajectories));
           feasible.push_back(static_cast<std::int64_t>(c.feasible));
           checked.push_back(static_cast<std::int64_t>(c.checked));
@@ -290,14 +290,15 @@ void bind_planner(nb::module_& m) {
         d["trajectories"] = owned(std::move(trajectories)), d["feasible"] = owned(std::move(feasible));
         d["checked"] = owned(std::move(checked)), d["rejected_collision"] = owned(std::move(rejected_collision));
         d["rejected_road"] = owned(std::move(rejected_road));
-        d["goal_reaching"] = owned(std::move(goal_reaching));
+        d["goal_reaching"] = owned(std::move(goal_reaching)), d["kinematics_relaxed"] = owned(std::move(relaxed));
         for (std::size_t k = 0; k < soa::kNumChecks; ++k)
           d[("infeasible_" + std::string(soa::check_name(static_cast<soa::Check>(k)))).c_str()] = owned(std::move(infeasible[k]));
         return d;
       }, "per planning cycle: step, outcome, speed reason (red_light_passed: a red light driven through that could not\n"
          "be stopped for), target speed, the stage times (ms), continued_plan (1: nothing sampled passed, the last\n"
          "plan's continuation did), emergency_braking (m/s^2 of the straight braking chosen, 0: none), goal_reaching\n"
-         "(1: the choice meets the goal where the cheapest safe candidate did not) and the funnel's\n"
+         "(1: the choice meets the goal where the cheapest safe candidate did not), kinematics_relaxed (1: no feasible\n"
+         "candidate was safe, the choice is a safe one that breaks a kinematic check) and the funnel's\n"
          "counts: trajectories sampled, feasible of them, checked candidates, rejected_collision and rejected_road of them; infeasible_<check>: the sampled\n"
          "trajectories that violate each kinematic check (CHECKS)")
       .def("solution_xml", [](const SimulationResult& r, const Scenario& s, planner::ElementId problem) {

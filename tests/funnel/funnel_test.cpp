@@ -372,6 +372,28 @@ TEST(Funnel, LeastInfeasibleIsAnOption) {
   for (std::uint32_t slot : s.order) EXPECT_LE(first_violation(slot), first_violation(r.slot));
 }
 
+TEST(Funnel, IgnoringTheKinematicsWalksInfeasibleCandidatesInTheGivenOrder) {
+  // Nothing is feasible (as above): without ignore_kinematics the walk has no candidate; with it the first
+  // candidate of the order that passes the (here absent) safety checks is chosen, feasible or not, optimal.
+  FunnelScene s(0, ff::test::kReference);
+  auto settings = s.w.evaluation;
+  settings.limits.a_max = 1e-3;
+  settings.limits.kappa_max = 1e-6;
+  ff::kernels::evaluate(s.batch, s.w.path.view(), settings, ff::test::kReference);
+  ff::kernels::order_trajectories(s.batch, s.order);
+  const ff::planner::FunnelWorld world{};
+  s.fs.optimal_only = true;
+  auto r = ff::planner::run_funnel(s.batch, s.order, s.w.path.view(), settings, ff::test::kReference, world, s.fs);
+  EXPECT_EQ(r.outcome, ff::planner::FunnelOutcome::no_solution);
+  s.fs.ignore_kinematics = true;
+  const std::vector<std::uint32_t> reversed(s.order.rbegin(), s.order.rend());
+  r = ff::planner::run_funnel(s.batch, reversed, s.w.path.view(), settings, ff::test::kReference, world, s.fs);
+  ASSERT_EQ(r.outcome, ff::planner::FunnelOutcome::optimal);
+  EXPECT_EQ(r.slot, reversed.front());
+  EXPECT_FALSE(s.batch.feasible[r.slot]);
+  EXPECT_EQ(r.stats.feasible, reversed.size());  // every candidate counted as walked
+}
+
 TEST(Funnel, RejectsBadInput) {
   FunnelScene s(3, ff::test::kReference);
   std::vector<std::uint32_t> bad{static_cast<std::uint32_t>(s.batch.slot_size() + 5)};

@@ -11,6 +11,7 @@
 #include "fastfrenet/kernels/evaluate.hpp"
 #include "fixtures/road.hpp"
 #include "fixtures/scenario.hpp"
+#include "fixtures/shared_scenarios.hpp"
 
 namespace ff = fastfrenet;
 using ff::planner::GoalState;
@@ -224,6 +225,27 @@ TEST(ClosedLoop, TakesTheCandidateThatMeetsTheGoalWhereTheCheapestDoesNot) {
   std::printf("without prefer_goal_reaching: %s (%s)\n", std::string(ff::planner::status_name(plain.status)).c_str(),
               plain.message.c_str());
   EXPECT_NE(plain.status, ff::planner::AgentStatus::goal_reached);
+}
+
+TEST(ClosedLoop, ASafeInfeasibleCandidateBeatsAnEmergencyChoiceThatLeavesTheRoad) {
+  // GRC_Perama-4_3 (shared set): 8.3 m/s into a junction turn whose curvature rate no sampled candidate meets,
+  // every feasible one colliding with the car ahead in the turn; the goal is only a time (step 33). The least
+  // risky feasible candidate left the road at step 5; a safe candidate that breaks the curvature-rate check,
+  // driven as far as the KS model's steering allows and planned again each step, keeps the ego on the road.
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
+  const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/GRC_Perama-4_3_T-1.xml");
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  int relaxed = 0;
+  for (const auto& c : r.cycles) relaxed += c.kinematics_relaxed;
+  std::printf("GRC_Perama-4_3: %s (%s), %d cycles with a safe infeasible choice\n",
+              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), relaxed);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
+  EXPECT_GT(relaxed, 0);
+  cfg.safe_infeasible_fallback = false;
+  const auto without = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_EQ(without.status, ff::planner::AgentStatus::off_road) << without.message;
+  for (const auto& c : without.cycles) EXPECT_FALSE(c.kinematics_relaxed);
 }
 
 TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {

@@ -383,7 +383,7 @@ FunnelResult run_funnel(soa::TrajectoryBatch& batch, std::span<const std::uint32
   check_order(batch, order);
   std::vector<std::uint32_t> feasible;
   for (std::uint32_t s : order)
-    if (batch.feasible[s]) feasible.push_back(s);
+    if (o.ignore_kinematics || batch.feasible[s]) feasible.push_back(s);
   funnel.result().stats.feasible = feasible.size();
   funnel.screen_if_needed(!feasible.empty());
   if (funnel.walk(feasible)) return std::move(funnel.result());

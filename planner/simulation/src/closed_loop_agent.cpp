@@ -561,6 +561,9 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
           break;
         }
       }
+    if (cfg_.safe_infeasible_fallback && chosen->funnel.outcome != FunnelOutcome::optimal && !first_cycle &&
+        safe_infeasible(primary_, FunnelWorld{&checker, &*road_, &table, &others, &primary_.verdicts}))
+      chosen = &primary_, rec.kinematics_relaxed = true;
     // A goal state's time interval within the horizon, and the choice does not meet the goal: the cheapest safe
     // candidate that does, at this level or else at the finer one (goal_reaching.hpp).
     if (cfg_.prefer_goal_reaching && (chosen == &primary_ || chosen == &finer_) &&
@@ -674,6 +677,35 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
       break;
   if (r.outcome != FunnelOutcome::optimal) return false;
   e.funnel.slot = r.slot, e.funnel.risk = r.risk, e.funnel.states = std::move(r.states);
+  return true;
+}
+
+bool ClosedLoopAgent::safe_infeasible(Evaluated& e, const FunnelWorld& world) {
+  if (e.partial) {  // every candidate's exact cost and screen verdict
+    e.stage.evaluate_rest();
+    kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
+    e.partial = false;
+  }
+  const soa::TrajectoryBatch& b = e.batch;
+  // (first violating point, position in the cost order) of each infeasible candidate; the latest violation first.
+  infeasible_.clear();
+  for (std::size_t rank = 0; rank < e.order.size(); ++rank) {
+    const std::uint32_t slot = e.order[rank];
+    if (b.feasible[slot]) continue;
+    int first = std::numeric_limits<int>::max();
+    for (std::size_t c = 0; c < soa::kNumChecks; ++c)
+      if (const int v = b.first_violation[c][slot]; v != soa::kNoViolation) first = std::min(first, v);
+    infeasible_.push_back({-first, static_cast<std::uint32_t>(rank)});
+  }
+  if (infeasible_.empty()) return false;
+  std::sort(infeasible_.begin(), infeasible_.end());
+  goal_slots_.clear();
+  for (const auto& [first, rank] : infeasible_) goal_slots_.push_back(e.order[rank]);
+  FunnelSettings fs = funnel_settings_;
+  fs.optimal_only = true, fs.ignore_kinematics = true;
+  FunnelResult r = run_funnel(e.batch, goal_slots_, keeper_->frame().view(), settings_, cfg_.backend, world, fs);
+  if (r.outcome != FunnelOutcome::optimal) return false;
+  e.funnel.outcome = r.outcome, e.funnel.slot = r.slot, e.funnel.risk = r.risk, e.funnel.states = std::move(r.states);
   return true;
 }
 

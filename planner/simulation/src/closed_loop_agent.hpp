@@ -61,6 +61,9 @@ class ClosedLoopAgent {
   /// exact cost first (the search's rest), then the states of the feasible ones the screen does not reject, and
   /// the funnel over those that meet a goal state. True when it chose another candidate.
   bool prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world);
+  /// PlannerConfig::safe_infeasible_fallback on e (the level's batch): true when a safe infeasible candidate was
+  /// found (then e's choice, outcome optimal).
+  bool safe_infeasible(Evaluated& e, const FunnelWorld& world);
 
   const Scenario* scenario_;
   const PlanningProblem* problem_;
@@ -81,7 +84,8 @@ class ClosedLoopAgent {
   kernels::OrderingWorkspace ordering_;
   Evaluated primary_, finer_, continuation_, braking_;
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
-  std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;
+  std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;  ///< (also safe_infeasible's candidates)
+  std::vector<std::pair<int, std::uint32_t>> infeasible_;              ///< safe_infeasible's ordering keys
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
   /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since
   /// taken off its end time) before an emergency trajectory. Empty after an emergency or on another frame.

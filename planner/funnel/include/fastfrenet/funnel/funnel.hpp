@@ -85,6 +85,9 @@ struct FunnelSettings {
   /// that keeps only an optimal trajectory from this batch (the closed loop's finer level, when the coarse one already
   /// has an emergency trajectory, and its continuation and braking batches).
   bool optimal_only = false;
+  /// Walk every candidate of the order, feasible or not (the collision, road and risk checks only): a caller's
+  /// fallback where no feasible candidate is safe (the closed loop's PlannerConfig::safe_infeasible_fallback).
+  bool ignore_kinematics = false;
   /// Risk validity check (module M5): with predictions, a candidate whose risk (max over time of collision
   /// probability x harm) exceeds this is rejected like a collision (+inf: off).
   double max_risk = std::numeric_limits<double>::infinity();
