@@ -566,12 +566,17 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       chosen = &primary_, rec.kinematics_relaxed = true;
     // A goal state's time interval within the horizon, and the choice does not meet the goal: the cheapest safe
     // candidate that does, at this level or else at the finer one (goal_reaching.hpp).
+    // Within reach: the fastest sampled end speed (reference_grid) over the whole horizon, 10 % and 2 m more for the
+    // lateral motion and the acceleration's overshoot (the goal check takes the centre).
+    const double v_fastest = x0.s_dot + cfg_.sampling.a_max / 6.0 * cfg_.sampling.horizon;
+    const double reach = 1.1 * v_fastest * cfg_.sampling.horizon + 2.0;
     if (cfg_.prefer_goal_reaching && (chosen == &primary_ || chosen == &finer_) &&
-        chosen->funnel.outcome == FunnelOutcome::optimal && goal_time_within(*problem_, k, points)) {
+        chosen->funnel.outcome == FunnelOutcome::optimal && goal_time_within(*problem_, k, points) &&
+        goal_distance(*problem_, *scenario_, {ego_.x, ego_.y}) <= reach) {
       auto goal_t0 = Clock::now();
       rec.goal_reaching = prefer_goal_reaching(*chosen, k, FunnelWorld{&checker, &*road_, &table, &others, &chosen->verdicts});
       rec.funnel_ms += ms_since(goal_t0);
-      if (!rec.goal_reaching && chosen == &primary_ && cfg_.fallback_level > cfg_.level) {
+      if (!rec.goal_reaching && !choice_meets_goal_ && chosen == &primary_ && cfg_.fallback_level > cfg_.level) {
         run_level(cfg_.fallback_level, finer_, true);
         rec.goal_search_finer = true;
         goal_t0 = Clock::now();
@@ -645,7 +650,12 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
   // A step inside the time interval's end is better (the tracking may arrive a step after the plan): a choice that
   // meets the goal only at the interval's last step is replaced by one that meets it earlier, if any.
   const bool choice_reaches = states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear);
+  choice_meets_goal_ = choice_reaches;
   if (choice_reaches && states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear, 1)) return false;
+  const bool margin_possible = std::any_of(problem_->goals.begin(), problem_->goals.end(), [](const GoalState& g) {
+    return g.time_step && g.time_step->hi > g.time_step->lo;  // (one without time: the choice met it above)
+  });
+  if (choice_reaches && !margin_possible) return false;  // windows of one step: nothing meets them earlier
   if (e.partial) {  // every candidate's exact cost and screen verdict (as for an observer)
     e.stage.evaluate_rest();
     kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
@@ -700,6 +710,8 @@ bool ClosedLoopAgent::safe_infeasible(Evaluated& e, const FunnelWorld& world) {
   if (infeasible_.empty()) return false;
   std::sort(infeasible_.begin(), infeasible_.end());
   goal_slots_.clear();
+  // All of them: on the shared set the safe one lay beyond the first 64 in every problem it saved (the exact checks
+  // of the others cost up to ~30 ms in such a cycle, which would otherwise be an emergency).
   for (const auto& [first, rank] : infeasible_) goal_slots_.push_back(e.order[rank]);
   FunnelSettings fs = funnel_settings_;
   fs.optimal_only = true, fs.ignore_kinematics = true;

@@ -86,6 +86,7 @@ class ClosedLoopAgent {
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
   std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;  ///< (also safe_infeasible's candidates)
   std::vector<std::pair<int, std::uint32_t>> infeasible_;              ///< safe_infeasible's ordering keys
+  bool choice_meets_goal_ = false;  ///< prefer_goal_reaching found the choice meeting the goal (finer: not needed)
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
   /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since
   /// taken off its end time) before an emergency trajectory. Empty after an emergency or on another frame.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <span>
 
 #include "fastfrenet/scenario/goal.hpp"
 
@@ -12,6 +14,43 @@ bool goal_time_within(const PlanningProblem& problem, int k, std::size_t points)
   for (const GoalState& g : problem.goals)
     if (!g.time_step || (g.time_step->hi >= first && g.time_step->lo <= last)) return true;
   return false;
+}
+
+namespace {
+
+double segment_distance(Point2 p, Point2 a, Point2 b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+  const double t = len2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y);
+}
+
+/// Distance from p to a polygon's outline, 0 inside it.
+double polygon_distance(std::span<const Point2> polygon, Point2 p) {
+  if (polygon.empty()) return std::numeric_limits<double>::infinity();
+  if (polygon_contains(polygon, p)) return 0.0;
+  double d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < polygon.size(); ++i)
+    d = std::min(d, segment_distance(p, polygon[i], polygon[(i + 1) % polygon.size()]));
+  return d;
+}
+
+double shape_distance(const Shape& sh, Point2 p) {
+  if (sh.kind == Shape::Kind::polygon) return polygon_distance(sh.vertices, p);
+  const double r = sh.kind == Shape::Kind::circle ? sh.radius : 0.5 * std::hypot(sh.length, sh.width);
+  return std::max(0.0, std::hypot(p.x - sh.center.x, p.y - sh.center.y) - r);
+}
+
+}  // namespace
+
+double goal_distance(const PlanningProblem& problem, const Scenario& scenario, Point2 p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const GoalState& g : problem.goals) {
+    if (g.position.empty() && g.lanelets.empty()) return 0.0;
+    for (const Shape& sh : g.position) d = std::min(d, shape_distance(sh, p));
+    for (ElementId id : g.lanelets)
+      if (const Lanelet* l = scenario.lanelet(id)) d = std::min(d, polygon_distance(lanelet_polygon(*l), p));
+  }
+  return d;
 }
 
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,

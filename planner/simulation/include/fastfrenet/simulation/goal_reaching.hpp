@@ -17,6 +17,11 @@ namespace fastfrenet::planner {
 /// Whether some goal state's time interval meets steps [k + 1, k + points - 1] (a goal without one always does).
 bool goal_time_within(const PlanningProblem& problem, int k, std::size_t points);
 
+/// The smallest distance from p to a goal state's region (m; 0 inside one, or for a goal without a position): a
+/// shape's circumscribed circle, a lanelet's outline. With goal_time_within, what decides whether a search can
+/// find a candidate that meets the goal.
+double goal_distance(const PlanningProblem& problem, const Scenario& scenario, Point2 p);
+
 /// Whether row `row` of `states` (point i at step k + i) meets a goal state of `problem` at some point i >= 1, as
 /// the closed loop judges a state: the planned centre, the body's heading (the planned course less the sideslip
 /// asin(b kappa), `b` the planned point's distance ahead of the rear axle, 0 without the KS model) and speed.
