@@ -564,9 +564,9 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     if (cfg_.safe_infeasible_fallback && chosen->funnel.outcome != FunnelOutcome::optimal && !first_cycle &&
         safe_infeasible(primary_, FunnelWorld{&checker, &*road_, &table, &others, &primary_.verdicts}))
       chosen = &primary_, rec.kinematics_relaxed = true;
-    // A goal state's time interval within the horizon, and the choice does not meet the goal: the cheapest safe
-    // candidate that does, at this level or else at the finer one (goal_reaching.hpp).
-    // Within reach: the fastest sampled end speed (reference_grid) over the whole horizon, 10 % and 2 m more for the
+    // A goal state's time interval within the horizon, its region within reach, and the choice does not meet the
+    // goal: the cheapest safe candidate that does, at this level or else at the finer one (goal_reaching.hpp).
+    // Reach: the fastest sampled end speed (reference_grid) over the whole horizon, 10 % and 2 m more for the
     // lateral motion and the acceleration's overshoot (the goal check takes the centre).
     const double v_fastest = x0.s_dot + cfg_.sampling.a_max / 6.0 * cfg_.sampling.horizon;
     const double reach = 1.1 * v_fastest * cfg_.sampling.horizon + 2.0;
@@ -574,14 +574,16 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
         chosen->funnel.outcome == FunnelOutcome::optimal && goal_time_within(*problem_, k, points) &&
         goal_distance(*problem_, *scenario_, {ego_.x, ego_.y}) <= reach) {
       auto goal_t0 = Clock::now();
-      rec.goal_reaching = prefer_goal_reaching(*chosen, k, FunnelWorld{&checker, &*road_, &table, &others, &chosen->verdicts});
+      const GoalSearch found = prefer_goal_reaching(*chosen, k, FunnelWorld{&checker, &*road_, &table, &others, &chosen->verdicts});
+      rec.goal_reaching = found == GoalSearch::replaced;
       rec.funnel_ms += ms_since(goal_t0);
-      if (!rec.goal_reaching && !choice_meets_goal_ && chosen == &primary_ && cfg_.fallback_level > cfg_.level) {
+      if (found == GoalSearch::missed && chosen == &primary_ && cfg_.fallback_level > cfg_.level) {
         run_level(cfg_.fallback_level, finer_, true);
         rec.goal_search_finer = true;
         goal_t0 = Clock::now();
         if (finer_.funnel.outcome == FunnelOutcome::optimal &&
-            prefer_goal_reaching(finer_, k, FunnelWorld{&checker, &*road_, &table, &others, &finer_.verdicts}))
+            prefer_goal_reaching(finer_, k, FunnelWorld{&checker, &*road_, &table, &others, &finer_.verdicts}) ==
+                GoalSearch::replaced)
           chosen = &finer_, rec.goal_reaching = true;
         rec.funnel_ms += ms_since(goal_t0);
       }
@@ -638,7 +640,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   return true;
 }
 
-bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world) {
+ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world) {
   const kernels::ReferencePathView path = keeper_->frame().view();
   using Q = soa::PointQuantity;
   static constexpr std::array<Q, 5> kGoalQuantities{Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
@@ -650,12 +652,12 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
   // A step inside the time interval's end is better (the tracking may arrive a step after the plan): a choice that
   // meets the goal only at the interval's last step is replaced by one that meets it earlier, if any.
   const bool choice_reaches = states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear);
-  choice_meets_goal_ = choice_reaches;
-  if (choice_reaches && states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear, 1)) return false;
+  const GoalSearch none = choice_reaches ? GoalSearch::met : GoalSearch::missed;
+  if (choice_reaches && states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear, 1)) return none;
   const bool margin_possible = std::any_of(problem_->goals.begin(), problem_->goals.end(), [](const GoalState& g) {
     return g.time_step && g.time_step->hi > g.time_step->lo;  // (one without time: the choice met it above)
   });
-  if (choice_reaches && !margin_possible) return false;  // windows of one step: nothing meets them earlier
+  if (choice_reaches && !margin_possible) return none;  // windows of one step: nothing meets them earlier
   if (e.partial) {  // every candidate's exact cost and screen verdict (as for an observer)
     e.stage.evaluate_rest();
     kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
@@ -668,7 +670,7 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
     if (slot < e.verdicts.size() && e.verdicts[slot] == kernels::ScreenVerdict::hit) continue;
     goal_slots_.push_back(slot);
   }
-  if (goal_slots_.empty()) return false;
+  if (goal_slots_.empty()) return none;
   kernels::evaluate_states(e.batch, goal_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
   // Those a step inside the time interval's end first, then (unless the choice is one) the others, in cost order.
   std::vector<std::uint32_t>& inside = goal_inside_;
@@ -685,9 +687,9 @@ bool ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorl
   for (const auto* tier : {&inside, &at_end})
     if (!tier->empty() && (r = run_funnel(e.batch, *tier, path, settings_, cfg_.backend, world, fs)).outcome == FunnelOutcome::optimal)
       break;
-  if (r.outcome != FunnelOutcome::optimal) return false;
+  if (r.outcome != FunnelOutcome::optimal) return none;
   e.funnel.slot = r.slot, e.funnel.risk = r.risk, e.funnel.states = std::move(r.states);
-  return true;
+  return GoalSearch::replaced;
 }
 
 bool ClosedLoopAgent::safe_infeasible(Evaluated& e, const FunnelWorld& world) {

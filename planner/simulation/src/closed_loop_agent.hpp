@@ -57,10 +57,15 @@ class ClosedLoopAgent {
   void stop(AgentStatus status, std::string message, bool scenario_side = false);
   /// The planning cycle at step k from x0; false when the run ended in it.
   bool cycle(const State& st, kernels::FrenetState& x0, std::span<const Peer> peers, const CycleObserver& on_cycle);
+  enum class GoalSearch : std::uint8_t {
+    met,       ///< the choice meets the goal (a step inside its interval's end where that can be): kept
+    replaced,  ///< another safe candidate meets it (better): now e's choice
+    missed,    ///< neither: nothing of this batch meets the goal
+  };
   /// PlannerConfig::prefer_goal_reaching on e's optimal choice at step k (goal_reaching.hpp): every candidate's
   /// exact cost first (the search's rest), then the states of the feasible ones the screen does not reject, and
-  /// the funnel over those that meet a goal state. True when it chose another candidate.
-  bool prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world);
+  /// the funnel over those that meet a goal state, those a step inside its interval's end first.
+  GoalSearch prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world);
   /// PlannerConfig::safe_infeasible_fallback on e (the level's batch): true when a safe infeasible candidate was
   /// found (then e's choice, outcome optimal).
   bool safe_infeasible(Evaluated& e, const FunnelWorld& world);
@@ -86,7 +91,6 @@ class ClosedLoopAgent {
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
   std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;  ///< (also safe_infeasible's candidates)
   std::vector<std::pair<int, std::uint32_t>> infeasible_;              ///< safe_infeasible's ordering keys
-  bool choice_meets_goal_ = false;  ///< prefer_goal_reaching found the choice meeting the goal (finer: not needed)
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
   /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since
   /// taken off its end time) before an emergency trajectory. Empty after an emergency or on another frame.
