@@ -138,7 +138,7 @@ std::vector<ElementId> ego_duplicates(const Scenario& scenario, const PlanningPr
 
 ClosedLoopAgent::ClosedLoopAgent(const Scenario& scenario, const PlanningProblem& problem, const PlannerConfig& given,
                                  std::span<const ElementId> skip)
-    : scenario_(&scenario), problem_(&problem), cfg_(given) {
+    : scenario_(&scenario), problem_(&problem), goal_problem_(with_lanelet_outlines(problem, scenario)), cfg_(given) {
   if (given.level < 0 || given.level > 7) throw InvalidInput("planner: sampling level must be in 0..7");
   if (given.fallback_level < -1 || given.fallback_level > 7)
     throw InvalidInput("planner: fallback sampling level must be in 0..7, or -1 for none");
@@ -450,10 +450,16 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     for (const PredictedObstacle& p : others)
       if (std::find(unseen_drives_.begin(), unseen_drives_.end(), p.id) != unseen_drives_.end()) checker.add_prediction(p);
     for (const Peer& p : peers) checker.add_prediction(p.prediction);  // what the other agents plan
-    // A red light's stop line as a wall across the road in the planner's own check (not the judging): the
-    // velocity target alone lets the replanning's continuous acceleration carry the ego over the line.
-    if (speed.stop_line_s) checker.add_prediction(stop_wall(keeper_->frame(), *speed.stop_line_s, points));
-    if (causal || !peers.empty() || speed.stop_line_s) checker.finalize();
+    // Reach: the fastest sampled end speed (reference_grid) over the whole horizon, 10 % and 2 m more for the
+    // lateral motion and the acceleration's overshoot (from the ego's centre: the goal check takes the centre).
+    const double v_fastest = x0.s_dot + cfg_.sampling.a_max / 6.0 * cfg_.sampling.horizon;
+    const double reach = 1.1 * v_fastest * cfg_.sampling.horizon + 2.0;
+    // A red light's stop line (or the route's end) as a wall across the road in the planner's own check (not the
+    // judging): the velocity target alone lets the replanning's continuous acceleration carry the ego over the
+    // line. Only within reach of the front bumper: no candidate meets a wall beyond it.
+    const bool wall = speed.stop_line_s && *speed.stop_line_s - x0.s <= reach + funnel_settings_.ego_half_length;
+    if (wall) checker.add_prediction(stop_wall(keeper_->frame(), *speed.stop_line_s, points));
+    if (causal || !peers.empty() || wall) checker.finalize();
     rec.obstacles_ms = ms_since(t1);
     rec.predictions_ms = rec.obstacles_ms;
     rec.kernel_ms = ms_since(t0) - rec.obstacles_ms;  // the behaviour decision
@@ -566,13 +572,9 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
       chosen = &primary_, rec.kinematics_relaxed = true;
     // A goal state's time interval within the horizon, its region within reach, and the choice does not meet the
     // goal: the cheapest safe candidate that does, at this level or else at the finer one (goal_reaching.hpp).
-    // Reach: the fastest sampled end speed (reference_grid) over the whole horizon, 10 % and 2 m more for the
-    // lateral motion and the acceleration's overshoot (the goal check takes the centre).
-    const double v_fastest = x0.s_dot + cfg_.sampling.a_max / 6.0 * cfg_.sampling.horizon;
-    const double reach = 1.1 * v_fastest * cfg_.sampling.horizon + 2.0;
     if (cfg_.prefer_goal_reaching && (chosen == &primary_ || chosen == &finer_) &&
         chosen->funnel.outcome == FunnelOutcome::optimal && goal_time_within(*problem_, k, points) &&
-        goal_distance(*problem_, *scenario_, {ego_.x, ego_.y}) <= reach) {
+        goal_distance(goal_problem_, *scenario_, {ego_.x, ego_.y}) <= reach) {
       auto goal_t0 = Clock::now();
       const GoalSearch found = prefer_goal_reaching(*chosen, k, FunnelWorld{&checker, &*road_, &table, &others, &chosen->verdicts});
       rec.goal_reaching = found == GoalSearch::replaced;
@@ -646,44 +648,53 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   static constexpr std::array<Q, 5> kGoalQuantities{Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
   // In double whatever the backend: a float state's absolute position is a metre off at 1e7 m (far_coordinates).
   const kernels::Backend exact{kernels::Precision::float64, cfg_.backend.isa};
+  const double rear = funnel_settings_.rear_axle_offset;
+  auto reaches = [&](std::size_t row, int margin) {
+    return states_reach_goal(goal_states_, row, goal_problem_, *scenario_, k, rear, margin);
+  };
   const std::uint32_t choice = e.funnel.slot;
   kernels::evaluate_states(e.batch, std::span(&choice, 1), path, settings_, exact, goal_states_, kGoalQuantities);
-  const double rear = funnel_settings_.rear_axle_offset;
   // A step inside the time interval's end is better (the tracking may arrive a step after the plan): a choice that
   // meets the goal only at the interval's last step is replaced by one that meets it earlier, if any.
-  const bool choice_reaches = states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear);
+  const bool choice_reaches = reaches(0, 0);
   const GoalSearch none = choice_reaches ? GoalSearch::met : GoalSearch::missed;
-  if (choice_reaches && states_reach_goal(goal_states_, 0, *problem_, *scenario_, k, rear, 1)) return none;
+  if (choice_reaches && reaches(0, 1)) return none;
   const bool margin_possible = std::any_of(problem_->goals.begin(), problem_->goals.end(), [](const GoalState& g) {
     return g.time_step && g.time_step->hi > g.time_step->lo;  // (one without time: the choice met it above)
   });
   if (choice_reaches && !margin_possible) return none;  // windows of one step: nothing meets them earlier
-  if (e.partial) {  // every candidate's exact cost and screen verdict (as for an observer)
+  // The feasible candidates' states first (the kernel's verdicts suffice), then, only where some meet the goal,
+  // every exact cost and screen verdict (the search's rest) for the walk in cost order.
+  const soa::TrajectoryBatch& b = e.batch;
+  goal_slots_.clear();
+  for (std::uint32_t slot = 0; slot < b.slot_size(); ++slot)
+    if (!b.is_padding(slot) && b.feasible[slot] && slot != choice) goal_slots_.push_back(slot);
+  if (goal_slots_.empty()) return none;
+  kernels::evaluate_states(e.batch, goal_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
+  goal_tier_.assign(b.slot_size(), 0);  // 1: meets the goal at its interval's end only, 2: a step inside it
+  bool any = false;
+  for (std::size_t row = 0; row < goal_slots_.size(); ++row)
+    if (reaches(row, 0)) goal_tier_[goal_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
+  if (!any) return none;
+  if (e.partial) {
     e.stage.evaluate_rest();
     kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
     e.partial = false;
   }
-  const soa::TrajectoryBatch& b = e.batch;
-  goal_slots_.clear();
-  for (const std::uint32_t slot : e.order) {
-    if (!b.feasible[slot]) break;  // feasible first in the order
-    if (slot < e.verdicts.size() && e.verdicts[slot] == kernels::ScreenVerdict::hit) continue;
-    goal_slots_.push_back(slot);
-  }
-  if (goal_slots_.empty()) return none;
-  kernels::evaluate_states(e.batch, goal_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
-  // Those a step inside the time interval's end first, then (unless the choice is one) the others, in cost order.
+  // Those a step inside the time interval's end first, then (unless the choice is one) the others, in cost order;
+  // the screen's proven collisions left out.
   std::vector<std::uint32_t>& inside = goal_inside_;
   std::vector<std::uint32_t>& at_end = goal_at_end_;
   inside.clear(), at_end.clear();
-  for (std::size_t row = 0; row < goal_slots_.size(); ++row) {
-    if (goal_slots_[row] == choice || !states_reach_goal(goal_states_, row, *problem_, *scenario_, k, rear)) continue;
-    (states_reach_goal(goal_states_, row, *problem_, *scenario_, k, rear, 1) ? inside : at_end).push_back(goal_slots_[row]);
+  for (const std::uint32_t slot : e.order) {
+    if (!b.feasible[slot]) break;  // feasible first in the order
+    if (goal_tier_[slot] == 0 || (slot < e.verdicts.size() && e.verdicts[slot] == kernels::ScreenVerdict::hit)) continue;
+    (goal_tier_[slot] == 2 ? inside : at_end).push_back(slot);
   }
+  if (choice_reaches) at_end.clear();
   FunnelSettings fs = funnel_settings_;
   fs.optimal_only = true;
   FunnelResult r;
-  if (choice_reaches) at_end.clear();
   for (const auto* tier : {&inside, &at_end})
     if (!tier->empty() && (r = run_funnel(e.batch, *tier, path, settings_, cfg_.backend, world, fs)).outcome == FunnelOutcome::optimal)
       break;

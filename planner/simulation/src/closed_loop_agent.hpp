@@ -72,6 +72,7 @@ class ClosedLoopAgent {
 
   const Scenario* scenario_;
   const PlanningProblem* problem_;
+  PlanningProblem goal_problem_;  ///< *problem_ with its goal lanelets as outlines (with_lanelet_outlines)
   PlannerConfig cfg_;
   SimulationResult result_;
   std::optional<RouteKeeper> keeper_;
@@ -90,6 +91,7 @@ class ClosedLoopAgent {
   Evaluated primary_, finer_, continuation_, braking_;
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
   std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;  ///< (also safe_infeasible's candidates)
+  std::vector<std::uint8_t> goal_tier_;                                ///< per slot (prefer_goal_reaching)
   std::vector<std::pair<int, std::uint32_t>> infeasible_;              ///< safe_infeasible's ordering keys
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
   /// a cycle in which no sampled candidate passes tries that plan's continuation (its end state, the time since

@@ -42,6 +42,26 @@ double shape_distance(const Shape& sh, Point2 p) {
 
 }  // namespace
 
+PlanningProblem with_lanelet_outlines(const PlanningProblem& problem, const Scenario& scenario) {
+  PlanningProblem out = problem;
+  for (GoalState& g : out.goals) {
+    std::vector<ElementId> unknown;  // kept: goal_reached finds no such lanelet (the goal is not met there)
+    for (ElementId id : g.lanelets) {
+      const Lanelet* l = scenario.lanelet(id);
+      if (!l) {
+        unknown.push_back(id);
+        continue;
+      }
+      Shape outline;
+      outline.kind = Shape::Kind::polygon;
+      outline.vertices = lanelet_polygon(*l);
+      g.position.push_back(std::move(outline));
+    }
+    g.lanelets = std::move(unknown);
+  }
+  return out;
+}
+
 double goal_distance(const PlanningProblem& problem, const Scenario& scenario, Point2 p) {
   double d = std::numeric_limits<double>::infinity();
   for (const GoalState& g : problem.goals) {

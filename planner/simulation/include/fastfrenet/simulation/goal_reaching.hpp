@@ -14,6 +14,10 @@
 
 namespace fastfrenet::planner {
 
+/// The problem with every goal's lanelets given as polygon shapes (their outlines, lanelet_polygon): the same
+/// goal for goal_reached, without building the outlines at every test.
+PlanningProblem with_lanelet_outlines(const PlanningProblem& problem, const Scenario& scenario);
+
 /// Whether some goal state's time interval meets steps [k + 1, k + points - 1] (a goal without one always does).
 bool goal_time_within(const PlanningProblem& problem, int k, std::size_t points);
 
