@@ -95,4 +95,28 @@ TEST(GoalReaching, TheBodyHeadingIsTheCourseLessTheSideslip) {
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(g), scenario, 0, 1.4));
 }
 
+TEST(GoalReaching, DistancesToTheGoalAndLaneletGoalsAsOutlines) {
+  ff::planner::Scenario scenario;
+  ff::planner::Lanelet l;
+  l.id = 7;
+  l.left = {{0.0, 2.0}, {10.0, 2.0}}, l.right = {{0.0, -2.0}, {10.0, -2.0}}, l.center = {{0.0, 0.0}, {10.0, 0.0}};
+  scenario.lanelets = {l};
+  GoalState on_lanelet;
+  on_lanelet.lanelets = {7};
+  GoalState unknown;
+  unknown.lanelets = {8};  // no such lanelet: never met, also as outlines
+  const auto p = ff::planner::with_lanelet_outlines(problem_with(on_lanelet), scenario);
+  ASSERT_EQ(p.goals.front().position.size(), 1u);
+  EXPECT_TRUE(p.goals.front().lanelets.empty());
+  EXPECT_NEAR(ff::planner::goal_distance(p, scenario, {15.0, 0.0}), 5.0, 1e-12);
+  EXPECT_EQ(ff::planner::goal_distance(p, scenario, {5.0, 1.0}), 0.0);
+  EXPECT_NEAR(ff::planner::goal_distance(problem_with(on_lanelet), scenario, {5.0, 6.0}), 4.0, 1e-12);
+  EXPECT_EQ(ff::planner::goal_distance(problem_with(GoalState{}), scenario, {1e6, 0.0}), 0.0);  // no position
+  const auto row = straight_row(0.0);  // x = 0..4 at y = 0: inside lanelet 7
+  EXPECT_TRUE(ff::planner::states_reach_goal(row, 0, p, scenario, 0, 0.0));
+  const auto q = ff::planner::with_lanelet_outlines(problem_with(unknown), scenario);
+  EXPECT_EQ(q.goals.front().lanelets, std::vector<ff::planner::ElementId>{8});
+  EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, q, scenario, 0, 0.0));
+}
+
 }  // namespace
