@@ -603,9 +603,7 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
     // (here, while the cycle's obstacles exist; not counted in the cycle's time: the choice is made).
     if (on_cycle && chosen->partial) {
       const auto t_rest = Clock::now();
-      chosen->stage.evaluate_rest();
-      kernels::order_trajectories(chosen->batch, chosen->order, &executor_, &ordering_);
-      chosen->partial = false;
+      complete(*chosen);
       observer_ms = ms_since(t_rest);
     }
   } catch (const InvalidInput& e) {
@@ -642,6 +640,13 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
   return true;
 }
 
+void ClosedLoopAgent::complete(Evaluated& e) {
+  if (!e.partial) return;
+  e.stage.evaluate_rest();
+  kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
+  e.partial = false;
+}
+
 ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world) {
   const kernels::ReferencePathView path = keeper_->frame().view();
   using Q = soa::PointQuantity;
@@ -666,21 +671,17 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   // The feasible candidates' states first (the kernel's verdicts suffice), then, only where some meet the goal,
   // every exact cost and screen verdict (the search's rest) for the walk in cost order.
   const soa::TrajectoryBatch& b = e.batch;
-  goal_slots_.clear();
+  candidate_slots_.clear();
   for (std::uint32_t slot = 0; slot < b.slot_size(); ++slot)
-    if (!b.is_padding(slot) && b.feasible[slot] && slot != choice) goal_slots_.push_back(slot);
-  if (goal_slots_.empty()) return none;
-  kernels::evaluate_states(e.batch, goal_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
+    if (!b.is_padding(slot) && b.feasible[slot] && slot != choice) candidate_slots_.push_back(slot);
+  if (candidate_slots_.empty()) return none;
+  kernels::evaluate_states(e.batch, candidate_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
   goal_tier_.assign(b.slot_size(), 0);  // 1: meets the goal at its interval's end only, 2: a step inside it
   bool any = false;
-  for (std::size_t row = 0; row < goal_slots_.size(); ++row)
-    if (reaches(row, 0)) goal_tier_[goal_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
+  for (std::size_t row = 0; row < candidate_slots_.size(); ++row)
+    if (reaches(row, 0)) goal_tier_[candidate_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
   if (!any) return none;
-  if (e.partial) {
-    e.stage.evaluate_rest();
-    kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
-    e.partial = false;
-  }
+  complete(e);
   // Those a step inside the time interval's end first, then (unless the choice is one) the others, in cost order;
   // the screen's proven collisions left out.
   std::vector<std::uint32_t>& inside = goal_inside_;
@@ -704,11 +705,7 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
 }
 
 bool ClosedLoopAgent::safe_infeasible(Evaluated& e, const FunnelWorld& world) {
-  if (e.partial) {  // every candidate's exact cost and screen verdict
-    e.stage.evaluate_rest();
-    kernels::order_trajectories(e.batch, e.order, &executor_, &ordering_);
-    e.partial = false;
-  }
+  complete(e);
   const soa::TrajectoryBatch& b = e.batch;
   // (first violating point, position in the cost order) of each infeasible candidate; the latest violation first.
   infeasible_.clear();
@@ -722,13 +719,13 @@ bool ClosedLoopAgent::safe_infeasible(Evaluated& e, const FunnelWorld& world) {
   }
   if (infeasible_.empty()) return false;
   std::sort(infeasible_.begin(), infeasible_.end());
-  goal_slots_.clear();
+  candidate_slots_.clear();
   // All of them: on the shared set the safe one lay beyond the first 64 in every problem it saved (the exact checks
   // of the others cost up to ~30 ms in such a cycle, which would otherwise be an emergency).
-  for (const auto& [first, rank] : infeasible_) goal_slots_.push_back(e.order[rank]);
+  for (const auto& [first, rank] : infeasible_) candidate_slots_.push_back(e.order[rank]);
   FunnelSettings fs = funnel_settings_;
   fs.optimal_only = true, fs.ignore_kinematics = true;
-  FunnelResult r = run_funnel(e.batch, goal_slots_, keeper_->frame().view(), settings_, cfg_.backend, world, fs);
+  FunnelResult r = run_funnel(e.batch, candidate_slots_, keeper_->frame().view(), settings_, cfg_.backend, world, fs);
   if (r.outcome != FunnelOutcome::optimal) return false;
   e.funnel.outcome = r.outcome, e.funnel.slot = r.slot, e.funnel.risk = r.risk, e.funnel.states = std::move(r.states);
   return true;

@@ -57,6 +57,8 @@ class ClosedLoopAgent {
   void stop(AgentStatus status, std::string message, bool scenario_side = false);
   /// The planning cycle at step k from x0; false when the run ended in it.
   bool cycle(const State& st, kernels::FrenetState& x0, std::span<const Peer> peers, const CycleObserver& on_cycle);
+  /// Every candidate's exact cost and screen verdict and the full order, where the best-first search left some out.
+  void complete(Evaluated& e);
   enum class GoalSearch : std::uint8_t {
     met,       ///< the choice meets the goal (a step inside its interval's end where that can be): kept
     replaced,  ///< another safe candidate meets it (better): now e's choice
@@ -90,7 +92,8 @@ class ClosedLoopAgent {
   kernels::OrderingWorkspace ordering_;
   Evaluated primary_, finer_, continuation_, braking_;
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
-  std::vector<std::uint32_t> goal_slots_, goal_inside_, goal_at_end_;  ///< (also safe_infeasible's candidates)
+  /// Candidate slots of prefer_goal_reaching and safe_infeasible, and the goal search's two tiers (memory kept).
+  std::vector<std::uint32_t> candidate_slots_, goal_inside_, goal_at_end_;
   std::vector<std::uint8_t> goal_tier_;                                ///< per slot (prefer_goal_reaching)
   std::vector<std::pair<int, std::uint32_t>> infeasible_;              ///< safe_infeasible's ordering keys
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:
