@@ -248,6 +248,19 @@ TEST(ClosedLoop, ASafeInfeasibleCandidateBeatsAnEmergencyChoiceThatLeavesTheRoad
   for (const auto& c : without.cycles) EXPECT_FALSE(c.kinematics_relaxed);
 }
 
+TEST(ClosedLoop, MeetsAOneStepGoalWindowThatATrackedVehicleAStepBehindThePlanMeetsToo) {
+  // USA_Lanker-2_23 (shared set): a lanelet goal at step 80 only. The cheapest candidates that meet it enter the
+  // lanelet exactly at step 80; the KS-tracked vehicle arrived a step after such plans (in the lanelet at step 81:
+  // late). Preferring candidates that a vehicle a step behind the plan would follow into the goal too (already in
+  // the lanelet at step 79) meets the window.
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
+  const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/USA_Lanker-2_23_T-1.xml");
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), ff::planner::PlannerConfig::defaults());
+  std::printf("USA_Lanker-2_23: %s (%s)\n", std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
+  EXPECT_EQ(r.ego.back().time_step, 80);
+}
+
 TEST(ClosedLoop, ChoosesTheCandidateRouteInTheFreeLaneBehindASlowerCar) {
   // Without the behaviour planner's overtaking (so the slower car is followed), the lane choice takes the
   // candidate route that changes to lane B (1, 11, 12, 13) and passes; with one candidate the ego stays behind.

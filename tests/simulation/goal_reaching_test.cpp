@@ -72,11 +72,18 @@ TEST(GoalReaching, APointMeetsTheGoalsPositionTimeVelocityAndOrientation) {
   GoalState turned = g;
   turned.orientation = Interval{0.12, 0.3};
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(turned), scenario, k, 0.0));
-  // A step inside the interval's end (late_margin 1): not where point 3 meets its last step, yes a step before.
+  // A vehicle a step behind the plan (lag 1) meets it too: not where only point 3 lies in the box at its one step
+  // (point 2, at x = 2, is outside); yes where the interval is a step longer (point 3 at step k + 4), or where the
+  // box also holds point 2 (at step k + 3 the lagging vehicle is there).
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(g), scenario, k, 0.0, 1));
   GoalState longer = g;
   longer.time_step = Interval{k + 3.0, k + 4.0};
   EXPECT_TRUE(ff::planner::states_reach_goal(row, 0, problem_with(longer), scenario, k, 0.0, 1));
+  GoalState deeper = g;
+  deeper.position.front().length = 2.4;  // x in [1.8, 4.2]
+  EXPECT_TRUE(ff::planner::states_reach_goal(row, 0, problem_with(deeper), scenario, k, 0.0));
+  EXPECT_TRUE(ff::planner::states_reach_goal(row, 0, problem_with(deeper), scenario, k, 0.0, 1));
+  EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(deeper), scenario, k, 0.0, 2));  // x = 1 is out
   // The state the vehicle is in (point 0, step k) is not judged, as the closed loop judges states reached.
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, problem_with(box_goal(0.0, k)), scenario, k, 0.0));
 }

@@ -659,15 +659,12 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   };
   const std::uint32_t choice = e.funnel.slot;
   kernels::evaluate_states(e.batch, std::span(&choice, 1), path, settings_, exact, goal_states_, kGoalQuantities);
-  // A step inside the time interval's end is better (the tracking may arrive a step after the plan): a choice that
-  // meets the goal only at the interval's last step is replaced by one that meets it earlier, if any.
+  // A plan that a vehicle a step behind it would follow into the goal too is better (the tracking may arrive a step
+  // after the plan; states_reach_goal's lag): a choice that meets the goal only on time is replaced by one that
+  // meets it also a step late, if any.
   const bool choice_reaches = reaches(0, 0);
   const GoalSearch none = choice_reaches ? GoalSearch::met : GoalSearch::missed;
   if (choice_reaches && reaches(0, 1)) return none;
-  const bool margin_possible = std::any_of(problem_->goals.begin(), problem_->goals.end(), [](const GoalState& g) {
-    return g.time_step && g.time_step->hi > g.time_step->lo;  // (one without time: the choice met it above)
-  });
-  if (choice_reaches && !margin_possible) return none;  // windows of one step: nothing meets them earlier
   // The feasible candidates' states first (the kernel's verdicts suffice), then, only where some meet the goal,
   // every exact cost and screen verdict (the search's rest) for the walk in cost order.
   const soa::TrajectoryBatch& b = e.batch;
@@ -676,27 +673,27 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
     if (!b.is_padding(slot) && b.feasible[slot] && slot != choice) candidate_slots_.push_back(slot);
   if (candidate_slots_.empty()) return none;
   kernels::evaluate_states(e.batch, candidate_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
-  goal_tier_.assign(b.slot_size(), 0);  // 1: meets the goal at its interval's end only, 2: a step inside it
+  goal_tier_.assign(b.slot_size(), 0);  // 1: meets the goal on time only, 2: also a step late
   bool any = false;
   for (std::size_t row = 0; row < candidate_slots_.size(); ++row)
     if (reaches(row, 0)) goal_tier_[candidate_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
   if (!any) return none;
   complete(e);
-  // Those a step inside the time interval's end first, then (unless the choice is one) the others, in cost order;
+  // Those that meet the goal also a step late first, then (unless the choice meets it) the others, in cost order;
   // the screen's proven collisions left out.
-  std::vector<std::uint32_t>& inside = goal_inside_;
-  std::vector<std::uint32_t>& at_end = goal_at_end_;
-  inside.clear(), at_end.clear();
+  std::vector<std::uint32_t>& also_late = goal_also_late_;
+  std::vector<std::uint32_t>& on_time = goal_on_time_;
+  also_late.clear(), on_time.clear();
   for (const std::uint32_t slot : e.order) {
     if (!b.feasible[slot]) break;  // feasible first in the order
     if (goal_tier_[slot] == 0 || (slot < e.verdicts.size() && e.verdicts[slot] == kernels::ScreenVerdict::hit)) continue;
-    (goal_tier_[slot] == 2 ? inside : at_end).push_back(slot);
+    (goal_tier_[slot] == 2 ? also_late : on_time).push_back(slot);
   }
-  if (choice_reaches) at_end.clear();
+  if (choice_reaches) on_time.clear();
   FunnelSettings fs = funnel_settings_;
   fs.optimal_only = true;
   FunnelResult r;
-  for (const auto* tier : {&inside, &at_end})
+  for (const auto* tier : {&also_late, &on_time})
     if (!tier->empty() && (r = run_funnel(e.batch, *tier, path, settings_, cfg_.backend, world, fs)).outcome == FunnelOutcome::optimal)
       break;
   if (r.outcome != FunnelOutcome::optimal) return none;

@@ -60,13 +60,13 @@ class ClosedLoopAgent {
   /// Every candidate's exact cost and screen verdict and the full order, where the best-first search left some out.
   void complete(Evaluated& e);
   enum class GoalSearch : std::uint8_t {
-    met,       ///< the choice meets the goal (a step inside its interval's end where that can be): kept
+    met,       ///< the choice meets the goal (also a step late where another candidate cannot do better): kept
     replaced,  ///< another safe candidate meets it (better): now e's choice
     missed,    ///< neither: nothing of this batch meets the goal
   };
   /// PlannerConfig::prefer_goal_reaching on e's optimal choice at step k (goal_reaching.hpp): every candidate's
   /// exact cost first (the search's rest), then the states of the feasible ones the screen does not reject, and
-  /// the funnel over those that meet a goal state, those a step inside its interval's end first.
+  /// the funnel over those that meet a goal state, those that meet it also a step late first.
   GoalSearch prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world);
   /// PlannerConfig::safe_infeasible_fallback on e (the level's batch): true when a safe infeasible candidate was
   /// found (then e's choice, outcome optimal).
@@ -93,7 +93,7 @@ class ClosedLoopAgent {
   Evaluated primary_, finer_, continuation_, braking_;
   soa::PointStates goal_states_;            ///< prefer_goal_reaching's candidate states (memory kept)
   /// Candidate slots of prefer_goal_reaching and safe_infeasible, and the goal search's two tiers (memory kept).
-  std::vector<std::uint32_t> candidate_slots_, goal_inside_, goal_at_end_;
+  std::vector<std::uint32_t> candidate_slots_, goal_also_late_, goal_on_time_;
   std::vector<std::uint8_t> goal_tier_;                                ///< per slot (prefer_goal_reaching)
   std::vector<std::pair<int, std::uint32_t>> infeasible_;              ///< safe_infeasible's ordering keys
   /// The end state of the last optimal plan (velocity mode), and the route's replans + switches when it was made:

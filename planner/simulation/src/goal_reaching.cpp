@@ -74,24 +74,27 @@ double goal_distance(const PlanningProblem& problem, const Scenario& scenario, P
 }
 
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
-                       const Scenario& scenario, int k, double b, int late_margin) {
+                       const Scenario& scenario, int k, double b, int lag) {
   using Q = soa::PointQuantity;
   const auto x = states.row(Q::x, row), y = states.row(Q::y, row), heading = states.row(Q::heading, row);
   const auto v = states.row(Q::velocity, row), kappa = states.row(Q::curvature, row);
-  State st;
-  for (std::size_t i = 1; i < states.points(); ++i) {
+  // Point j judged at step k + i: the body follows the curvature one step late (single_track_body_headings).
+  auto meets = [&](std::size_t j, std::size_t i) {
+    const double beta = std::asin(std::clamp(b * kappa[j - 1], -1.0, 1.0));
+    State st;
     st.time_step = k + static_cast<int>(i);
-    // The body follows the curvature one step late (single_track_body_headings).
-    const double beta = std::asin(std::clamp(b * kappa[i - 1], -1.0, 1.0));
-    st.position = {x[i], y[i]};
-    st.orientation = heading[i] - beta;
-    st.velocity = v[i] * std::cos(beta);
-    if (!goal_reached(problem, scenario, st)) continue;
-    if (late_margin == 0) return true;
-    st.time_step += late_margin;
-    if (goal_reached(problem, scenario, st)) return true;
+    st.position = {x[j], y[j]};
+    st.orientation = heading[j] - beta;
+    st.velocity = v[j] * std::cos(beta);
+    return goal_reached(problem, scenario, st);
+  };
+  const std::size_t late = lag > 0 ? static_cast<std::size_t>(lag) : 0;
+  bool on_time = false, lagged = late == 0;
+  for (std::size_t i = 1; i < states.points() && !(on_time && lagged); ++i) {
+    on_time = on_time || meets(i, i);
+    lagged = lagged || (i > late && meets(i - late, i));
   }
-  return false;
+  return on_time && lagged;
 }
 
 }  // namespace fastfrenet::planner

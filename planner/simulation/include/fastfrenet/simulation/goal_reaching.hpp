@@ -29,9 +29,10 @@ double goal_distance(const PlanningProblem& problem, const Scenario& scenario, P
 /// Whether row `row` of `states` (point i at step k + i) meets a goal state of `problem` at some point i >= 1, as
 /// the closed loop judges a state: the planned centre, the body's heading (the planned course less the sideslip
 /// asin(b kappa), `b` the planned point's distance ahead of the rear axle, 0 without the KS model) and speed.
-/// `late_margin` > 0: the point must also meet it `late_margin` steps later (it is that far inside the time
-/// interval's end: the vehicle that follows the plan may arrive a step after it).
+/// `lag` > 0: a vehicle `lag` steps behind the plan must meet it too (the plan's point i - lag at step k + i, for
+/// some i >= lag + 1): the vehicle that follows the plan may arrive a step after it. In a time interval of several
+/// steps that is a point inside its end; in an interval of one step a plan that is in the region a step early.
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
-                       const Scenario& scenario, int k, double b, int late_margin = 0);
+                       const Scenario& scenario, int k, double b, int lag = 0);
 
 }  // namespace fastfrenet::planner
