@@ -83,6 +83,7 @@ funnel:
   best_first: true              # obstacle terms only of the candidates the choice needs (same choice as false: every stage over the batch)
   prefer_goal_reaching: true    # with a goal's time within the horizon: the cheapest safe candidate that meets the goal
   safe_infeasible_fallback: true # no feasible candidate safe: the safe infeasible one whose first violation comes last
+  relaxed_goal_reaching: true   # no feasible safe candidate meets the goal: one that breaks the curvature rate at its start only
   max_risk: inf                 # risk validity check (collision probability x harm, 0..2): inf = off
 uncertainty:                    # predictions from the scenario: sigma = sigma0 + growth t along the heading
   sigma0: 0.3

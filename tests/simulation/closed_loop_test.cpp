@@ -248,6 +248,27 @@ TEST(ClosedLoop, ASafeInfeasibleCandidateBeatsAnEmergencyChoiceThatLeavesTheRoad
   for (const auto& c : without.cycles) EXPECT_FALSE(c.kinematics_relaxed);
 }
 
+TEST(ClosedLoop, TurnsIntoAGoalBoxFasterThanTheSampledPolynomialsWhereTheSteeringRateAllows) {
+  // USA_Lanker-1_8 (shared set): a goal box 7 m ahead at steps 11..15, turned 0.35..0.53 rad left of the initial
+  // heading, with at least 4.2 m/s. No feasible candidate meets it (their curvature ramps are too slow, or
+  // too fast at once: 700 of 880 break the curvature-rate check); one that asks for more than the steering rate
+  // at its start only does, and the KS vehicle steering at its limit towards it arrives at step 15. Without the
+  // relaxed search the ego passes the box turned too little and is in it only after the window.
+  if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
+  const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/USA_Lanker-1_8_T-1.xml");
+  auto cfg = ff::planner::PlannerConfig::defaults();
+  const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  int relaxed = 0;
+  for (const auto& c : r.cycles) relaxed += c.goal_reaching && c.kinematics_relaxed;
+  std::printf("USA_Lanker-1_8: %s (%s), %d relaxed goal-reaching cycles\n",
+              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), relaxed);
+  EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
+  EXPECT_GT(relaxed, 0);
+  cfg.relaxed_goal_reaching = false;
+  const auto without = ff::planner::simulate(s, s.planning_problems.front(), cfg);
+  EXPECT_EQ(without.status, ff::planner::AgentStatus::goal_reached_out_of_time) << without.message;
+}
+
 TEST(ClosedLoop, MeetsAOneStepGoalWindowThatATrackedVehicleAStepBehindThePlanMeetsToo) {
   // USA_Lanker-2_23 (shared set): a lanelet goal at step 80 only. The cheapest candidates that meet it enter the
   // lanelet exactly at step 80; the KS-tracked vehicle arrived a step after such plans (in the lanelet at step 81:

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ff = fastfrenet;
@@ -124,6 +125,39 @@ TEST(GoalReaching, DistancesToTheGoalAndLaneletGoalsAsOutlines) {
   const auto q = ff::planner::with_lanelet_outlines(problem_with(unknown), scenario);
   EXPECT_EQ(q.goals.front().lanelets, std::vector<ff::planner::ElementId>{8});
   EXPECT_FALSE(ff::planner::states_reach_goal(row, 0, q, scenario, 0, 0.0));
+}
+
+TEST(GoalReaching, TheFirstPointThatMeetsTheGoal) {
+  const auto row = straight_row(0.0);
+  const ff::planner::Scenario scenario;
+  GoalState g = box_goal(3.0, 3);
+  g.time_step = Interval{0.0, 10.0};
+  g.position.front().length = 2.4;  // x in [1.8, 4.2]: points 2..4
+  EXPECT_EQ(ff::planner::first_goal_point(row, 0, problem_with(g), scenario, 0, 0.0), 2);
+  g.time_step = Interval{3.0, 10.0};  // point i at step i: from point 3
+  EXPECT_EQ(ff::planner::first_goal_point(row, 0, problem_with(g), scenario, 0, 0.0), 3);
+  EXPECT_EQ(ff::planner::first_goal_point(row, 0, problem_with(box_goal(9.0, 3)), scenario, 0, 0.0), -1);
+}
+
+TEST(GoalReaching, TheCurvatureRateBrokenOnlyAtTheStart) {
+  // Curvature steps of 0.1 per 0.1 s (rate 1) against a limit of 0.5 1/(m s), at the points given.
+  auto row_with_steps = [](std::initializer_list<std::size_t> jumps) {
+    ff::soa::PointStates s;
+    s.resize(1, 8);
+    double kappa = 0.0;
+    for (std::size_t i = 0; i < 8; ++i) {
+      if (std::find(jumps.begin(), jumps.end(), i) != jumps.end()) kappa += 0.1;
+      s.value(PointQuantity::curvature, 0, i) = kappa;
+    }
+    return s;
+  };
+  using ff::planner::curvature_rate_only_at_start;
+  EXPECT_TRUE(curvature_rate_only_at_start(row_with_steps({}), 0, 0.5, 0.1, 7));
+  EXPECT_TRUE(curvature_rate_only_at_start(row_with_steps({1, 2}), 0, 0.5, 0.1, 7));  // an initial run
+  EXPECT_FALSE(curvature_rate_only_at_start(row_with_steps({1, 2, 4}), 0, 0.5, 0.1, 7));  // again at 4
+  EXPECT_TRUE(curvature_rate_only_at_start(row_with_steps({1, 2, 4}), 0, 0.5, 0.1, 3));   // ... after `until`
+  EXPECT_FALSE(curvature_rate_only_at_start(row_with_steps({5}), 0, 0.5, 0.1, 7));       // on the way only
+  EXPECT_TRUE(curvature_rate_only_at_start(row_with_steps({1, 2}), 0, 1.5, 0.1, 7));  // within a higher limit
 }
 
 }  // namespace

@@ -589,6 +589,14 @@ bool ClosedLoopAgent::cycle(const State& st, kernels::FrenetState& x0, std::span
           chosen = &finer_, rec.goal_reaching = true;
         rec.funnel_ms += ms_since(goal_t0);
       }
+      // Nothing feasible and safe meets the goal: one that breaks only the curvature-rate check (relaxed).
+      if (found == GoalSearch::missed && !rec.goal_reaching && cfg_.relaxed_goal_reaching) {
+        goal_t0 = Clock::now();
+        if (prefer_goal_reaching(*chosen, k, FunnelWorld{&checker, &*road_, &table, &others, &chosen->verdicts}, true) ==
+            GoalSearch::replaced)
+          rec.goal_reaching = rec.kinematics_relaxed = true;
+        rec.funnel_ms += ms_since(goal_t0);
+      }
     }
     last_end_.reset();
     if (chosen->funnel.outcome == FunnelOutcome::optimal) {
@@ -647,7 +655,7 @@ void ClosedLoopAgent::complete(Evaluated& e) {
   e.partial = false;
 }
 
-ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world) {
+ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world, bool relaxed) {
   const kernels::ReferencePathView path = keeper_->frame().view();
   using Q = soa::PointQuantity;
   static constexpr std::array<Q, 5> kGoalQuantities{Q::x, Q::y, Q::heading, Q::velocity, Q::curvature};
@@ -665,18 +673,35 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   const bool choice_reaches = reaches(0, 0);
   const GoalSearch none = choice_reaches ? GoalSearch::met : GoalSearch::missed;
   if (choice_reaches && reaches(0, 1)) return none;
-  // The feasible candidates' states first (the kernel's verdicts suffice), then, only where some meet the goal,
-  // every exact cost and screen verdict (the search's rest) for the walk in cost order.
+  // The feasible candidates' states first (relaxed: those that break the curvature-rate check only; the kernel's
+  // verdicts suffice), then, only where some meet the goal, every exact cost and screen verdict (the search's
+  // rest) for the walk in cost order.
   const soa::TrajectoryBatch& b = e.batch;
   candidate_slots_.clear();
+  auto only_curvature_rate = [&](std::uint32_t slot) {
+    if (b.feasible[slot]) return false;
+    for (std::size_t c = 0; c < soa::kNumChecks; ++c)
+      if (c != static_cast<std::size_t>(soa::Check::curvature_rate) && b.first_violation[c][slot] != soa::kNoViolation)
+        return false;
+    return true;
+  };
   for (std::uint32_t slot = 0; slot < b.slot_size(); ++slot)
-    if (!b.is_padding(slot) && b.feasible[slot] && slot != choice) candidate_slots_.push_back(slot);
+    if (!b.is_padding(slot) && slot != choice && (relaxed ? only_curvature_rate(slot) : b.feasible[slot] != 0))
+      candidate_slots_.push_back(slot);
   if (candidate_slots_.empty()) return none;
   kernels::evaluate_states(e.batch, candidate_slots_, path, settings_, exact, goal_states_, kGoalQuantities);
   goal_tier_.assign(b.slot_size(), 0);  // 1: meets the goal on time only, 2: also a step late
   bool any = false;
+  // Relaxed: only those that ask for more than the steering rate at their start alone, up to the goal (the vehicle
+  // steers at its limit, then catches up), not on the way (a turn it cannot follow where it gets there).
+  auto settles = [&](std::size_t row) {
+    const int g = first_goal_point(goal_states_, row, goal_problem_, *scenario_, k, rear);
+    return g > 0 && curvature_rate_only_at_start(goal_states_, row, settings_.limits.kappa_dot_max, settings_.grid.dt,
+                                                 static_cast<std::size_t>(g));
+  };
   for (std::size_t row = 0; row < candidate_slots_.size(); ++row)
-    if (reaches(row, 0)) goal_tier_[candidate_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
+    if (reaches(row, 0) && (!relaxed || settles(row)))
+      goal_tier_[candidate_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
   if (!any) return none;
   complete(e);
   // Those that meet the goal also a step late first, then (unless the choice meets it) the others, in cost order;
@@ -685,13 +710,13 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   std::vector<std::uint32_t>& on_time = goal_on_time_;
   also_late.clear(), on_time.clear();
   for (const std::uint32_t slot : e.order) {
-    if (!b.feasible[slot]) break;  // feasible first in the order
+    if (!relaxed && !b.feasible[slot]) break;  // feasible first in the order
     if (goal_tier_[slot] == 0 || (slot < e.verdicts.size() && e.verdicts[slot] == kernels::ScreenVerdict::hit)) continue;
     (goal_tier_[slot] == 2 ? also_late : on_time).push_back(slot);
   }
   if (choice_reaches) on_time.clear();
   FunnelSettings fs = funnel_settings_;
-  fs.optimal_only = true;
+  fs.optimal_only = true, fs.ignore_kinematics = relaxed;
   FunnelResult r;
   for (const auto* tier : {&also_late, &on_time})
     if (!tier->empty() && (r = run_funnel(e.batch, *tier, path, settings_, cfg_.backend, world, fs)).outcome == FunnelOutcome::optimal)

@@ -66,8 +66,9 @@ class ClosedLoopAgent {
   };
   /// PlannerConfig::prefer_goal_reaching on e's optimal choice at step k (goal_reaching.hpp): every candidate's
   /// exact cost first (the search's rest), then the states of the feasible ones the screen does not reject, and
-  /// the funnel over those that meet a goal state, those that meet it also a step late first.
-  GoalSearch prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world);
+  /// the funnel over those that meet a goal state, those that meet it also a step late first. `relaxed`: the
+  /// candidates that break the curvature-rate check only, instead of the feasible ones (relaxed_goal_reaching).
+  GoalSearch prefer_goal_reaching(Evaluated& e, int k, const FunnelWorld& world, bool relaxed = false);
   /// PlannerConfig::safe_infeasible_fallback on e (the level's batch): true when a safe infeasible candidate was
   /// found (then e's choice, outcome optimal).
   bool safe_infeasible(Evaluated& e, const FunnelWorld& world);

@@ -246,6 +246,7 @@ Schema schema(PlannerConfig& c, const std::string& base_dir) {
         {"best_first", boolean(c.best_first)},
         {"prefer_goal_reaching", boolean(c.prefer_goal_reaching)},
         {"safe_infeasible_fallback", boolean(c.safe_infeasible_fallback)},
+        {"relaxed_goal_reaching", boolean(c.relaxed_goal_reaching)},
         {"max_risk", max_risk}}},
       {"uncertainty",
        {{"sigma0", real(c.uncertainty.sigma0, 0.0, 100.0, true)},

@@ -40,6 +40,21 @@ double shape_distance(const Shape& sh, Point2 p) {
   return std::max(0.0, std::hypot(p.x - sh.center.x, p.y - sh.center.y) - r);
 }
 
+/// Point j of row `row` judged at step k + i: the planned centre, the body's heading (the course less the sideslip;
+/// the body follows the curvature one step late, single_track_body_headings) and speed.
+bool meets_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
+                const Scenario& scenario, int k, double b, std::size_t j, std::size_t i) {
+  using Q = soa::PointQuantity;
+  const double kappa = states.value(Q::curvature, row, j - 1);
+  const double beta = std::asin(std::clamp(b * kappa, -1.0, 1.0));
+  State st;
+  st.time_step = k + static_cast<int>(i);
+  st.position = {states.value(Q::x, row, j), states.value(Q::y, row, j)};
+  st.orientation = states.value(Q::heading, row, j) - beta;
+  st.velocity = states.value(Q::velocity, row, j) * std::cos(beta);
+  return goal_reached(problem, scenario, st);
+}
+
 }  // namespace
 
 PlanningProblem with_lanelet_outlines(const PlanningProblem& problem, const Scenario& scenario) {
@@ -73,26 +88,32 @@ double goal_distance(const PlanningProblem& problem, const Scenario& scenario, P
   return d;
 }
 
+int first_goal_point(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
+                     const Scenario& scenario, int k, double b) {
+  for (std::size_t i = 1; i < states.points(); ++i)
+    if (meets_goal(states, row, problem, scenario, k, b, i, i)) return static_cast<int>(i);
+  return -1;
+}
+
+bool curvature_rate_only_at_start(const soa::PointStates& states, std::size_t row, double kappa_dot_max, double dt,
+                                  std::size_t until) {
+  const auto kappa = states.row(soa::PointQuantity::curvature, row);
+  bool settled = false;
+  for (std::size_t i = 1; i < states.points() && i <= until; ++i) {
+    const bool over = std::abs(kappa[i] - kappa[i - 1]) > kappa_dot_max * dt;
+    if (over && settled) return false;
+    settled = settled || !over;
+  }
+  return true;
+}
+
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
                        const Scenario& scenario, int k, double b, int lag) {
-  using Q = soa::PointQuantity;
-  const auto x = states.row(Q::x, row), y = states.row(Q::y, row), heading = states.row(Q::heading, row);
-  const auto v = states.row(Q::velocity, row), kappa = states.row(Q::curvature, row);
-  // Point j judged at step k + i: the body follows the curvature one step late (single_track_body_headings).
-  auto meets = [&](std::size_t j, std::size_t i) {
-    const double beta = std::asin(std::clamp(b * kappa[j - 1], -1.0, 1.0));
-    State st;
-    st.time_step = k + static_cast<int>(i);
-    st.position = {x[j], y[j]};
-    st.orientation = heading[j] - beta;
-    st.velocity = v[j] * std::cos(beta);
-    return goal_reached(problem, scenario, st);
-  };
   const std::size_t late = lag > 0 ? static_cast<std::size_t>(lag) : 0;
   bool on_time = false, lagged = late == 0;
   for (std::size_t i = 1; i < states.points() && !(on_time && lagged); ++i) {
-    on_time = on_time || meets(i, i);
-    lagged = lagged || (i > late && meets(i - late, i));
+    on_time = on_time || meets_goal(states, row, problem, scenario, k, b, i, i);
+    lagged = lagged || (i > late && meets_goal(states, row, problem, scenario, k, b, i - late, i));
   }
   return on_time && lagged;
 }

@@ -74,6 +74,12 @@ struct PlannerConfig {
   /// the cheapest safe candidate whose planned states meet it instead, if any (the cost does not know a goal's
   /// conditions: a window to the step, an orientation interval off the lane, a small box passed at speed).
   bool prefer_goal_reaching = true;
+  /// With prefer_goal_reaching, where no feasible candidate of the level or the finer level that is safe meets the
+  /// goal: the cheapest safe one that meets it and breaks the curvature-rate check only (the steering rate; no
+  /// other check). The KS model steers towards it as fast as its steering rate allows and the next cycle plans
+  /// again, so the written states stay feasible: recorded drivers turned into goal boxes faster than the sampled
+  /// polynomials' curvature ramps do, while a steering-rate-limited KS vehicle still can.
+  bool relaxed_goal_reaching = true;
   /// When no feasible candidate is safe (after the finer level, the last plan's continuation and the braking; not
   /// in the first cycle): the safe candidate (collision-free, on the road) among the kinematically infeasible ones
   /// of the level, the one whose first violation comes last (then the cheapest), instead of an emergency choice
@@ -164,7 +170,8 @@ struct CycleRecord {
   /// PlannerConfig::prefer_goal_reaching: the chosen trajectory meets the goal where the cheapest safe one did not;
   /// goal_search_finer: the search sampled the fallback level for it (no candidate of the level met the goal).
   bool goal_reaching = false, goal_search_finer = false;
-  /// PlannerConfig::safe_infeasible_fallback chose the trajectory (it breaks a kinematic check; outcome optimal).
+  /// PlannerConfig::safe_infeasible_fallback or relaxed_goal_reaching chose the trajectory (it breaks a kinematic
+  /// check; outcome optimal).
   bool kinematics_relaxed = false;
   /// No sampled candidate passed, and the last plan's continuation (its end state from the current state) did:
   /// it is the chosen trajectory (the record's counts are those of the configured level's batch).

@@ -35,4 +35,16 @@ double goal_distance(const PlanningProblem& problem, const Scenario& scenario, P
 bool states_reach_goal(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
                        const Scenario& scenario, int k, double b, int lag = 0);
 
+/// The first point i >= 1 of row `row` that meets a goal state at step k + i (judged as states_reach_goal judges
+/// it, on time); -1 where none does.
+int first_goal_point(const soa::PointStates& states, std::size_t row, const PlanningProblem& problem,
+                     const Scenario& scenario, int k, double b);
+
+/// Whether row `row` breaks the curvature-rate limit |kappa_i - kappa_{i-1}| / dt <= kappa_dot_max at most in an
+/// initial run of points (1 .. m) and at none of the points after it up to point `until`: a plan that asks for
+/// faster steering than the vehicle has only at its start, which a steering-rate-limited vehicle follows late and
+/// then catches up with, unlike one that asks for it on the way (relaxed_goal_reaching).
+bool curvature_rate_only_at_start(const soa::PointStates& states, std::size_t row, double kappa_dot_max, double dt,
+                                  std::size_t until);
+
 }  // namespace fastfrenet::planner
