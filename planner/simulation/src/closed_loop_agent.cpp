@@ -678,8 +678,14 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   // rest) for the walk in cost order.
   const soa::TrajectoryBatch& b = e.batch;
   candidate_slots_.clear();
+  // A goal is met at point earliest at the soonest (its time interval's start): a candidate whose first
+  // curvature-rate violation lies after point 1 and not beyond that breaks the check on the way (settles below).
+  int soonest = std::numeric_limits<int>::max();
+  for (const GoalState& g : problem_->goals)
+    soonest = std::min(soonest, g.time_step ? static_cast<int>(std::ceil(g.time_step->lo)) - k : 1);
   auto only_curvature_rate = [&](std::uint32_t slot) {
-    if (b.feasible[slot]) return false;
+    const int first = b.first_violation[static_cast<std::size_t>(soa::Check::curvature_rate)][slot];
+    if (b.feasible[slot] || (first > 1 && first <= soonest)) return false;
     for (std::size_t c = 0; c < soa::kNumChecks; ++c)
       if (c != static_cast<std::size_t>(soa::Check::curvature_rate) && b.first_violation[c][slot] != soa::kNoViolation)
         return false;
