@@ -84,6 +84,18 @@ TEST(ClosedLoop, ReplansTheRouteAfterLeavingIt) {
 /// A two-lane road of three 30 m + 30 m + 90 m sections (lanes A: 1, 2, 3 at y = 1.75; B: 11, 12, 13 at y = 5.25,
 /// same direction), a car at 5 m/s in lane A 30 m ahead of the ego (10 m/s), the goal: the last section of either
 /// lane.
+/// A scenario of the shared set (the tests that read one skip without ../shared).
+ff::planner::Scenario shared_scenario(const std::string& file) {
+  return ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/" + file);
+}
+
+/// Prints a run's end (and how many of its cycles `what` names, if any): the shared-set tests report what they saw.
+void print_run(const char* name, const ff::planner::SimulationResult& r, int cycles = -1, const char* what = "") {
+  std::printf("%s: %s (%s)", name, std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+  if (cycles >= 0) std::printf(", %d %s", cycles, what);
+  std::printf("\n");
+}
+
 ff::planner::Scenario two_lane_road() {
   ff::planner::Scenario s;
   s.dt = 0.1;
@@ -233,13 +245,12 @@ TEST(ClosedLoop, ASafeInfeasibleCandidateBeatsAnEmergencyChoiceThatLeavesTheRoad
   // risky feasible candidate left the road at step 5; a safe candidate that breaks the curvature-rate check,
   // driven as far as the KS model's steering allows and planned again each step, keeps the ego on the road.
   if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
-  const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/GRC_Perama-4_3_T-1.xml");
+  const auto s = shared_scenario("GRC_Perama-4_3_T-1.xml");
   auto cfg = ff::planner::PlannerConfig::defaults();
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
   int relaxed = 0;
   for (const auto& c : r.cycles) relaxed += c.kinematics_relaxed;
-  std::printf("GRC_Perama-4_3: %s (%s), %d cycles with a safe infeasible choice\n",
-              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), relaxed);
+  print_run("GRC_Perama-4_3", r, relaxed, "cycles with a safe infeasible choice");
   EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
   EXPECT_GT(relaxed, 0);
   cfg.safe_infeasible_fallback = false;
@@ -255,13 +266,12 @@ TEST(ClosedLoop, TurnsIntoAGoalBoxFasterThanTheSampledPolynomialsWhereTheSteerin
   // at its start only does, and the KS vehicle steering at its limit towards it arrives at step 15. Without the
   // relaxed search the ego passes the box turned too little and is in it only after the window.
   if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
-  const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/USA_Lanker-1_8_T-1.xml");
+  const auto s = shared_scenario("USA_Lanker-1_8_T-1.xml");
   auto cfg = ff::planner::PlannerConfig::defaults();
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), cfg);
   int relaxed = 0;
   for (const auto& c : r.cycles) relaxed += c.goal_reaching && c.kinematics_relaxed;
-  std::printf("USA_Lanker-1_8: %s (%s), %d relaxed goal-reaching cycles\n",
-              std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str(), relaxed);
+  print_run("USA_Lanker-1_8", r, relaxed, "relaxed goal-reaching cycles");
   EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
   EXPECT_GT(relaxed, 0);
   cfg.relaxed_goal_reaching = false;
@@ -275,9 +285,9 @@ TEST(ClosedLoop, MeetsAOneStepGoalWindowThatATrackedVehicleAStepBehindThePlanMee
   // late). Preferring candidates that a vehicle a step behind the plan would follow into the goal too (already in
   // the lanelet at step 79) meets the window.
   if (!ff::test::have_shared_scenarios()) GTEST_SKIP() << "no shared scenarios at " << FASTFRENET_SHARED_SCENARIOS;
-  const auto s = ff::planner::read_commonroad_file(std::string(FASTFRENET_SHARED_SCENARIOS) + "/USA_Lanker-2_23_T-1.xml");
+  const auto s = shared_scenario("USA_Lanker-2_23_T-1.xml");
   const auto r = ff::planner::simulate(s, s.planning_problems.front(), ff::planner::PlannerConfig::defaults());
-  std::printf("USA_Lanker-2_23: %s (%s)\n", std::string(ff::planner::status_name(r.status)).c_str(), r.message.c_str());
+  print_run("USA_Lanker-2_23", r);
   EXPECT_EQ(r.status, ff::planner::AgentStatus::goal_reached) << r.message;
   EXPECT_EQ(r.ego.back().time_step, 80);
 }
