@@ -700,14 +700,13 @@ ClosedLoopAgent::GoalSearch ClosedLoopAgent::prefer_goal_reaching(Evaluated& e, 
   bool any = false;
   // Relaxed: only those that ask for more than the steering rate at their start alone, up to the goal (the vehicle
   // steers at its limit, then catches up), not on the way (a turn it cannot follow where it gets there).
-  auto settles = [&](std::size_t row) {
-    const int g = first_goal_point(goal_states_, row, goal_problem_, *scenario_, k, rear);
-    return g > 0 && curvature_rate_only_at_start(goal_states_, row, settings_.limits.kappa_dot_max, settings_.grid.dt,
-                                                 static_cast<std::size_t>(g));
-  };
-  for (std::size_t row = 0; row < candidate_slots_.size(); ++row)
-    if (reaches(row, 0) && (!relaxed || settles(row)))
-      goal_tier_[candidate_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
+  for (std::size_t row = 0; row < candidate_slots_.size(); ++row) {
+    const int g = first_goal_point(goal_states_, row, goal_problem_, *scenario_, k, rear);  // > 0: meets it on time
+    if (g < 0 || (relaxed && !curvature_rate_only_at_start(goal_states_, row, settings_.limits.kappa_dot_max,
+                                                           settings_.grid.dt, static_cast<std::size_t>(g))))
+      continue;
+    goal_tier_[candidate_slots_[row]] = reaches(row, 1) ? 2 : 1, any = true;
+  }
   if (!any) return none;
   complete(e);
   // Those that meet the goal also a step late first, then (unless the choice meets it) the others, in cost order;

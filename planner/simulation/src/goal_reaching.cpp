@@ -97,6 +97,7 @@ int first_goal_point(const soa::PointStates& states, std::size_t row, const Plan
 
 bool curvature_rate_only_at_start(const soa::PointStates& states, std::size_t row, double kappa_dot_max, double dt,
                                   std::size_t until) {
+  // The kernel's curvature-rate test (feasibility.hpp: backward difference from point 1), on these states.
   const auto kappa = states.row(soa::PointQuantity::curvature, row);
   bool settled = false;
   for (std::size_t i = 1; i < states.points() && i <= until; ++i) {
