@@ -66,6 +66,7 @@ struct Result {
   std::string outcome = {};  // of the funnel (obstacle variant only)
   std::size_t checked = 0, rejected_collision = 0, rejected_road = 0, screened_hits = 0, screened_clear = 0;
   std::size_t vectors = 0, vectors_evaluated = 0;  // of the obstacle stage (best-first search: those it ran)
+  std::size_t vectors_screened = 0;                 // those whose collision screen ran (the evaluated included)
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0;  // of the last repetition
   ff::kernels::ObstacleStageProfile profile = {};  // --profile-obstacles only
 };
@@ -354,6 +355,7 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     r.collision_ms = funnel.stats.collision_ms, r.road_ms = funnel.stats.road_ms;
     r.vectors = batch.slot_size() / ff::kernels::backend_lane_width(backend);
     r.vectors_evaluated = best_first ? funnel.stats.vectors_evaluated : r.vectors;
+    r.vectors_screened = best_first ? funnel.stats.vectors_screened : r.vectors;
   }
   if (o.profile_obstacles) {
     ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
@@ -507,7 +509,7 @@ int main(int argc, char** argv) {
             << ", \"last_ms\": {\"screen\": " << r.screen_ms << ", \"states\": " << r.states_ms
             << ", \"collision\": " << r.collision_ms << ", \"road\": " << r.road_ms << "}, \"search\": \""
             << (o.best_first ? "best-first" : "full") << "\", \"vectors\": " << r.vectors
-            << ", \"vectors_evaluated\": " << r.vectors_evaluated << "}";
+            << ", \"vectors_evaluated\": " << r.vectors_evaluated << ", \"vectors_screened\": " << r.vectors_screened << "}";
         f << "}";
       }
       f << "\n]}\n";

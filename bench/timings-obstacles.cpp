@@ -124,7 +124,7 @@ void BM_Cycle(benchmark::State& state) {
   const ff::planner::FunnelWorld world{&s.checker, &s.road, &s.obstacles, &s.predictions, &s.verdicts};
   ff::planner::FunnelSettings fs;
   fs.ego_half_length = s.cost.ego_half_length, fs.ego_half_width = s.cost.ego_half_width;
-  std::size_t vectors = 0;
+  std::size_t vectors = 0, screened = 0;
   for (auto _ : state) {
     ff::kernels::evaluate(s.batch, w.path.view(), w.evaluation, s.backend, nullptr);
     ff::planner::FunnelResult result;
@@ -133,7 +133,7 @@ void BM_Cycle(benchmark::State& state) {
                   &s.checker.screen_disks(), &s.verdicts);
       result = ff::planner::run_funnel_best_first(s.batch, stage, order, w.path.view(), w.evaluation, s.backend,
                                                   world, fs, nullptr, &ws);
-      vectors = result.stats.vectors_evaluated;
+      vectors = result.stats.vectors_evaluated, screened = result.stats.vectors_screened;
     } else {
       ff::kernels::evaluate_obstacle_costs(s.batch, w.path.view(), w.evaluation, s.obstacles, s.cost, s.backend,
                                            nullptr, &s.checker.screen_disks(), &s.verdicts);
@@ -145,6 +145,7 @@ void BM_Cycle(benchmark::State& state) {
   }
   set_counters(state, s);
   state.counters["vectors_evaluated"] = static_cast<double>(vectors);
+  state.counters["vectors_screened"] = static_cast<double>(best_first ? screened : vectors);
 }
 
 /// The stage's fixed cost: one obstacle 10 km away (nothing to integrate or screen; what remains is the group

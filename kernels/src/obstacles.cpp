@@ -186,29 +186,46 @@ struct ObstacleStage::Impl {
   BatchPointers bp{};
   OwnerBoxes boxes;
   // Per vector of the kernel's lane width (`lanes` slots: a search that wants one lane of a vector runs that
-  // vector, not the other vectors of its group); per group.
-  std::vector<std::uint8_t> done, run_now, group_listed;
+  // vector, not the other vectors of its group): done (kNone, kScreened: only the screen ran, its proven lanes are
+  // final; kDone); per group; per slot: its terms wanted in this call (ObstaclePointers::want_terms).
+  static constexpr std::uint8_t kNone = 0, kScreened = 1, kDone = 2;
+  std::vector<std::uint8_t> done, run_now, group_listed, screened_only, want;
   std::vector<std::uint32_t> groups, vectors_now;
-  std::size_t count = 0, lanes = 1;
+  std::size_t count = 0, screened = 0, lanes = 1;
 
-  /// The kernel over `groups` (ascending), the vectors of run_now only, or over the whole batch (`all`).
-  void run(bool all) {
+  /// The kernel over `groups` (ascending), the vectors of run_now only, or over the whole batch (`all`); with
+  /// `partial`, vectors whose lanes left by the screen are not in `want` stop after it.
+  void run(bool all, bool partial) {
     op.groups = all ? nullptr : groups.data();
     op.vectors = all ? nullptr : run_now.data();
+    op.want_terms = partial && op.screen != nullptr ? want.data() : nullptr;
+    op.screened_only = screened_only.data();
     const std::size_t n = all ? batch->group_size() : groups.size();
     const ObstaclePointers& o = op;
     detail::for_groups(n, executor, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, *settings, o, g0, g1); });
   }
+  bool final_slot(std::uint32_t s) const {
+    const std::uint8_t d = done[s / lanes];
+    return d == kDone || (d == kScreened && sp.verdict != nullptr && sp.verdict[s] == 1);  // proven colliding
+  }
   void list_vector(std::size_t v) {
-    done[v] = 1, run_now[v] = 1, vectors_now.push_back(static_cast<std::uint32_t>(v));
+    run_now[v] = 1, vectors_now.push_back(static_cast<std::uint32_t>(v));
     const std::uint32_t g = batch->slot_group[v * lanes];  // a vector lies in one group
     if (!group_listed[g]) group_listed[g] = 1, groups.push_back(g);
   }
-  void run_listed() {
-    count += vectors_now.size();
+  /// Runs the listed vectors; `ran` (optional) receives the slots that are final now and were not before.
+  void run_listed(bool partial, std::vector<std::uint32_t>* ran) {
     std::sort(groups.begin(), groups.end());  // ascending: neighbouring groups share their lateral bounds
-    run(false);
-    for (std::uint32_t k : vectors_now) run_now[k] = 0;
+    run(false, partial);
+    for (std::uint32_t k : vectors_now) {
+      const bool was_screened = done[k] == kScreened;
+      done[k] = screened_only[k] ? kScreened : kDone;
+      screened_only[k] = 0, run_now[k] = 0;
+      count += done[k] == kDone, screened += !was_screened;
+      if (ran != nullptr)
+        for (std::uint32_t s = k * static_cast<std::uint32_t>(lanes); s < (k + 1) * lanes; ++s)
+          if (final_slot(s) && !(was_screened && sp.verdict[s] == 1)) ran->push_back(s);
+    }
     for (std::uint32_t g : groups) group_listed[g] = 0;
   }
 };
@@ -244,10 +261,12 @@ void ObstacleStage::begin(soa::TrajectoryBatch& batch, const ReferencePathView& 
   m.op.boxes = &m.boxes;
   m.path = path, m.settings = &settings, m.executor = executor;
   const std::size_t vectors = batch.slot_size() / m.lanes;
-  m.done.assign(vectors, nothing_to_do ? 1 : 0);
+  m.done.assign(vectors, nothing_to_do ? Impl::kDone : Impl::kNone);
   m.run_now.assign(vectors, 0);
+  m.screened_only.assign(vectors, 0);
+  m.want.assign(batch.slot_size(), 0);
   m.group_listed.assign(batch.group_size(), 0);
-  m.count = nothing_to_do ? vectors : 0;
+  m.count = m.screened = nothing_to_do ? vectors : 0;
   m.batch = &batch;
 }
 
@@ -261,7 +280,11 @@ void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::ve
       return "obstacle stage: slot " + std::to_string(s) + " is not in the batch (" +
              std::to_string(m.batch->slot_size()) + " slots)";
     });
-    if (!m.done[s / m.lanes]) m.list_vector(s / m.lanes);
+    const std::size_t v = s / m.lanes;
+    if (m.done[v] != Impl::kDone && !m.final_slot(s)) {
+      if (!m.run_now[v]) m.list_vector(v);
+      m.want[s] = 1;
+    }
   }
   // The other vectors of the groups that run, where they hold a feasible slot whose cost (the kernel's lower bound
   // before this stage) is below companion_bound.
@@ -270,39 +293,43 @@ void ObstacleStage::evaluate_slots(std::span<const std::uint32_t> slots, std::ve
     const std::uint32_t g = m.groups[k];
     const std::size_t begin = batch.group_slot_begin[g], end = begin + batch.group_count[g];
     for (std::size_t v = begin / m.lanes; v * m.lanes < end; ++v) {
-      if (m.done[v]) continue;
+      if (m.done[v] == Impl::kDone) continue;
       bool wanted = false;
-      for (std::size_t s = v * m.lanes; s < std::min(end, (v + 1) * m.lanes) && !wanted; ++s)
-        wanted = batch.feasible[s] != 0 && batch.total_cost[s] < companion_bound;
-      if (wanted) m.list_vector(v);
+      for (std::size_t s = v * m.lanes; s < std::min(end, (v + 1) * m.lanes); ++s)
+        if (batch.feasible[s] != 0 && batch.total_cost[s] < companion_bound && !m.final_slot(static_cast<std::uint32_t>(s)))
+          m.want[s] = 1, wanted = true;
+      if (wanted && !m.run_now[v]) m.list_vector(v);
     }
   }
-  if (ran != nullptr)
-    for (std::uint32_t k : m.vectors_now) ran->push_back(k * static_cast<std::uint32_t>(m.lanes));
-  if (!m.vectors_now.empty()) m.run_listed();
+  if (!m.vectors_now.empty()) {
+    m.run_listed(true, ran);
+    for (std::uint32_t k : m.vectors_now)
+      std::fill(m.want.begin() + k * m.lanes, m.want.begin() + (k + 1) * m.lanes, 0);
+  }
 }
 
 void ObstacleStage::evaluate_rest() {
   require(impl_ && impl_->batch != nullptr, "obstacle stage: begin() first");  // also after a move
   Impl& m = *impl_;
   if (m.count == m.done.size()) return;
-  if (m.count == 0) {  // the whole batch in one pass, as evaluate_obstacle_costs
-    std::fill(m.done.begin(), m.done.end(), 1);
-    m.count = m.done.size();
-    m.run(true);
+  if (m.screened == 0) {  // the whole batch in one pass, as evaluate_obstacle_costs
+    std::fill(m.done.begin(), m.done.end(), Impl::kDone);
+    m.count = m.screened = m.done.size();
+    m.run(true, false);
     return;
   }
   m.groups.clear(), m.vectors_now.clear();
   for (std::size_t k = 0; k < m.done.size(); ++k)
-    if (!m.done[k]) m.list_vector(k);
-  m.run_listed();
+    if (m.done[k] != Impl::kDone) m.list_vector(k);
+  m.run_listed(false, nullptr);
 }
 
 bool ObstacleStage::evaluated(std::uint32_t slot) const noexcept {
-  return impl_ && slot / impl_->lanes < impl_->done.size() && impl_->done[slot / impl_->lanes] != 0;
+  return impl_ && slot / impl_->lanes < impl_->done.size() && impl_->final_slot(slot);
 }
 
 std::size_t ObstacleStage::evaluated_vectors() const noexcept { return impl_ ? impl_->count : 0; }
+std::size_t ObstacleStage::screened_vectors() const noexcept { return impl_ ? impl_->screened : 0; }
 std::size_t ObstacleStage::vectors() const noexcept { return impl_ ? impl_->done.size() : 0; }
 std::size_t ObstacleStage::vector_slots() const noexcept { return impl_ ? impl_->lanes : 1; }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <string>
@@ -101,6 +102,15 @@ TEST(ObstacleStage, PartsGiveWhatTheWholeBatchPassGives) {
     scene.evaluate(whole);
     ff::kernels::evaluate_obstacle_costs(whole, scene.w.path.view(), scene.w.evaluation, scene.obstacles, scene.cost,
                                          backend, nullptr, &scene.checker.screen_disks(), &v_whole);
+    std::size_t proven = 0;  // a proven collision's obstacle terms read +inf, as its total cost does
+    for (std::uint32_t s = 0; s < whole.slot_size(); ++s) {
+      if (whole.is_padding(s) || v_whole[s] != ff::kernels::ScreenVerdict::hit) continue;
+      ++proven;
+      EXPECT_EQ(whole.total_cost[s], INFINITY) << "slot " << s;
+      for (std::size_t t = ff::soa::kNumKernelCostTerms; t < ff::soa::kNumCostTerms; ++t)
+        EXPECT_EQ(whole.cost[t][s], INFINITY) << "slot " << s << " term " << t;
+    }
+    EXPECT_GT(proven, 0u);
     scene.evaluate(parts);
     const std::vector<double> kernel_cost(parts.total_cost.begin(), parts.total_cost.end());
     ff::kernels::ObstacleStage stage;
@@ -109,28 +119,42 @@ TEST(ObstacleStage, PartsGiveWhatTheWholeBatchPassGives) {
     // Three rounds of random slots (repeats and slots of vectors that already ran included), then the rest.
     std::mt19937 rng(7);
     std::uniform_int_distribution<std::uint32_t> any(0, static_cast<std::uint32_t>(parts.slot_size() - 1));
+    std::vector<int> reported(parts.slot_size(), 0);
+    std::size_t screened_only_slots = 0;  // final as proven collisions in vectors whose terms did not run
     for (int round = 0; round < 3; ++round) {
       std::vector<std::uint32_t> slots(40), ran;
       for (auto& s : slots) s = any(rng);
       slots.push_back(slots.front());
-      const std::size_t before = stage.evaluated_vectors();
       stage.evaluate_slots(slots, &ran);
-      EXPECT_EQ(stage.evaluated_vectors(), before + ran.size());
+      for (std::uint32_t s : ran) ++reported[s];
       for (std::uint32_t s : slots) EXPECT_TRUE(stage.evaluated(s));
       for (std::uint32_t s = 0; s < parts.slot_size(); ++s) {
         if (parts.is_padding(s)) continue;
+        EXPECT_EQ(reported[s], stage.evaluated(s) ? 1 : 0) << "slot " << s << ": `ran` names each final slot once";
         if (stage.evaluated(s)) {
           expect_same_slot(whole, parts, v_whole, v_parts, s);
         } else {
-          EXPECT_EQ(parts.total_cost[s], kernel_cost[s]) << "slot " << s << " has not run: the kernel's cost stays";
+          EXPECT_EQ(parts.total_cost[s], kernel_cost[s]) << "slot " << s << " is not final: the kernel's cost stays";
           EXPECT_EQ(v_parts[s], ff::kernels::ScreenVerdict::unknown);
+          EXPECT_EQ(parts.cost[ff::soa::kNumKernelCostTerms][s], 0.0f);
         }
       }
       if (HasFailure()) return;
     }
+    // Some vectors stopped after the screen: their proven collisions are final, their other slots are not (with
+    // one lane per vector a proven slot is its whole vector).
+    const std::uint32_t w = static_cast<std::uint32_t>(stage.vector_slots());
+    for (std::uint32_t s = 0; s < parts.slot_size(); ++s) {
+      bool other_open = false;
+      for (std::uint32_t t = s / w * w; t < s / w * w + w; ++t) other_open = other_open || (!parts.is_padding(t) && !stage.evaluated(t));
+      screened_only_slots += !parts.is_padding(s) && stage.evaluated(s) && other_open;
+    }
+    if (w > 1) EXPECT_GT(screened_only_slots, 0u) << "no vector stopped after the screen: the test does not see that path";
+    EXPECT_LE(stage.evaluated_vectors(), stage.screened_vectors());
     EXPECT_LT(stage.evaluated_vectors(), stage.vectors());
     stage.evaluate_rest();
     EXPECT_EQ(stage.evaluated_vectors(), stage.vectors());
+    EXPECT_EQ(stage.screened_vectors(), stage.vectors());
     for (std::uint32_t s = 0; s < parts.slot_size(); ++s)
       if (!parts.is_padding(s)) expect_same_slot(whole, parts, v_whole, v_parts, s);
   }

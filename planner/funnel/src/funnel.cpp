@@ -471,16 +471,15 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
       timed(stats.obstacles_ms, [&] { stage.evaluate_slots(wanted, &ran, companion_bound); });
       ++stats.rounds;
     }
-    for (std::uint32_t first : ran)
-      for (std::uint32_t s = first; s < first + stage.vector_slots(); ++s) {
-        if (batch.is_padding(s) || !batch.feasible[s]) continue;
-        if (!std::isfinite(batch.total_cost[s])) {
-          tail.push_back(s);
-        } else {
-          heap.push_back(s);
-          std::push_heap(heap.begin(), heap.end(), after);
-        }
+    for (std::uint32_t s : ran) {  // final now: exact costs, or +inf where the screen proved a collision
+      if (batch.is_padding(s) || !batch.feasible[s]) continue;
+      if (!std::isfinite(batch.total_cost[s])) {
+        tail.push_back(s);
+      } else {
+        heap.push_back(s);
+        std::push_heap(heap.begin(), heap.end(), after);
       }
+    }
     while (next < feasible && (ensure_sorted(next), stage.evaluated(order[next]))) ++next;
     // Every candidate that has not run costs at least `limit`: cheaper exact costs are final in the order.
     const bool all_ran = next >= feasible;
@@ -501,6 +500,7 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     if (wanted.size() >= want) want = std::min(2 * want, feasible);
   }
   stats.vectors_evaluated = stage.evaluated_vectors(), stats.vectors = stage.vectors();
+  stats.vectors_screened = stage.screened_vectors();
   stats.ordered = sorted;
   if (funnel.result().outcome == FunnelOutcome::optimal) return std::move(funnel.result());
   if (o.optimal_only) {
@@ -509,7 +509,7 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
   }
   // Nothing passed: the emergency choice over every exact cost.
   timed(stats.obstacles_ms, [&] { stage.evaluate_rest(); });
-  stats.vectors_evaluated = stage.evaluated_vectors();
+  stats.vectors_evaluated = stage.evaluated_vectors(), stats.vectors_screened = stage.screened_vectors();
   timed(stats.order_ms, [&] { kernels::order_trajectories(batch, order, executor, ordering); });
   stats.ordered = order.size();
   std::vector<std::uint32_t> all_feasible;

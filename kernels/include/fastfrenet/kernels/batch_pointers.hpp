@@ -85,6 +85,12 @@ struct ObstaclePointers {
   /// nonzero run.
   const std::uint32_t* groups = nullptr;
   const std::uint8_t* vectors = nullptr;
+  /// With a screen (ObstacleStage): per slot, nonzero where its terms are wanted. A vector with no such lane that
+  /// the screen leaves (not proven colliding) stops after the screen: its proven lanes are final (total cost and
+  /// terms +inf, verdict hit), the others keep the kernel's cost, terms 0 and verdict unknown, and
+  /// `screened_only[k]` is set. Null: every vector runs its terms.
+  const std::uint8_t* want_terms = nullptr;
+  std::uint8_t* screened_only = nullptr;
 };
 
 

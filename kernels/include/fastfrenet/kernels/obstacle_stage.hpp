@@ -57,6 +57,28 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     stopped = screen.all_hit;
     if (stopped && ob.counters != nullptr) ++ob.counters->vectors_proven_colliding;
   }
+  const L inf = broadcast<L>(std::numeric_limits<T>::infinity());
+  // The lanes the screen proved colliding: their total cost is +inf whatever the terms, which read +inf too (as a
+  // vector's whose every lane is proven, and as in one-lane backends).
+  const auto proven = screen.hit > zero;
+  // Where no lane that is left wants its terms (a search that needs the exact costs of its cheapest candidates
+  // only, and those were proven colliding), the screen's verdicts on the proven lanes are all it needs.
+  if (!stopped && ob.screen != nullptr && ob.want_terms != nullptr) {
+    alignas(64) T h[W];
+    store(screen.hit, h);
+    bool wanted = false;
+    for (std::size_t j = 0; j < W; ++j) wanted = wanted || (ob.want_terms[base + j] != 0 && !(h[j] > T(0)));
+    if (!wanted) {
+      for (std::size_t j = 0; j < W; ++j) {
+        if (!(h[j] > T(0))) continue;
+        ob.screen->verdict[base + j] = 1;  // ScreenVerdict::hit
+        b.total_cost[base + j] = std::numeric_limits<double>::infinity();
+        for (std::size_t t = 0; t < 3; ++t) b.cost[soa::kNumKernelCostTerms + t][base + j] = std::numeric_limits<float>::infinity();
+      }
+      ob.screened_only[base / W] = 1;
+      return;
+    }
+  }
 
   // Without the distance terms only the obstacles near a point need its pose.
   const bool every_obstacle = near.obstacle == nullptr || ob.terms[1] || ob.terms[2];
@@ -111,7 +133,6 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     flush();
   }
 
-  const L inf = broadcast<L>(std::numeric_limits<T>::infinity());
   L terms[3] = {prob, dist, maha};
   L added = zero;
   if (stopped) {
@@ -119,6 +140,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     added = inf;
   } else {
     for (std::size_t t = 0; t < 3; ++t) added = fmadd(broadcast<L>(static_cast<T>(ob.weights[t])), terms[t], added);
+    for (L& t : terms) t = select(proven, inf, t);
   }
   if (ob.screen != nullptr) added = select(screen.write(base), inf, added);  // proven collisions sort last
   alignas(64) T tmp[W];

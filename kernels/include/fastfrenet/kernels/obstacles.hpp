@@ -95,8 +95,9 @@ enum class ScreenVerdict : std::uint8_t {
 ///
 /// With `screen` (the collision check's disks) the collision screen runs in the same pass and writes `verdict`
 /// (as screen_collisions): trajectories it proves colliding get total_cost = +inf, so the ordering puts them after
-/// every other feasible candidate (the funnel would reject them anyway), and once every lane of a vector is proven
-/// colliding its terms are no longer integrated (they read +inf). Pass the verdicts to the funnel (FunnelWorld).
+/// every other feasible candidate (the funnel would reject them anyway), and their obstacle terms read +inf (once
+/// every lane of a vector is proven colliding they are no longer integrated). Pass the verdicts to the funnel
+/// (FunnelWorld).
 void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathView& path,
                              const EvaluationSettings& settings, const ObstacleSteps& obstacles,
                              const ObstacleCostSettings& cost_settings, Backend backend,
@@ -107,9 +108,12 @@ void evaluate_obstacle_costs(soa::TrajectoryBatch& batch, const ReferencePathVie
 /// needs the exact costs of the cheapest candidates only, and the kernel's total_cost is a lower bound of the
 /// rest: the obstacle terms are >= 0). begin() does what evaluate_obstacle_costs does before its pass (the same
 /// validation, zero-filled term columns, every verdict `unknown`, the obstacles' boxes); evaluate_slots() runs that
-/// pass over the vectors (vector_slots() slots: the backend's lane width) that hold the slots asked for and have
-/// not run yet. Every slot of a vector that ran then holds exactly what evaluate_obstacle_costs writes (the same
-/// code over the same vectors); the other slots keep the kernel's total_cost and terms 0. (Per vector, not per
+/// pass over the vectors (vector_slots() slots: the backend's lane width) that hold the slots asked for and are
+/// not final yet. With a screen, a vector whose slots asked for (and companions) the screen all proves colliding
+/// stops there: those slots are final (+inf, verdict hit) and its other slots are not (at level 2 with obstacles
+/// ahead nearly all the cheapest candidates are proven collisions, spread over half the batch's vectors, whose
+/// terms no choice needs). A final slot holds exactly what evaluate_obstacle_costs writes (the same code over the
+/// same vectors); the others keep the kernel's total_cost, terms 0 and verdict unknown. (Per vector, not per
 /// group: the cheap candidates a search wants are spread, and at level 2 a group's 10 trajectories fill two AVX2
 /// float vectors of which the search needs one.) The batch, path, settings, obstacles, screen
 /// disks and verdict vector must outlive the stage's use; begin() again starts over (a stage reused across cycles
@@ -126,19 +130,22 @@ class ObstacleStage {
              const ObstacleSteps& obstacles, const ObstacleCostSettings& cost_settings, Backend backend,
              const Executor* executor = nullptr, const CollisionScreenDisks* screen = nullptr,
              std::vector<ScreenVerdict>* verdict = nullptr, ObstacleStageCounters* counters = nullptr);
-  /// Runs the vectors of `slots` that have not run (any order, repeats allowed), and the other vectors of their
-  /// groups that hold a feasible slot whose total_cost (before this stage: the kernel's, a lower bound) is below
-  /// `companion_bound` (a group's table and obstacle lists are built once per call: a search passes the bound of
-  /// the candidates it is likely to want next, so that it does not come back to the group for them); `ran`
-  /// (optional) receives the first slot of each vector that ran now. Throws InvalidInput for a slot outside the
-  /// batch or before begin().
+  /// Makes every slot of `slots` final (any order, repeats allowed), and runs the other vectors of their groups
+  /// that hold a feasible slot, not final, whose total_cost (before this stage: the kernel's, a lower bound) is
+  /// below `companion_bound` (a group's table and obstacle lists are built once per call: a search passes the bound
+  /// of the candidates it is likely to want next, so that it does not come back to the group for them); those
+  /// companions are asked for too. `ran` (optional) receives every slot that became final now (padding and
+  /// infeasible slots of the vectors that ran included). Throws InvalidInput for a slot outside the batch or before
+  /// begin().
   void evaluate_slots(std::span<const std::uint32_t> slots, std::vector<std::uint32_t>* ran = nullptr,
                       double companion_bound = -std::numeric_limits<double>::infinity());
-  /// Runs every vector that has not run: the batch then holds what evaluate_obstacle_costs gives.
+  /// Runs every vector that is not final: the batch then holds what evaluate_obstacle_costs gives.
   void evaluate_rest();
-  /// Whether the vector of `slot` has run (or needs no pass: no obstacles and no screen).
+  /// Whether `slot` is final: its vector ran its terms, or its screen proved the slot colliding (or nothing needs a
+  /// pass: no obstacles and no screen).
   bool evaluated(std::uint32_t slot) const noexcept;
-  std::size_t evaluated_vectors() const noexcept;
+  std::size_t evaluated_vectors() const noexcept;  ///< whose every slot is final (terms run, or all proven colliding)
+  std::size_t screened_vectors() const noexcept;   ///< whose screen ran (the evaluated ones included)
   std::size_t vectors() const noexcept;      ///< of the batch (slot_size() / vector_slots())
   std::size_t vector_slots() const noexcept; ///< slots per vector: the backend's lane width (1 before begin())
 
