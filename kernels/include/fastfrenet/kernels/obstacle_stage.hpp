@@ -20,14 +20,20 @@
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
+/// Nothing to do before the terms (obstacle_lanes: the lists are ready, or there are none).
+struct ListsReady {
+  FASTFRENET_HD void operator()() const {}
+};
+
 /// The obstacle terms (and, with ob.screen, the collision screen) of one vector of lanes. With `near` (GroupNear)
 /// only the obstacles and screen disks (inner and outer) that can matter at a point are tested, and the pose is not
-/// rebuilt where nothing can: the results are the same as without.
-template <class L>
+/// rebuilt where nothing can: the results are the same as without. `before_terms` runs before the terms are
+/// integrated (the stage builds a group's obstacle lists then: most vectors of a search stop after the screen).
+template <class L, class BeforeTerms = ListsReady>
 FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const ObstaclePointers& ob,
                            const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral,
-                           const NearLists& near = {}) {
+                           const NearLists& near = {}, BeforeTerms&& before_terms = {}) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -127,6 +133,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     }
   };
   if (!stopped) {
+    before_terms();
     visit_points_where<L>(shape, *tab.lateral, n, lat, point, [&](std::size_t i) {
       return every_obstacle || near.obstacle_begin[i] != near.obstacle_begin[i + 1];
     });
@@ -211,11 +218,19 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
   LateralBoundsCache bounds;
   near.reserve(st.grid.points, &ob, ob.screen);
   const NearLists lists = near.view(true, ob.screen != nullptr);
+  // With a screen the obstacle lists of a group are built when a vector first needs its terms (a search's vectors
+  // mostly stop after the screen); the screen's lists when the table is.
+  LateralBoundsCache::Bounds group_bounds;
+  bool obstacles_listed = false;
   for_feasible_vectors<L>(
       b, path, st, ob.skip_infeasible, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
         if (ob.counters != nullptr) ++ob.counters->vectors;
-        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral, lists);
+        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral, lists, [&] {
+          if (obstacles_listed) return;
+          near.build(tab, st.grid.points, &ob, nullptr, boxes, group_bounds.d_max, group_bounds.step_max);
+          obstacles_listed = true;
+        });
       },
       [&](std::size_t base) {  // all infeasible: the terms stay 0 (the batch may be reused: write them)
         if (ob.counters != nullptr) ++ob.counters->vectors, ++ob.counters->vectors_infeasible;
@@ -226,8 +241,10 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
       },
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
         if (ob.counters != nullptr) ++ob.counters->groups;
-        const LateralBoundsCache::Bounds& lb = bounds.get<L>(b, shape, tab, g, st.grid.points);
-        near.build(tab, st.grid.points, &ob, ob.screen, boxes, lb.d_max, lb.step_max);
+        group_bounds = bounds.get<L>(b, shape, tab, g, st.grid.points);
+        obstacles_listed = ob.screen == nullptr;
+        near.build(tab, st.grid.points, obstacles_listed ? &ob : nullptr, ob.screen, boxes, group_bounds.d_max,
+                   group_bounds.step_max);
       },
       ob.groups, ob.vectors);
 }
