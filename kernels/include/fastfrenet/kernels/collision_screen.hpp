@@ -55,6 +55,7 @@ struct ScreenAccumulator {
   static constexpr std::uint32_t kOuterPrefilter = 4;
   Pose<L> prev{zero, zero, zero, zero};
   bool all_hit = false;  ///< every lane collides: nothing left to learn
+  bool hits_only = false;  ///< the hit tests only (no outer disks: no lane is found near)
   ObstacleStageCounters* counters = nullptr;  ///< profiling only
 
   FASTFRENET_HD explicit ScreenAccumulator(const ScreenPointers& p) : sp(p) {}
@@ -69,7 +70,7 @@ struct ScreenAccumulator {
                                            const std::uint32_t* inner_end = nullptr,
                                            const std::uint32_t* outer_list = nullptr,
                                            const std::uint32_t* outer_end = nullptr) {
-    const bool outer = outer_needed();
+    const bool outer = !hits_only && outer_needed();
     // Certain overlap at step i: the ego's capsule meets an obstacle's inner disk.
     const std::uint32_t k0 = inner != nullptr ? 0u : sp.inner_begin[i];
     const std::uint32_t k1 = inner != nullptr ? static_cast<std::uint32_t>(inner_end - inner) : sp.inner_begin[i + 1];
@@ -200,6 +201,7 @@ struct ScreenWalk {
     if (inner_listed(i)) return true;
     // The pose before an interval whose inner disks are tested over the sweep.
     if (near.inner_sweeps != nullptr && i + 1 < n && near.inner_sweeps[i + 1]) return true;
+    if (screen.hits_only) return false;
     const std::size_t intervals = screen.sp.intervals;
     if (i > 0 && outer_listed(i - 1)) return true;
     if (i < intervals && (i + 1 < n || intervals == screen.sp.steps) && outer_listed(i)) return true;
@@ -212,7 +214,7 @@ struct ScreenWalk {
     const bool has_interval = i > 0 || screen.sp.intervals == screen.sp.steps;
     const std::size_t iv = i > 0 ? i - 1 : 0;
     const std::uint32_t *q0 = near.outer + near.outer_begin[iv], *q1 = near.outer + near.outer_begin[iv + 1];
-    const bool outer_work = has_interval && q0 != q1 && screen.outer_needed();
+    const bool outer_work = !screen.hits_only && has_interval && q0 != q1 && screen.outer_needed();
     if (k0 == k1 && !outer_work) {  // nothing here can change a verdict: remember the lateral state only
       last_d = d, last_du = du, last_parallel = parallel, last_i = i;
       return;

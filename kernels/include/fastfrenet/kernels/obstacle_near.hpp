@@ -60,6 +60,9 @@ struct NearLists {
   const std::uint32_t *outer_begin = nullptr, *outer = nullptr;  ///< per interval: the outer disks to test
 };
 
+/// Which of GroupNear's lists build() makes (a stage builds a group's lists as its vectors need them).
+inline constexpr unsigned kObstacleLists = 1, kInnerLists = 2, kOuterLists = 4, kAllLists = 7;
+
 template <class T>
 struct GroupNear {
   std::vector<std::uint32_t> obstacle_begin, obstacle;  ///< per point i: [obstacle_begin[i], obstacle_begin[i + 1])
@@ -97,7 +100,7 @@ struct GroupNear {
   /// radii from the box of the group's corridor in the chunk (p_r over its points, and the next one, grown by
   /// d_max): every lane centre of those points lies in the corridor box.
   void build(const GroupTable<T>& tab, std::size_t n, const ObstaclePointers* ob, const ScreenPointers* sp,
-             const OwnerBoxes& boxes, double d_max, double step_max) {
+             const OwnerBoxes& boxes, double d_max, double step_max, unsigned parts = kAllLists) {
     constexpr std::size_t C = OwnerBoxes::kChunk;
     const bool bounded = d_max < 1e300 && step_max < 1e300;  // false for NaN and inf
     // The corridor box of chunk c: points [c C, (c + 1) C] (the last one closes the chunk's last interval).
@@ -132,7 +135,7 @@ struct GroupNear {
           near_owner.push_back(o);
     };
 
-    if (ob != nullptr) {
+    if (ob != nullptr && (parts & kObstacleLists) != 0) {
       const double box_r = std::sqrt(ob->half_length * ob->half_length + ob->half_width * ob->half_width);
       std::uint32_t no = 0;
       near_in_horizon(boxes.obstacle_whole, ob->obstacles, box_r);
@@ -151,7 +154,7 @@ struct GroupNear {
       }
       obstacle_begin[n] = no;
     }
-    if (sp == nullptr) return;
+    if (sp == nullptr || (parts & (kInnerLists | kOuterLists)) == 0) return;
     const double hl = sp->half_length, hw = sp->half_width;
     const double box_r = std::sqrt(hl * hl + hw * hw), offset = 2.0 * hl / 3.0;
     const bool owned = boxes.screen_owned();
@@ -175,8 +178,8 @@ struct GroupNear {
     // it), and the owner's chunk boxes hold those segments grown by r (OwnerBoxes).
     const bool sweeps = sp->inner_prev != nullptr && sp->intervals + 1 == sp->steps;
     std::uint32_t ni = 0;
-    if (owned) near_in_horizon(boxes.inner_whole, sp->owners, hl + (sweeps ? dc_max : 0.0));
-    for (std::size_t i = 0; i < n; ++i) {
+    if (owned && (parts & kInnerLists) != 0) near_in_horizon(boxes.inner_whole, sp->owners, hl + (sweeps ? dc_max : 0.0));
+    for (std::size_t i = 0; i < n && (parts & kInnerLists) != 0; ++i) {
       if (owned && i % C == 0) {
         double grow = hl;
         if (sweeps) {  // the intervals ending at the chunk's points
@@ -220,7 +223,8 @@ struct GroupNear {
         for (std::uint32_t k = sp->inner_begin[i]; k < sp->inner_begin[i + 1]; ++k) test(k);
       }
     }
-    inner_begin[n] = ni;
+    if ((parts & kInnerLists) != 0) inner_begin[n] = ni;
+    if ((parts & kOuterLists) == 0) return;
     // Outer disks.
     std::uint32_t nq = 0;
     if (owned) near_in_horizon(boxes.outer_whole, sp->owners, box_r + dc_max + offset);

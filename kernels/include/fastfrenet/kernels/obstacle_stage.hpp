@@ -20,20 +20,21 @@
 
 namespace fastfrenet::kernels::FASTFRENET_TARGET {
 
-/// Nothing to do before the terms (obstacle_lanes: the lists are ready, or there are none).
+/// Nothing to do before a part of the work (obstacle_lanes: the lists are ready, or there are none).
 struct ListsReady {
-  FASTFRENET_HD void operator()() const {}
+  FASTFRENET_HD void operator()(unsigned /*GroupNear's lists*/) const {}
 };
 
 /// The obstacle terms (and, with ob.screen, the collision screen) of one vector of lanes. With `near` (GroupNear)
 /// only the obstacles and screen disks (inner and outer) that can matter at a point are tested, and the pose is not
-/// rebuilt where nothing can: the results are the same as without. `before_terms` runs before the terms are
-/// integrated (the stage builds a group's obstacle lists then: most vectors of a search stop after the screen).
-template <class L, class BeforeTerms = ListsReady>
+/// rebuilt where nothing can: the results are the same as without. `need(parts)` runs before the lists of `parts`
+/// (kOuterLists, kObstacleLists) are read (the stage builds a group's lists then: most vectors of a
+/// search stop after the screen's hit tests); the inner lists must be ready.
+template <class L, class Need = ListsReady>
 FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const ObstaclePointers& ob,
                            const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral,
-                           const NearLists& near = {}, BeforeTerms&& before_terms = {}) {
+                           const NearLists& near = {}, Need&& need = {}) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -49,8 +50,24 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
   screen.counters = ob.counters;
   // The screen first (cheap): when every lane certainly collides, the terms are not needed (total_cost = inf).
   bool stopped = false;
-  if (ob.screen != nullptr) {
+  // Where some lanes do not want their terms (ObstaclePointers::want_terms), the hit tests alone first: if they
+  // prove every lane that does, the vector stops there (below) and the outer disks, which only tell the other
+  // lanes' verdicts, are not needed; else the whole screen runs as without.
+  bool hits_known = false;
+  if (ob.screen != nullptr && near.inner != nullptr && ob.want_terms != nullptr) {
+    ScreenAccumulator<L> hits(*ob.screen);
+    hits.hits_only = true, hits.counters = ob.counters;
+    ScreenWalk<L> walk{hits, shape, tab, near, zero, zero};
+    visit_points_where<L>(shape, *tab.lateral, n, lat, walk, [&](std::size_t i) { return !hits.all_hit && walk.wanted(i, n); });
+    alignas(64) T h[W];
+    store(hits.hit, h);
+    bool wanted = false;
+    for (std::size_t j = 0; j < W; ++j) wanted = wanted || (ob.want_terms[base + j] != 0 && !(h[j] > T(0)));
+    if (!wanted || hits.all_hit) screen.hit = hits.hit, screen.all_hit = hits.all_hit, hits_known = true;
+  }
+  if (ob.screen != nullptr && !hits_known) {
     if (near.inner != nullptr) {
+      need(kOuterLists);
       ScreenWalk<L> walk{screen, shape, tab, near, zero, zero};
       visit_points_where<L>(shape, *tab.lateral, n, lat, walk,
                             [&](std::size_t i) { return !screen.all_hit && walk.wanted(i, n); });
@@ -60,6 +77,8 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
       };
       visit_points<L>(shape, *tab.lateral, n, lat, screen_point);
     }
+  }
+  if (ob.screen != nullptr) {
     stopped = screen.all_hit;
     if (stopped && ob.counters != nullptr) ++ob.counters->vectors_proven_colliding;
   }
@@ -133,7 +152,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     }
   };
   if (!stopped) {
-    before_terms();
+    need(kObstacleLists);
     visit_points_where<L>(shape, *tab.lateral, n, lat, point, [&](std::size_t i) {
       return every_obstacle || near.obstacle_begin[i] != near.obstacle_begin[i + 1];
     });
@@ -218,18 +237,19 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
   LateralBoundsCache bounds;
   near.reserve(st.grid.points, &ob, ob.screen);
   const NearLists lists = near.view(true, ob.screen != nullptr);
-  // With a screen the obstacle lists of a group are built when a vector first needs its terms (a search's vectors
-  // mostly stop after the screen); the screen's lists when the table is.
+  // With a screen a group's inner-disk lists are built with its table, its outer-disk and obstacle lists when a
+  // vector first needs them (a search's vectors mostly stop after the hit tests).
   LateralBoundsCache::Bounds group_bounds;
-  bool obstacles_listed = false;
+  unsigned listed = 0;  // GroupNear's parts built for the current group
   for_feasible_vectors<L>(
       b, path, st, ob.skip_infeasible, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
         if (ob.counters != nullptr) ++ob.counters->vectors;
-        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral, lists, [&] {
-          if (obstacles_listed) return;
-          near.build(tab, st.grid.points, &ob, nullptr, boxes, group_bounds.d_max, group_bounds.step_max);
-          obstacles_listed = true;
+        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral, lists, [&](unsigned parts) {
+          if ((listed & parts) == parts) return;
+          near.build(tab, st.grid.points, &ob, ob.screen, boxes, group_bounds.d_max, group_bounds.step_max,
+                     parts & ~listed);
+          listed |= parts;
         });
       },
       [&](std::size_t base) {  // all infeasible: the terms stay 0 (the batch may be reused: write them)
@@ -242,9 +262,8 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t g) {
         if (ob.counters != nullptr) ++ob.counters->groups;
         group_bounds = bounds.get<L>(b, shape, tab, g, st.grid.points);
-        obstacles_listed = ob.screen == nullptr;
-        near.build(tab, st.grid.points, obstacles_listed ? &ob : nullptr, ob.screen, boxes, group_bounds.d_max,
-                   group_bounds.step_max);
+        listed = ob.screen == nullptr ? kAllLists : kInnerLists;
+        near.build(tab, st.grid.points, &ob, ob.screen, boxes, group_bounds.d_max, group_bounds.step_max, listed);
       },
       ob.groups, ob.vectors);
 }
