@@ -496,8 +496,13 @@ FunnelResult run_funnel_best_first(soa::TrajectoryBatch& batch, kernels::Obstacl
     }
     if (funnel.walk(ready) || all_ran) break;
     // Grows only while rounds are cut by it, and never past the batch (a round cut by the cheapest exact cost
-    // leaves it: doubling every round overflowed after 64 of them).
-    if (wanted.size() >= want) want = std::min(2 * want, feasible);
+    // leaves it: doubling every round overflowed after 64 of them), nor past a sixteenth of the feasible
+    // candidates (at least 32): the round that finds the cheapest exact cost runs the vectors of every candidate
+    // it took, and on the reference workload with obstacles ahead (the cheapest candidates proven collisions) a
+    // round of 64 at level 2 screened 45 vectors where rounds of at most 32 screen 38 (level 4: 326 -> 307;
+    // level 5, whose rounds are larger than that, the same).
+    const std::size_t round_cap = std::max<std::size_t>(32, feasible / 16);
+    if (wanted.size() >= want) want = std::min({2 * want, std::max(want, round_cap), feasible});
   }
   stats.vectors_evaluated = stage.evaluated_vectors(), stats.vectors = stage.vectors();
   stats.vectors_screened = stage.screened_vectors();
