@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "fastfrenet/kernels/batch_pointers.hpp"
@@ -224,12 +225,19 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
                             const ObstaclePointers& ob, std::size_t g0, std::size_t g1) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
-  // The obstacles' per-step values in the lane precision, once per call (shared by every trajectory).
-  std::vector<ObstaclePoint<T>> points(ob.obstacles * ob.steps);
-  for (std::size_t k = 0; k < points.size(); ++k)
-    points[k] = {static_cast<T>(ob.x[k]),      static_cast<T>(ob.y[k]),      static_cast<T>(ob.cov_xx[k]),
-                 static_cast<T>(ob.cov_xy[k]), static_cast<T>(ob.cov_yy[k]), static_cast<T>(ob.inv_xx[k]),
-                 static_cast<T>(ob.inv_xy[k]), static_cast<T>(ob.inv_yy[k]), static_cast<T>(ob.reach[k])};
+  // The obstacles' per-step values in the lane precision, once per call (shared by every trajectory) and only
+  // once some vector needs its terms (with a screen most of a search's vectors stop after it).
+  const std::size_t point_count = ob.obstacles * ob.steps;
+  const std::unique_ptr<ObstaclePoint<T>[]> points(new ObstaclePoint<T>[point_count > 0 ? point_count : 1]);
+  bool converted = false;
+  auto convert = [&] {
+    for (std::size_t k = 0; k < point_count; ++k)
+      points[k] = {static_cast<T>(ob.x[k]),      static_cast<T>(ob.y[k]),      static_cast<T>(ob.cov_xx[k]),
+                   static_cast<T>(ob.cov_xy[k]), static_cast<T>(ob.cov_yy[k]), static_cast<T>(ob.inv_xx[k]),
+                   static_cast<T>(ob.inv_xy[k]), static_cast<T>(ob.inv_yy[k]), static_cast<T>(ob.reach[k])};
+    converted = true;
+  };
+  if (ob.screen == nullptr) convert();
   OwnerBoxes local;  // once per call when the caller gives them (evaluate_obstacle_costs does)
   if (ob.boxes == nullptr) local.build(&ob, ob.screen);
   const OwnerBoxes& boxes = ob.boxes != nullptr ? *ob.boxes : local;
@@ -245,7 +253,8 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
       b, path, st, ob.skip_infeasible, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
         if (ob.counters != nullptr) ++ob.counters->vectors;
-        obstacle_lanes<L>(b, shape, tab, st, ob, points.data(), base, lateral, lists, [&](unsigned parts) {
+        obstacle_lanes<L>(b, shape, tab, st, ob, points.get(), base, lateral, lists, [&](unsigned parts) {
+          if ((parts & kObstacleLists) != 0 && !converted) convert();
           if ((listed & parts) == parts) return;
           near.build(tab, st.grid.points, &ob, ob.screen, boxes, group_bounds.d_max, group_bounds.step_max,
                      parts & ~listed);
