@@ -26,16 +26,21 @@ struct ListsReady {
   FASTFRENET_HD void operator()(unsigned /*GroupNear's lists*/) const {}
 };
 
+/// What the screen's hit tests, run first on their own, did for a vector (obstacle_lanes).
+enum class HitsFirst : unsigned char { not_run, stopped, in_vain };
+
 /// The obstacle terms (and, with ob.screen, the collision screen) of one vector of lanes. With `near` (GroupNear)
 /// only the obstacles and screen disks (inner and outer) that can matter at a point are tested, and the pose is not
 /// rebuilt where nothing can: the results are the same as without. `need(parts)` runs before the lists of `parts`
 /// (kOuterLists, kObstacleLists) are read (the stage builds a group's lists then: most vectors of a
-/// search stop after the screen's hit tests); the inner lists must be ready.
+/// search stop after the screen's hit tests); the inner lists must be ready. `hits_first`: with want_terms, run the
+/// hit tests alone first (below); the result says what they did, so that a caller can stop asking for them where
+/// they keep being in vain (then the whole screen runs twice as long for the hits).
 template <class L, class Need = ListsReady>
-FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
+FASTFRENET_HD inline HitsFirst obstacle_lanes(const BatchPointers& b, const GroupShape& shape, const GroupTable<lane_value_t<L>>& tab,
                            const EvaluationSettings& st, const ObstaclePointers& ob,
                            const ObstaclePoint<lane_value_t<L>>* points, std::size_t base, std::size_t lateral,
-                           const NearLists& near = {}, Need&& need = {}) {
+                           const NearLists& near = {}, Need&& need = {}, bool hits_first = true) {
   using T = lane_value_t<L>;
   constexpr std::size_t W = lane_width<L>;
   const std::size_t n = st.grid.points;
@@ -55,7 +60,8 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
   // prove every lane that does, the vector stops there (below) and the outer disks, which only tell the other
   // lanes' verdicts, are not needed; else the whole screen runs as without.
   bool hits_known = false;
-  if (ob.screen != nullptr && near.inner != nullptr && ob.want_terms != nullptr) {
+  HitsFirst first = HitsFirst::not_run;
+  if (hits_first && ob.screen != nullptr && near.inner != nullptr && ob.want_terms != nullptr) {
     ScreenAccumulator<L> hits(*ob.screen);
     hits.hits_only = true, hits.counters = ob.counters;
     ScreenWalk<L> walk{hits, shape, tab, near, zero, zero};
@@ -65,6 +71,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
     bool wanted = false;
     for (std::size_t j = 0; j < W; ++j) wanted = wanted || (ob.want_terms[base + j] != 0 && !(h[j] > T(0)));
     if (!wanted || hits.all_hit) screen.hit = hits.hit, screen.all_hit = hits.all_hit, hits_known = true;
+    first = hits_known ? HitsFirst::stopped : HitsFirst::in_vain;
   }
   if (ob.screen != nullptr && !hits_known) {
     if (near.inner != nullptr) {
@@ -102,7 +109,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
         for (std::size_t t = 0; t < 3; ++t) b.cost[soa::kNumKernelCostTerms + t][base + j] = std::numeric_limits<float>::infinity();
       }
       ob.screened_only[base / W] = 1;
-      return;
+      return first;
     }
   }
 
@@ -178,6 +185,7 @@ FASTFRENET_HD inline void obstacle_lanes(const BatchPointers& b, const GroupShap
   }
   store(added, tmp);
   for (std::size_t j = 0; j < W; ++j) b.total_cost[base + j] += static_cast<double>(tmp[j]);
+  return first;
 }
 
 /// Runs `lanes(base, lateral)` for every vector of groups [g0, g1) that holds a feasible lane (the table of a
@@ -249,17 +257,21 @@ inline void obstacle_groups(const BatchPointers& b, const ReferencePathView& pat
   // vector first needs them (a search's vectors mostly stop after the hit tests).
   LateralBoundsCache::Bounds group_bounds;
   unsigned listed = 0;  // GroupNear's parts built for the current group
+  // The hit tests first while they stop vectors often enough (where the cheapest candidates mostly pass, as in
+  // the closed loop, they are a second walk for nothing).
+  std::size_t hits_first_stopped = 0, hits_first_in_vain = 0;
   for_feasible_vectors<L>(
       b, path, st, ob.skip_infeasible, g0, g1,
       [&](const GroupShape& shape, const GroupTable<T>& tab, std::size_t base, std::size_t lateral) {
         if (ob.counters != nullptr) ++ob.counters->vectors;
-        obstacle_lanes<L>(b, shape, tab, st, ob, points.get(), base, lateral, lists, [&](unsigned parts) {
+        const HitsFirst first = obstacle_lanes<L>(b, shape, tab, st, ob, points.get(), base, lateral, lists, [&](unsigned parts) {
           if ((parts & kObstacleLists) != 0 && !converted) convert();
           if ((listed & parts) == parts) return;
           near.build(tab, st.grid.points, &ob, ob.screen, boxes, group_bounds.d_max, group_bounds.step_max,
                      parts & ~listed);
           listed |= parts;
-        });
+        }, hits_first_in_vain <= 2 * hits_first_stopped + 1);
+        hits_first_stopped += first == HitsFirst::stopped, hits_first_in_vain += first == HitsFirst::in_vain;
       },
       [&](std::size_t base) {  // all infeasible: the terms stay 0 (the batch may be reused: write them)
         if (ob.counters != nullptr) ++ob.counters->vectors, ++ob.counters->vectors_infeasible;
