@@ -59,6 +59,14 @@ FASTFRENET_HD inline HitsFirst obstacle_lanes(const BatchPointers& b, const Grou
   // Where some lanes do not want their terms (ObstaclePointers::want_terms), the hit tests alone first: if they
   // prove every lane that does, the vector stops there (below) and the outer disks, which only tell the other
   // lanes' verdicts, are not needed; else the whole screen runs as without.
+  // Whether a lane that wants its terms is not among `hit`'s.
+  const auto asked_left = [&](L hit) {
+    alignas(64) T h[W];
+    store(hit, h);
+    bool left = false;
+    for (std::size_t j = 0; j < W; ++j) left = left || (ob.want_terms[base + j] != 0 && !(h[j] > T(0)));
+    return left;
+  };
   bool hits_known = false;
   HitsFirst first = HitsFirst::not_run;
   if (hits_first && ob.screen != nullptr && near.inner != nullptr && ob.want_terms != nullptr) {
@@ -66,11 +74,7 @@ FASTFRENET_HD inline HitsFirst obstacle_lanes(const BatchPointers& b, const Grou
     hits.hits_only = true, hits.counters = ob.counters;
     ScreenWalk<L> walk{hits, shape, tab, near, zero, zero};
     visit_points_where<L>(shape, *tab.lateral, n, lat, walk, [&](std::size_t i) { return !hits.all_hit && walk.wanted(i, n); });
-    alignas(64) T h[W];
-    store(hits.hit, h);
-    bool wanted = false;
-    for (std::size_t j = 0; j < W; ++j) wanted = wanted || (ob.want_terms[base + j] != 0 && !(h[j] > T(0)));
-    if (!wanted || hits.all_hit) screen.hit = hits.hit, screen.all_hit = hits.all_hit, hits_known = true;
+    if (hits.all_hit || !asked_left(hits.hit)) screen.hit = hits.hit, screen.all_hit = hits.all_hit, hits_known = true;
     first = hits_known ? HitsFirst::stopped : HitsFirst::in_vain;
   }
   if (ob.screen != nullptr && !hits_known) {
@@ -96,21 +100,17 @@ FASTFRENET_HD inline HitsFirst obstacle_lanes(const BatchPointers& b, const Grou
   const auto proven = screen.hit > zero;
   // Where no lane that is left wants its terms (a search that needs the exact costs of its cheapest candidates
   // only, and those were proven colliding), the screen's verdicts on the proven lanes are all it needs.
-  if (!stopped && ob.screen != nullptr && ob.want_terms != nullptr) {
+  if (!stopped && ob.screen != nullptr && ob.want_terms != nullptr && !asked_left(screen.hit)) {
     alignas(64) T h[W];
     store(screen.hit, h);
-    bool wanted = false;
-    for (std::size_t j = 0; j < W; ++j) wanted = wanted || (ob.want_terms[base + j] != 0 && !(h[j] > T(0)));
-    if (!wanted) {
-      for (std::size_t j = 0; j < W; ++j) {
-        if (!(h[j] > T(0))) continue;
-        ob.screen->verdict[base + j] = 1;  // ScreenVerdict::hit
-        b.total_cost[base + j] = std::numeric_limits<double>::infinity();
-        for (std::size_t t = 0; t < 3; ++t) b.cost[soa::kNumKernelCostTerms + t][base + j] = std::numeric_limits<float>::infinity();
-      }
-      ob.screened_only[base / W] = 1;
-      return first;
+    for (std::size_t j = 0; j < W; ++j) {
+      if (!(h[j] > T(0))) continue;
+      ob.screen->verdict[base + j] = 1;  // ScreenVerdict::hit
+      b.total_cost[base + j] = std::numeric_limits<double>::infinity();
+      for (std::size_t t = 0; t < 3; ++t) b.cost[soa::kNumKernelCostTerms + t][base + j] = std::numeric_limits<float>::infinity();
     }
+    ob.screened_only[base / W] = 1;
+    return first;
   }
 
   // Without the distance terms only the obstacles near a point need its pose.
