@@ -25,6 +25,10 @@ struct OwnerBoxes {
     void add(double x, double y, double r) {
       x_lo = std::min(x_lo, x - r), x_hi = std::max(x_hi, x + r), y_lo = std::min(y_lo, y - r), y_hi = std::max(y_hi, y + r);
     }
+    /// The box [x0, x1] x [y0, y1] grown by r.
+    void add(double x0, double x1, double y0, double y1, double r) {
+      x_lo = std::min(x_lo, x0 - r), x_hi = std::max(x_hi, x1 + r), y_lo = std::min(y_lo, y0 - r), y_hi = std::max(y_hi, y1 + r);
+    }
     void add(const Box& b) {
       x_lo = std::min(x_lo, b.x_lo), x_hi = std::max(x_hi, b.x_hi), y_lo = std::min(y_lo, b.y_lo), y_hi = std::max(y_hi, b.y_hi);
     }
@@ -82,8 +86,14 @@ struct OwnerBoxes {
             Box run;
             const std::uint32_t first = k;
             for (; k < begin[i + 1] && owner[k] == o; ++k) {
-              run.add(x[k], y[k], r[k]);
-              if (prev != nullptr && prev[k] != kNoPreviousDisk) run.add(x[prev[k]], y[prev[k]], r[k]);
+              if (prev == nullptr || prev[k] == kNoPreviousDisk) {
+                run.add(x[k], y[k], r[k]);
+                continue;
+              }
+              // Both centres grown by r[k]: the extremes of the centres, then grown (the same bits: x - r is
+              // monotone in x).
+              const std::uint32_t q = prev[k];
+              run.add(std::min(x[k], x[q]), std::max(x[k], x[q]), std::min(y[k], y[q]), std::max(y[k], y[q]), r[k]);
             }
             range[at] = first, range[at + 1] = k;
             box[o * chunks + i / kChunk].add(run);
