@@ -107,7 +107,7 @@ struct FunnelStatistics {
   double screen_ms = 0, states_ms = 0, collision_ms = 0, road_ms = 0, emergency_ms = 0, total_ms = 0;
   // run_funnel_best_first only (included in total_ms):
   double obstacles_ms = 0, order_ms = 0;  ///< in the obstacle stage and the ordering
-  std::size_t vectors_evaluated = 0, vectors = 0;  ///< vectors (ObstacleStage::vector_slots()) the obstacle stage ran, of all
+  std::size_t vectors_evaluated = 0, vectors = 0;  ///< vectors (ObstacleStage::vector_slots()) whose every slot is final, of all
   std::size_t vectors_screened = 0;  ///< vectors whose collision screen ran (those whose terms ran included)
   std::size_t rounds = 0;                        ///< obstacle-stage passes
   /// Entries at the start of the returned order that are in order (the search sorts only the part it reads; the
