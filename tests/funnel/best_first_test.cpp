@@ -227,6 +227,27 @@ TEST(BestFirst, ChoosesWhatTheWholeBatchStagesChoose) {
   EXPECT_GT(fewer, cases / 3) << "the search should usually stop before the whole batch";
 }
 
+/// The reference workload with obstacles ahead (BENCHMARK.md's placement): at level 2 nearly all of the cheapest
+/// candidates are collisions the screen proves, and the search runs the terms of the few vectors that hold anything
+/// else (the work counts are deterministic: a regression guard for the stage's cost, not a timing).
+TEST(BestFirst, RunsTheTermsOfFewVectorsWhereTheCheapestCandidatesAreProvenCollisions) {
+  for (const auto& backend : ff::test::supported_backends()) {
+    if (ff::kernels::backend_lane_width(backend) < 8) continue;  // with one lane a proven slot is its whole vector
+    SCOPED_TRACE(name(backend));
+    const Scene scene(30, backend, 2);
+    Scene::Compared c;
+    scene.compare(scene.fs, c);
+    ASSERT_EQ(c.best.outcome, ff::planner::FunnelOutcome::optimal);
+    EXPECT_EQ(c.full.slot, c.best.slot);
+    EXPECT_LT(c.best.stats.vectors_screened, c.best.stats.vectors);
+    EXPECT_LE(4 * c.best.stats.vectors_evaluated, c.best.stats.vectors_screened)
+        << c.best.stats.vectors_evaluated << " of " << c.best.stats.vectors_screened << " screened vectors ran their terms";
+    std::size_t proven = 0;
+    for (std::uint32_t s = 0; s < c.b.slot_size(); ++s) proven += c.vb[s] == ff::kernels::ScreenVerdict::hit;
+    EXPECT_GT(proven, 100u);
+  }
+}
+
 /// A wall of parked cars across the road 6 m ahead: every candidate collides, the search runs every vector and
 /// makes the whole-batch funnel's emergency choice.
 TEST(BestFirst, FallsBackToTheWholeBatchWhenNothingPasses) {
