@@ -204,9 +204,10 @@ struct ObstacleStage::Impl {
     const ObstaclePointers& o = op;
     detail::for_groups(n, executor, [&](std::size_t g0, std::size_t g1) { kernel(bp, path, *settings, o, g0, g1); });
   }
+  bool proven(std::uint32_t s) const { return sp.verdict[s] == static_cast<std::uint8_t>(ScreenVerdict::hit); }
   bool final_slot(std::uint32_t s) const {
     const std::uint8_t d = done[s / lanes];
-    return d == kDone || (d == kScreened && sp.verdict != nullptr && sp.verdict[s] == 1);  // proven colliding
+    return d == kDone || (d == kScreened && sp.verdict != nullptr && proven(s));
   }
   void list_vector(std::size_t v) {
     run_now[v] = 1, vectors_now.push_back(static_cast<std::uint32_t>(v));
@@ -224,7 +225,7 @@ struct ObstacleStage::Impl {
       count += done[k] == kDone, screened += !was_screened;
       if (ran != nullptr)
         for (std::uint32_t s = k * static_cast<std::uint32_t>(lanes); s < (k + 1) * lanes; ++s)
-          if (final_slot(s) && !(was_screened && sp.verdict[s] == 1)) ran->push_back(s);
+          if (final_slot(s) && !(was_screened && proven(s))) ran->push_back(s);
     }
     for (std::uint32_t g : groups) group_listed[g] = 0;
   }
