@@ -41,6 +41,7 @@ struct Options {
   std::vector<int> threads{1, 0};  // 0 = all
   std::vector<ff::kernels::Precision> precisions{ff::kernels::Precision::float32, ff::kernels::Precision::float64};
   int repetitions = 21;
+  int warmup = -1;  ///< --warmup N: exactly N warm-up cycles (-1: at least 5 and 100 ms)
   std::string json;
   std::string plot;               ///< --plot FILE.png: the scaling figure
   std::vector<double> peer_ms;    ///< --peer-ms: the peer's total ms per level of --levels (a dashed line)
@@ -78,7 +79,8 @@ void write_scaling_plot(const std::vector<struct Result>& results, const struct 
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "fastfrenet-bench: " << problem << "\n"
             << "usage: fastfrenet-bench [--levels 0-5|2,5] [--threads 1,all] [--precision float,double]\n"
-            << "                        [--repetitions N] [--isa scalar|avx2|avx512] [--obstacles K] [--json FILE]\n"
+            << "                        [--repetitions N] [--warmup N] [--isa scalar|avx2|avx512] [--obstacles K]\n"
+            << "                        [--json FILE]\n"
             << "                        [--backend cpu|cuda] [--plot FILE.png [--peer-ms MS,...] [--peer-json FILE]]\n"
             << "  --plot: the scaling figure (log-log time per cycle against trajectories); --peer-ms: the peer's\n"
             << "          total ms per level of --levels, drawn beside it; --peer-json FILE: the peer's lines from a\n"
@@ -90,6 +92,8 @@ void write_scaling_plot(const std::vector<struct Result>& results, const struct 
             << "          calls per obstacle culled / closed form / quadrature by node count; one thread)\n"
             << "  --search best-first|full: with --obstacles, the planner's search (obstacle terms of the\n"
             << "          candidates the choice needs, in rounds) or every stage over the whole batch (default best-first)\n"
+            << "  --warmup N: exactly N warm-up cycles per measurement (default: at least 5 and 100 ms; a fixed\n"
+            << "              count makes the work deterministic, as bench/ab-instructions needs)\n"
             << "  --obstacles K: the obstacle variant of BENCHMARK.md (K = 3 there; more are placed the same way);\n"
             << "                 adds the obstacle cost stage and the funnel (collision and road checks to the\n"
             << "                 first valid candidate, or the emergency trajectory)\n";
@@ -196,6 +200,9 @@ Options parse(int argc, char** argv) {
     } else if (a == "--repetitions") {
       o.repetitions = parse_int(value(), "repetition count");
       if (o.repetitions < 1) usage("--repetitions must be >= 1");
+    } else if (a == "--warmup") {
+      o.warmup = parse_int(value(), "warm-up count");
+      if (o.warmup < 0) usage("--warmup must be >= 0");
     } else if (a == "--isa") {
       const std::string v = value();
       if (v == "scalar") o.isa = ff::kernels::Isa::scalar;
@@ -307,9 +314,15 @@ Result run(const ff::planner::ReferenceWorkload& w, int level, ff::kernels::Prec
     if (!best_first) ff::kernels::order_trajectories(batch, order, &executor, &ws);
   };
   reset_peak_rss();
-  // Warm-up: at least 5 cycles and 100 ms, so that fresh memory (page faults) and clocks settle first.
+  // Warm-up: at least 5 cycles and 100 ms, so that fresh memory (page faults) and clocks settle first (or exactly
+  // --warmup cycles).
   int warmup = 0;
-  for (const auto start = Clock::now(); warmup < 5 || Clock::now() - start < std::chrono::milliseconds(100); ++warmup) {
+  const auto start = Clock::now();
+  auto warming = [&] {
+    if (o.warmup >= 0) return warmup < o.warmup;
+    return warmup < 5 || Clock::now() - start < std::chrono::milliseconds(100);
+  };
+  for (; warming(); ++warmup) {
     ff::planner::fill_batch(ff::planner::reference_grid(level, w.state, w.sampling), w.state, w.sampling, batch);
     ff::kernels::evaluate(batch, path, w.evaluation, backend, &executor);
     obstacle_stage();

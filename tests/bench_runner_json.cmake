@@ -26,6 +26,17 @@ execute_process(COMMAND ${BENCH} --levels 9 RESULT_VARIABLE rc2 OUTPUT_QUIET ERR
 if(rc2 EQUAL 0)
   message(FATAL_ERROR "an out-of-range level must be rejected")
 endif()
+# A fixed warm-up (--warmup N, for deterministic instruction counts) runs; a negative count is rejected by name.
+execute_process(COMMAND ${BENCH} --levels 0 --threads 1 --precision float --repetitions 1 --warmup 0
+                RESULT_VARIABLE rc_w OUTPUT_QUIET ERROR_VARIABLE err_w)
+if(NOT rc_w EQUAL 0)
+  message(FATAL_ERROR "fastfrenet-bench --warmup 0 failed: ${rc_w} ${err_w}")
+endif()
+execute_process(COMMAND ${BENCH} --levels 0 --repetitions 1 --warmup -1 RESULT_VARIABLE rc_w2 OUTPUT_QUIET
+                ERROR_VARIABLE err_w2)
+if(rc_w2 EQUAL 0 OR NOT err_w2 MATCHES "--warmup must be >= 0")
+  message(FATAL_ERROR "--warmup -1 must fail naming the option: ${rc_w2} ${err_w2}")
+endif()
 # The scaling figure, with the peer's figures beside; a peer list that does not match the levels is an error.
 file(REMOVE ${OUT}.png)
 execute_process(COMMAND ${BENCH} --levels 0-1 --threads 1 --precision float --repetitions 1 --plot ${OUT}.png
