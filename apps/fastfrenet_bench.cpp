@@ -1,6 +1,6 @@
 // fastfrenet-bench: the reference workload of the paper's timing table (docs/benchmarks.md), printed as a table.
 // Stages per repetition: sample (grid + coefficients into the batch), evaluate (fused kernel), order (feasible
-// first, by cost). Medians over repetitions after a warm-up of at least 5 cycles and 100 ms; peak RSS per
+// first, by cost). Medians over repetitions after a warm-up of at least 5 cycles and 100 ms (or --warmup N); peak RSS per
 // configuration (VmHWM, reset before it).
 
 #include <algorithm>
