@@ -1,7 +1,7 @@
 // fastfrenet-bench: the reference workload of the paper's timing table (docs/benchmarks.md), printed as a table.
 // Stages per repetition: sample (grid + coefficients into the batch), evaluate (fused kernel), order (feasible
-// first, by cost). Medians over repetitions after a warm-up of at least 5 cycles and 100 ms (or --warmup N); peak RSS per
-// configuration (VmHWM, reset before it).
+// first, by cost). Medians over repetitions after a warm-up of at least 5 cycles and 100 ms (or --warmup N); peak
+// RSS per configuration (VmHWM, reset before it).
 
 #include <algorithm>
 #include <chrono>
