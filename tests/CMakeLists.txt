@@ -46,6 +46,15 @@ if(FASTFRENET_BUILD_BENCHMARKS)
   add_test(NAME bench_runner_json
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:fastfrenet-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bench.json
       -DPEER_JSON=${PROJECT_SOURCE_DIR}/bench/peer-frenetix-0.4.0.json -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_runner_json.cmake)
+  # bench/ab-instructions counts the same per cycle for one build given twice (valgrind: not with sanitizers).
+  find_program(FASTFRENET_VALGRIND valgrind)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(FASTFRENET_VALGRIND AND Python3_Interpreter_FOUND AND NOT FASTFRENET_SANITIZE)
+    add_test(NAME bench_ab_instructions
+      COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE} -DSCRIPT=${PROJECT_SOURCE_DIR}/bench/ab-instructions
+        -DBENCH=$<TARGET_FILE:fastfrenet-bench> -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_ab_instructions.cmake)
+    set_tests_properties(bench_ab_instructions PROPERTIES TIMEOUT 300)
+  endif()
 endif()
 
 # The closed loop through the command line on the project's own scenario files.
